@@ -1,0 +1,6 @@
+"""Amaranth hardware of the interpolation unit (SPEC section 4)."""
+
+from .params import UnitParams
+from .top import InterpUnit
+
+__all__ = ["UnitParams", "InterpUnit"]

@@ -1,0 +1,64 @@
+"""Colour comparator: two RGB888 colours -> InterpolOK (Fig. 3's CMP block).
+
+``ok`` is high when every channel of ``a`` and ``b`` differs by strictly less
+than ``eps`` (SPEC section 3). The tolerance is either fixed at generation
+(no ``eps`` port; a constant compare) or a 9-bit ``eps`` input.
+"""
+
+from amaranth import Module, Mux, Signal, Cat
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+__all__ = ["ColourCompare"]
+
+
+class ColourCompare(wiring.Component):
+    """Combinational RGB888 tolerance test.
+
+    Parameters
+    ----------
+    eps : int or None
+        Fixed tolerance 0..256, or ``None`` for an ``eps`` input port.
+
+    Attributes
+    ----------
+    a, b : Signal(24), in
+        Colours packed ``0xRRGGBB``.
+    eps : Signal(9), in
+        Tolerance (only when ``eps`` is ``None``).
+    ok : Signal(1), out
+        InterpolOK: ``|a_k - b_k| < eps`` for every channel ``k``.
+    """
+
+    def __init__(self, eps=None):
+        if eps is not None:
+            if isinstance(eps, bool) or not isinstance(eps, int):
+                raise TypeError(f"eps must be an int 0..256 or None, not {eps!r}")
+            if not 0 <= eps <= 256:
+                raise ValueError(f"eps = {eps} is out of range; allowed 0..256")
+        self._eps = eps
+        sig = {"a": In(24), "b": In(24), "ok": Out(1)}
+        if eps is None:
+            sig["eps"] = In(9)
+        super().__init__(sig)
+
+    def elaborate(self, platform):
+        m = Module()
+        oks = []
+        for k in range(3):
+            ca = self.a[8 * k:8 * k + 8]
+            cb = self.b[8 * k:8 * k + 8]
+            diff = Signal(8, name=f"diff{k}")
+            m.d.comb += diff.eq(Mux(ca > cb, ca - cb, cb - ca))
+            okk = Signal(name=f"ok{k}")
+            if self._eps is None:
+                m.d.comb += okk.eq(diff < self.eps)
+            elif self._eps == 0:
+                m.d.comb += okk.eq(0)
+            elif self._eps >= 256:
+                m.d.comb += okk.eq(1)
+            else:
+                m.d.comb += okk.eq(diff < self._eps)
+            oks.append(okk)
+        m.d.comb += self.ok.eq(Cat(*oks).all())
+        return m

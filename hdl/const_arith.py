@@ -1,0 +1,113 @@
+"""Arithmetic by generation constants without multiplier or divider cells.
+
+``const_mul`` builds ``x * c`` as a sum of shifted copies of ``x`` (adders only),
+``GridMap`` classifies a pixel x as a grid pixel and gives its grid index
+``k`` with a multiply-by-reciprocal that is verified exact for every ``x < W``
+at elaboration time.
+"""
+
+from amaranth import Module, Signal, C, Mux
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from .params import grid_points
+
+__all__ = ["const_mul", "reciprocal_shift", "GridMap"]
+
+
+def const_mul(x, c):
+    """``x * c`` for a non-negative integer constant ``c``, as shifts and adds.
+
+    Parameters
+    ----------
+    x : Value
+        Unsigned operand.
+    c : int
+        Non-negative constant.
+
+    Returns
+    -------
+    Value
+    """
+    if c < 0:
+        raise ValueError(f"c = {c} must be non-negative")
+    terms = [x << i for i in range(c.bit_length()) if (c >> i) & 1]
+    if not terms:
+        return C(0, 1)
+    acc = terms[0]
+    for t in terms[1:]:
+        acc = acc + t
+    return acc
+
+
+def reciprocal_shift(divisor, limit):
+    """Smallest ``(mult, shift)`` with ``(x * mult) >> shift == x // divisor`` for all ``0 <= x < limit``.
+
+    Parameters
+    ----------
+    divisor : int
+        Positive constant divisor.
+    limit : int
+        Exclusive bound of the dividend.
+
+    Returns
+    -------
+    tuple of int
+        ``(mult, shift)``, checked exhaustively.
+    """
+    if divisor < 1:
+        raise ValueError(f"divisor = {divisor} must be at least 1")
+    xs = range(limit)
+    for shift in range(0, 64):
+        mult = -(-(1 << shift) // divisor)
+        if all((x * mult) >> shift == x // divisor for x in xs):
+            return mult, shift
+    raise ValueError(f"no reciprocal for divisor {divisor} below 2**64")  # pragma: no cover
+
+
+class GridMap(wiring.Component):
+    """Classify a pixel column as grid / non-grid and give its grid index.
+
+    Parameters
+    ----------
+    width : int
+        Frame width ``W``.
+    step : int
+        Grid step ``s``.
+    xw, kw : int
+        Bits of ``x`` and of ``k``.
+
+    Attributes
+    ----------
+    x : Signal(xw), in
+    in_range : Signal(1), out
+        ``x < W``.
+    is_grid : Signal(1), out
+        ``x`` is a grid pixel (``x % s == 0`` or ``x == W-1``) and ``x < W``.
+    k : Signal(kw), out
+        Index of ``x`` in the grid (valid when ``is_grid``).
+    """
+
+    def __init__(self, width, step, xw, kw):
+        self._w, self._s = width, step
+        self._mult, self._shift = reciprocal_shift(step, width)
+        self._grid = grid_points(width, step)
+        super().__init__({"x": In(xw), "in_range": Out(1), "is_grid": Out(1), "k": Out(kw)})
+
+    def elaborate(self, platform):
+        m = Module()
+        w, s = self._w, self._s
+        q = Signal(range(w + 1))
+        if s == 1:
+            m.d.comb += q.eq(self.x)
+        else:
+            m.d.comb += q.eq(const_mul(self.x, self._mult) >> self._shift)
+        rem_zero = Signal()
+        m.d.comb += rem_zero.eq(const_mul(q, s)[:len(self.x) + 1] == self.x)
+        last = self.x == (w - 1)
+        m.d.comb += [
+            self.in_range.eq(self.x < w),
+            self.is_grid.eq(self.in_range & (rem_zero | last)),
+            self.k.eq(Mux(last, len(self._grid) - 1, q)),
+        ]
+        return m

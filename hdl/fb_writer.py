@@ -1,0 +1,126 @@
+"""Frame-buffer writer: line buffer in block RAM and the raster-order output stream.
+
+The line buffer (``lib.memory``, 24 bits x ``R * 2**XW``, address
+``{slot, x}``) has one write port, shared by traced colours (priority; they
+are never refused) and fill-engine pixels, and one synchronous read port for
+the output. Every pixel of a row is written exactly once, so a per-slot
+counter reaching ``W`` marks the row complete. Rows are drained in order
+``y = 0..H-1`` through a small FIFO that absorbs the read latency and
+``m_fb_tready`` back-pressure; ``tuser``, ``tlast`` and the address
+``base + y*W + x`` (incremented, no multiplier) come from output-side
+counters. The slot is freed once the row's last pixel has been read.
+"""
+
+from amaranth import Module, Signal, Mux, Array, Cat
+from amaranth.lib import wiring, memory, fifo
+from amaranth.lib.wiring import In, Out
+
+__all__ = ["FrameBufferWriter"]
+
+
+class FrameBufferWriter(wiring.Component):
+    """Line buffer, row completion tracking and ``m_fb`` stream.
+
+    Parameters
+    ----------
+    params : UnitParams
+    out_depth : int
+        Depth of the output FIFO (at least 3 for one pixel per clock).
+
+    Attributes
+    ----------
+    ret_valid, ret_slot, ret_x, ret_data : in
+        Traced colour write (always accepted).
+    fill_valid, fill_ready, fill_slot, fill_x, fill_data
+        Fill-engine write (accepted when no traced colour is written).
+    y_drain : out
+        Row being drained; rows below it are out of the line buffer.
+    fb_valid, fb_ready, fb_data, fb_first, fb_last, fb_addr
+        The frame-buffer stream.
+    frame_done : out
+        The last pixel of the frame transfers this cycle.
+    """
+
+    def __init__(self, params, out_depth=4):
+        p = self.p = params
+        self._out_depth = out_depth
+        super().__init__({
+            "ret_valid": In(1), "ret_slot": In(p.sw), "ret_x": In(p.xw), "ret_data": In(24),
+            "fill_valid": In(1), "fill_ready": Out(1), "fill_slot": In(p.sw),
+            "fill_x": In(p.xw), "fill_data": In(24),
+            "y_drain": Out(p.yw + 1),
+            "fb_valid": Out(1), "fb_ready": In(1), "fb_data": Out(24), "fb_first": Out(1),
+            "fb_last": Out(1), "fb_addr": Out(p.addr_width), "frame_done": Out(1),
+        })
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self.p
+        W, H, R = p.width, p.height, p.rows
+        m.submodules.lb = lb = memory.Memory(shape=24, depth=p.lb_depth, init=[])
+        wp = lb.write_port()
+        rp = lb.read_port(domain="sync")
+
+        # ---- write arbitration and row completion ---------------------------
+        w_en = Signal()
+        w_slot = Signal(p.sw)
+        m.d.comb += self.fill_ready.eq(~self.ret_valid)
+        with m.If(self.ret_valid):
+            m.d.comb += [w_en.eq(1), w_slot.eq(self.ret_slot),
+                         wp.addr.eq(Cat(self.ret_x, self.ret_slot)), wp.data.eq(self.ret_data)]
+        with m.Elif(self.fill_valid):
+            m.d.comb += [w_en.eq(1), w_slot.eq(self.fill_slot),
+                         wp.addr.eq(Cat(self.fill_x, self.fill_slot)), wp.data.eq(self.fill_data)]
+        m.d.comb += wp.en.eq(w_en)
+        wcount = Array(Signal(range(W + 1), name=f"wcount{j}") for j in range(R))
+
+        # ---- drain --------------------------------------------------------------
+        yd = self.y_drain
+        dslot = Signal(p.sw)
+        yds = Signal(max(p.yw + 1, p.sw))
+        m.d.comb += [yds.eq(yd), dslot.eq(yds[:p.sw])]
+        rx = Signal(p.xw)
+        reading = Signal()
+        m.submodules.ob = ob = fifo.SyncFIFO(width=24, depth=self._out_depth)
+        pend = Signal()
+        space = (ob.level + pend) < self._out_depth
+        row_done = (yd < H) & (wcount[dslot] == W)
+        rd = Signal()
+        m.d.comb += rd.eq(row_done & space)
+        m.d.comb += [rp.addr.eq(Cat(rx, dslot)), rp.en.eq(rd)]
+        m.d.sync += pend.eq(rd)
+        free_slot = Signal()
+        with m.If(rd):
+            with m.If(rx == W - 1):
+                m.d.sync += [rx.eq(0), yd.eq(yd + 1)]
+                m.d.comb += free_slot.eq(1)
+            with m.Else():
+                m.d.sync += rx.eq(rx + 1)
+        for j in range(R):
+            with m.If(free_slot & (dslot == j)):
+                m.d.sync += wcount[j].eq(0)
+            with m.Elif(w_en & (w_slot == j)):
+                m.d.sync += wcount[j].eq(wcount[j] + 1)
+        m.d.comb += [ob.w_data.eq(rp.data), ob.w_en.eq(pend)]
+
+        # ---- output stream -----------------------------------------------------
+        ox = Signal(p.xw)
+        oy = Signal(p.yw)
+        oaddr = Signal(p.addr_width, init=p.base)
+        xfer = ob.r_rdy & self.fb_ready
+        m.d.comb += [
+            self.fb_valid.eq(ob.r_rdy), self.fb_data.eq(ob.r_data), ob.r_en.eq(self.fb_ready),
+            self.fb_first.eq((ox == 0) & (oy == 0)), self.fb_last.eq(ox == W - 1),
+            self.fb_addr.eq(oaddr),
+        ]
+        with m.If(xfer):
+            with m.If(ox == W - 1):
+                m.d.sync += [ox.eq(0), oy.eq(oy + 1)]
+                with m.If(oy == H - 1):
+                    m.d.comb += self.frame_done.eq(1)
+                    m.d.sync += [oy.eq(0), oaddr.eq(p.base)]
+                with m.Else():
+                    m.d.sync += oaddr.eq(oaddr + 1)
+            with m.Else():
+                m.d.sync += [ox.eq(ox + 1), oaddr.eq(oaddr + 1)]
+        return m

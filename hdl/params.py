@@ -1,0 +1,203 @@
+"""Generation parameters of the interpolation unit and every width derived from them.
+
+One frozen object, :class:`UnitParams`, is shared by all components of ``hdl/`` and
+by ``gen/verilog.py``; it validates every parameter once (SPEC sections 1 and 4)
+and derives the coordinate, address, counter and memory geometry.
+"""
+
+from dataclasses import dataclass, field
+
+__all__ = ["UnitParams", "FILLS", "bits_for", "grid_points"]
+
+#: Fill rules of SPEC section 3.
+FILLS = ("average", "linear")
+
+
+def bits_for(value):
+    """Number of bits of an unsigned integer that holds ``0..value`` (at least 1)."""
+    return max(1, int(value).bit_length())
+
+
+def grid_points(width, step):
+    """Grid of SPEC section 3: ``0, s, 2s, ... <= W-1`` plus ``W-1``.
+
+    Parameters
+    ----------
+    width : int
+        Frame width ``W``.
+    step : int
+        Grid step ``s``.
+
+    Returns
+    -------
+    list of int
+    """
+    pts = list(range(0, width, step))
+    if pts[-1] != width - 1:
+        pts.append(width - 1)
+    return pts
+
+
+def _check_int(name, value, lo, hi):
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise TypeError(f"{name} must be an int in {lo}..{hi}, not {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} = {value} is out of range; allowed {lo}..{hi}")
+
+
+def _default_rows(width):
+    xw = max(1, (width - 1).bit_length())
+    r = max(2, min(16, 2048 // (1 << xw)))
+    return 1 << (r.bit_length() - 1)
+
+
+@dataclass(frozen=True)
+class UnitParams:
+    """Parameters of one generated interpolation unit.
+
+    Parameters
+    ----------
+    width, height : int
+        Frame size ``W`` x ``H``, each 1..8192.
+    step : int
+        Grid step ``s``, 1..64.
+    eps : int or None
+        Fixed tolerance 0..256, or ``None`` for a 9-bit ``eps`` input port.
+    fill : str
+        ``"average"`` or ``"linear"``.
+    base : int
+        Frame-buffer base address, 0..2**32 - 1.
+    rows : int or None
+        Rows in flight (line-buffer slots), a power of two 2..64.
+        Default ``clamp(2048 // 2**XW, 2, 16)`` rounded down to a power of two.
+    pending : int or None
+        Pending-segment entries of the PE array, ``max(1, s // 2)``..256.
+        Default ``max(32, s // 2)``.
+    lanes : int
+        Segments compared in parallel (comparators), 1 or 2.
+    fill_fifo : int
+        Depth of the fill-job queue, 2..64.
+    """
+
+    width: int
+    height: int
+    step: int
+    eps: object = None
+    fill: str = "average"
+    base: int = 0
+    rows: object = None
+    pending: object = None
+    lanes: int = 2
+    fill_fifo: int = 4
+    # derived (filled in __post_init__)
+    xw: int = field(init=False)
+    yw: int = field(init=False)
+
+    def __post_init__(self):
+        _check_int("width", self.width, 1, 8192)
+        _check_int("height", self.height, 1, 8192)
+        _check_int("step", self.step, 1, 64)
+        if self.eps is not None:
+            _check_int("eps", self.eps, 0, 256)
+        if self.fill not in FILLS:
+            raise ValueError(f"fill = {self.fill!r} is not allowed; allowed: {', '.join(FILLS)}")
+        _check_int("base", self.base, 0, 2**32 - 1)
+        if self.rows is None:
+            object.__setattr__(self, "rows", _default_rows(self.width))
+        _check_int("rows", self.rows, 2, 64)
+        if self.rows & (self.rows - 1):
+            raise ValueError(f"rows = {self.rows} is not a power of two; allowed 2, 4, 8, 16, 32, 64")
+        lo_p = max(1, self.step // 2)
+        if self.pending is None:
+            object.__setattr__(self, "pending", max(32, lo_p))
+        _check_int("pending", self.pending, lo_p, 256)
+        _check_int("lanes", self.lanes, 1, 2)
+        _check_int("fill_fifo", self.fill_fifo, 2, 64)
+        object.__setattr__(self, "xw", max(1, (self.width - 1).bit_length()))
+        object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
+
+    # ---- derived geometry -------------------------------------------------
+    @property
+    def grid(self):
+        """Grid x positions of every row."""
+        return grid_points(self.width, self.step)
+
+    @property
+    def ngrid(self):
+        """Number of grid pixels per row (``NG``)."""
+        return len(self.grid)
+
+    @property
+    def kw(self):
+        """Bits of a grid index ``k`` (0..NG-1)."""
+        return max(1, (self.ngrid - 1).bit_length())
+
+    @property
+    def sw(self):
+        """Bits of a line-buffer slot number."""
+        return (self.rows - 1).bit_length()
+
+    @property
+    def coord_width(self):
+        """Bits of a packed ``{y, x}`` coordinate."""
+        return self.xw + self.yw
+
+    @property
+    def coord_bytes_width(self):
+        """``coord_width`` padded to whole bytes (AXI4-Stream tdata/tuser)."""
+        return 8 * ((self.coord_width + 7) // 8)
+
+    @property
+    def addr_width(self):
+        """Bits of ``m_fb_addr`` (holds ``base + W*H - 1``)."""
+        return bits_for(self.base + self.width * self.height - 1)
+
+    @property
+    def nw(self):
+        """Bits of a segment length ``n`` (at most ``s``)."""
+        return bits_for(self.step)
+
+    @property
+    def count_width(self):
+        """Bits of the ray / segment statistics counters (hold ``W*H``)."""
+        return bits_for(self.width * self.height)
+
+    @property
+    def cycle_width(self):
+        """Bits of the cycle counter ``stat_cycles``."""
+        return 40
+
+    @property
+    def lb_depth(self):
+        """Line-buffer entries: ``rows * 2**XW`` (address ``{slot, x}``)."""
+        return self.rows << self.xw
+
+    @property
+    def grid_store_depth(self):
+        """Grid colour store entries: ``rows * 2**KW`` (address ``{slot, k}``)."""
+        return self.rows << self.kw
+
+    def derived(self):
+        """Every derived width and size as a plain dict (for the JSON beside the Verilog)."""
+        return {
+            "xw": self.xw, "yw": self.yw, "coord_width": self.coord_width,
+            "m_ray_tdata_width": self.coord_bytes_width,
+            "s_pix_tuser_width": self.coord_bytes_width,
+            "s_pix_tdata_width": 24, "m_fb_tdata_width": 24,
+            "m_fb_addr_width": self.addr_width,
+            "ngrid": self.ngrid, "kw": self.kw, "slot_width": self.sw,
+            "segment_length_width": self.nw,
+            "stat_count_width": self.count_width, "stat_cycles_width": self.cycle_width,
+            "line_buffer_depth": self.lb_depth, "line_buffer_width": 24,
+            "grid_store_depth": self.grid_store_depth, "grid_store_width": 24,
+            "eps_port": self.eps is None,
+        }
+
+    def as_dict(self):
+        """Generation parameters (not derived) as a plain dict."""
+        return {
+            "width": self.width, "height": self.height, "step": self.step,
+            "eps": self.eps, "fill": self.fill, "base": self.base,
+            "rows": self.rows, "pending": self.pending, "lanes": self.lanes,
+            "fill_fifo": self.fill_fifo,
+        }
