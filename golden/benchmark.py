@@ -1,0 +1,96 @@
+"""Throughput of the golden model on frames traced in advance (printed only).
+
+Run ``python -m golden.benchmark [--size 1024] [--repeat 5]`` (pin it to one
+core with ``taskset -c 0``). The frames are synthetic and deterministic:
+``smooth`` (a gradient with a few hard-edged discs and some fine noise,
+roughly the paper's "medium complexity" mix), and ``noise`` (uniform random
+colours, the worst case: every test fails and every pixel is traced).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from . import Params, interpolate
+
+__all__ = ["synthetic_frame", "measure", "main"]
+
+
+def synthetic_frame(kind: str, width: int, height: int, seed: int = 0) -> np.ndarray:
+    """A deterministic test frame of packed colours.
+
+    Parameters
+    ----------
+    kind : {'smooth', 'noise'}
+        The frame's content (see the module docstring).
+    width, height : int
+        Frame size.
+    seed : int
+        Seed of the random parts.
+
+    Returns
+    -------
+    numpy.ndarray of uint32, shape (height, width)
+    """
+    rng = np.random.default_rng(seed)
+    if kind == "noise":
+        return rng.integers(0, 1 << 24, size=(height, width), dtype=np.uint32)
+    if kind != "smooth":
+        raise ValueError(f"kind must be 'smooth' or 'noise', got {kind!r}")
+    yy, xx = np.mgrid[0:height, 0:width].astype(np.float64)
+    rgb = np.stack([255 * xx / max(1, width - 1), 255 * yy / max(1, height - 1),
+                    128 + 64 * np.sin(xx / 37.0) * np.cos(yy / 53.0)], axis=-1)
+    for _ in range(12):
+        cx, cy = rng.uniform(0, width), rng.uniform(0, height)
+        r = rng.uniform(0.03, 0.15) * min(width, height)
+        inside = (xx - cx) ** 2 + (yy - cy) ** 2 < r * r
+        rgb[inside] = rng.uniform(0, 255, size=3)
+    rgb += rng.normal(0.0, 0.7, size=rgb.shape)
+    rgb = np.clip(np.rint(rgb), 0, 255).astype(np.uint32)
+    return (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
+
+
+def measure(frame: np.ndarray, params: Params, repeat: int) -> tuple[float, float]:
+    """Best-of-``repeat`` throughput of :func:`golden.interpolate`.
+
+    The time is the process's CPU time (``time.process_time``), so other
+    processes sharing the core inflate it less than wall time.
+
+    Returns
+    -------
+    mpix_per_s, ray_fraction : float
+    """
+    best = float("inf")
+    result = None
+    for _ in range(repeat):
+        t0 = time.process_time()
+        result = interpolate(frame, params)
+        best = min(best, time.process_time() - t0)
+    return params.pixels / best / 1e6, result.accounting.ray_fraction
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Print Mpixel/s for several modes and settings."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--size", type=int, default=1024)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--modes", default="refine,fixed,variable")
+    args = ap.parse_args(argv)
+    n = args.size
+    frames = {k: synthetic_frame(k, n, n) for k in ("smooth", "noise")}
+    cases = [("smooth", 4, 8), ("smooth", 8, 8), ("smooth", 16, 16), ("noise", 8, 0), ("smooth", 8, 256)]
+    for mode in args.modes.split(","):
+        for kind, step, eps in cases:
+            for fill in ("average", "linear"):
+                p = Params(width=n, height=n, step=step, eps=eps, fill=fill, mode=mode)
+                rep = args.repeat if mode == "refine" else 1
+                mpix, frac = measure(frames[kind], p, rep)
+                print(f"{mode:8s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "
+                      f"{mpix:7.2f} Mpixel/s  rays {100 * frac:6.2f}%", flush=True)
+
+
+if __name__ == "__main__":
+    main()

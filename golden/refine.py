@@ -1,0 +1,184 @@
+"""The ``refine`` algorithm: the paper's hardware algorithm (Fig. 3-4).
+
+Per row (SPEC section 3)::
+
+    grid = [0, s, 2s, ..., k*s] (all k*s <= W-1), plus W-1 if not already there
+    trace every grid pixel
+    for each neighbouring pair (x0, x1) of grid:  process(x0, x1)
+
+    process(x0, x1):
+        if x1 - x0 <= 1:            return            # no interior, no test
+        if ok(c[x0], c[x1]):        fill x0 < x < x1 ; return
+        m = (x0 + x1) // 2
+        trace m
+        process(x0, m); process(m, x1)
+
+The recursion is run breadth first over the whole frame: level ``d`` holds
+every depth-``d`` segment of every row, tested together; the centre pixels
+of all failed segments of the level are traced in one callback call. So a
+frame costs at most ``1 + (s - 1).bit_length()`` trace calls. The segments of
+one level are disjoint and their interiors untraced, so no pixel is asked
+twice. The order of evaluation does not change the result (the recursion's
+branches touch disjoint pixels).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .assemble import assemble_result
+from .colour import _ok
+from .params import Params
+from .result import Accounting, Result
+from .trace_source import FrameSource, Trace
+from .trace_state import TraceState
+
+__all__ = ["grid_positions", "depth_levels", "run_refine", "refine_row"]
+
+
+def grid_positions(width: int, step: int) -> np.ndarray:
+    """The grid of one row: ``0, s, 2s, ...`` up to ``W - 1``, plus ``W - 1``.
+
+    Parameters
+    ----------
+    width : int
+        Row width ``W >= 1``.
+    step : int
+        Step ``s >= 1``.
+
+    Returns
+    -------
+    numpy.ndarray of int64
+        Increasing grid pixel positions; ``[0]`` when ``W = 1``.
+    """
+    if width < 1 or step < 1:
+        raise ValueError(f"width and step must be >= 1, got width={width}, step={step}")
+    grid = np.arange(0, width, step, dtype=np.int64)
+    if grid[-1] != width - 1:
+        grid = np.append(grid, np.int64(width - 1))
+    return grid
+
+
+def depth_levels(step: int) -> int:
+    """Number of depths at which a segment of a step-``s`` grid can be tested.
+
+    A depth-``d`` segment is at most ``ceil(s / 2**d)`` long and is tested
+    only if longer than 1, so depths ``0 .. (s-1).bit_length() - 1`` occur.
+
+    Parameters
+    ----------
+    step : int
+        Step ``s >= 1``.
+
+    Returns
+    -------
+    int
+        ``(s - 1).bit_length()`` (0 for ``s = 1``, 6 for ``s = 64``).
+    """
+    return (int(step) - 1).bit_length()
+
+
+def run_refine(trace: Trace, params: Params) -> Result:
+    """Run the ``refine`` algorithm on a whole frame.
+
+    Parameters
+    ----------
+    trace : Trace
+        The trace callback.
+    params : Params
+        Parameters (``params.mode`` is not consulted).
+
+    Returns
+    -------
+    Result
+        With ``depth_histogram`` and ``failed_depth_histogram`` set.
+    """
+    W, H, s, eps = params.width, params.height, params.step, params.eps
+    state = TraceState(trace, W, H)
+    colours = state.colours
+    grid = grid_positions(W, s)
+    state.request(np.repeat(np.arange(H, dtype=np.int64), grid.size), np.tile(grid, H))
+
+    levels = depth_levels(s)
+    ok_hist = [0] * levels
+    fail_hist = [0] * levels
+    ok_parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    # The segments of the current depth: row y, end pixels x0 < x1, all
+    # with an interior (x1 - x0 > 1); shorter ones are never tested.
+    inner = grid[1:] - grid[:-1] > 1
+    y = np.repeat(np.arange(H, dtype=np.int64), int(inner.sum()))
+    x0 = np.tile(grid[:-1][inner], H)
+    x1 = np.tile(grid[1:][inner], H)
+    depth = 0
+    while y.size:
+        if depth >= levels:  # pragma: no cover - excluded by depth_levels()
+            raise RuntimeError(f"internal error: segment tested at depth {depth} >= {levels}")
+        off = y * W
+        good = _ok(colours[off + x0], colours[off + x1], eps)
+        n_good = int(np.count_nonzero(good))
+        ok_hist[depth] = n_good
+        fail_hist[depth] = int(good.size - n_good)
+        if n_good:
+            ok_parts.append((off[good], x0[good], x1[good]))
+        if n_good == good.size:
+            break
+        bad = ~good
+        y, x0, x1 = y[bad], x0[bad], x1[bad]
+        mid = (x0 + x1) // 2
+        state.request(y, mid)
+        left = mid - x0 > 1
+        right = x1 - mid > 1
+        y = np.concatenate([y[left], y[right]])
+        x0, x1 = np.concatenate([x0[left], mid[right]]), np.concatenate([mid[left], x1[right]])
+        depth += 1
+
+    if ok_parts:
+        ok_off, ok_x0, ok_x1 = (np.concatenate(p) for p in zip(*ok_parts))
+    else:
+        ok_off = ok_x0 = ok_x1 = np.zeros(0, dtype=np.int64)
+    return assemble_result(
+        params,
+        state,
+        ok_off,
+        ok_x0,
+        ok_x1,
+        ok_segments=sum(ok_hist),
+        failed_tests=sum(fail_hist),
+        depth_histogram=tuple(ok_hist),
+        failed_depth_histogram=tuple(fail_hist),
+    )
+
+
+def refine_row(
+    colours_row: object, step: int, eps: int, fill: str
+) -> tuple[np.ndarray, np.ndarray, Accounting]:
+    """Run ``refine`` on one fully traced row.
+
+    The row is given in full, but only the pixels the algorithm traces are
+    read (through a :class:`~golden.trace_source.FrameSource`), so the result
+    is what the hardware must produce for that row.
+
+    Parameters
+    ----------
+    colours_row : array_like of int, shape (W,)
+        Packed colours of every pixel of the row, ``1 <= W <= 8192``.
+    step, eps : int
+        Step ``s`` (1..64) and tolerance (0..256).
+    fill : {'average', 'linear'}
+        The fill rule.
+
+    Returns
+    -------
+    row_out : numpy.ndarray of uint32, shape (W,)
+        The interpolated row.
+    traced_mask : numpy.ndarray of bool, shape (W,)
+        The pixels traced.
+    stats : Accounting
+        The row's accounting (``depth_histogram`` included).
+    """
+    row = np.asarray(colours_row)
+    if row.ndim != 1:
+        raise ValueError(f"colours_row must be 1-D, got shape {row.shape}")
+    params = Params(width=row.size, height=1, step=step, eps=eps, fill=fill, mode="refine")
+    result = run_refine(FrameSource(row[None, :]), params)
+    return result.frame[0], result.traced[0], result.accounting

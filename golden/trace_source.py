@@ -1,0 +1,209 @@
+"""The trace callback contract and a source answering from a traced frame.
+
+The model never traces by itself: it asks a *trace callback* for colours.
+
+``trace(xs, ys) -> colours``
+    ``xs``, ``ys`` are ``int64`` numpy arrays of equal shape (the model passes
+    1-D arrays) holding pixel coordinates, ``0 <= x < W``, ``0 <= y < H``;
+    the callback returns an integer array of the same shape with the packed
+    ``0xRRGGBB`` colour of each pixel. A pixel's colour depends only on the
+    scene and the pixel (SPEC section 5), so the model may ask in any order
+    and in batches of any size. The model asks for each pixel at most once,
+    never calls with an empty batch, and the union of all the pixels it asks
+    for is exactly the ray set of the algorithm.
+
+:class:`FrameSource` implements the callback from a frame traced in advance
+and enforces the at-most-once rule; :func:`call_trace` is how the model calls
+any callback (it validates the answer).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from .colour import MAX_COLOUR
+
+__all__ = ["Trace", "FrameSource", "DuplicateTraceError", "call_trace"]
+
+
+class Trace(Protocol):
+    """The trace callback: packed colours of the pixels ``(xs, ys)``."""
+
+    def __call__(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:  # pragma: no cover
+        """Return the ``0xRRGGBB`` colours of pixels ``(xs[k], ys[k])``."""
+        ...
+
+
+class DuplicateTraceError(RuntimeError):
+    """A pixel was requested from a :class:`FrameSource` more than once."""
+
+
+def call_trace(trace: Trace, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Call a trace callback and validate its answer.
+
+    Parameters
+    ----------
+    trace : Trace
+        The callback.
+    xs, ys : numpy.ndarray of int64
+        Pixel coordinates, equal shapes.
+
+    Returns
+    -------
+    numpy.ndarray of uint32
+        The colours, same shape as ``xs``.
+
+    Raises
+    ------
+    TypeError
+        If the callback returns a non-integer array.
+    ValueError
+        If the answer has the wrong shape or a colour outside 0..0xFFFFFF.
+    """
+    col = np.asarray(trace(xs, ys))
+    if col.shape != xs.shape:
+        raise ValueError(
+            f"trace callback returned shape {col.shape}, expected {xs.shape} "
+            f"(one colour per requested pixel)"
+        )
+    if col.dtype == np.bool_ or not np.issubdtype(col.dtype, np.integer):
+        raise TypeError(
+            f"trace callback must return packed colours of an integer dtype, got {col.dtype}"
+        )
+    if col.size and (int(col.min()) < 0 or int(col.max()) > MAX_COLOUR):
+        raise ValueError(
+            f"trace callback returned colours outside 0..0x{MAX_COLOUR:06X} "
+            f"(range {int(col.min())}..{int(col.max())})"
+        )
+    return col.astype(np.uint32, copy=False)
+
+
+class FrameSource:
+    """A trace callback answering from a frame traced in advance.
+
+    Parameters
+    ----------
+    frame : array_like of int, shape (H, W)
+        Packed ``0xRRGGBB`` colours of every pixel. Copied.
+
+    Attributes
+    ----------
+    calls : int
+        Number of calls made so far (an empty batch counts too).
+    pixels : int
+        Number of pixels requested so far (each at most once, so this is
+        also the number of distinct pixels requested).
+
+    Raises
+    ------
+    ValueError
+        If ``frame`` is not 2-D, is empty, is larger than 8192 x 8192, or
+        holds a value outside 0..0xFFFFFF.
+    TypeError
+        If ``frame`` is not of an integer dtype.
+
+    Notes
+    -----
+    A call requesting a pixel that an earlier call requested, or the same
+    pixel twice in one batch, raises :class:`DuplicateTraceError` and leaves
+    the source unchanged: the model must trace each pixel at most once.
+    """
+
+    def __init__(self, frame: object) -> None:
+        arr = np.asarray(frame)
+        if arr.ndim != 2 or arr.size == 0:
+            raise ValueError(f"frame must be a non-empty 2-D (H, W) array, got shape {arr.shape}")
+        if not (1 <= arr.shape[0] <= 8192 and 1 <= arr.shape[1] <= 8192):
+            raise ValueError(f"frame height and width must be in 1..8192, got shape {arr.shape}")
+        if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+            raise TypeError(f"frame must hold packed colours of an integer dtype, got {arr.dtype}")
+        if int(arr.min()) < 0 or int(arr.max()) > MAX_COLOUR:
+            raise ValueError(
+                f"frame colours must be in 0..0x{MAX_COLOUR:06X}, "
+                f"got range {int(arr.min())}..{int(arr.max())}"
+            )
+        self._frame = np.ascontiguousarray(arr, dtype=np.uint32).copy()
+        self._frame.setflags(write=False)
+        self.height, self.width = self._frame.shape
+        self._flat = self._frame.ravel()
+        self._requested = np.zeros(self._flat.size, dtype=bool)
+        self.calls = 0
+        self.pixels = 0
+
+    @property
+    def frame(self) -> np.ndarray:
+        """The frame answered from, read-only ``(H, W)`` ``uint32``."""
+        return self._frame
+
+    @property
+    def requested(self) -> np.ndarray:
+        """Mask of the pixels requested so far, a copy, ``(H, W)`` bool."""
+        return self._requested.reshape(self.height, self.width).copy()
+
+    def __call__(self, xs: object, ys: object) -> np.ndarray:
+        """Return the colours of pixels ``(xs[k], ys[k])``.
+
+        Parameters
+        ----------
+        xs, ys : array_like of int
+            Coordinates, equal shapes, ``0 <= x < W``, ``0 <= y < H``.
+
+        Returns
+        -------
+        numpy.ndarray of uint32
+            Packed colours, same shape as ``xs``.
+
+        Raises
+        ------
+        ValueError
+            On unequal shapes or a coordinate out of the frame.
+        TypeError
+            On non-integer coordinates.
+        DuplicateTraceError
+            If a pixel is requested a second time.
+        """
+        xs = np.asarray(xs)
+        ys = np.asarray(ys)
+        if xs.shape != ys.shape:
+            raise ValueError(f"xs and ys must have equal shapes, got {xs.shape} and {ys.shape}")
+        for name, arr in (("xs", xs), ("ys", ys)):
+            if arr.size and (arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer)):
+                raise TypeError(f"{name} must be of an integer dtype, got {arr.dtype}")
+        xs = xs.astype(np.int64, copy=False)
+        ys = ys.astype(np.int64, copy=False)
+        if xs.size:
+            if int(xs.min()) < 0 or int(xs.max()) >= self.width:
+                raise ValueError(f"xs must be in 0..{self.width - 1}, got range {int(xs.min())}..{int(xs.max())}")
+            if int(ys.min()) < 0 or int(ys.max()) >= self.height:
+                raise ValueError(f"ys must be in 0..{self.height - 1}, got range {int(ys.min())}..{int(ys.max())}")
+        flat = (ys * self.width + xs).ravel()
+        again = self._requested[flat]
+        if again.any():
+            k = int(np.flatnonzero(again)[0])
+            raise DuplicateTraceError(
+                f"pixel (x={int(xs.flat[k])}, y={int(ys.flat[k])}) requested again "
+                f"(each pixel may be traced at most once)"
+            )
+        if flat.size <= self._flat.size // 64:
+            twice = np.unique(flat).size != flat.size
+            if not twice:
+                self._requested[flat] = True
+        else:
+            # Large batch: none of it was requested before, so it adds
+            # exactly flat.size requested pixels unless one occurs twice.
+            self._requested[flat] = True
+            twice = int(np.count_nonzero(self._requested)) != self.pixels + flat.size
+            if twice:
+                self._requested[flat] = False
+        if twice:
+            values, counts = np.unique(flat, return_counts=True)
+            k = int(values[counts > 1][0])
+            raise DuplicateTraceError(
+                f"pixel (x={k % self.width}, y={k // self.width}) requested twice in one batch "
+                f"(each pixel may be traced at most once)"
+            )
+        self.calls += 1
+        self.pixels += int(flat.size)
+        return self._flat[flat].reshape(xs.shape)
