@@ -1,0 +1,214 @@
+"""Checks of what the unit did against the golden model (pure Python, no simulator).
+
+Every check returns a list of error strings (empty when all is well), so a
+test can report every discrepancy of a frame at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "FbBeat",
+    "golden_result",
+    "check_frame_buffer",
+    "check_rays",
+    "check_returns",
+    "check_stats",
+    "grid_of_row",
+    "segment_outcomes",
+]
+
+
+@dataclass(frozen=True)
+class FbBeat:
+    """One frame-buffer write as seen on ``m_fb``."""
+
+    data: int
+    addr: int
+    sof: int
+    eol: int
+
+
+def golden_result(frame: np.ndarray, step: int, eps: int, fill: str):
+    """The golden model's result for ``frame`` in ``refine`` mode.
+
+    Returns
+    -------
+    golden.Result
+        With ``.frame`` (H, W) uint32, ``.traced`` (H, W) bool and ``.accounting``.
+    """
+    import golden
+    height, width = frame.shape
+    params = golden.Params(width=width, height=height, step=step, eps=eps, fill=fill, mode="refine")
+    return golden.interpolate(frame, params)
+
+
+def check_frame_buffer(beats: list[FbBeat], expected: np.ndarray, base: int,
+                       limit: int = 10) -> list[str]:
+    """Frame-buffer writes: every pixel once, raster order, bit-exact, framing right.
+
+    Parameters
+    ----------
+    beats : list of FbBeat
+        The writes in the order they transferred.
+    expected : numpy.ndarray
+        (H, W) expected colours (the golden model's frame).
+    base : int
+        The base address.
+    limit : int
+        At most this many per-pixel errors are listed (the total is counted).
+
+    Returns
+    -------
+    list of str
+    """
+    height, width = expected.shape
+    errors = []
+    if len(beats) != width * height:
+        errors.append(f"{len(beats)} frame-buffer writes, expected W*H = {width * height}")
+    bad = 0
+    for i, beat in enumerate(beats[: width * height]):
+        y, x = divmod(i, width)
+        want = (int(expected[y, x]), base + i, int(i == 0), int(x == width - 1))
+        got = (beat.data, beat.addr, beat.sof, beat.eol)
+        if got != want:
+            bad += 1
+            if bad <= limit:
+                errors.append(
+                    f"write {i} (x={x}, y={y}): got data={got[0]:#08x} addr={got[1]} tuser={got[2]} "
+                    f"tlast={got[3]}, expected data={want[0]:#08x} addr={want[1]} tuser={want[2]} "
+                    f"tlast={want[3]}")
+    if bad > limit:
+        errors.append(f"... {bad} wrong writes in all")
+    return errors
+
+
+def check_rays(requests: list[tuple[int, int]], traced: np.ndarray) -> list[str]:
+    """The set of ray requests equals the model's traced pixels, each once.
+
+    Parameters
+    ----------
+    requests : list of (int, int)
+        ``(x, y)`` of every request, in the order made.
+    traced : numpy.ndarray
+        (H, W) bool, the golden model's traced mask.
+    """
+    errors = []
+    seen = set()
+    dup = [r for r in requests if r in seen or seen.add(r)]
+    if dup:
+        errors.append(f"{len(dup)} pixels requested more than once, e.g. {dup[:5]}")
+    want = {(int(x), int(y)) for y, x in zip(*np.nonzero(traced))}
+    missing = sorted(want - seen, key=lambda p: (p[1], p[0]))
+    extra = sorted(seen - want, key=lambda p: (p[1], p[0]))
+    if missing:
+        errors.append(f"{len(missing)} pixels the model traces were not requested, e.g. {missing[:8]}")
+    if extra:
+        errors.append(f"{len(extra)} pixels requested that the model does not trace, e.g. {extra[:8]}")
+    return errors
+
+
+def check_returns(returned: list[tuple[int, int, int]], requests: list[tuple[int, int]]) -> list[str]:
+    """The unit accepted every returned colour exactly once (and nothing else)."""
+    errors = []
+    got = [(x, y) for x, y, _ in returned]
+    if sorted(got) != sorted(requests):
+        errors.append(f"the unit accepted {len(got)} colours for {len(requests)} requests "
+                      f"(missing {sorted(set(requests) - set(got))[:5]}, "
+                      f"unrequested {sorted(set(got) - set(requests))[:5]})")
+    return errors
+
+
+def check_stats(stats: dict[str, int], accounting, measured_cycles: int | None = None,
+                cycle_slack: int = 2) -> tuple[list[str], list[str]]:
+    """Statistics ports against the model's counters.
+
+    Parameters
+    ----------
+    stats : dict
+        Port name (``stat_rays``, ...) to value.
+    accounting : mapping or object
+        The model's counters; ``stat_<name>`` is compared with ``<name>``.
+    measured_cycles : int or None
+        Cycles from the accepted ``start`` to ``done`` as the testbench counted
+        them; ``stat_cycles`` must be within ``cycle_slack`` of it.
+
+    Returns
+    -------
+    (list of str, list of str)
+        Errors, and the names of statistics ports that had nothing to compare with.
+    """
+    errors, unchecked = [], []
+    for port, value in sorted(stats.items()):
+        name = port[len("stat_"):]
+        if name == "cycles":
+            if measured_cycles is None:
+                unchecked.append(port)
+            elif abs(value - measured_cycles) > cycle_slack:
+                errors.append(f"{port} = {value}, the testbench counted {measured_cycles} cycles")
+            continue
+        if isinstance(accounting, dict):
+            want = accounting.get(name)
+        else:
+            want = getattr(accounting, name, None)
+        if want is None:
+            unchecked.append(port)
+            continue
+        if int(value) != int(want):
+            errors.append(f"{port} = {value}, the model counts {name} = {int(want)}")
+    return errors, unchecked
+
+
+def grid_of_row(width: int, step: int) -> list[int]:
+    """The grid pixels of a row (SPEC 3, refine): ``0, s, 2s, ...`` plus ``W-1``."""
+    grid = list(range(0, width, step))
+    if grid[-1] != width - 1:
+        grid.append(width - 1)
+    return grid
+
+
+def segment_outcomes(traced_row: np.ndarray, step: int) -> list[tuple[int, int, str, int]]:
+    """Classify each grid segment of a row by what was traced inside it.
+
+    The outcome follows from the traced pixels alone: the refine recursion
+    traces the centre of a segment exactly when its end pixels are not OK.
+
+    Parameters
+    ----------
+    traced_row : numpy.ndarray
+        (W,) bool, the pixels traced in the row.
+    step : int
+        The grid step.
+
+    Returns
+    -------
+    list of (x0, x1, outcome, depth)
+        ``outcome`` is ``"no_interior"`` (``x1 - x0 <= 1``), ``"ok_first"`` (OK
+        at the first test), ``"refined"`` (refined, the deepest split at
+        ``depth``), or ``"traced_fully"`` (every interior pixel traced).
+    """
+    width = len(traced_row)
+    grid = grid_of_row(width, step)
+    out = []
+
+    def depth_of(x0: int, x1: int) -> int:
+        if x1 - x0 <= 1:
+            return 0
+        m = (x0 + x1) // 2
+        if not traced_row[m]:
+            return 0
+        return 1 + max(depth_of(x0, m), depth_of(m, x1))
+
+    for x0, x1 in zip(grid[:-1], grid[1:]):
+        if x1 - x0 <= 1:
+            out.append((x0, x1, "no_interior", 0))
+        elif bool(np.all(traced_row[x0 + 1:x1])):
+            out.append((x0, x1, "traced_fully", depth_of(x0, x1)))
+        elif not traced_row[(x0 + x1) // 2]:
+            out.append((x0, x1, "ok_first", 0))
+        else:
+            out.append((x0, x1, "refined", depth_of(x0, x1)))
+    return out
