@@ -1,0 +1,3 @@
+"""Generators: Verilog emission (:mod:`gen.verilog`), resource and error reports."""
+
+__all__ = []

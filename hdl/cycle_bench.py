@@ -1,0 +1,84 @@
+"""Cycles per frame of the interpolation unit (Amaranth simulation).
+
+Run ``python -m hdl.cycle_bench [--scene cornell] [--sizes 64x64,256x16]
+[--latencies 0,16,128]``: for each frame size and fixed tracer latency, at
+``s = 5``, ``eps = 8``, one ray per clock and no frame-buffer back-pressure,
+prints the cycles from ``start`` to ``done``, the ratio to ``W*H`` and the
+ray count, and checks the frame against the golden model. Not a test: the
+numbers are measurements.
+"""
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+__all__ = ["scene_frame", "measure", "main"]
+
+
+def scene_frame(scene, width, height):
+    """A frame of ``scene`` traced by :mod:`tracer` (or ``"synthetic"``: a smooth
+    frame with hard edges, for when the tracer is not available)."""
+    if scene == "synthetic":
+        yy, xx = np.mgrid[0:height, 0:width]
+        r = (xx * 255 // max(1, width - 1)).astype(np.uint32)
+        g = np.where(((xx // 9) + (yy // 7)) % 2 == 0, 60, 190).astype(np.uint32)
+        b = ((yy * 255) // max(1, height - 1)).astype(np.uint32)
+        return (r << 16) | (g << 8) | b
+    import tracer
+    import tracer.scenes
+    return np.asarray(tracer.Tracer(tracer.scenes.build(scene), width, height).render(),
+                      dtype=np.uint32)
+
+
+def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="linear",
+            frame=None, **unit_kw):
+    """Simulate one frame; returns a dict of the measurement."""
+    import golden
+    from .top import InterpUnit
+    from .frame_sim import simulate_frame
+    if frame is None:
+        frame = scene_frame(scene, width, height)
+    unit = InterpUnit(width, height, step, eps, fill, **unit_kw)
+    run = simulate_frame(unit, frame, latency=latency, reorder=False)
+    ref = golden.interpolate(frame, golden.Params(width=width, height=height, step=step,
+                                                  eps=eps, fill=fill))
+    return {
+        "W": width, "H": height, "latency": latency, "cycles": run.stats["stat_cycles"],
+        "ratio": run.stats["stat_cycles"] / (width * height), "rays": run.stats["stat_rays"],
+        "exact": bool(np.array_equal(run.frame, ref.frame)
+                      and np.array_equal(run.traced, ref.traced)),
+        "rows": unit.params.rows, "pending": unit.params.pending, "lanes": unit.params.lanes,
+    }
+
+
+def main(argv=None):
+    """Command-line entry point."""
+    ap = argparse.ArgumentParser(prog="python -m hdl.cycle_bench", description=__doc__.split("\n")[0])
+    ap.add_argument("--scene", default="cornell")
+    ap.add_argument("--sizes", default="64x64,256x16")
+    ap.add_argument("--latencies", default="0,16,128")
+    ap.add_argument("--fill", default="linear", choices=("average", "linear"))
+    ap.add_argument("--pending", type=int, default=None)
+    ap.add_argument("--lanes", type=int, default=2)
+    a = ap.parse_args(argv)
+    print(f"scene={a.scene} s=5 eps=8 fill={a.fill} one ray/clock, no FB back-pressure")
+    print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} exact")
+    ok = True
+    for size in a.sizes.split(","):
+        w, h = (int(v) for v in size.split("x"))
+        frame = scene_frame(a.scene, w, h)
+        for lat in (int(v) for v in a.latencies.split(",")):
+            t = time.time()
+            r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame,
+                        pending=a.pending, lanes=a.lanes)
+            ok &= r["exact"]
+            print(f"{w:>5} {h:>4} {lat:>4} {r['cycles']:>8} {r['ratio']:>7.3f} {r['rays']:>6} "
+                  f"{r['rows']:>3} {r['pending']:>4} {r['exact']}  ({time.time() - t:.0f} s)",
+                  flush=True)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,76 @@
+"""ColourCompare against golden.colour.ok (Amaranth simulation)."""
+
+import random
+
+import numpy as np
+import pytest
+from amaranth.sim import Simulator
+
+import golden
+from hdl.colour_compare import ColourCompare
+
+
+def _vectors(rng, eps):
+    vs = []
+    for _ in range(150):
+        vs.append((rng.randrange(1 << 24), rng.randrange(1 << 24)))
+    # channel differences right at the tolerance, on every channel
+    for k in range(3):
+        for d in {0, 1, max(0, eps - 1), eps, min(255, eps + 1), 255}:
+            if d > 255:
+                continue
+            lo = rng.randrange(0, 256 - d)
+            a = rng.randrange(1 << 24)
+            a &= ~(0xFF << (8 * k))
+            b = a | ((lo + d) << (8 * k))
+            a |= lo << (8 * k)
+            vs.append((a, b))
+            vs.append((b, a))
+    vs += [(0, 0), (0xFFFFFF, 0), (0, 0xFFFFFF), (0x808080, 0x7F7F7F)]
+    return vs
+
+
+def _run(dut, vectors, eps_port_value=None):
+    got = []
+
+    async def bench(ctx):
+        if eps_port_value is not None:
+            ctx.set(dut.eps, eps_port_value)
+        for a, b in vectors:
+            ctx.set(dut.a, a)
+            ctx.set(dut.b, b)
+            got.append(ctx.get(dut.ok))
+
+    sim = Simulator(dut)
+    sim.add_testbench(bench)
+    sim.run()
+    return got
+
+
+@pytest.mark.parametrize("eps", [0, 1, 8, 100, 255, 256])
+def test_fixed_eps_matches_golden(eps):
+    rng = random.Random(eps)
+    vs = _vectors(rng, eps)
+    got = _run(ColourCompare(eps), vs)
+    want = [bool(golden.ok(a, b, eps)) for a, b in vs]
+    assert got == want
+
+
+@pytest.mark.parametrize("eps", [0, 1, 2, 8, 64, 255, 256])
+def test_eps_port_matches_golden(eps):
+    rng = random.Random(100 + eps)
+    vs = _vectors(rng, eps)
+    got = _run(ColourCompare(None), vs, eps)
+    want = [bool(golden.ok(a, b, eps)) for a, b in vs]
+    assert got == want
+
+
+def test_fixed_eps_has_no_port_and_port_variant_has_one():
+    assert "eps" not in ColourCompare(8).signature.members
+    assert len(ColourCompare(None).eps) == 9
+
+
+@pytest.mark.parametrize("bad", [-1, 257, 1000])
+def test_bad_eps_rejected(bad):
+    with pytest.raises(ValueError, match="eps"):
+        ColourCompare(bad)
