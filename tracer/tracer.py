@@ -275,6 +275,12 @@ class Tracer:
         return np.where((enter > 0.0) & (enter <= leave) & (start > 0.0), start, 0.0)
 
     def _radiance(self, xs, ys):
+        # NaN and infinity are legal intermediate values here: they are mapped to
+        # NAN_COLOUR and counted when encoded, so numpy need not warn about them.
+        with np.errstate(over="ignore", invalid="ignore"):
+            return self._radiance_unchecked(xs, ys)
+
+    def _radiance_unchecked(self, xs, ys):
         n = xs.size
         rad = np.zeros((n, 3))
         if n == 0:
