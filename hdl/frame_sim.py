@@ -13,6 +13,7 @@ import random
 from dataclasses import dataclass, field
 
 import numpy as np
+from amaranth import Module, ClockDomain
 from amaranth.sim import Simulator
 
 __all__ = ["FrameRun", "TracerModel", "simulate_frame", "StreamRuleError"]
@@ -85,7 +86,7 @@ class TracerModel:
 
 def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder=True,
                    seed=0, eps=None, max_cycles=None, stale=(), before_start=None,
-                   extra_starts=()):
+                   extra_starts=(), inject=()):
     """Simulate one frame and return a :class:`FrameRun`.
 
     Parameters
@@ -106,9 +107,12 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
     stale : iterable of (y, x)
         Returns injected before the frame that were never requested (error tests).
     before_start : callable or None
-        ``async f(ctx, dut)`` run before the ``start`` pulse (e.g. a partial frame and reset).
+        ``async f(ctx, dut, rst)`` run before the ``start`` pulse (e.g. a partial
+        frame and a reset); ``rst`` is the unit's synchronous reset signal.
     extra_starts : iterable of int
         Cycles (after start) at which ``start`` is pulsed again while busy.
+    inject : iterable of (int, int, int)
+        ``(cycle, y, x)``: a return nobody requested, offered from that cycle on.
     """
     p = unit.params
     H, W = p.height, p.width
@@ -122,13 +126,17 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
     out = np.zeros((H, W), dtype=np.uint32)
     res = {}
     extra = set(extra_starts)
+    injections = sorted(inject)
+    m = Module()
+    m.domains.sync = cd = ClockDomain("sync")
+    m.submodules.unit = unit
 
     async def bench(ctx):
         dut = unit
         if p.eps is None:
             ctx.set(dut.eps, eps)
         if before_start is not None:
-            await before_start(ctx, dut)
+            await before_start(ctx, dut, cd.rst)
         for (y, x) in stale:
             ctx.set(dut.s_pix_tvalid, 1)
             ctx.set(dut.s_pix_tuser, (y << xw) | x)
@@ -148,6 +156,9 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
         done_cycle = -1
         while cycle < limit:
             ctx.set(dut.start, 1 if cycle in extra else 0)
+            while injections and injections[0][0] <= cycle:
+                _, y, x = injections.pop(0)
+                tracer.queue.append((cycle, y, x))
             # ray requests
             rr = tracer.accept_ray()
             ctx.set(dut.m_ray_tready, rr)
@@ -172,7 +183,7 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
                 _, y, x = cur
                 ctx.set(dut.s_pix_tvalid, 1)
                 ctx.set(dut.s_pix_tuser, (y << xw) | x)
-                ctx.set(dut.s_pix_tdata, int(frame[y, x]))
+                ctx.set(dut.s_pix_tdata, int(frame[y, x]) if (y < H and x < W) else 0x5A5A5A)
                 if ctx.get(dut.s_pix_tready):
                     tracer.current = None
             else:
@@ -226,7 +237,7 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
                 "stat_errors", "error")},
         )
 
-    sim = Simulator(unit)
+    sim = Simulator(m)
     sim.add_clock(1e-8)
     sim.add_testbench(bench)
     sim.run()
