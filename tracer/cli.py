@@ -22,7 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["main", "build_parser", "parse_size", "error_metrics", "write_png",
+#: Largest channel error (levels of 255) shown at full brightness in error.png.
+ERROR_FULL_SCALE = 16.0
+
+__all__ = ["ERROR_FULL_SCALE", "main", "build_parser", "parse_size", "error_metrics", "write_png",
            "error_map_rgb"]
 
 
@@ -89,12 +92,12 @@ def error_metrics(reference: np.ndarray, image: np.ndarray) -> dict:
 
 def error_map_rgb(reference: np.ndarray, image: np.ndarray) -> np.ndarray:
     """Per-pixel largest channel error as an RGB image (``magma`` colour map,
-    black = exact, full scale = 64 or more levels off)."""
+    black = exact, full scale = :data:`ERROR_FULL_SCALE` or more levels off)."""
     from matplotlib import colormaps
     from golden.colour import unpack
 
     diff = np.abs(unpack(reference).astype(np.int32) - unpack(image).astype(np.int32))
-    level = np.clip(diff.max(axis=-1) / 64.0, 0.0, 1.0)
+    level = np.clip(diff.max(axis=-1) / ERROR_FULL_SCALE, 0.0, 1.0)
     rgb = colormaps["magma"](level)[..., :3]
     return (rgb * 255.0 + 0.5).astype(np.uint8)
 
@@ -211,7 +214,8 @@ def _render(args) -> int:
           f"{(t_interp - timed.seconds) * 1e3:.1f} ms ({interp_counters}); ratio "
           f"{t_interp / t_full:.3f} at ray fraction {result.accounting.ray_fraction:.3f}")
     print(f"wrote {', '.join(n for n in ('reference.png', 'interpolated.png', 'error.png', 'traced.png'))} "
-          f"to {args.out}/ (error.png: black = exact, bright = 64+ levels off)")
+          f"to {args.out}/ (error.png: black = exact, "
+          f"brightest = {ERROR_FULL_SCALE:.0f}+ levels off)")
     return 0
 
 

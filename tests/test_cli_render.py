@@ -1,0 +1,99 @@
+"""``python -m tracer render``: PNGs, printed figures, and refusal of bad arguments."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import golden
+from tracer import Tracer, scenes
+from tracer.cli import error_metrics, main, parse_size
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "tracer", *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_render_writes_pngs_matching_the_model(tmp_path):
+    out = tmp_path / "o"
+    rc = main(["render", "--scene", "gradient", "--size", "40x24", "--step", "4",
+               "--eps", "6", "--fill", "linear", "-o", str(out)])
+    assert rc == 0
+    ref = np.asarray(Image.open(out / "reference.png"))
+    interp = np.asarray(Image.open(out / "interpolated.png"))
+    traced = np.asarray(Image.open(out / "traced.png"))
+    err = np.asarray(Image.open(out / "error.png"))
+    assert ref.shape == interp.shape == err.shape == (24, 40, 3)
+    assert traced.shape == (24, 40)
+
+    # The PNGs hold what the tracer and the model compute, independently recomputed here.
+    frame = Tracer(scenes.build("gradient"), 40, 24).render()
+    res = golden.interpolate(frame, golden.Params(width=40, height=24, step=4, eps=6, fill="linear"))
+    def packed(img):
+        img = img.astype(np.uint32)
+        return (img[..., 0] << 16) | (img[..., 1] << 8) | img[..., 2]
+    assert np.array_equal(packed(ref), frame)
+    assert np.array_equal(packed(interp), res.frame)
+    assert np.array_equal(traced == 255, res.traced)
+    # Exact pixels are black in the error map, and only those.
+    exact = res.frame == frame
+    assert np.all(err[exact] == err[exact][0])
+    assert not np.any(np.all(err[~exact] == err[exact][0], axis=-1))
+
+
+def test_render_prints_accounting_and_error(tmp_path):
+    r = run_cli("render", "--scene", "thin", "--size", "32x16", "--step", "5", "--eps", "8",
+                "-o", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    for word in ("rays:", "ok segments", "PSNR", "largest channel error", "tracing wall time"):
+        assert word in r.stdout
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--size", "0x10"], "1..8192"),
+    (["--size", "9000x10"], "1..8192"),
+    (["--size", "12"], "WxH"),
+    (["--step", "65"], "1..64"),
+    (["--step", "0"], "1..64"),
+    (["--eps", "257"], "0..256"),
+    (["--eps", "-1"], "0..256"),
+    (["--fill", "cubic"], "average"),
+    (["--mode", "zigzag"], "refine"),
+    (["--scene", "nowhere"], "cornell"),
+])
+def test_bad_arguments_exit_nonzero_naming_the_range(tmp_path, args, needle):
+    r = run_cli("render", *args, "-o", str(tmp_path))
+    assert r.returncode != 0
+    assert needle in r.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def test_bad_mesh_file_is_a_clear_error(tmp_path):
+    bad = tmp_path / "broken.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
+    r = run_cli("render", "--mesh", str(bad), "--size", "8x8", "-o", str(tmp_path / "o"))
+    assert r.returncode != 0
+    assert "error:" in r.stderr and ("NaN" in r.stderr or "nan" in r.stderr)
+    assert not (tmp_path / "o").exists()
+
+
+def test_parse_size():
+    assert parse_size("512x256") == (512, 256)
+    assert parse_size("1X1") == (1, 1)
+
+
+def test_error_metrics_known_cases():
+    a = np.full((4, 4), 0x808080, dtype=np.uint32)
+    m = error_metrics(a, a)
+    assert m["psnr_db"] == float("inf") and m["max_channel_error"] == 0
+    b = a.copy()
+    b[0, 0] = 0x808080 + 0x10  # blue off by 16 in one of 16 pixels
+    m = error_metrics(a, b)
+    mse = 16 ** 2 / (16 * 3)
+    assert m["psnr_db"] == pytest.approx(10 * np.log10(255 ** 2 / mse))
+    assert m["max_channel_error"] == 16
+    assert m["share_over_1pct"] == pytest.approx(1 / 16)
+    assert m["share_over_25pct"] == 0.0
