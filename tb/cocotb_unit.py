@@ -18,6 +18,7 @@ import json
 import logging
 import os
 import random
+import warnings
 from pathlib import Path
 
 import cocotb
@@ -35,9 +36,14 @@ from tb.tracer_model import TracerModel, TracerTiming, pause_pattern
 
 __all__ = ["FrameBufferBus", "UnitEnv", "load_config", "now_cycle"]
 
+warnings.filterwarnings("ignore", category=DeprecationWarning, module=r"cocotbext\..*")
+
 PERIOD_NS = 10
+_DROP_01 = str.maketrans("", "", "01")
 OUTPUTS = ("busy", "done", "m_ray_tvalid", "m_ray_tdata", "s_pix_tready", "m_fb_tvalid",
            "m_fb_tdata", "m_fb_tuser", "m_fb_tlast", "m_fb_addr")
+EXTRA_OUTPUTS = ("error",)
+"""Outputs beyond SPEC 4 that are checked when present (``error``: a return was dropped)."""
 
 
 def now_cycle() -> int:
@@ -80,7 +86,7 @@ class UnitEnv:
         self.log = logging.getLogger("cocotb.tb")
         self.log.setLevel(logging.INFO)
         self.stat_ports = sorted(name for name in self._port_names() if name.startswith("stat_"))
-        self.outputs = [n for n in OUTPUTS if hasattr(dut, n)] + self.stat_ports
+        self.outputs = [n for n in OUTPUTS + EXTRA_OUTPUTS if hasattr(dut, n)] + self.stat_ports
         missing = [n for n in OUTPUTS if not hasattr(dut, n)]
         if missing:
             raise AssertionError(f"the unit lacks SPEC 4 ports {missing}")
@@ -149,33 +155,42 @@ class UnitEnv:
 
     def unresolved_outputs(self) -> list[str]:
         """Outputs that are X or Z right now."""
-        return [f"{n}={getattr(self.dut, n).value}" for n in self.outputs
-                if not getattr(self.dut, n).value.is_resolvable]
+        values = [(n, str(getattr(self.dut, n).value)) for n in self.outputs]
+        return [f"{n}={v}" for n, v in values if v.translate(_DROP_01)]
 
     async def _monitor(self):
         dut = self.dut
         clk = RisingEdge(dut.clk)
         counts = self.handshake_counts
+        watched = list(self.outputs) + ["m_fb_tready", "m_ray_tready", "s_pix_tvalid"]
+        handles = [getattr(dut, n) for n in watched]
+        index = {n: i for i, n in enumerate(watched)}
+        i_busy, i_done = index["busy"], index["done"]
+        i_fv, i_fr, i_rv, i_rr = (index[n] for n in ("m_fb_tvalid", "m_fb_tready", "m_ray_tvalid",
+                                                        "m_ray_tready"))
+        i_pv, i_pr = index["s_pix_tvalid"], index["s_pix_tready"]
+        fb_payload = [index[n] for n in ("m_fb_tdata", "m_fb_addr", "m_fb_tuser", "m_fb_tlast")]
+        i_ray = index["m_ray_tdata"]
+        rst = dut.rst
         while True:
             await clk
             self.cycle = now_cycle()
-            if self.in_reset or dut.rst.value != 0:
+            if self.in_reset or str(rst.value) != "0":
                 continue
-            bad = self.unresolved_outputs()
-            if bad:
-                self.errors.append(f"cycle {self.cycle}: outputs not 0/1 after reset: {bad}")
+            raw = [str(h.value) for h in handles]
+            if any(v.translate(_DROP_01) for v in raw):
+                bad = [f"{n}={v}" for n, v in zip(watched, raw) if v.translate(_DROP_01)]
+                self.errors.append(f"cycle {self.cycle}: signals not 0/1 after reset: {bad}")
                 continue
-            busy, done = int(dut.busy.value), int(dut.done.value)
-            fv, fr = int(dut.m_fb_tvalid.value), int(dut.m_fb_tready.value)
-            rv, rr = int(dut.m_ray_tvalid.value), int(dut.m_ray_tready.value)
-            pv, pr = int(dut.s_pix_tvalid.value), int(dut.s_pix_tready.value)
+            busy, done = raw[i_busy] == "1", raw[i_done] == "1"
+            fv, fr = raw[i_fv] == "1", raw[i_fr] == "1"
+            rv, rr = raw[i_rv] == "1", raw[i_rr] == "1"
             if busy:
                 counts["fb"][coverage.handshake_bin(fv, fr)] += 1
                 counts["ray"][coverage.handshake_bin(rv, rr)] += 1
-                counts["pix"][coverage.handshake_bin(pv, pr)] += 1
-            fb = (int(dut.m_fb_tdata.value), int(dut.m_fb_addr.value), int(dut.m_fb_tuser.value),
-                  int(dut.m_fb_tlast.value))
-            ray = int(dut.m_ray_tdata.value)
+                counts["pix"][coverage.handshake_bin(raw[i_pv] == "1", raw[i_pr] == "1")] += 1
+            fb = tuple(raw[i] for i in fb_payload)
+            ray = raw[i_ray]
             prev = self._prev
             if prev.get("fb_stall") and not (fv and fb == prev["fb"]):
                 self.errors.append(f"cycle {self.cycle}: m_fb dropped tvalid or changed its payload "
@@ -184,7 +199,7 @@ class UnitEnv:
                 self.errors.append(f"cycle {self.cycle}: m_ray dropped tvalid or changed its payload "
                                    "before the transfer")
             if (fv or rv) and not busy:
-                self.errors.append(f"cycle {self.cycle}: m_fb_tvalid={fv} m_ray_tvalid={rv} while idle")
+                self.errors.append(f"cycle {self.cycle}: m_fb_tvalid={fv:d} m_ray_tvalid={rv:d} while idle")
             if fv and fr:
                 self.fb_transfers += 1
                 self.last_fb_cycle = self.cycle
@@ -196,14 +211,16 @@ class UnitEnv:
                 self.done_cycles.append(self.cycle)
                 self.done_event.set()
             self._prev = {"fb_stall": fv and not fr, "fb": fb, "ray_stall": rv and not rr, "ray": ray,
-                          "done": done, "busy": busy}
+                          "done": done}
 
     def flush_coverage(self):
         """Move the per-cycle handshake counts into the coverage database."""
         for stream, bins in self.handshake_counts.items():
             for name, count in bins.items():
-                if count:
+                if count and name in coverage.STREAM_BINS[stream]:
                     coverage.sample_handshake(stream, name, count)
+                elif count:
+                    self.log.info("%s: %d cycles in state %s (no coverage bin)", stream, count, name)
                 bins[name] = 0
 
     def cycle_budget(self, rays: int) -> int:
@@ -292,6 +309,8 @@ class UnitEnv:
         measured = done_cycle - start_cycle
         stat_errors, unchecked = check_stats(stats, golden.accounting, measured)
         errors += stat_errors
+        if hasattr(dut, "error") and self.read("error"):
+            errors.append("the unit's sticky error output is set")
         if errors:
             raise AssertionError(f"{label}: {len(errors)} errors:\n  " + "\n  ".join(errors[:40]))
 
@@ -472,24 +491,32 @@ async def test_stress(dut, idle, backpressure):
     _record(cfg, f"stress_{idle}_{backpressure}", results)
 
 
-TIMINGS = [
-    {"latency": 0, "rate": "1"}, {"latency": 64, "rate": "1"}, {"latency": 256, "rate": "1"},
-    {"latency": 0, "rate": "1/2"}, {"latency": 64, "rate": "1/2"}, {"latency": 256, "rate": "1/2"},
-    {"latency": 0, "rate": "1/8"}, {"latency": 64, "rate": "1/8"}, {"latency": 256, "rate": "1/8"},
-    {"latency": "random", "rate": "1", "reorder": True},
-    {"latency": "random", "rate": "random", "reorder": True},
-]
+TIMINGS = {
+    "lat0_r1": {"latency": 0, "rate": "1"},
+    "lat64_r1": {"latency": 64, "rate": "1"},
+    "lat256_r1": {"latency": 256, "rate": "1"},
+    "lat0_r1-2": {"latency": 0, "rate": "1/2"},
+    "lat64_r1-2": {"latency": 64, "rate": "1/2"},
+    "lat256_r1-2": {"latency": 256, "rate": "1/2"},
+    "lat0_r1-8": {"latency": 0, "rate": "1/8"},
+    "lat64_r1-8": {"latency": 64, "rate": "1/8"},
+    "lat256_r1-8": {"latency": 256, "rate": "1/8"},
+    "random_r1_reorder": {"latency": "random", "rate": "1", "reorder": True},
+    "random_rrandom_reorder": {"latency": "random", "rate": "random", "reorder": True},
+    "lat0_r1_reorder": {"latency": 0, "rate": "1", "reorder": True},
+}
+"""Tracer timings of :func:`test_tracer_timing` by name (rate ``1-2`` is 1/2)."""
 
 
 @cocotb.test()
-@cocotb.parametrize(timing=TIMINGS)
+@cocotb.parametrize(timing=list(TIMINGS))
 async def test_tracer_timing(dut, timing):
     """Tracer latency 0, 64, 256 and random, rate 1, 1/2, 1/8 and random, with reordering."""
     cfg = _cfg()
+    name, timing = timing, TIMINGS[timing]
     env = await _env(dut, timing=timing)
     source, frame = _frames(cfg)[0]
     eps = _eps_values(cfg)[len(_eps_values(cfg)) // 2]
     result = await env.run_frame(frame, eps, label=f"timing {timing} {source}")
     result["timing"] = timing
-    _record(cfg, "timing_" + "_".join(f"{k}{v}" for k, v in sorted(timing.items())).replace("/", "-"),
-            [result])
+    _record(cfg, f"timing_{name}", [result])

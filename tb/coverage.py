@@ -9,7 +9,9 @@ Cover points (all under ``interpix``):
   ``traced_fully`` (every interior pixel traced);
 - ``backpressure.fb``, ``backpressure.ray``, ``backpressure.pix``: the
   handshake state of each stream, sampled every cycle while busy:
-  ``transfer``, ``stall`` (valid, not ready), ``idle_ready``, ``idle``;
+  ``transfer``, ``stall`` (valid, not ready), ``idle_ready``, ``idle``
+  (on ``s_pix`` only ``transfer`` and ``idle_ready``: the unit never refuses
+  a colour, see :data:`STREAM_BINS`);
 - ``row.last_segment``: per frame, whether the last grid segment of a row is
   ``full`` (``(W-1) % s == 0``) or ``short``; ``s >= W`` is ``short`` too
   unless ``W - 1`` equals ``s``.
@@ -29,6 +31,7 @@ from cocotb_coverage.coverage import CoverPoint, coverage_db
 __all__ = [
     "OUTCOME_BINS",
     "HANDSHAKE_BINS",
+    "STREAM_BINS",
     "LAST_SEGMENT_BINS",
     "outcome_bin",
     "handshake_bin",
@@ -45,6 +48,10 @@ OUTCOME_BINS = ["no_interior", "ok_first", "refined_1", "refined_2", "refined_3p
 HANDSHAKE_BINS = ["transfer", "stall", "idle_ready", "idle"]
 LAST_SEGMENT_BINS = ["full", "short"]
 STREAMS = ("fb", "ray", "pix")
+STREAM_BINS = {"fb": HANDSHAKE_BINS, "ray": HANDSHAKE_BINS, "pix": ["transfer", "idle_ready"]}
+"""Bins per stream. The unit never refuses a return (``s_pix_tready`` is always
+high by design, see ``gen.verilog`` info notes), so on ``s_pix`` only the
+tracer's side varies: a colour transfers, or the tracer has none to offer."""
 
 
 def outcome_bin(outcome: str, depth: int) -> str:
@@ -68,7 +75,7 @@ def _segment(outcome, depth):
 
 
 def _make_handshake_point(stream: str):
-    @CoverPoint(f"interpix.backpressure.{stream}", xf=lambda state: state, bins=HANDSHAKE_BINS)
+    @CoverPoint(f"interpix.backpressure.{stream}", xf=lambda state: state, bins=STREAM_BINS[stream])
     def _sample(state):
         pass
     return _sample
@@ -139,7 +146,7 @@ def missing_bins(hits: dict[str, dict[str, int]]) -> list[str]:
     expected = {"interpix.segment.outcome": OUTCOME_BINS,
                 "interpix.row.last_segment": LAST_SEGMENT_BINS}
     for stream in STREAMS:
-        expected[f"interpix.backpressure.{stream}"] = HANDSHAKE_BINS
+        expected[f"interpix.backpressure.{stream}"] = STREAM_BINS[stream]
     missing = []
     for point, bins in expected.items():
         for name in bins:

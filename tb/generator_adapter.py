@@ -1,35 +1,43 @@
 """Adapter between :class:`tb.runner.UnitConfig` and :func:`gen.verilog.generate`.
 
-The only place that knows how the generator wants its parameters and what its
-info dictionary calls the derived widths.
+The only place that knows how the generator takes its parameters (a dict of
+:class:`hdl.params.UnitParams` fields) and how its info dictionary names the
+derived widths (``info["derived"]["xw"]`` ...) and the top module (``info["top"]``).
 """
 
 from __future__ import annotations
 
+import math
+
 __all__ = ["make_params", "generate", "normalise_info"]
 
 
-def make_params(config):
+def make_params(config) -> dict:
     """Parameters for :func:`gen.verilog.generate` from a ``UnitConfig``."""
-    params = {"width": config.width, "height": config.height, "step": config.step,
-              "eps": config.eps, "fill": config.fill, "base": config.base, **dict(config.extra)}
-    try:
-        from hdl.params import UnitParams
-    except ImportError:  # pragma: no cover - the generator takes a dict then
-        return params
-    return UnitParams(**params)
+    return {"width": config.width, "height": config.height, "step": config.step,
+            "eps": config.eps, "fill": config.fill, "base": config.base, **dict(config.extra)}
 
 
 def normalise_info(config, info: dict) -> dict:
-    """The generator's info with the keys the testbench reads, checked against SPEC 4."""
-    import math
-    xw = max(1, math.ceil(math.log2(config.width)))
-    yw = max(1, math.ceil(math.log2(config.height)))
+    """The generator's info plus the keys the testbench reads, checked against SPEC 4.
+
+    Adds ``XW``, ``YW`` (coordinate fields) and ``top`` (module name) at the
+    top level.
+
+    Raises
+    ------
+    ValueError
+        The generator's widths disagree with SPEC 4 for this frame size.
+    """
+    xw = max(1, math.ceil(math.log2(config.width))) if config.width > 1 else 1
+    yw = max(1, math.ceil(math.log2(config.height))) if config.height > 1 else 1
     out = dict(info)
-    out.setdefault("XW", out.get("xw", xw))
-    out.setdefault("YW", out.get("yw", yw))
-    if out["XW"] != xw or out["YW"] != yw:
-        raise ValueError(f"generator reports XW={out['XW']}, YW={out['YW']}; SPEC 4 gives {xw}, {yw}")
+    derived = dict(info.get("derived", {}))
+    out["XW"] = int(derived.get("xw", info.get("xw", xw)))
+    out["YW"] = int(derived.get("yw", info.get("yw", yw)))
+    if (out["XW"], out["YW"]) != (xw, yw):
+        raise ValueError(f"generator reports XW={out['XW']}, YW={out['YW']} for "
+                         f"{config.width}x{config.height}; SPEC 4 gives XW={xw}, YW={yw}")
     return out
 
 

@@ -262,12 +262,6 @@ def find_toplevel(verilog_text: str) -> str:
     return modules[-1].lstrip("\\")
 
 
-def _generator_params(config: UnitConfig):
-    """Translate a :class:`UnitConfig` into what :func:`gen.verilog.generate` takes."""
-    from tb import generator_adapter
-    return generator_adapter.make_params(config)
-
-
 def emit_unit(config: UnitConfig) -> tuple[str, dict]:
     """Generate the unit's Verilog for one parameter set.
 
@@ -337,7 +331,7 @@ def build_unit(config: UnitConfig, sim: str = "icarus", *, waves: bool | None = 
     build_dir.mkdir(parents=True, exist_ok=True)
 
     text, info = emit_unit(config)
-    toplevel = find_toplevel(text)
+    toplevel = info.get("top") or find_toplevel(text)
     if sim == "icarus":
         text = fix_icarus_time_zero(text)
     verilog = build_dir / f"{toplevel}.v"

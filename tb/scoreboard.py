@@ -17,6 +17,7 @@ __all__ = [
     "check_rays",
     "check_returns",
     "check_stats",
+    "ZERO_STATS",
     "grid_of_row",
     "segment_outcomes",
 ]
@@ -122,6 +123,10 @@ def check_returns(returned: list[tuple[int, int, int]], requests: list[tuple[int
     return errors
 
 
+ZERO_STATS = ("stat_errors",)
+"""Statistics ports that must read 0 after a correct frame (``stat_errors``: dropped returns)."""
+
+
 def check_stats(stats: dict[str, int], accounting, measured_cycles: int | None = None,
                 cycle_slack: int = 2) -> tuple[list[str], list[str]]:
     """Statistics ports against the model's counters.
@@ -135,6 +140,7 @@ def check_stats(stats: dict[str, int], accounting, measured_cycles: int | None =
     measured_cycles : int or None
         Cycles from the accepted ``start`` to ``done`` as the testbench counted
         them; ``stat_cycles`` must be within ``cycle_slack`` of it.
+        Ports in :data:`ZERO_STATS` must be 0.
 
     Returns
     -------
@@ -144,6 +150,10 @@ def check_stats(stats: dict[str, int], accounting, measured_cycles: int | None =
     errors, unchecked = [], []
     for port, value in sorted(stats.items()):
         name = port[len("stat_"):]
+        if port in ZERO_STATS:
+            if value != 0:
+                errors.append(f"{port} = {value}, expected 0")
+            continue
         if name == "cycles":
             if measured_cycles is None:
                 unchecked.append(port)

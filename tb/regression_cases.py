@@ -1,0 +1,122 @@
+"""The parameter sets and scenarios of the co-simulation regression (``make sim``).
+
+Each :class:`Case` is one generated unit (its own Verilog and build folder per
+simulator), the frames it is fed, the ``eps`` values, and the cocotb tests to
+run on it. :data:`DEFAULT_CASES` is the default regression (at most 10
+minutes on 2 cores); :data:`LONG_CASES` are added with ``SIM_LONG=1``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+from tb.runner import SIMULATORS, UnitConfig
+
+__all__ = ["Case", "ALL_TESTS", "DEFAULT_CASES", "LONG_CASES", "selected_cases", "selected_sim",
+           "long_enabled"]
+
+ALL_TESTS = ("test_outputs_defined", "test_frames", "test_back_to_back", "test_start_while_busy",
+             "test_reset_mid_frame", "test_stress", "test_tracer_timing")
+"""Every cocotb test of :mod:`tb.cocotb_unit`."""
+
+BASIC = ("test_outputs_defined", "test_frames", "test_back_to_back")
+
+
+@dataclass(frozen=True)
+class Case:
+    """One regression case.
+
+    Parameters
+    ----------
+    name : str
+        Identifier (pytest id).
+    unit : UnitConfig
+        Generation parameters.
+    frames : tuple of str
+        Frame sources: scene names (traced in advance) or ``"random"``.
+    eps_values : tuple of int
+        Tolerances to run when the unit has an ``eps`` port (ignored when fixed).
+    tests : tuple of str
+        cocotb tests to run.
+    seed : int
+        Random seed.
+    """
+
+    name: str
+    unit: UnitConfig
+    frames: tuple = ("random",)
+    eps_values: tuple = (16,)
+    tests: tuple = BASIC
+    seed: int = 1
+    timing: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        unknown = [t for t in self.tests if t not in ALL_TESTS]
+        if unknown:
+            raise ValueError(f"tests {unknown} are not cocotb tests of tb.cocotb_unit {ALL_TESTS}")
+
+
+DEFAULT_CASES = (
+    # The default scene with an eps port: eps 0, 1, 255, 256 and a middle value, every test.
+    Case("cornell_w24_s4_epsport", UnitConfig(24, 8, 4, None, "average"),
+         frames=("cornell", "spheres", "thin", "random"), eps_values=(0, 1, 16, 255, 256),
+         tests=ALL_TESTS),
+    # Linear fill, s = 5 with (W-1) % s == 0 (a full last segment), fixed eps.
+    Case("spheres_w21_s5_eps16_linear", UnitConfig(21, 6, 5, 16, "linear"),
+         frames=("spheres", "random"),
+         tests=BASIC + ("test_stress", "test_reset_mid_frame")),
+    # s = 2: one interior pixel per segment, a last segment without interior.
+    Case("thin_w16_s2_eps8", UnitConfig(16, 6, 2, 8, "average"), frames=("thin", "random"),
+         tests=BASIC + ("test_start_while_busy",)),
+    # s = 1: every pixel traced.
+    Case("cornell_w8_s1_eps16", UnitConfig(8, 4, 1, 16, "average"), frames=("cornell", "random")),
+    # s >= W: the grid is the two end pixels of a row.
+    Case("random_w7_s8_epsport_linear", UnitConfig(7, 5, 8, None, "linear"),
+         frames=("random", "thin"), eps_values=(0, 1, 255, 256), tests=BASIC + ("test_stress",)),
+    # s = W - 1 exactly, a 1-pixel-high frame.
+    Case("random_w9_h1_s8_eps255", UnitConfig(9, 1, 8, 255, "average"), frames=("random",)),
+    # s = 16: refinement three and more levels deep; fixed eps at the two extremes.
+    Case("thin_w33_s16_epsport_linear", UnitConfig(33, 6, 16, None, "linear"),
+         frames=("thin", "random", "spheres"), eps_values=(1, 8, 64), tests=BASIC,
+),
+    Case("spheres_w20_s4_eps0", UnitConfig(20, 4, 4, 0, "average"), frames=("spheres",)),
+    Case("spheres_w20_s4_eps256", UnitConfig(20, 4, 4, 256, "linear"), frames=("spheres",)),
+    # A frame-buffer base address.
+    Case("random_w12_s3_eps32_base", UnitConfig(12, 5, 3, 32, "average", base=1000),
+         frames=("random",), tests=("test_frames",)),
+)
+"""The default regression."""
+
+LONG_CASES = (
+    Case("cornell_w320_h240_s4_eps16", UnitConfig(320, 240, 4, 16, "average"),
+         frames=("cornell",), tests=("test_outputs_defined", "test_frames"),
+),
+    Case("spheres_w320_h240_s8_epsport_linear", UnitConfig(320, 240, 8, None, "linear"),
+         frames=("spheres",), eps_values=(8,), tests=("test_frames",)),
+)
+"""Bigger frames, added by ``SIM_LONG=1``."""
+
+
+def long_enabled() -> bool:
+    """True when ``SIM_LONG`` asks for the bigger frames."""
+    return os.environ.get("SIM_LONG", "0").strip().lower() not in ("", "0", "no", "false", "off")
+
+
+def selected_sim() -> str:
+    """The simulator of this run: ``SIM`` (``icarus`` by default, or ``verilator``).
+
+    Raises
+    ------
+    ValueError
+        ``SIM`` names another simulator.
+    """
+    sim = os.environ.get("SIM", "").strip().lower() or "icarus"
+    if sim not in SIMULATORS:
+        raise ValueError(f"SIM = {sim!r} is not one of {SIMULATORS}")
+    return sim
+
+
+def selected_cases() -> list[Case]:
+    """The cases of this run (:data:`DEFAULT_CASES`, plus :data:`LONG_CASES` with ``SIM_LONG=1``)."""
+    return list(DEFAULT_CASES) + (list(LONG_CASES) if long_enabled() else [])
