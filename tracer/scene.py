@@ -21,12 +21,12 @@ MAX_LIGHTS = 256
 DEGENERATE_SINE = 1e-12
 
 
-def _describe_bad_rows(name, bad, values):
+def _describe_bad_rows(name, one, bad, values):
     idx = np.flatnonzero(bad)
     first = int(idx[0])
     return (
         f"{idx.size} of {len(values)} {name} are NaN or infinite "
-        f"(first: {name[:-1]} {first} = {values[first].tolist()})"
+        f"(first: {one} {first} = {values[first].tolist()})"
     )
 
 
@@ -105,7 +105,7 @@ class Scene:
         faces = faces.astype(np.int64)
         bad = ~np.all(np.isfinite(verts), axis=1)
         if np.any(bad):
-            raise SceneError(_describe_bad_rows("vertices", bad, verts))
+            raise SceneError(_describe_bad_rows("vertices", "vertex", bad, verts))
         if faces.min() < 0 or faces.max() >= len(verts):
             raise SceneError(
                 f"face vertex indices must be in 0..{len(verts) - 1}, "
@@ -151,7 +151,7 @@ class Scene:
                 )
             badn = ~np.all(np.isfinite(normals), axis=1)
             if np.any(badn):
-                raise SceneError(_describe_bad_rows("vertex_normals", badn, normals))
+                raise SceneError(_describe_bad_rows("vertex_normals", "vertex normal", badn, normals))
             normals.setflags(write=False)
 
         tri = verts[faces]

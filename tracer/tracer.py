@@ -115,14 +115,16 @@ class Tracer:
         rel = tri - centroid[:, None, :]
         self._extent = np.sqrt(np.max(np.sum(rel * rel, axis=2), axis=1))
         self._fn = scene.face_normals
-        used = vq[np.unique(scene.faces[live].reshape(-1))]
+        # Embree gets only the vertices the live triangles use, renumbered.
+        used_ids, local = np.unique(scene.faces[live].reshape(-1), return_inverse=True)
+        used = vq[used_ids]
         self._box_min = used.min(axis=0)
         self._box_max = used.max(axis=0)
         self._embree = rtcore_scene.EmbreeScene()
         self._embree_mesh = TriangleMesh(
             self._embree,
-            np.ascontiguousarray(vq, dtype=np.float32),
-            np.ascontiguousarray(scene.faces[live], dtype=np.int32),
+            np.ascontiguousarray(used, dtype=np.float32),
+            np.ascontiguousarray(local.reshape(-1, 3), dtype=np.int32),
         )
 
         # Materials as arrays indexed by material id.
