@@ -408,14 +408,24 @@ class Tracer:
         if pending:
             groups.append(pending)
 
+        # Structure-of-arrays copies: contiguous per-component rows are much
+        # faster than strided columns in the per-light loop below.
+        ox, oy, oz = (np.ascontiguousarray(c) for c in origin.T)
+        gx, gy, gz = (np.ascontiguousarray(c) for c in ngr.T)
+        sx, sy, sz = (np.ascontiguousarray(c) for c in nsr.T)
         for group in groups:
             cands = []
             for pos, power, ref in group:
-                to_light = pos - origin
-                ldir, dist = _normalize(to_light)
-                cs = _dot(nsr, ldir)
-                cand = np.flatnonzero((_dot(ngr, ldir) > 0.0) & (cs > 0.0) & (dist > 0.0))
-                cands.append((cand, ldir[cand], dist[cand], cs[cand], power, ref))
+                lx, ly, lz = pos[0] - ox, pos[1] - oy, pos[2] - oz
+                dist = np.sqrt(lx * lx + ly * ly + lz * lz)
+                ok = dist > 0.0
+                safe = np.where(ok, dist, 1.0)
+                lx, ly, lz = lx / safe, ly / safe, lz / safe
+                cs = sx * lx + sy * ly + sz * lz
+                ok &= (gx * lx + gy * ly + gz * lz > 0.0) & (cs > 0.0)
+                cand = np.flatnonzero(ok)
+                ldir = np.stack([lx[cand], ly[cand], lz[cand]], axis=1)
+                cands.append((cand, ldir, dist[cand], cs[cand], power, ref))
             total = sum(c[0].size for c in cands)
             if total == 0:
                 continue
