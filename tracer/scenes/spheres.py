@@ -3,7 +3,7 @@
 A fine checkerboard (cell 0.5 units by default) runs to the horizon, so far
 cells shrink below a pixel and alias; two mirror spheres reflect it and each
 other (several bounces), two glossy diffuse spheres add Blinn-Phong
-highlights, and two point lights without falloff cast hard shadows. The
+highlights, and two point lights without falloff (the main one low on the right) cast hard shadows to the left. The
 checker colour is computed per hit from the hit position (a texture).
 """
 
@@ -55,7 +55,7 @@ def build_spheres(checker_size=0.5, subdivisions=4, plane_extent=200.0):
     b.sphere((2.6, 0.9, 3.2), 0.9, mirror, subdivisions)
     b.sphere((-3.2, 0.6, -0.6), 0.6, yellow, subdivisions)
     lights = [
-        PointLight(position=(5.0, 8.0, -6.0), colour=(1.0, 0.97, 0.9), intensity=0.85),
+        PointLight(position=(7.0, 6.0, 2.0), colour=(1.0, 0.97, 0.9), intensity=0.85),
         PointLight(position=(-7.0, 5.0, -2.0), colour=(0.8, 0.85, 1.0), intensity=0.3),
     ]
     camera = Camera(position=(0.0, 2.2, -8.0), look_at=(0.0, 0.7, 0.5), fov_deg=40.0)
