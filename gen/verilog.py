@@ -6,8 +6,9 @@ Usage::
         --fill average|linear [--base B] [--rows R] [--pending P] [--lanes L] \\
         [--fill-fifo D] -o build/interp_unit.v
 
-writes ``build/interp_unit.v`` and ``build/interp_unit.json`` (the parameters,
-every derived width and the port list). The same arguments give the same
+writes ``build/interp_unit.v``, ``build/interp_unit.json`` (the parameters,
+every derived width and the port list) and ``build/interp_unit.vlt`` (the
+Verilator waivers for Amaranth's unread internal nets). The same arguments give the same
 bytes (source locations are not emitted). Bad parameters exit with status 2
 and a message naming the parameter and its allowed range.
 """
@@ -18,10 +19,105 @@ import os
 import re
 import sys
 
-__all__ = ["generate", "port_list", "main", "TOP_NAME"]
+__all__ = ["generate", "port_list", "lint_waivers", "normalise_rtlil", "main", "TOP_NAME"]
 
 #: Module name of the emitted top level.
 TOP_NAME = "interp_unit"
+
+
+def _const_bits(c):
+    m = re.fullmatch(r"(\d+)'([01xz]+)", c)
+    return m
+def _extend(spec, have, want, signed):
+    k = want - have
+    if k <= 0:
+        return spec
+    if not signed:
+        return "{ %d'%s %s }" % (k, "0" * k, spec)
+    m = _const_bits(spec)
+    if m:
+        bits = m.group(2)
+        return "%d'%s" % (want, bits[0] * k + bits)
+    if re.fullmatch(r"[\\$][^\s\[\]{}]+", spec):
+        msb = f"{spec} [{have - 1}]"
+        return "{ " + " ".join([msb] * k) + " " + spec + " }"
+    return None
+ARITH = {"$add", "$sub", "$mul", "$and", "$or", "$xor", "$xnor"}
+LOGIC = {"$logic_not"}
+CMP = {"$eq", "$ne", "$lt", "$le", "$gt", "$ge"}
+UNARY = {"$not", "$neg", "$shl", "$shr"}
+def normalise_rtlil(text):
+    """Give every binary/compare cell of an RTLIL text operands as wide as it computes.
+
+    Yosys' Verilog backend prints an ``$add`` with a 2-bit ``B`` and a 14-bit
+    ``Y`` as ``a + b``, which Verilator's ``-Wall`` flags (WIDTH). Zero- (or
+    sign-) extending the operands in the netlist first changes no value and
+    makes every expression width-exact; a ``$logic_not`` of a vector becomes
+    ``x == 0`` so it is not printed as a multi-bit ``!x``.
+    """
+    out = []
+    lines = text.split("\n")
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        m = re.match(r"^(\s*)cell (\$\w+) (\S+)$", line)
+        if m and m.group(2) in LOGIC:
+            j = i
+            while lines[j].strip() != "end":
+                j += 1
+            block = lines[i:j + 1]
+            aw = int(next(re.match(r"^\s*parameter \\A_WIDTH (\d+)$", b).group(1)
+                          for b in block if re.match(r"^\s*parameter \\A_WIDTH ", b)))
+            if aw > 1:   # !x on a vector -> x == 0
+                ind = m.group(1)
+                out.append(f"{ind}cell $eq {m.group(3)}")
+                out.append(f"{ind}  parameter \\B_SIGNED 0")
+                out.append(f"{ind}  parameter \\B_WIDTH {aw}")
+                out.append(f"{ind}  connect \\B {aw}'" + "0" * aw)
+                out.extend(block[1:])
+            else:
+                out.extend(block)
+            i = j + 1
+            continue
+        if not m or m.group(2) not in ARITH | CMP | UNARY:
+            out.append(line); i += 1; continue
+        j = i
+        while lines[j].strip() != "end":
+            j += 1
+        block = lines[i:j + 1]
+        kind = m.group(2)
+        par = {}
+        con = {}
+        for b in block:
+            pm = re.match(r"^\s*parameter \\(\w+) (\S+)$", b)
+            if pm: par[pm.group(1)] = int(pm.group(2))
+            cm = re.match(r"^\s*connect \\([ABY]) (.+)$", b)
+            if cm: con[cm.group(1)] = cm.group(2)
+        aw, yw = par["A_WIDTH"], par["Y_WIDTH"]
+        bw = par.get("B_WIDTH")
+        sa, sb = par.get("A_SIGNED", 0), par.get("B_SIGNED", 0)
+        if kind in ARITH:
+            ta, tb = max(aw, yw), max(bw, yw)
+        elif kind in CMP:
+            ta = tb = max(aw, bw)
+        else:
+            ta, tb = max(aw, yw), bw
+        na = _extend(con["A"], aw, ta, sa)
+        nb = _extend(con["B"], bw, tb, sb) if bw is not None else con.get("B")
+        if na is None or nb is None:
+            out.extend(block); i = j + 1; continue
+        for b in block:
+            if re.match(r"^\s*parameter \\A_WIDTH ", b):
+                b = re.sub(r"\d+$", str(ta), b)
+            elif re.match(r"^\s*parameter \\B_WIDTH ", b) and bw is not None:
+                b = re.sub(r"\d+$", str(tb), b)
+            elif re.match(r"^\s*connect \\A ", b):
+                b = re.sub(r"connect \\A .*$", lambda _: "connect \\A " + na, b)
+            elif re.match(r"^\s*connect \\B ", b) and bw is not None:
+                b = re.sub(r"connect \\B .*$", lambda _: "connect \\B " + nb, b)
+            out.append(b)
+        i = j + 1
+    return "\n".join(out)
 
 
 def _params(params):
@@ -42,6 +138,33 @@ def port_list(verilog_text, module=TOP_NAME):
     return ports
 
 
+def lint_waivers(verilog_text, module=TOP_NAME):
+    """Verilator configuration waiving UNUSEDSIGNAL on Amaranth's internal nets only.
+
+    Amaranth keeps a named copy of every submodule port and Yosys keeps its
+    ``$``-temporaries; some are (partly) unread. One ``lint_off`` line per
+    such *non-port* net, by exact name; top-level ports are never waived.
+
+    Returns
+    -------
+    str
+        Contents of a ``.vlt`` file.
+    """
+    body = verilog_text.split(f"module {module}(", 1)[1].split("endmodule", 1)[0]
+    ports = set(port_list(verilog_text, module))
+    names = []
+    for name in re.findall(r"^\s*(?:wire|reg)\s+(?:signed\s+)?(?:\[\d+:0\]\s+)?(\\\S+|\w+)\s*(?:=[^;]*)?;",
+                           body, re.M):
+        name = name[1:] if name.startswith("\\") else name
+        if name not in ports:
+            names.append(name)
+    lines = ["`verilator_config", "// Amaranth/Yosys internal nets (not ports) that are partly or wholly unread"]
+    for n in sorted(set(names)):
+        lines.append(f'lint_off -rule UNUSEDSIGNAL -file "*" -match "*: \'{n}\'"')
+        lines.append(f'lint_off -rule UNUSEDSIGNAL -file "*" -match "*: \'{n}\'[*"')
+    return "\n".join(lines) + "\n"
+
+
 def generate(params):
     """Elaborate :class:`~hdl.top.InterpUnit` and convert it to Verilog.
 
@@ -57,13 +180,30 @@ def generate(params):
         ``derived`` (every derived width and size), ``ports`` and notes on
         the AXI4-Stream padding.
     """
-    from amaranth.back import verilog
+    from amaranth.back import rtlil
+    from amaranth._toolchain.yosys import find_yosys
     from hdl.top import InterpUnit
     p = _params(params)
     unit = InterpUnit(params=p)
-    text = verilog.convert(unit, name=TOP_NAME, emit_src=False)
+    il = rtlil.convert(unit, name=TOP_NAME, emit_src=False)
+    yosys = find_yosys(lambda ver: ver >= (0, 40))
+    # the flow of amaranth.back.verilog, flattened, with operand widths made exact
+    il = yosys.run(["-q", "-"], "\n".join([
+        f"read_rtlil <<rtlil\n{il}\nrtlil",
+        "proc -nomux -norom",
+        "flatten",
+        "memory_collect",
+        "opt_clean -purge",
+        "write_rtlil -",
+    ]), ignore_warnings=True)
+    il = normalise_rtlil(il)
+    text = yosys.run(["-q", "-"], "\n".join([
+        f"read_rtlil <<rtlil\n{il}\nrtlil",
+        "write_verilog -norename -noattr",
+    ]), ignore_warnings=True)
     ports = port_list(text)
     info = {
+        **p.derived(),
         "top": TOP_NAME,
         "params": p.as_dict(),
         "derived": p.derived(),
@@ -121,7 +261,10 @@ def main(argv=None):
     with open(js, "w", newline="\n") as f:
         json.dump(info, f, indent=2, sort_keys=True)
         f.write("\n")
-    print(f"wrote {out} and {js}", file=sys.stderr)
+    vlt = os.path.splitext(out)[0] + ".vlt"
+    with open(vlt, "w", newline="\n") as f:
+        f.write(lint_waivers(text))
+    print(f"wrote {out}, {js} and {vlt}", file=sys.stderr)
     return 0
 
 

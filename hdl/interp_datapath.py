@@ -94,6 +94,7 @@ class InterpDatapath(wiring.Component):
             return m
         table, shift = linear_reciprocals(self._max_n)
         rw = max(r.bit_length() for r in table)
+        table = table + [0] * ((1 << len(self.n)) - len(table))   # cover every n code
         recip = Signal(rw)
         m.d.comb += recip.eq(Array(C(r, rw) for r in table)[self.n])
         half = self.n >> 1

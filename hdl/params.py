@@ -45,9 +45,10 @@ def _check_int(name, value, lo, hi):
         raise ValueError(f"{name} = {value} is out of range; allowed {lo}..{hi}")
 
 
-def _default_rows(width):
+def _default_rows(width, height):
     xw = max(1, (width - 1).bit_length())
-    r = max(2, min(16, 2048 // (1 << xw)))
+    yw = max(1, (height - 1).bit_length())
+    r = max(2, min(16, 2048 // (1 << xw), 1 << yw))
     return 1 << (r.bit_length() - 1)
 
 
@@ -69,7 +70,7 @@ class UnitParams:
         Frame-buffer base address, 0..2**32 - 1.
     rows : int or None
         Rows in flight (line-buffer slots), a power of two 2..64.
-        Default ``clamp(2048 // 2**XW, 2, 16)`` rounded down to a power of two.
+        Default ``clamp(min(2048 // 2**XW, 2**YW), 2, 16)`` rounded down to a power of two.
     pending : int or None
         Pending-segment entries of the PE array, ``max(1, s // 2)``..256.
         Default ``max(32, s // 2)``.
@@ -103,7 +104,7 @@ class UnitParams:
             raise ValueError(f"fill = {self.fill!r} is not allowed; allowed: {', '.join(FILLS)}")
         _check_int("base", self.base, 0, 2**32 - 1)
         if self.rows is None:
-            object.__setattr__(self, "rows", _default_rows(self.width))
+            object.__setattr__(self, "rows", _default_rows(self.width, self.height))
         _check_int("rows", self.rows, 2, 64)
         if self.rows & (self.rows - 1):
             raise ValueError(f"rows = {self.rows} is not a power of two; allowed 2, 4, 8, 16, 32, 64")

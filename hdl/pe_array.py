@@ -239,7 +239,8 @@ class PEArray(wiring.Component):
         wF = Signal()
         fX0, fX1, fA, fB = Signal(xw), Signal(xw), Signal(24), Signal(24)
         fY = Signal(yw)
-        d_res = Signal(range(-2 * P - 70, 2 * P + 70))
+        r_inc = Signal(range(2 * P + 70))   # reservation added this cycle
+        r_dec = Signal(range(2 * P + 70))   # reservation released this cycle
         half = lambda v: v >> 1  # noqa: E731
 
         with m.If(fire):
@@ -257,15 +258,16 @@ class PEArray(wiring.Component):
                                      eA.eq(wc), eB.eq(wb)]
                     with m.Else():
                         m.d.comb += stE.eq(EntryState.FREE)
-                    m.d.comb += d_res.eq(Mux(fail0, half(n0), 0) + Mux(fail1, half(n1), 0)
-                                         - half(nw_))
+                    m.d.comb += [r_inc.eq(Mux(fail0, half(n0), 0) + Mux(fail1, half(n1), 0)),
+                                 r_dec.eq(half(nw_))]
                 else:
                     with m.If(~int1):
-                        m.d.comb += [stE.eq(EntryState.FREE), d_res.eq(-half(nw_))]
+                        m.d.comb += [stE.eq(EntryState.FREE), r_dec.eq(half(nw_))]
                     with m.Else():
                         m.d.comb += [stE.eq(EntryState.SEG), eX0.eq(wm), eX1.eq(wx1),
                                      eA.eq(wc), eB.eq(wb),
-                                     d_res.eq(half(n1) + Mux(fail0, half(n0), 0) - half(nw_))]
+                                     r_inc.eq(half(n1) + Mux(fail0, half(n0), 0)),
+                                     r_dec.eq(half(nw_))]
                         with m.If(fail0):
                             m.d.comb += [wF.eq(1), fY.eq(wy), fX0.eq(wx0), fX1.eq(wm),
                                          fA.eq(wa), fB.eq(wc)]
@@ -275,13 +277,13 @@ class PEArray(wiring.Component):
                     m.d.comb += [stE.eq(EntryState.NEED), eX0.eq(wx0), eX1.eq(wx1),
                                  eA.eq(wa), eB.eq(wb)]
                 with m.Else():
-                    m.d.comb += [stE.eq(EntryState.FREE), d_res.eq(-half(n0))]
+                    m.d.comb += [stE.eq(EntryState.FREE), r_dec.eq(half(n0))]
             with m.Else():  # grid segment
                 with m.If(fail0):
                     m.d.comb += [wF.eq(1), fY.eq(self.grid_y), fX0.eq(self.grid_x0),
                                  fX1.eq(self.grid_x1), fA.eq(self.grid_a), fB.eq(self.grid_b),
-                                 d_res.eq(half(n0))]
-        m.d.sync += reserved.eq(reserved + d_res)
+                                 r_inc.eq(half(n0))]
+        m.d.sync += reserved.eq(reserved + r_inc - r_dec)
 
         eM = Signal(xw)
         fM = Signal(xw)

@@ -43,6 +43,8 @@ class RowControl(wiring.Component):
         Refinement requests from the PE array.
     pix_valid, pix_ready, pix_y, pix_x, pix_data
         Returns from the tracer.
+    pix_pad_ok : in
+        The padding bits of the return's ``tuser`` are zero (else it is an error).
     ret_valid, ret_y, ret_x, ret_data, ret_hit
         The registered return, offered to the PE array (which answers ``ret_hit``).
     lbw_valid, lbw_slot, lbw_x, lbw_data : out
@@ -62,7 +64,7 @@ class RowControl(wiring.Component):
             "ray_grid": Out(1),
             "ref_valid": In(1), "ref_ready": Out(1), "ref_y": In(p.yw), "ref_x": In(p.xw),
             "pix_valid": In(1), "pix_ready": Out(1), "pix_y": In(p.yw), "pix_x": In(p.xw),
-            "pix_data": In(24),
+            "pix_data": In(24), "pix_pad_ok": In(1),
             "ret_valid": Out(1), "ret_y": Out(p.yw), "ret_x": Out(p.xw), "ret_data": Out(24),
             "ret_hit": In(1),
             "lbw_valid": Out(1), "lbw_slot": Out(p.sw), "lbw_x": Out(p.xw), "lbw_data": Out(24),
@@ -109,19 +111,21 @@ class RowControl(wiring.Component):
 
         # ---- return router ---------------------------------------------------
         m.d.comb += self.pix_ready.eq(1)
+        r_any = Signal()             # a return, good or bad
         m.d.sync += [
-            self.ret_valid.eq(self.pix_valid),
+            r_any.eq(self.pix_valid),
+            self.ret_valid.eq(self.pix_valid & self.pix_pad_ok),
             self.ret_y.eq(self.pix_y), self.ret_x.eq(self.pix_x), self.ret_data.eq(self.pix_data),
         ]
         m.submodules.gmap = gmap = GridMap(W, s, xw, kw)
         m.d.comb += gmap.x.eq(self.ret_x)
         ry = self.ret_y
-        requested = ((ry >= self.y_drain) & gmap.is_grid
+        requested = (self.ret_valid & (ry >= self.y_drain) & gmap.is_grid
                      & ((ry < gy) | ((ry == gy) & (gmap.k < gk))))
         grid_ret = Signal()
         m.d.comb += [
             grid_ret.eq(self.ret_valid & ~self.ret_hit & requested),
-            self.err.eq(self.ret_valid & ~self.ret_hit & ~requested),
+            self.err.eq(r_any & ~self.ret_hit & ~requested),
             self.lbw_valid.eq(self.ret_valid & (self.ret_hit | requested)),
             self.lbw_slot.eq(slot_of(ry)),
             self.lbw_x.eq(self.ret_x),

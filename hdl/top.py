@@ -81,7 +81,7 @@ class InterpUnit(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         p = self.params
-        xw, yw = p.xw, p.yw
+        xw, yw, cw = p.xw, p.yw, p.coord_bytes_width
 
         accept = Signal()
         m.d.comb += accept.eq(self.start & ~self.busy)
@@ -111,6 +111,7 @@ class InterpUnit(wiring.Component):
             rc.pix_valid.eq(self.s_pix_tvalid), self.s_pix_tready.eq(rc.pix_ready),
             rc.pix_x.eq(self.s_pix_tuser[:xw]), rc.pix_y.eq(self.s_pix_tuser[xw:xw + yw]),
             rc.pix_data.eq(self.s_pix_tdata),
+            rc.pix_pad_ok.eq(self.s_pix_tuser[xw + yw:] == 0 if cw > xw + yw else 1),
             pe.ret_valid.eq(rc.ret_valid), pe.ret_y.eq(rc.ret_y), pe.ret_x.eq(rc.ret_x),
             pe.ret_data.eq(rc.ret_data), rc.ret_hit.eq(pe.ret_hit),
             # grid segments

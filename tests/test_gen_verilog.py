@@ -1,0 +1,137 @@
+"""gen.verilog: determinism, JSON, parameter errors, omissions, Verilator lint."""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from gen.verilog import generate, port_list, lint_waivers
+from hdl.params import UnitParams
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _cli(*args, cwd=None):
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    return subprocess.run([sys.executable, "-m", "gen.verilog", *args], cwd=cwd or ROOT,
+                          env=env, capture_output=True, text=True)
+
+
+def test_cli_is_deterministic_and_writes_json(tmp_path):
+    args = ["--width", "40", "--height", "6", "--step", "5", "--eps", "8", "--fill", "linear",
+            "--pending", "4"]
+    a, b = tmp_path / "a" / "interp_unit.v", tmp_path / "b" / "interp_unit.v"
+    assert _cli(*args, "-o", str(a)).returncode == 0
+    assert _cli(*args, "-o", str(b)).returncode == 0
+    assert a.read_bytes() == b.read_bytes()
+    info = json.loads((tmp_path / "a" / "interp_unit.json").read_text())
+    assert info["params"]["width"] == 40 and info["params"]["fill"] == "linear"
+    assert info["xw"] == 6 and info["yw"] == 3
+    assert info["derived"]["m_ray_tdata_width"] == 16
+    assert info["ports"]["m_ray_tdata"]["width"] == 16
+    assert info["ports"]["m_fb_addr"]["width"] == (40 * 6 - 1).bit_length()
+    # in-process generation gives the same text as the CLI
+    text, _ = generate(UnitParams(40, 6, 5, 8, "linear", pending=4))
+    assert text == a.read_text()
+
+
+@pytest.mark.parametrize("args,word", [
+    (["--width", "0", "--height", "4", "--step", "5", "--eps", "8"], "1..8192"),
+    (["--width", "9000", "--height", "4", "--step", "5", "--eps", "8"], "1..8192"),
+    (["--width", "8", "--height", "8193", "--step", "5", "--eps", "8"], "1..8192"),
+    (["--width", "8", "--height", "4", "--step", "65", "--eps", "8"], "1..64"),
+    (["--width", "8", "--height", "4", "--step", "0", "--eps", "8"], "1..64"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "257"], "0..256"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "-1"], "0..256"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--rows", "3"], "power of two"),
+    (["--width", "8", "--height", "4", "--step", "40", "--eps", "8", "--pending", "3"], "20..256"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--lanes", "3"], "1..2"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--base", "-5"], "0..4294967295"),
+])
+def test_bad_parameters_exit_nonzero_naming_the_range(args, word, tmp_path):
+    r = _cli(*args, "--fill", "average", "-o", str(tmp_path / "x.v"))
+    assert r.returncode != 0
+    assert word in r.stderr
+    assert not (tmp_path / "x.v").exists()
+
+
+def test_eps_port_only_when_not_fixed():
+    fixed, _ = generate(UnitParams(24, 4, 5, 8, "average", pending=2))
+    port, info = generate(UnitParams(24, 4, 5, None, "average", pending=2))
+    assert "eps" not in port_list(fixed)
+    assert port_list(port)["eps"] == ("input", 9)
+    assert info["eps_port"] is True
+
+
+def test_spec_ports_exactly():
+    text, _ = generate(UnitParams(100, 30, 5, 8, "linear", base=4096, pending=2))
+    ports = port_list(text)
+    cw = 8 * ((7 + 5 + 7) // 8)
+    want = {
+        "clk": ("input", 1), "rst": ("input", 1), "start": ("input", 1),
+        "busy": ("output", 1), "done": ("output", 1),
+        "m_ray_tvalid": ("output", 1), "m_ray_tready": ("input", 1), "m_ray_tdata": ("output", cw),
+        "s_pix_tvalid": ("input", 1), "s_pix_tready": ("output", 1), "s_pix_tdata": ("input", 24),
+        "s_pix_tuser": ("input", cw),
+        "m_fb_tvalid": ("output", 1), "m_fb_tready": ("input", 1), "m_fb_tdata": ("output", 24),
+        "m_fb_tuser": ("output", 1), "m_fb_tlast": ("output", 1),
+        "m_fb_addr": ("output", (4096 + 100 * 30 - 1).bit_length()),
+    }
+    for k, v in want.items():
+        assert ports.get(k) == v, k
+    extra = set(ports) - set(want)
+    assert extra == {"stat_rays", "stat_ok_segments", "stat_failed_tests", "stat_cycles",
+                     "stat_errors", "error"}
+
+
+def test_average_has_no_multiplier_or_divider_and_linear_has_them():
+    avg, _ = generate(UnitParams(64, 8, 5, 8, "average", pending=4))
+    lin, _ = generate(UnitParams(64, 8, 5, 8, "linear", pending=4))
+    assert " * " not in avg and " / " not in avg and " % " not in avg
+    assert " * " in lin
+    assert " / " not in lin and " % " not in lin
+
+
+@pytest.mark.parametrize("w,h", [(8, 8), (640, 480), (8192, 8192), (1, 1)])
+def test_address_and_counter_widths_follow_w_and_h(w, h):
+    text, info = generate(UnitParams(w, h, 5, 8, "average", pending=2, rows=2))
+    ports = port_list(text)
+    xw, yw = max(1, (w - 1).bit_length()), max(1, (h - 1).bit_length())
+    assert info["xw"] == xw and info["yw"] == yw
+    assert ports["m_ray_tdata"][1] == 8 * ((xw + yw + 7) // 8)
+    assert ports["m_fb_addr"][1] == max(1, (w * h - 1).bit_length())
+    assert ports["stat_rays"][1] == (w * h).bit_length()
+    assert info["line_buffer_depth"] == 2 * 2 ** xw
+
+
+def _verilator():
+    if shutil.which("verilator"):
+        return ["verilator"], dict(os.environ)
+    cli = os.path.join(ROOT, ".venv", "bin", "verilator-cli")
+    if os.path.exists(cli):
+        return [cli], dict(os.environ)
+    pytest.fail("no verilator found (system or .venv/bin/verilator-cli)")
+
+
+@pytest.mark.parametrize("cfg", [
+    dict(width=64, height=64, step=5, eps=8, fill="linear"),
+    dict(width=40, height=6, step=7, eps=None, fill="average", lanes=1, pending=4),
+    dict(width=1, height=1, step=1, eps=0, fill="linear"),
+])
+def test_verilator_lint_wall_passes(cfg, tmp_path):
+    text, _ = generate(UnitParams(**cfg))
+    v = tmp_path / "interp_unit.v"
+    vlt = tmp_path / "interp_unit.vlt"
+    v.write_text(text)
+    vlt.write_text(lint_waivers(text))
+    cmd, env = _verilator()
+    r = subprocess.run(cmd + ["--lint-only", "-Wall", str(vlt), str(v)], cwd=tmp_path,
+                       env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    # the waivers name internal nets only, never a port
+    waived = set(re.findall(r"-match \"\*: '([^']+)'", vlt.read_text()))
+    assert not waived & set(port_list(text))
