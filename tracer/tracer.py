@@ -340,7 +340,13 @@ class Tracer:
         denom = _dot(d, fn)
         with np.errstate(divide="ignore", invalid="ignore"):
             t_plane = _dot(self._v0[face] - o, fn) / denom
-        good = np.isfinite(t_plane) & (np.abs(denom) > 1e-9)
+        # The float64 plane solution is exact where well conditioned; where the ray
+        # grazes the plane (or the two disagree grossly) Embree's own distance is kept.
+        good = (
+            np.isfinite(t_plane)
+            & (np.abs(denom) > 1e-9)
+            & (np.abs(t_plane - t_embree) <= 1e-3 * (1.0 + np.abs(t_embree)))
+        )
         t = np.where(good, t_plane, t_embree)
         q = o + t[:, None] * d
         ng = np.where((denom > 0.0)[:, None], -fn, fn)
