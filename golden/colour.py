@@ -157,6 +157,15 @@ def _ok(a: np.ndarray, b: np.ndarray, eps: int) -> np.ndarray:
     return _max_channel_diff(a, b) < eps
 
 
+def _ok_int(a: int, b: int, eps: int) -> bool:
+    """Unchecked :func:`ok` of two Python ``int`` colours (scalar loops)."""
+    return (
+        abs((a >> 16) - (b >> 16)) < eps
+        and abs(((a >> 8) & 0xFF) - ((b >> 8) & 0xFF)) < eps
+        and abs((a & 0xFF) - (b & 0xFF)) < eps
+    )
+
+
 def ok(a: object, b: object, eps: int) -> np.ndarray:
     """The OK test: every channel differs by strictly less than ``eps``.
 

@@ -28,6 +28,19 @@ from .colour import MAX_COLOUR
 __all__ = ["Trace", "FrameSource", "DuplicateTraceError", "call_trace"]
 
 
+def _is_int(arr: np.ndarray) -> bool:
+    """Whether ``arr`` has a (signed or unsigned) integer dtype, not bool."""
+    return arr.dtype.kind in "iu"
+
+
+def _range(arr: np.ndarray) -> tuple[int, int]:
+    """``(min, max)`` of a non-empty integer array, fast for tiny arrays."""
+    if arr.size <= 32:
+        values = arr.ravel().tolist()
+        return min(values), max(values)
+    return int(arr.min()), int(arr.max())
+
+
 class Trace(Protocol):
     """The trace callback: packed colours of the pixels ``(xs, ys)``."""
 
@@ -68,15 +81,16 @@ def call_trace(trace: Trace, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
             f"trace callback returned shape {col.shape}, expected {xs.shape} "
             f"(one colour per requested pixel)"
         )
-    if col.dtype == np.bool_ or not np.issubdtype(col.dtype, np.integer):
+    if not _is_int(col):
         raise TypeError(
             f"trace callback must return packed colours of an integer dtype, got {col.dtype}"
         )
-    if col.size and (int(col.min()) < 0 or int(col.max()) > MAX_COLOUR):
-        raise ValueError(
-            f"trace callback returned colours outside 0..0x{MAX_COLOUR:06X} "
-            f"(range {int(col.min())}..{int(col.max())})"
-        )
+    if col.size:
+        lo, hi = _range(col)
+        if lo < 0 or hi > MAX_COLOUR:
+            raise ValueError(
+                f"trace callback returned colours outside 0..0x{MAX_COLOUR:06X} (range {lo}..{hi})"
+            )
     return col.astype(np.uint32, copy=False)
 
 
@@ -169,24 +183,28 @@ class FrameSource:
         if xs.shape != ys.shape:
             raise ValueError(f"xs and ys must have equal shapes, got {xs.shape} and {ys.shape}")
         for name, arr in (("xs", xs), ("ys", ys)):
-            if arr.size and (arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer)):
+            if arr.size and not _is_int(arr):
                 raise TypeError(f"{name} must be of an integer dtype, got {arr.dtype}")
         xs = xs.astype(np.int64, copy=False)
         ys = ys.astype(np.int64, copy=False)
         if xs.size:
-            if int(xs.min()) < 0 or int(xs.max()) >= self.width:
-                raise ValueError(f"xs must be in 0..{self.width - 1}, got range {int(xs.min())}..{int(xs.max())}")
-            if int(ys.min()) < 0 or int(ys.max()) >= self.height:
-                raise ValueError(f"ys must be in 0..{self.height - 1}, got range {int(ys.min())}..{int(ys.max())}")
+            for name, arr, size in (("xs", xs, self.width), ("ys", ys, self.height)):
+                lo, hi = _range(arr)
+                if lo < 0 or hi >= size:
+                    raise ValueError(f"{name} must be in 0..{size - 1}, got range {lo}..{hi}")
         flat = (ys * self.width + xs).ravel()
         again = self._requested[flat]
-        if again.any():
+        if (any(again.tolist()) if again.size <= 32 else again.any()):
             k = int(np.flatnonzero(again)[0])
             raise DuplicateTraceError(
                 f"pixel (x={int(xs.flat[k])}, y={int(ys.flat[k])}) requested again "
                 f"(each pixel may be traced at most once)"
             )
-        if flat.size <= self._flat.size // 64:
+        if flat.size <= 32:
+            twice = len(set(flat.tolist())) != flat.size
+            if not twice:
+                self._requested[flat] = True
+        elif flat.size <= self._flat.size // 64:
             twice = np.unique(flat).size != flat.size
             if not twice:
                 self._requested[flat] = True

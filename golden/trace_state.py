@@ -49,7 +49,8 @@ class TraceState:
         if xs.size == 0:
             return
         flat = ys * self.width + xs
-        if self.traced[flat].any():
+        before = self.traced[flat]
+        if any(before.tolist()) if before.size <= 32 else before.any():
             raise RuntimeError("internal error: the model asked to trace a pixel twice")
         self.colours[flat] = call_trace(self.trace, xs, ys)
         self.traced[flat] = True

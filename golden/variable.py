@@ -19,8 +19,13 @@ A row walked with ``s_y = 1`` makes no test (no segment has an interior), so
 ``pct = 0``: with ``s_min = 1`` a step of 1 stays 1 unless ``p_hi = 0``.
 
 Because each row's step depends on the previous row, rows are walked one
-after another (``W`` loop iterations at most per row, each one trace call);
-given the steps, rows are still independent.
+after another, and inside a row each loop iteration's request depends on the
+previous test, so :func:`walk_row` is a scalar loop making one trace call per
+iteration (at most two pixels: the cursor, if the previous test failed, and
+``xt``; a tail with no room left is traced in one call). Nothing is traced
+speculatively. It is the same walk as :func:`golden.fixed.walk_rows` (both
+are checked against the scalar reference in the tests); given the steps,
+rows are still independent.
 """
 
 from __future__ import annotations
@@ -28,13 +33,13 @@ from __future__ import annotations
 import numpy as np
 
 from .assemble import assemble_result
-from .fixed import walk_rows
+from .colour import _ok_int
 from .params import Params
 from .result import Result
 from .trace_source import Trace
 from .trace_state import TraceState
 
-__all__ = ["next_step", "run_variable"]
+__all__ = ["next_step", "walk_row", "run_variable"]
 
 
 def next_step(step: int, eff: int, params: Params) -> int:
@@ -63,6 +68,54 @@ def next_step(step: int, eff: int, params: Params) -> int:
     return step
 
 
+def walk_row(state: TraceState, y: int, step: int, eps: int) -> tuple[list[int], list[int], int]:
+    """Walk row ``y`` with the fixed-step loop (see :mod:`golden.fixed`).
+
+    Parameters
+    ----------
+    state : TraceState
+        The ray cache; row ``y`` must not have been walked.
+    y, step, eps : int
+        Row, its step ``s_y >= 1`` and the tolerance.
+
+    Returns
+    -------
+    ok_x0, ok_x1 : list of int
+        End pixels of the row's OK (filled) segments.
+    failed : int
+        Failed tests of the row.
+    """
+    W = state.width
+    last = W - 1
+    base = y * W
+    traced = state.traced
+    colours = state.colours
+    ok_x0: list[int] = []
+    ok_x1: list[int] = []
+    failed = 0
+    x = 0
+    while x < last:
+        xt = x + step
+        if xt > last:  # no room left: the loop traces x..W-1 one by one
+            state.request_missing(np.full(W - x, y, dtype=np.int64), np.arange(x, W, dtype=np.int64))
+            x = last
+            break
+        need = [p for p in (x, xt) if not traced[base + p]]
+        if need:
+            state.request(np.full(len(need), y, dtype=np.int64), np.array(need, dtype=np.int64))
+        if xt - x > 1:  # a segment without interior is never tested
+            if _ok_int(int(colours[base + x]), int(colours[base + xt]), eps):
+                ok_x0.append(x)
+                ok_x1.append(xt)
+                x = xt
+                continue
+            failed += 1
+        x += 1
+    if not traced[base + x]:  # the cursor W - 1 after a failure
+        state.request(np.array([y], dtype=np.int64), np.array([x], dtype=np.int64))
+    return ok_x0, ok_x1, failed
+
+
 def run_variable(trace: Trace, params: Params) -> Result:
     """Run the ``variable`` algorithm on a whole frame, row after row.
 
@@ -82,22 +135,25 @@ def run_variable(trace: Trace, params: Params) -> Result:
     state = TraceState(trace, W, H)
     step = params.step
     steps: list[int] = []
-    ok_parts, fail_total = [], 0
+    ok_y: list[int] = []
+    ok_x0: list[int] = []
+    ok_x1: list[int] = []
+    failed = 0
     for y in range(H):
         steps.append(step)
-        walk = walk_rows(state, np.array([y], dtype=np.int64), np.array([step], dtype=np.int64), params.eps)
-        eff = int(walk.ok_per_row[0])
-        fail_total += int(walk.failed_per_row[0])
-        ok_parts.append((walk.ok_row_offset, walk.ok_x0, walk.ok_x1))
-        step = next_step(step, eff, params)
-    ok_off, ok_x0, ok_x1 = (np.concatenate(p) for p in zip(*ok_parts))
+        x0s, x1s, row_failed = walk_row(state, y, step, params.eps)
+        ok_y.extend([y] * len(x0s))
+        ok_x0.extend(x0s)
+        ok_x1.extend(x1s)
+        failed += row_failed
+        step = next_step(step, len(x0s), params)
     return assemble_result(
         params,
         state,
-        ok_off,
-        ok_x0,
-        ok_x1,
-        ok_segments=int(ok_off.size),
-        failed_tests=fail_total,
+        np.array(ok_y, dtype=np.int64) * W,
+        np.array(ok_x0, dtype=np.int64),
+        np.array(ok_x1, dtype=np.int64),
+        ok_segments=len(ok_x0),
+        failed_tests=failed,
         steps_per_row=tuple(steps),
     )
