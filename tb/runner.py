@@ -42,6 +42,7 @@ __all__ = [
     "emit_unit",
     "build_unit",
     "run_tests",
+    "simulator_errors",
 ]
 
 REPO = Path(__file__).resolve().parent.parent
@@ -387,6 +388,17 @@ _SIM_ERROR_RE = re.compile(
     re.IGNORECASE | re.MULTILINE)
 
 
+def simulator_errors(log_text: str) -> list[str]:
+    """Lines of a simulator log that report a failed Verilog assertion or an error.
+
+    Icarus prints a failed ``assert`` or ``$error`` as ``ERROR: file:line: ...``
+    and still exits 0; Verilator prints ``%Error``. Lines of cocotb's own
+    Python logger are not counted (its failures come from ``results.xml``).
+    """
+    return [line for line in log_text.splitlines()
+            if _SIM_ERROR_RE.search(line) and " cocotb" not in line]
+
+
 def _read_results(results_xml: Path) -> list[TestOutcome]:
     tree = ET.parse(results_xml)
     outcomes = []
@@ -499,8 +511,7 @@ def run_tests(build: Build, scenario: dict, *, testcases: list[str] | None = Non
         lines = [f"{o.name}: {o.message[:3000]}" for o in failed]
         raise CocotbFailure(f"{build.sim} {build.config.key}: {len(failed)} of {len(outcomes)} "
                             "cocotb tests failed:\n" + "\n".join(lines) + f"\nlog tail:\n{tail}")
-    sim_errors = [line for line in log.splitlines()
-                  if _SIM_ERROR_RE.search(line) and " cocotb" not in line]
+    sim_errors = simulator_errors(log)
     if sim_errors:
         raise CocotbFailure(f"{build.sim} {build.config.key}: the simulator reported "
                             "errors although the cocotb tests passed:\n" + "\n".join(sim_errors[:20]))

@@ -1,0 +1,166 @@
+"""Tests of the pure-Python parts of the co-simulation harness (no simulator)."""
+
+import random
+
+import numpy as np
+import pytest
+
+import golden
+from tb import coverage
+from tb.frames import random_rows_frame
+from tb.scoreboard import (FbBeat, check_frame_buffer, check_rays, check_returns, check_stats,
+                           grid_of_row, segment_outcomes)
+from tb.tracer_model import TracerTiming, decode_coord, encode_coord, pause_pattern, rate_pattern
+
+
+def _beats(frame, base=0):
+    h, w = frame.shape
+    return [FbBeat(int(frame[y, x]), base + y * w + x, int(x == 0 and y == 0), int(x == w - 1))
+            for y in range(h) for x in range(w)]
+
+
+def test_frame_buffer_check_accepts_the_right_writes_and_names_each_fault():
+    frame = random_rows_frame(5, 3, seed=4)
+    good = _beats(frame, base=100)
+    assert check_frame_buffer(good, frame, base=100) == []
+    # wrong colour
+    bad = list(good)
+    bad[7] = FbBeat(bad[7].data ^ 1, bad[7].addr, bad[7].sof, bad[7].eol)
+    assert any("write 7" in e for e in check_frame_buffer(bad, frame, 100))
+    # two pixels swapped (raster order broken)
+    bad = list(good)
+    bad[3], bad[4] = bad[4], bad[3]
+    assert len(check_frame_buffer(bad, frame, 100)) == 2
+    # end of line missing, start of frame repeated
+    bad = list(good)
+    bad[4] = FbBeat(bad[4].data, bad[4].addr, 0, 0)
+    bad[5] = FbBeat(bad[5].data, bad[5].addr, 1, 0)
+    assert len(check_frame_buffer(bad, frame, 100)) == 2
+    # a pixel missing, a pixel written twice
+    assert any("14 frame-buffer writes" in e for e in check_frame_buffer(good[:-1], frame, 100))
+    assert any("16 frame-buffer writes" in e for e in check_frame_buffer(good + good[-1:], frame, 100))
+    # wrong base
+    assert check_frame_buffer(good, frame, base=0)
+
+
+def test_ray_check_wants_the_model_set_once_each():
+    traced = np.zeros((2, 4), dtype=bool)
+    traced[0, [0, 3]] = traced[1, [0, 1, 3]] = True
+    want = [(0, 0), (3, 0), (0, 1), (1, 1), (3, 1)]
+    assert check_rays(want, traced) == []
+    assert check_rays(list(reversed(want)), traced) == []  # order is free
+    assert any("more than once" in e for e in check_rays(want + [(3, 1)], traced))
+    assert any("not requested" in e for e in check_rays(want[:-1], traced))
+    assert any("does not trace" in e for e in check_rays(want + [(2, 0)], traced))
+
+
+def test_returns_check():
+    req = [(0, 0), (1, 0)]
+    assert check_returns([(1, 0, 5), (0, 0, 7)], req) == []
+    assert check_returns([(1, 0, 5)], req)
+    assert check_returns([(1, 0, 5), (0, 0, 7), (0, 0, 7)], req)
+
+
+def test_stats_check_against_model_accounting():
+    frame = random_rows_frame(9, 4, seed=2)
+    result = golden.interpolate(frame, golden.Params(width=9, height=4, step=4, eps=32))
+    acc = result.accounting
+    stats = {"stat_rays": acc.rays, "stat_ok_segments": acc.ok_segments,
+             "stat_failed_tests": acc.failed_tests, "stat_cycles": 50, "stat_errors": 0,
+             "stat_unknown": 3}
+    errors, unchecked = check_stats(stats, acc, measured_cycles=51)
+    assert errors == [] and unchecked == ["stat_unknown"]
+    errors, _ = check_stats({**stats, "stat_rays": acc.rays + 1}, acc, measured_cycles=50)
+    assert len(errors) == 1 and "stat_rays" in errors[0]
+    errors, _ = check_stats(stats, acc, measured_cycles=80)
+    assert len(errors) == 1 and "stat_cycles" in errors[0]
+    errors, _ = check_stats({**stats, "stat_errors": 2}, acc, measured_cycles=50)
+    assert len(errors) == 1 and "stat_errors" in errors[0]
+
+
+def test_grid_of_row_matches_spec():
+    assert grid_of_row(9, 4) == [0, 4, 8]
+    assert grid_of_row(10, 4) == [0, 4, 8, 9]
+    assert grid_of_row(5, 8) == [0, 4]
+    assert grid_of_row(1, 3) == [0]
+    assert grid_of_row(4, 1) == [0, 1, 2, 3]
+
+
+def test_segment_outcomes_classify_model_traced_rows():
+    # Row of 17 pixels, step 16: one segment 0..16.
+    flat = np.full((1, 17), 0x404040, dtype=np.uint32)
+    edge = flat.copy()
+    edge[0, 15:] = 0xFFFFFF  # an edge near the right end: refined down to it
+    noise = np.asarray([[(i * 0x9E3779B1) & 0xFFFFFF for i in range(17)]], dtype=np.uint32)
+    p = golden.Params(width=17, height=1, step=16, eps=8)
+    outcome = lambda f: segment_outcomes(golden.interpolate(f, p).traced[0], 16)
+    assert outcome(flat) == [(0, 16, "ok_first", 0)]
+    kind, depth = outcome(edge)[0][2:]
+    assert kind == "refined" and depth >= 3
+    assert outcome(noise)[0][2] == "traced_fully"
+    assert segment_outcomes(np.ones(4, dtype=bool), 1) == [(0, 1, "no_interior", 0), (1, 2, "no_interior", 0),
+                                                          (2, 3, "no_interior", 0)]
+
+
+def test_coverage_bins_merge_and_missing(tmp_path):
+    assert coverage.outcome_bin("refined", 1) == "refined_1"
+    assert coverage.outcome_bin("refined", 7) == "refined_3plus"
+    assert coverage.handshake_bin(1, 0) == "stall" and coverage.handshake_bin(0, 1) == "idle_ready"
+    a = tmp_path / "a.json"
+    b = tmp_path / "b.json"
+    a.write_text('{"interpix.segment.outcome": {"ok_first": 2, "refined_1": 0}}')
+    b.write_text('{"interpix.segment.outcome": {"ok_first": 1, "refined_1": 4}}')
+    merged = coverage.merge([a, b])
+    assert merged == {"interpix.segment.outcome": {"ok_first": 3, "refined_1": 4}}
+    missing = coverage.missing_bins(merged)
+    assert "interpix.segment.outcome:traced_fully" in missing
+    assert "interpix.segment.outcome:ok_first" not in missing
+    assert "interpix.backpressure.fb:stall" in missing
+    assert "MISS" in coverage.report(merged) or "refined_1" in coverage.report(merged)
+
+
+def test_coverage_export_counts_samples(tmp_path):
+    coverage.sample_segment("ok_first", 0)
+    coverage.sample_handshake("fb", "stall", 3)
+    coverage.sample_last_segment(10, 4)  # (10-1) % 4 != 0: short
+    hits = coverage.export(tmp_path / "c.json")
+    assert hits["interpix.segment.outcome"]["ok_first"] >= 1
+    assert hits["interpix.backpressure.fb"]["stall"] >= 3
+    assert hits["interpix.row.last_segment"]["short"] >= 1
+    with pytest.raises(ValueError, match="stream"):
+        coverage.sample_handshake("nope", "stall")
+
+
+def test_coordinate_packing():
+    assert encode_coord(5, 3, 4) == (3 << 4) | 5
+    assert decode_coord((3 << 4) | 5, 4, 2) == (5, 3)
+    with pytest.raises(ValueError, match="above XW"):
+        decode_coord(1 << 6, 4, 2)
+
+
+def test_tracer_timing_validation_and_rates():
+    with pytest.raises(ValueError, match="latency"):
+        TracerTiming(latency=-1)
+    with pytest.raises(ValueError, match="rate"):
+        TracerTiming(rate="1/3")
+    rng = random.Random(0)
+    assert TracerTiming(latency="random", max_latency=256).draw_latency(rng) in range(257)
+    assert rate_pattern("1", rng) is None
+    for rate, ready in (("1/2", 0.5), ("1/8", 0.125)):
+        gen = rate_pattern(rate, rng)
+        pauses = [next(gen) for _ in range(800)]
+        assert 1 - sum(pauses) / 800 == ready
+    gen = pause_pattern("cycle", rng)
+    assert [next(gen) for _ in range(8)] == [1, 1, 1, 0, 1, 1, 1, 0]
+    with pytest.raises(ValueError, match="pause pattern"):
+        pause_pattern("sometimes", rng)
+
+
+def test_random_rows_frame_is_deterministic_24_bit():
+    a = random_rows_frame(13, 8, seed=5)
+    assert a.shape == (8, 13) and a.dtype == np.uint32
+    assert np.array_equal(a, random_rows_frame(13, 8, seed=5))
+    assert not np.array_equal(a, random_rows_frame(13, 8, seed=6))
+    assert int(a.max()) <= 0xFFFFFF
+    with pytest.raises(ValueError, match="width"):
+        random_rows_frame(0, 3, seed=1)
