@@ -115,7 +115,7 @@ class PEArray(wiring.Component):
         ec = [Signal(24, name=f"cm{j}") for j in range(P)]
         reserved = Signal(range(2 * P + 2))
 
-        m.d.comb += self.idle.eq(Cat(*[s == EntryState.FREE for s in st]) == 0)
+        m.d.comb += self.idle.eq(Cat(*[s != EntryState.FREE for s in st]) == 0)
 
         def slot_of(y):
             ys = Signal(max(yw, p.sw))

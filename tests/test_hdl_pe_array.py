@@ -1,0 +1,105 @@
+"""PEArray alone: grid segments in, centre requests answered late and out of order,
+fill jobs out; rows rebuilt from the jobs must equal the golden model's."""
+
+import random
+
+import numpy as np
+import pytest
+from amaranth.sim import Simulator
+
+import golden
+from hdl.params import UnitParams
+from hdl.pe_array import PEArray
+
+
+@pytest.mark.parametrize("lanes,pending,eps,fill", [(2, 4, 10, "linear"), (1, 4, 10, "average"),
+                                                    (2, 32, 40, "average"), (1, 8, 0, "linear")])
+def test_rows_rebuilt_from_fill_jobs_match_golden(lanes, pending, eps, fill):
+    W, H, s = 33, 3, 8
+    p = UnitParams(W, H, s, eps, fill, lanes=lanes, pending=pending, rows=4)
+    rng = np.random.default_rng(lanes * 10 + pending)
+    frame = rng.integers(0, 1 << 24, (H, W)).astype(np.uint32)
+    frame[1] = 0x808080 + (np.arange(W) // 4)        # a smooth row
+    ref = golden.interpolate(frame, golden.Params(width=W, height=H, step=s, eps=eps, fill=fill))
+    grid = p.grid
+    segs = [(y, grid[k], grid[k + 1]) for y in range(H) for k in range(len(grid) - 1)]
+    dut = PEArray(p)
+    prng = random.Random(3)
+    got = frame.copy()
+    traced = np.zeros((H, W), bool)
+    for y in range(H):
+        traced[y, grid] = True
+    got[~traced] = 0
+    counts = {"ok": 0, "fail": 0, "jobs_ok": 0}
+
+    async def bench(ctx):
+        pend = []          # (ready_cycle, y, x)
+        todo = list(segs)
+        cyc = 0
+        idle_run = 0
+        while cyc < 20000 and idle_run < 300:
+            if todo:
+                y, x0, x1 = todo[0]
+                ctx.set(dut.grid_valid, 1)
+                ctx.set(dut.grid_y, y)
+                ctx.set(dut.grid_x0, x0)
+                ctx.set(dut.grid_x1, x1)
+                ctx.set(dut.grid_a, int(frame[y, x0]))
+                ctx.set(dut.grid_b, int(frame[y, x1]))
+            else:
+                ctx.set(dut.grid_valid, 0)
+            rr = prng.random() < 0.8
+            ctx.set(dut.req_ready, rr)
+            if ctx.get(dut.req_valid) and rr:
+                y, x = ctx.get(dut.req_y), ctx.get(dut.req_x)
+                assert not traced[y, x], f"pixel {(y, x)} requested twice"
+                traced[y, x] = True
+                pend.append((cyc + prng.randint(2, 60), y, x))
+            ready = [e for e in pend if e[0] <= cyc]
+            if ready:
+                e = prng.choice(ready)
+                pend.remove(e)
+                ctx.set(dut.ret_valid, 1)
+                ctx.set(dut.ret_y, e[1])
+                ctx.set(dut.ret_x, e[2])
+                ctx.set(dut.ret_data, int(frame[e[1], e[2]]))
+                assert ctx.get(dut.ret_hit)
+                got[e[1], e[2]] = frame[e[1], e[2]]
+            else:
+                ctx.set(dut.ret_valid, 0)
+            fr = prng.random() < 0.7
+            ctx.set(dut.fill_ready, fr)
+            took = bool(todo) and ctx.get(dut.grid_ready)
+            if ctx.get(dut.fill_valid) and fr:
+                slot, x0 = ctx.get(dut.fill_slot), ctx.get(dut.fill_x0)
+                n0, n1 = ctx.get(dut.fill_n0), ctx.get(dut.fill_n1)
+                c = [ctx.get(dut.fill_c0), ctx.get(dut.fill_c1), ctx.get(dut.fill_c2)]
+                ys = [yy for yy in range(H) if yy % p.rows == slot]
+                y = ys[0]
+                halves = [(x0, n0, c[0], c[1], ctx.get(dut.fill_en0)),
+                          (x0 + n0, n1, c[1], c[2], ctx.get(dut.fill_en1))]
+                counts["jobs_ok"] = counts.get("jobs_ok", 0) + halves[0][4] + halves[1][4]
+                for xs, n, a, b, en in halves:
+                    if en:
+                        for i in range(1, n):
+                            got[y, xs + i] = (golden.fill_average(a, b) if fill == "average"
+                                              else golden.fill_linear(a, b, n, i))
+            counts["ok"] += ctx.get(dut.ok_inc)
+            counts["fail"] += ctx.get(dut.fail_inc)
+            if took:
+                todo.pop(0)
+            busy = todo or pend or not ctx.get(dut.idle)
+            idle_run = 0 if busy else idle_run + 1
+            await ctx.tick()
+            cyc += 1
+        assert not todo and not pend and ctx.get(dut.idle)
+
+    sim = Simulator(dut)
+    sim.add_clock(1e-8)
+    sim.add_testbench(bench)
+    sim.run()
+    assert np.array_equal(traced, ref.traced)
+    assert np.array_equal(got, ref.frame)
+    assert counts["fail"] == ref.accounting.failed_tests
+    assert counts["ok"] == ref.accounting.ok_segments, counts
+    assert counts["jobs_ok"] == ref.accounting.ok_segments
