@@ -94,9 +94,13 @@ class Camera:
         aspect = width / height
         sx = (2.0 * (xs + 0.5) / width - 1.0) * (tan_half * aspect)
         sy = (1.0 - 2.0 * (ys + 0.5) / height) * tan_half
-        d = (self.forward + sx[..., None] * self.right) + sy[..., None] * self.true_up
-        norm = np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2])
-        return d / norm[..., None]
+        f, r, u = self.forward, self.right, self.true_up
+        # Per component on contiguous arrays (faster than (N, 3) broadcasting, same bits).
+        dx = (f[0] + sx * r[0]) + sy * u[0]
+        dy = (f[1] + sx * r[1]) + sy * u[1]
+        dz = (f[2] + sx * r[2]) + sy * u[2]
+        norm = np.sqrt(dx * dx + dy * dy + dz * dz)
+        return np.stack([dx / norm, dy / norm, dz / norm], axis=-1)
 
     def transformed(self, scale, offset):
         """This camera after ``p -> p * scale + offset`` (a similarity).

@@ -262,17 +262,21 @@ class Tracer:
         """Distance along each camera ray to just before the geometry's bounding box.
 
         Starting camera rays there keeps float32 origins close to the
-        geometry when the camera is far from it.
+        geometry when the camera is far from it. Slab test per axis on 1-D
+        arrays; ``fmax``/``fmin`` skip the NaN of ``0 / 0`` (a ray parallel to
+        a slab and starting on its plane).
         """
+        n = d.shape[0]
+        enter = np.full(n, -np.inf)
+        leave = np.full(n, np.inf)
         with np.errstate(divide="ignore", invalid="ignore"):
-            t1 = (self._box_min - origin) / d
-            t2 = (self._box_max - origin) / d
-            lo = np.minimum(t1, t2)
-            hi = np.maximum(t1, t2)
-        lo = np.where(np.isnan(lo), -np.inf, lo)
-        hi = np.where(np.isnan(hi), np.inf, hi)
-        enter = np.max(lo, axis=1)
-        leave = np.min(hi, axis=1)
+            for k in range(3):
+                dk = np.ascontiguousarray(d[:, k])
+                ok = np.ascontiguousarray(origin[:, k])
+                t1 = (self._box_min[k] - ok) / dk
+                t2 = (self._box_max[k] - ok) / dk
+                enter = np.fmax(enter, np.fmin(t1, t2))
+                leave = np.fmin(leave, np.fmax(t1, t2))
         start = enter - 1e-3 * (1.0 + enter)
         return np.where((enter > 0.0) & (enter <= leave) & (start > 0.0), start, 0.0)
 
