@@ -181,3 +181,25 @@ def test_bad_parameters_rejected():
         InterpUnit(64, 4, 16, 8, rows=3)
     with pytest.raises(ValueError, match="fill"):
         InterpUnit(64, 4, 16, 8, fill="cubic")
+
+
+def _scene_rows(scene, width, rows, full_height=32):
+    """``rows`` rows from the middle of a ``width x full_height`` render of ``scene``."""
+    import tracer
+    import tracer.scenes
+    img = np.asarray(tracer.Tracer(tracer.scenes.build(scene), width, full_height).render(),
+                     dtype=np.uint32)
+    y0 = (full_height - rows) // 2
+    return np.ascontiguousarray(img[y0:y0 + rows])
+
+
+@pytest.mark.parametrize("scene,w,h,s,eps,fill,kw", [
+    ("cornell", 40, 4, 5, 8, "linear", {}),
+    ("spheres", 36, 4, 4, 16, "average", {"lanes": 1}),
+    ("thin", 30, 3, 8, 24, "linear", {"pending": 4}),
+    ("gradient", 48, 2, 16, 4, "linear", {}),
+])
+def test_real_scene_rows(scene, w, h, s, eps, fill, kw):
+    frame = _scene_rows(scene, w, h)
+    unit = InterpUnit(w, h, s, eps, fill, **kw)
+    check_frame(unit, frame, latency=(0, 64), fb_rate=0.8, seed=s)
