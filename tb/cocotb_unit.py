@@ -102,6 +102,7 @@ class UnitEnv:
                                      byte_lanes=1)
         self.fb_sink.set_pause_generator(pause_pattern(cfg.get("backpressure", "none"), self.rng))
         self.cycle = 0
+        self.frames_run = 0
         self.in_reset = True
         self.errors: list[str] = []
         self.done_event = Event()
@@ -223,6 +224,22 @@ class UnitEnv:
                     self.log.info("%s: %d cycles in state %s (no coverage bin)", stream, count, name)
                 bins[name] = 0
 
+    def _dump(self, beats, golden, label: str) -> None:
+        """Save the frame the unit wrote (by address; unwritten pixels 0) and the model's frame."""
+        out = Path(self.cfg["out_dir"])
+        hw = np.zeros(self.width * self.height, dtype=np.uint32)
+        written = np.zeros(self.width * self.height, dtype=bool)
+        for beat in beats:
+            i = beat.addr - self.base
+            if 0 <= i < hw.size:
+                hw[i] = beat.data
+                written[i] = True
+        n = self.frames_run
+        np.save(out / f"hw_frame_{n}.npy", hw.reshape(self.height, self.width))
+        np.save(out / f"model_frame_{n}.npy", golden.frame.astype(np.uint32))
+        meta = {"label": label, "writes": len(beats), "pixels_written": int(written.sum())}
+        (out / f"frame_{n}.json").write_text(json.dumps(meta))
+
     def cycle_budget(self, rays: int) -> int:
         timing = self.tracer.timing
         rate = float(timing.rate_value)
@@ -292,6 +309,10 @@ class UnitEnv:
         writes = self.fb_transfers - transfers_before
         requests = [(x, y) for _, x, y in self.tracer.requests]
         returned = self.tracer.returned()
+
+        self.frames_run += 1
+        if self.cfg.get("dump"):
+            self._dump(beats, golden, label)
 
         errors = list(self.errors[errors_before:])
         errors += self.tracer.errors
