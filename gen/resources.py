@@ -320,6 +320,29 @@ class LogicDepth:
                 "model": self.model.as_dict()}
 
 
+def _dedicated(driver_type, wire):
+    """Whether a connection uses a slice's dedicated wires (no general-routing delay).
+
+    ``wire`` is the class of the sink pin: ``"lut"`` (fed by its own slice's LUT:
+    MUXCY/XORCY/CARRY4 select and data), ``"carry"`` (carry in: from the carry cell
+    below), ``"muxf<n>"`` (wide-mux data: from the LUTs or the narrower MUXF
+    below), ``"ff"`` (flip-flop D: from its own slice's logic) or None (routed).
+    """
+    driver_type = driver_type or ""
+    if wire is None:
+        return False
+    if wire == "lut":
+        return driver_type.startswith("LUT")
+    if wire == "carry":
+        return bool(re.fullmatch(r"MUXCY\w*|CARRY[48]", driver_type))
+    if wire == "ff":
+        return bool(re.fullmatch(r"LUT\w+|MUXF\w+|XORCY|CARRY[48]", driver_type))
+    if wire.startswith("muxf"):
+        d = re.fullmatch(r"MUXF([5-9])\w*", driver_type)
+        return driver_type.startswith("LUT") or (d is not None and d.group(1) < wire[4])
+    raise ValueError(f"wire class must be lut, carry, ff, muxf<n> or None, got {wire!r}")
+
+
 def _is_clock_pin(port):
     """Clock pins of sequential cells start and end no data path."""
     return port in ("C", "WCLK", "RDCLK", "WRCLK") or port.startswith("CLK")
@@ -330,7 +353,7 @@ def _timing_arcs(cell_type, params, ports, model):
 
     Returns ``(kind, arcs, launch, capture)``: ``kind`` is ``"comb"``, ``"seq"``,
     ``"pass"`` (ignored) or ``"unknown"``; ``arcs`` maps an output port to a list
-    of ``(input port, delay, lut levels, dedicated)``; ``launch`` is the
+    of ``(input port, delay, lut levels, wire class)`` (see :func:`_dedicated`); ``launch`` is the
     clock-to-out of outputs that start paths, ``capture`` the setup of inputs
     that end them (``None`` where the cell launches or captures nothing).
     """
@@ -340,38 +363,39 @@ def _timing_arcs(cell_type, params, ports, model):
     if cell_type in ("BUFG", "$scopeinfo"):
         return "pass", {}, None, None
     if re.fullmatch(r"LUT[1-6](_L|_D)?|INV", cell_type):
-        return "comb", {o: [(i, m.t_lut, 1, False) for i in inputs] for o in outputs}, None, None
+        return "comb", {o: [(i, m.t_lut, 1, None) for i in inputs] for o in outputs}, None, None
     if re.fullmatch(r"MUXF[5-9](_L|_D)?", cell_type):
-        arcs = [(i, m.t_muxf, 0, i in ("I0", "I1")) for i in inputs]
+        wire = f"muxf{cell_type[4]}"
+        arcs = [(i, m.t_muxf, 0, wire if i in ("I0", "I1") else None) for i in inputs]
         return "comb", {o: arcs for o in outputs}, None, None
     if cell_type.startswith("MUXCY"):
-        arcs = [("CI", m.t_carry_bit, 0, True), ("S", m.t_carry_in, 0, True),
-                ("DI", m.t_carry_in, 0, False)]
+        arcs = [("CI", m.t_carry_bit, 0, "carry"), ("S", m.t_carry_in, 0, "lut"),
+                ("DI", m.t_carry_in, 0, None)]
         return "comb", {o: arcs for o in outputs}, None, None
     if cell_type == "XORCY":
-        return "comb", {"O": [("CI", m.t_xor, 0, True), ("LI", m.t_xor, 0, True)]}, None, None
+        return "comb", {"O": [("CI", m.t_xor, 0, "carry"), ("LI", m.t_xor, 0, "lut")]}, None, None
     if cell_type == "MULT_AND":
-        return "comb", {"LO": [(i, m.t_lut, 0, True) for i in inputs]}, None, None
+        return "comb", {"LO": [(i, m.t_lut, 0, None) for i in inputs]}, None, None
     if cell_type in ("CARRY4", "CARRY8"):
-        arcs = [("CI", m.t_carry_bit, 0, True), ("CYINIT", m.t_carry_in, 0, False),
-                ("S", m.t_carry_in, 0, True), ("DI", m.t_carry_in, 0, False)]
+        arcs = [("CI", m.t_carry_bit, 0, "carry"), ("CYINIT", m.t_carry_in, 0, None),
+                ("S", m.t_carry_in, 0, "lut"), ("DI", m.t_carry_in, 0, "lut")]
         return "comb", {o: arcs for o in outputs}, None, None
     if re.fullmatch(r"FD\w*|LD\w*", cell_type):
         return "seq", {}, m.t_cko, m.t_setup
     if cell_type.startswith("RAMB") or cell_type.startswith("FIFO"):
         return "seq", {}, m.t_bram_cko, m.t_bram_setup
     if cell_type == "MULT18X18":
-        return "comb", {o: [(i, m.t_mult, 0, False) for i in inputs] for o in outputs}, None, None
+        return "comb", {o: [(i, m.t_mult, 0, None) for i in inputs] for o in outputs}, None, None
     if cell_type.startswith("MULT18X18") or cell_type.startswith("DSP48"):
         registered = any(_param_int(params.get(p, 0)) for p in ("MREG", "PREG"))
         if cell_type.startswith("MULT18X18") or registered:
             return "seq", {}, m.t_dsp_cko, m.t_dsp_setup
-        arcs = [(i, m.t_mult, 0, False) for i in inputs if not i.startswith("CLK")]
+        arcs = [(i, m.t_mult, 0, None) for i in inputs if not i.startswith("CLK")]
         return "comb", {o: arcs for o in outputs}, None, None
     if cell_type.startswith("RAM") or cell_type.startswith("SRL"):
         # distributed RAM / SRL: synchronous write, asynchronous read by address
         addr = [i for i in inputs if re.fullmatch(r"A\d*|ADDR\w*|DPRA\d*|RADR\w*", i)]
-        return "seq", {o: [(i, m.t_lut, 1, False) for i in addr] for o in outputs}, m.t_cko, m.t_setup
+        return "seq", {o: [(i, m.t_lut, 1, None) for i in addr] for o in outputs}, m.t_cko, m.t_setup
     return "unknown", {}, m.t_cko, m.t_setup
 
 
@@ -443,7 +467,7 @@ def logic_depth(netlist, family, top=None):
         elif port["direction"] == "output":
             for bit in port["bits"]:
                 if isinstance(bit, int):
-                    sinks.append((bit, model.t_setup, "output port"))
+                    sinks.append((bit, model.t_setup, "output port", None))
     for cname, cell in module.get("cells", {}).items():
         ctype = cell["type"]
         conns = cell.get("connections", {})
@@ -465,7 +489,8 @@ def logic_depth(netlist, family, top=None):
                     if d == "output" and p not in arcs:
                         arrival[bit] = (launch, 0, 0, 0, None, ctype)
                     elif d == "input" and not _is_clock_pin(p):
-                        sinks.append((bit, capture, f"{cell_label} .{p}"))
+                        wire = "ff" if p == "D" and ctype.startswith("FD") else None
+                        sinks.append((bit, capture, f"{cell_label} .{p}", wire))
         if not arcs:
             continue
         out_arcs = {}
@@ -475,13 +500,13 @@ def logic_depth(netlist, family, top=None):
                 if not isinstance(obit, int):
                     continue
                 srcs = []
-                for in_port, delay, levels, dedicated in port_arcs:
+                for in_port, delay, levels, wire in port_arcs:
                     ibits = conns.get(in_port, [])
                     if ctype in ("CARRY4", "CARRY8") and in_port in ("S", "DI"):
                         ibits = ibits[:oidx + 1]
                     for ibit in ibits:
                         if isinstance(ibit, int):
-                            srcs.append((ibit, delay, levels, dedicated))
+                            srcs.append((ibit, delay, levels, wire))
                 out_arcs[obit] = srcs
         driver.update({b: len(comb) for b in out_arcs})
         comb.append((cname, ctype, out_arcs, launch if kind == "seq" else None))
@@ -520,9 +545,9 @@ def logic_depth(netlist, family, top=None):
             best = base
             max_lv = base[2] if base else 0
             max_cells = base[3] if base else 0
-            for ibit, delay, levels, dedicated in srcs:
+            for ibit, delay, levels, wire in srcs:
                 a = arrival.get(ibit, zero)
-                t = a[0] + delay + (0.0 if dedicated else model.t_net)
+                t = a[0] + delay + (0.0 if _dedicated(a[5], wire) else model.t_net)
                 if best is None or t > best[0]:
                     best = (t, a[1] + levels, 0, 0, ibit, ctype)
                 max_lv = max(max_lv, a[2] + levels)
@@ -534,11 +559,11 @@ def logic_depth(netlist, family, top=None):
     worst = None
     max_levels = 0
     max_cells = 0
-    for bit, setup, where in sinks:
+    for bit, setup, where, wire in sinks:
         a = arrival.get(bit)
         if a is None:
             continue
-        t = a[0] + model.t_net + setup
+        t = a[0] + (0.0 if _dedicated(a[5], wire) else model.t_net) + setup
         max_levels = max(max_levels, a[2])
         max_cells = max(max_cells, a[3])
         if worst is None or t > worst[0]:

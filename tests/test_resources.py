@@ -150,7 +150,8 @@ def test_depth_two_luts_between_registers():
     }
     d = R.logic_depth(_netlist(cells, names={"a": [10], "b": [20]}), "xc2v")
     assert d.lut_levels == 2 and d.critical_lut_levels == 2
-    assert d.critical_ns == pytest.approx(m.t_cko + 2 * (m.t_net + m.t_lut) + m.t_net + m.t_setup)
+    # two routed LUT levels; the last LUT feeds its own slice's flip-flop without a net
+    assert d.critical_ns == pytest.approx(m.t_cko + 2 * (m.t_net + m.t_lut) + m.t_setup)
     assert d.fmax_mhz == pytest.approx(1000 / d.critical_ns)
     assert d.critical_cells == ["FDRE", "LUT2", "LUT2"]
     assert d.critical_from == "a" and d.critical_to.startswith("<bit 12>") and "FDRE b" in d.critical_to
@@ -161,17 +162,31 @@ def test_depth_carry_chain_uses_dedicated_wires():
     m = R.DELAY_MODELS["xc2v"]
     cells = {"ff": _cell("FDRE", {"C": [1], "CE": ["1"], "R": ["0"], "D": [40], "Q": [10]}, _FF),
              "lut": _cell("LUT2", {"I0": [10], "I1": [10], "O": [11]}, _L2)}
-    ci = 11
-    for k in range(8):                               # an 8-bit MUXCY chain after one LUT
-        cells[f"cy{k}"] = _cell("MUXCY", {"CI": [ci], "DI": ["0"], "S": ["1"], "O": [30 + k]},
+    ci = "0"
+    for k in range(8):                               # an 8-bit MUXCY chain selected by the LUT
+        cells[f"cy{k}"] = _cell("MUXCY", {"CI": [ci], "DI": ["0"], "S": [11], "O": [30 + k]},
                                 _MUXCY)
         ci = 30 + k
-    cells["ff2"] = _cell("FDRE", {"C": [1], "CE": ["1"], "R": ["0"], "D": [ci], "Q": [40]}, _FF)
+    cells["xor"] = _cell("XORCY", {"CI": [ci], "LI": [11], "O": [39]},
+                         {"CI": "input", "LI": "input", "O": "output"})
+    cells["ff2"] = _cell("FDRE", {"C": [1], "CE": ["1"], "R": ["0"], "D": [39], "Q": [40]}, _FF)
     d = R.logic_depth(_netlist(cells), "xc2v")
     assert d.lut_levels == 1                          # carry cells are not LUT levels
-    assert d.cells_on_longest == 9
-    assert d.critical_ns == pytest.approx(m.t_cko + m.t_net + m.t_lut + 8 * m.t_carry_bit
-                                          + m.t_net + m.t_setup)
+    assert d.cells_on_longest == 10
+    # one routed net into the LUT; LUT -> MUXCY.S, the chain, XORCY and its FF are dedicated
+    assert d.critical_ns == pytest.approx(m.t_cko + m.t_net + m.t_lut + m.t_carry_in
+                                          + 7 * m.t_carry_bit + m.t_xor + m.t_setup)
+    assert d.critical_cells == ["FDRE", "LUT2"] + ["MUXCY"] * 8 + ["XORCY"]
+
+
+def test_dedicated_wire_rules():
+    assert R._dedicated("LUT4", "muxf5") and R._dedicated("MUXF5", "muxf6")
+    assert not R._dedicated("MUXF8", "muxf8")        # no dedicated MUXF8 -> MUXF8 wire
+    assert R._dedicated("MUXCY", "carry") and not R._dedicated("LUT3", "carry")
+    assert R._dedicated("LUT2", "ff") and not R._dedicated("FDRE", "ff")
+    assert not R._dedicated("LUT2", None)
+    with pytest.raises(ValueError, match="wire"):
+        R._dedicated("LUT2", "bus")
 
 
 def test_depth_finds_combinational_loop():
