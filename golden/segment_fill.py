@@ -34,23 +34,31 @@ def segment_interiors(
     Returns
     -------
     index : numpy.ndarray of int64
-        Flat indices of all interior pixels, segment after segment.
+        Flat indices of all interior pixels (grouped by segment length).
     values : numpy.ndarray of uint32
         Their fill colours.
     """
-    inner = x1 - x0 - 1
-    total = int(inner.sum())
-    if total == 0:
+    n = x1 - x0
+    parts_index: list[np.ndarray] = []
+    parts_value: list[np.ndarray] = []
+    # Segments are handled in groups of equal length n (few distinct lengths
+    # occur: the step, its halves, the short last segment of a row), so that
+    # each group is a 2-D broadcast (segments x interior offsets) rather than
+    # a per-pixel expansion.
+    for length in np.flatnonzero(np.bincount(n) if n.size else np.zeros(0, dtype=np.int64)):
+        if length < 2:
+            continue
+        group = n == length
+        first = (row_offset + x0)[group]
+        a = colours[first]
+        b = colours[(row_offset + x1)[group]]
+        # offsets on the first axis, segments on the last (long, contiguous) one
+        i = np.arange(1, length, dtype=np.int64)[:, None]
+        parts_index.append((first[None, :] + i).ravel())
+        if fill == "average":
+            parts_value.append(np.tile(_fill_average(a, b), length - 1))
+        else:
+            parts_value.append(_fill_linear(a[None, :], b[None, :], length, i).ravel())
+    if not parts_index:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.uint32)
-    first = row_offset + x0
-    a = colours[first]
-    b = colours[row_offset + x1]
-    # Position of each interior pixel within its segment, 1..n-1.
-    start = np.cumsum(inner) - inner
-    i = np.arange(1, total + 1, dtype=np.int64) - np.repeat(start, inner)
-    index = np.repeat(first, inner) + i
-    if fill == "average":
-        values = np.repeat(_fill_average(a, b), inner)
-    else:
-        values = _fill_linear(a, b, x1 - x0, i, repeats=inner)
-    return index, values
+    return np.concatenate(parts_index), np.concatenate(parts_value)
