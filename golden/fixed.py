@@ -1,5 +1,4 @@
-"""The ``fixed`` algorithm (the paper's Fig. 1), and the row walk it shares
-with ``variable``.
+"""The ``fixed`` algorithm (the paper's Fig. 1).
 
 Per row (SPEC section 3)::
 
@@ -69,6 +68,10 @@ def _ranges(start: np.ndarray, stop: np.ndarray) -> np.ndarray:
 
 def walk_rows(state: TraceState, rows: np.ndarray, steps: np.ndarray, eps: int) -> RowWalk:
     """Run the fixed-step walk on several rows at once, each with its step.
+
+    (``variable`` mode walks one row at a time with the scalar
+    :func:`golden.variable.walk_row`; both are checked against the scalar
+    reference.)
 
     Parameters
     ----------

@@ -76,6 +76,14 @@ def call_trace(trace: Trace, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         If the answer has the wrong shape or a colour outside 0..0xFFFFFF.
     """
     col = np.asarray(trace(xs, ys))
+    if col.size <= 8 and col.shape == xs.shape and _is_int(col):
+        values = col.ravel().tolist()
+        if values and (min(values) < 0 or max(values) > MAX_COLOUR):
+            raise ValueError(
+                f"trace callback returned colours outside 0..0x{MAX_COLOUR:06X} "
+                f"(range {min(values)}..{max(values)})"
+            )
+        return col.astype(np.uint32, copy=False)
     if col.shape != xs.shape:
         raise ValueError(
             f"trace callback returned shape {col.shape}, expected {xs.shape} "
@@ -185,6 +193,8 @@ class FrameSource:
         for name, arr in (("xs", xs), ("ys", ys)):
             if arr.size and not _is_int(arr):
                 raise TypeError(f"{name} must be of an integer dtype, got {arr.dtype}")
+        if xs.size <= 8:
+            return self._answer_few(xs, ys)
         xs = xs.astype(np.int64, copy=False)
         ys = ys.astype(np.int64, copy=False)
         if xs.size:
@@ -194,17 +204,13 @@ class FrameSource:
                     raise ValueError(f"{name} must be in 0..{size - 1}, got range {lo}..{hi}")
         flat = (ys * self.width + xs).ravel()
         again = self._requested[flat]
-        if (any(again.tolist()) if again.size <= 32 else again.any()):
+        if again.any():
             k = int(np.flatnonzero(again)[0])
             raise DuplicateTraceError(
                 f"pixel (x={int(xs.flat[k])}, y={int(ys.flat[k])}) requested again "
                 f"(each pixel may be traced at most once)"
             )
-        if flat.size <= 32:
-            twice = len(set(flat.tolist())) != flat.size
-            if not twice:
-                self._requested[flat] = True
-        elif flat.size <= self._flat.size // 64:
+        if flat.size <= self._flat.size // 64:
             twice = np.unique(flat).size != flat.size
             if not twice:
                 self._requested[flat] = True
@@ -225,3 +231,38 @@ class FrameSource:
         self.calls += 1
         self.pixels += int(flat.size)
         return self._flat[flat].reshape(xs.shape)
+
+    def _answer_few(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """:meth:`__call__` for batches of at most 8 pixels, in plain Python.
+
+        The same checks in the same order, without the fixed cost of a dozen
+        numpy calls (the ``fixed``/``variable`` walks ask for one or two
+        pixels at a time).
+        """
+        xl = xs.ravel().tolist()
+        yl = ys.ravel().tolist()
+        for name, values, size in (("xs", xl, self.width), ("ys", yl, self.height)):
+            if values and (min(values) < 0 or max(values) >= size):
+                raise ValueError(f"{name} must be in 0..{size - 1}, got range {min(values)}..{max(values)}")
+        flat = [y * self.width + x for x, y in zip(xl, yl)]
+        requested = self._requested
+        for k, f in enumerate(flat):
+            if requested[f]:
+                raise DuplicateTraceError(
+                    f"pixel (x={xl[k]}, y={yl[k]}) requested again "
+                    f"(each pixel may be traced at most once)"
+                )
+        if len(set(flat)) != len(flat):
+            k = next(f for f in flat if flat.count(f) > 1)
+            raise DuplicateTraceError(
+                f"pixel (x={k % self.width}, y={k // self.width}) requested twice in one batch "
+                f"(each pixel may be traced at most once)"
+            )
+        frame = self._flat
+        colours = []
+        for f in flat:
+            requested[f] = True
+            colours.append(frame[f])
+        self.calls += 1
+        self.pixels += len(flat)
+        return np.array(colours, dtype=np.uint32).reshape(xs.shape)

@@ -59,3 +59,33 @@ class TraceState:
         """Trace those of the distinct pixels ``(xs, ys)`` not traced yet."""
         new = ~self.traced[ys * self.width + xs]
         self.request(ys[new], xs[new])
+
+    def request_few(self, y: int, xs: list[int]) -> list[int]:
+        """Trace a few pixels ``xs`` of row ``y`` in one call; scalar fast path.
+
+        Parameters
+        ----------
+        y : int
+            Row.
+        xs : list of int
+            Distinct columns of pixels not traced yet (a handful; the walks
+            of ``fixed``/``variable`` ask for one or two at a time).
+
+        Returns
+        -------
+        list of int
+            Their colours.
+        """
+        base = y * self.width
+        traced = self.traced
+        for x in xs:
+            if traced[base + x]:
+                raise RuntimeError("internal error: the model asked to trace a pixel twice")
+        col = call_trace(
+            self.trace, np.array(xs, dtype=np.int64), np.full(len(xs), y, dtype=np.int64)
+        ).tolist()
+        colours = self.colours
+        for x, c in zip(xs, col):
+            colours[base + x] = c
+            traced[base + x] = True
+        return col

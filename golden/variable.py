@@ -87,9 +87,12 @@ def walk_row(state: TraceState, y: int, step: int, eps: int) -> tuple[list[int],
     """
     W = state.width
     last = W - 1
-    base = y * W
-    traced = state.traced
-    colours = state.colours
+    known: dict[int, int] = {}  # colours of the row's traced pixels
+
+    def trace(xs: list[int]) -> None:
+        for x, c in zip(xs, state.request_few(y, xs)):
+            known[x] = c
+
     ok_x0: list[int] = []
     ok_x1: list[int] = []
     failed = 0
@@ -100,19 +103,19 @@ def walk_row(state: TraceState, y: int, step: int, eps: int) -> tuple[list[int],
             state.request_missing(np.full(W - x, y, dtype=np.int64), np.arange(x, W, dtype=np.int64))
             x = last
             break
-        need = [p for p in (x, xt) if not traced[base + p]]
+        need = [p for p in (x, xt) if p not in known]
         if need:
-            state.request(np.full(len(need), y, dtype=np.int64), np.array(need, dtype=np.int64))
+            trace(need)
         if xt - x > 1:  # a segment without interior is never tested
-            if _ok_int(int(colours[base + x]), int(colours[base + xt]), eps):
+            if _ok_int(known[x], known[xt], eps):
                 ok_x0.append(x)
                 ok_x1.append(xt)
                 x = xt
                 continue
             failed += 1
         x += 1
-    if not traced[base + x]:  # the cursor W - 1 after a failure
-        state.request(np.array([y], dtype=np.int64), np.array([x], dtype=np.int64))
+    if x not in known and not state.traced[y * W + x]:  # the cursor W - 1 after a failure
+        trace([x])
     return ok_x0, ok_x1, failed
 
 

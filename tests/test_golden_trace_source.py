@@ -41,11 +41,14 @@ def test_frame_is_copied_and_read_only():
         src.frame[0, 0] = 1
 
 
-def test_second_request_of_a_pixel_raises_and_changes_nothing():
-    src = FrameSource(frame())
+@pytest.mark.parametrize("extra", [0, 20])  # the few-pixel and the numpy paths
+def test_second_request_of_a_pixel_raises_and_changes_nothing(extra):
+    src = FrameSource(np.zeros((10, 10), dtype=np.uint32))
     src(np.array([1, 2]), np.array([1, 1]))
+    xs = np.array([0, 2] + list(range(extra)), dtype=np.int64) % 10
+    ys = np.array([0, 1] + [5 + k // 10 for k in range(extra)])
     with pytest.raises(DuplicateTraceError, match=r"pixel \(x=2, y=1\) requested again"):
-        src(np.array([0, 2]), np.array([0, 1]))
+        src(xs, ys)
     assert (src.calls, src.pixels) == (1, 2)
     assert src.requested.sum() == 2  # (0, 0) of the failed call was not recorded
     src(np.array([0]), np.array([0]))
@@ -63,17 +66,19 @@ def test_duplicate_inside_one_batch_raises_and_changes_nothing(size):
     assert src.pixels == size - 1
 
 
-def test_bad_requests_raise():
+@pytest.mark.parametrize("size", [1, 12])  # the few-pixel and the numpy paths
+def test_bad_requests_raise(size):
     src = FrameSource(frame())
+    zeros = np.zeros(size, dtype=np.int64)
     with pytest.raises(ValueError, match="equal shapes"):
-        src(np.array([0, 1]), np.array([0]))
+        src(zeros, np.zeros(size + 1, dtype=np.int64))
     with pytest.raises(ValueError, match=r"xs must be in 0\.\.4"):
-        src(np.array([5]), np.array([0]))
+        src(zeros + 5, zeros)
     with pytest.raises(ValueError, match=r"ys must be in 0\.\.2"):
-        src(np.array([0]), np.array([-1]))
+        src(zeros, zeros - 1)
     with pytest.raises(TypeError, match="integer dtype"):
-        src(np.array([0.0]), np.array([0]))
-    assert src.calls == 0
+        src(zeros.astype(float), zeros)
+    assert src.calls == 0 and src.pixels == 0
 
 
 def test_bad_frames_raise():
@@ -87,18 +92,20 @@ def test_bad_frames_raise():
         FrameSource(np.zeros((2, 2), dtype=np.float64))
 
 
-def test_call_trace_validates_the_answer():
-    xs = np.array([0, 1], dtype=np.int64)
-    ys = np.array([0, 0], dtype=np.int64)
-    assert call_trace(lambda x, y: x + 10 * y, xs, ys).dtype == np.uint32
+@pytest.mark.parametrize("size", [2, 30])  # the few-pixel and the numpy paths
+def test_call_trace_validates_the_answer(size):
+    xs = np.arange(size, dtype=np.int64)
+    ys = np.zeros(size, dtype=np.int64)
+    got = call_trace(lambda x, y: x + 10 * y, xs, ys)
+    assert got.dtype == np.uint32 and got.tolist() == list(range(size))
     with pytest.raises(ValueError, match="shape"):
-        call_trace(lambda x, y: np.zeros(3, dtype=np.uint32), xs, ys)
+        call_trace(lambda x, y: np.zeros(size + 1, dtype=np.uint32), xs, ys)
     with pytest.raises(TypeError, match="integer dtype"):
-        call_trace(lambda x, y: np.zeros(2), xs, ys)
+        call_trace(lambda x, y: np.zeros(size), xs, ys)
     with pytest.raises(ValueError, match="outside 0..0xFFFFFF"):
-        call_trace(lambda x, y: np.full(2, 1 << 24), xs, ys)
+        call_trace(lambda x, y: np.full(size, 1 << 24), xs, ys)
     with pytest.raises(ValueError, match="outside 0..0xFFFFFF"):
-        call_trace(lambda x, y: np.full(2, -1), xs, ys)
+        call_trace(lambda x, y: np.full(size, -1), xs, ys)
 
 
 @pytest.mark.parametrize("mode", ["refine", "fixed", "variable"])
