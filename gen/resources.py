@@ -46,7 +46,7 @@ from gen.devices import DEVICES, FAMILIES, SAARCOR, Device, HostUsage, device_fo
 
 __all__ = [
     "CellCounts", "classify_cells", "DelayModel", "DELAY_MODELS", "LogicDepth", "logic_depth",
-    "SynthResult", "synthesize", "hierarchy_breakdown", "DeviceShare", "device_share",
+    "SynthResult", "synthesize", "hierarchical_verilog", "hierarchy_breakdown", "source_revision", "DeviceShare", "device_share",
     "HostFit", "host_fit", "GOAL_LUT_FRACTION", "GOAL_BRAMS", "ResourceReport",
     "build_report", "format_table", "format_markdown", "report_json", "yosys_command",
     "paper_n_pe", "DEFAULT_CONFIG", "build_parser", "config_from_args", "main",
@@ -632,9 +632,16 @@ def _run_yosys(script, workdir, log_name):
     # paths relative to cwd: the WebAssembly Yosys sees the working directory only
     log = Path(workdir) / log_name
     cmd = yosys_command() + ["-q", "-l", log_name, "-p", script]
-    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+    proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        stdout, stderr = proc.communicate()
+    except BaseException:
+        proc.kill()          # never leave a Yosys running behind an interrupted report
+        proc.wait()
+        raise
     if proc.returncode != 0:
-        tail = "\n".join((proc.stderr + proc.stdout).strip().splitlines()[-20:])
+        tail = "\n".join((stderr + stdout).strip().splitlines()[-20:])
         raise RuntimeError(f"yosys failed (exit {proc.returncode}) running {script!r}:\n{tail}")
     return log
 
@@ -756,6 +763,30 @@ def synthesize(verilog, family, top=None, workdir=None, depth=True):
             cleanup.cleanup()
 
 
+def hierarchical_verilog(config):
+    """The unit as Amaranth's own hierarchical Verilog (one module per component).
+
+    :func:`gen.verilog.generate` emits a flattened netlist; the breakdown needs
+    the component boundaries, so it converts the same design with
+    ``amaranth.back.verilog`` instead.
+
+    Parameters
+    ----------
+    config : dict
+        :class:`hdl.params.UnitParams` fields.
+
+    Returns
+    -------
+    str
+    """
+    from amaranth.back import verilog as amaranth_verilog
+    from gen.verilog import TOP_NAME
+    from hdl.params import UnitParams
+    from hdl.top import InterpUnit
+    unit = InterpUnit(params=UnitParams(**config))
+    return amaranth_verilog.convert(unit, name=TOP_NAME, emit_src=False)
+
+
 def hierarchy_breakdown(verilog, family, top=None, workdir=None):
     """Cell counts per submodule, from a second synthesis that keeps the hierarchy.
 
@@ -765,7 +796,7 @@ def hierarchy_breakdown(verilog, family, top=None, workdir=None):
     Parameters
     ----------
     verilog : str
-        The design.
+        The design with its hierarchy (see :func:`hierarchical_verilog`).
     family : str
         ``"xc2v"`` or ``"xc7"``.
     top : str, optional
@@ -939,6 +970,7 @@ class ResourceReport:
     host: HostFit | None
     breakdown: dict = field(default_factory=dict)
     generate_seconds: float = 0.0
+    revision: str = ""
 
     def as_dict(self):
         """Return the report as a JSON-serialisable dict."""
@@ -948,7 +980,8 @@ class ResourceReport:
             d["share"] = device_share(r.counts, r.device).as_dict()
             d["device_table"] = r.device.as_dict()
             fams[r.family] = d
-        return {"config": self.config, "info": _jsonable(self.info), "families": fams,
+        return {"config": self.config, "revision": self.revision,
+                "info": _jsonable(self.info), "families": fams,
                 "saarcor": self.host.as_dict() if self.host else None,
                 "breakdown": self.breakdown, "generate_seconds": round(self.generate_seconds, 2),
                 "paper_n_pe": paper_n_pe(self.config.get("width"), self.config.get("step"))}
@@ -986,6 +1019,26 @@ def paper_n_pe(width, step):
     return width / ((step - 1) + 1)
 
 
+def source_revision():
+    """The git commit of the unit's sources, ``+dirty`` when tracked files of hdl/ or gen/verilog.py differ.
+
+    Returns
+    -------
+    str
+        ``"unknown"`` outside a git checkout.
+    """
+    root = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=root,
+                              capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
+                                "hdl", "gen/verilog.py"], cwd=root,
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
+
+
 def build_report(config, info, results, breakdown=None, generate_seconds=0.0, host=SAARCOR):
     """Assemble a :class:`ResourceReport` from synthesis results.
 
@@ -1011,7 +1064,8 @@ def build_report(config, info, results, breakdown=None, generate_seconds=0.0, ho
         if r.device.name == host.device:
             fit = host_fit(r.counts, r.device, host)
     return ResourceReport(config=dict(config), info=dict(info or {}), results=list(results),
-                          host=fit, breakdown=breakdown or {}, generate_seconds=generate_seconds)
+                          host=fit, breakdown=breakdown or {}, generate_seconds=generate_seconds,
+                          revision=source_revision())
 
 
 def _pct(x):
@@ -1069,6 +1123,9 @@ def _host_lines(report):
         f"block RAM left",
         f"goal (<= {_pct(GOAL_LUT_FRACTION)} LUTs, <= {GOAL_BRAMS} RAMB16): "
         f"{'met' if f.goal_met else 'NOT met'} ({_pct(share_l)}, {_num(r.counts.bram)} RAMB16)",
+        f"also: flip-flops {_pct(r.counts.ff / r.device.ffs)} of {r.device.ffs:,}, "
+        f"{r.device.mult_name} {_num(r.counts.mult)} of {r.device.mults} "
+        f"({_pct(r.counts.mult / r.device.mults)}); the paper gives no SaarCOR figure for either",
     ]
 
 
@@ -1125,7 +1182,9 @@ def format_markdown(report):
     -------
     str
     """
-    out = ["# interpix resource report", "", f"Configuration: `{_config_line(report.config)}`", ""]
+    out = ["# interpix resource report", "", f"Configuration: `{_config_line(report.config)}`",
+           f"(sources at {report.revision or 'unknown'}; Yosys synth_xilinx -flatten -noiopad "
+           f"-noclkbuf, core level)", ""]
     fams = _rows(report)
     if fams:
         header = "| resource | " + " | ".join(f"{name} count | {name} share" for _, name, _ in fams) + " |"
@@ -1326,8 +1385,9 @@ def main(argv=None):
                for f in families]
     breakdown = {}
     if args.breakdown:
+        hier = hierarchical_verilog(config)
         for f in families:
-            breakdown[f] = hierarchy_breakdown(verilog, f, top=top, workdir=out)
+            breakdown[f] = hierarchy_breakdown(hier, f, top=top, workdir=out / "hierarchy")
     report = build_report(config, info, results, breakdown, gen_seconds)
     (out / "resources.md").write_text(format_markdown(report))
     (out / "resources.json").write_text(report_json(report))

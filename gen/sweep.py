@@ -14,8 +14,9 @@ Two grids:
   each for both fills;
 - ``full``: the whole cross product (200 points; hours of synthesis).
 
-Finished points are kept in ``sweep.json`` and not synthesised again
-(``--fresh`` starts over), so an interrupted sweep resumes.  This is outside
+Finished points are kept in ``sweep.json`` and not synthesised again while
+the sources are at the same git revision (``--fresh`` starts over), so an
+interrupted sweep resumes.  This is outside
 CI: it takes tens of minutes.
 """
 
@@ -24,12 +25,14 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import signal
 import sys
 import time
 from pathlib import Path
 
 from gen.devices import FAMILIES, SAARCOR, device_for_family
-from gen.resources import (DEFAULT_CONFIG, device_share, host_fit, paper_n_pe, synthesize)
+from gen.resources import (DEFAULT_CONFIG, device_share, host_fit, paper_n_pe, source_revision,
+                           synthesize)
 
 __all__ = ["WIDTHS", "STEPS", "FILLS", "LANES", "sweep_points", "point_key", "run_point",
            "run_sweep", "format_sweep_table", "format_sweep_markdown", "plot_sweep", "main"]
@@ -131,6 +134,7 @@ def run_point(config, family, workdir=None):
         "fmax_mhz": round(result.depth.fmax_mhz, 1) if result.depth else None,
         "synth_seconds": round(result.seconds, 1), "generate_seconds": round(gen_s, 1),
         "n_pe": paper_n_pe(config["width"], config["step"]),
+        "revision": source_revision(),
     }
     if device.name == SAARCOR.device:
         fit = host_fit(c, device)
@@ -166,9 +170,11 @@ def run_sweep(points, families, out, fresh=False, log=print):
     out.mkdir(parents=True, exist_ok=True)
     store = out / "sweep.json"
     done = {}
+    revision = source_revision()
     if store.exists() and not fresh:
         for row in json.loads(store.read_text()).get("rows", []):
-            done[(point_key(row["config"]), row["family"])] = row
+            if row.get("revision") == revision:        # rows of other sources are stale
+                done[(point_key(row["config"]), row["family"])] = row
     rows = []
     total = len(points) * len(families)
     for i, (config, family) in enumerate(itertools.product(points, families), 1):
@@ -329,6 +335,8 @@ def main(argv=None):
     ap.add_argument("--fresh", action="store_true", help="ignore points finished earlier")
     ap.add_argument("--plot-only", action="store_true", help="only redraw from sweep.json")
     a = ap.parse_args(argv)
+    # a terminated sweep unwinds (and stops its Yosys) instead of dying mid-write
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     families = list(FAMILIES) if a.family == "both" else [a.family]
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
