@@ -1,0 +1,214 @@
+"""Tracing wall time: measured on a subset of points, modelled for the rest.
+
+Measuring means running the golden model with the real tracer answering on
+demand (``golden.run(tracer.trace, params)``), the way an interpolating
+renderer would run, several times, and taking the median of
+
+* the time spent inside ``tracer.trace`` (Embree plus shading), and
+* the rest of the run (the golden model's own overhead).
+
+The full reference is measured as ``tracer.render()``. A tracer call costs
+a fixed overhead plus a cost per pixel, so per scene the tracing time is
+fitted as ``t = a * rays + b * calls`` (least squares, both coefficients
+non-negative) over the measured runs; :meth:`TraceTimeModel.predict` gives
+the modelled time of any other point from its rays and trace calls. The
+shading cost differs between pixels (shadow rays only where lit, mirror
+bounces), so the fit's largest relative error on the measured points is
+reported with it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["TimedTrace", "Measurement", "TraceTimeModel", "measure_point", "measure_full",
+           "default_timing_points"]
+
+
+class TimedTrace:
+    """Wrap a trace callback, adding up calls, pixels and wall time inside it."""
+
+    def __init__(self, trace) -> None:
+        self._trace = trace
+        self.seconds = 0.0
+        self.calls = 0
+        self.pixels = 0
+
+    def __call__(self, xs, ys):
+        """Forward to the wrapped callback, timing it."""
+        t0 = time.perf_counter()
+        try:
+            return self._trace(xs, ys)
+        finally:
+            self.seconds += time.perf_counter() - t0
+            self.calls += 1
+            self.pixels += int(np.size(xs))
+
+
+@dataclass
+class Measurement:
+    """Median wall times of one point traced on demand.
+
+    Attributes
+    ----------
+    key : str
+        The point's key.
+    rays, calls : int
+        Rays traced and tracer calls of one run.
+    trace_seconds : float
+        Median time inside the tracer.
+    model_seconds : float
+        Median time of the rest of the run (0 for the full render).
+    repeats : int
+        Runs the medians are over.
+    runs : list of float
+        Tracing time of every run.
+    """
+
+    key: str
+    rays: int
+    calls: int
+    trace_seconds: float
+    model_seconds: float
+    repeats: int
+    runs: list = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        """JSON-able fields."""
+        return {"key": self.key, "rays": self.rays, "calls": self.calls,
+                "trace_seconds": self.trace_seconds, "model_seconds": self.model_seconds,
+                "repeats": self.repeats, "runs": list(self.runs)}
+
+
+def _check_repeats(repeats: int) -> int:
+    if isinstance(repeats, bool) or not isinstance(repeats, int) or not 1 <= repeats <= 50:
+        raise ValueError(f"repeats must be an integer in 1..50, got {repeats!r}")
+    return repeats
+
+
+def measure_full(tracer, key: str, repeats: int = 3) -> Measurement:
+    """Median wall time of ``tracer.render()`` (the full reference).
+
+    Parameters
+    ----------
+    tracer : tracer.Tracer
+    key : str
+        Key of the ``full`` point.
+    repeats : int
+        Runs, 1..50.
+    """
+    repeats = _check_repeats(repeats)
+    runs = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        tracer.render()
+        runs.append(time.perf_counter() - t0)
+    n = tracer.width * tracer.height
+    return Measurement(key, n, 1, float(np.median(runs)), 0.0, repeats, runs)
+
+
+def measure_point(tracer, key: str, params, repeats: int = 3) -> Measurement:
+    """Median wall times of ``golden.run(tracer.trace, params)``.
+
+    Parameters
+    ----------
+    tracer : tracer.Tracer
+        Sized like ``params``.
+    key : str
+        The point's key.
+    params : golden.Params
+    repeats : int
+        Runs, 1..50.
+    """
+    import golden
+
+    repeats = _check_repeats(repeats)
+    traces, models = [], []
+    rays = calls = 0
+    for _ in range(repeats):
+        timed = TimedTrace(tracer.trace)
+        t0 = time.perf_counter()
+        res = golden.run(timed, params)
+        total = time.perf_counter() - t0
+        traces.append(timed.seconds)
+        models.append(total - timed.seconds)
+        rays, calls = res.accounting.rays, timed.calls
+    return Measurement(key, rays, calls, float(np.median(traces)), float(np.median(models)),
+                       repeats, traces)
+
+
+def default_timing_points(scene: str, steps, eps) -> list:
+    """The documented subset whose tracing time is measured on every scene.
+
+    Up to six points: ``refine linear`` at the smallest, a middle and the
+    largest step with a middle tolerance, ``refine linear`` at the middle
+    step with the largest tolerance, ``fixed linear`` at the middle step and
+    tolerance, and ``naive`` at the middle step (plus the full render,
+    measured by :func:`measure_full`). ``variable`` is not measured by
+    default: ``golden.run`` walks its rows one segment test at a time, one
+    tracer call each (tens of thousands of calls per frame).
+    """
+    from .sweep_points import SweepPoint
+
+    steps = sorted(steps)
+    eps = sorted(eps)
+    s_mid = steps[len(steps) // 2]
+    e_mid = eps[len(eps) // 2]
+    pts = [SweepPoint(scene, "refine", "linear", s, e_mid) for s in sorted({steps[0], s_mid, steps[-1]})]
+    if eps[-1] != e_mid:
+        pts.append(SweepPoint(scene, "refine", "linear", s_mid, eps[-1]))
+    pts.append(SweepPoint(scene, "fixed", "linear", s_mid, e_mid))
+    pts.append(SweepPoint(scene, "naive", "linear", s_mid, None))
+    return pts
+
+
+class TraceTimeModel:
+    """Per-scene fit ``t = a * rays + b * calls`` of measured tracing times.
+
+    Parameters
+    ----------
+    measurements : list of Measurement
+        At least one; the fit is exact with two independent ones.
+
+    Attributes
+    ----------
+    seconds_per_ray, seconds_per_call : float
+        ``a`` and ``b``, both ``>= 0``.
+    max_rel_error : float
+        Largest ``|fit - measured| / measured`` over the measurements.
+    """
+
+    def __init__(self, measurements: list) -> None:
+        if not measurements:
+            raise ValueError("measurements must hold at least one Measurement, got none")
+        rays = np.array([m.rays for m in measurements], dtype=np.float64)
+        calls = np.array([m.calls for m in measurements], dtype=np.float64)
+        t = np.array([m.trace_seconds for m in measurements], dtype=np.float64)
+        if np.any(t <= 0) or np.any(rays <= 0):
+            raise ValueError("every measurement must have rays > 0 and trace_seconds > 0")
+        # Weighted by 1/t so every point counts by its relative error.
+        w = 1.0 / t
+        A = np.stack([rays * w, calls * w], axis=1)
+        coef, *_ = np.linalg.lstsq(A, t * w, rcond=None)
+        a, b = float(coef[0]), float(coef[1])
+        if b < 0 or a < 0:  # refit with the negative coefficient at zero
+            if b < 0:
+                a, b = float(np.sum(rays * t * w * w) / np.sum((rays * w) ** 2)), 0.0
+            else:
+                a, b = 0.0, float(np.sum(calls * t * w * w) / np.sum((calls * w) ** 2))
+        self.seconds_per_ray = a
+        self.seconds_per_call = b
+        fit = a * rays + b * calls
+        self.max_rel_error = float(np.max(np.abs(fit - t) / t))
+
+    def predict(self, rays: int, calls: int) -> float:
+        """Modelled tracing time of a run with ``rays`` rays in ``calls`` tracer calls."""
+        return self.seconds_per_ray * float(rays) + self.seconds_per_call * float(calls)
+
+    def as_dict(self) -> dict:
+        """JSON-able coefficients and fit quality."""
+        return {"seconds_per_ray": self.seconds_per_ray, "seconds_per_call": self.seconds_per_call,
+                "max_rel_error": self.max_rel_error}
