@@ -39,6 +39,12 @@ class Device:
         Name of the hard multiplier unit.
     mults : int
         Number of hard multipliers.
+    slices : int
+        Number of slices.
+    per_slice : dict of str to int
+        What one slice holds, by cell type (``"LUT"`` for any LUT, ``"FF"`` for
+        any flip-flop, else the primitive name): the slice lower bound of the
+        report divides each cell count by it.
     sources : dict of str to str
         For each figure (``"luts"``, ``"ffs"``, ``"brams"``, ``"mults"``) the
         document it comes from.
@@ -54,10 +60,12 @@ class Device:
     bram_kbit: int
     mult_name: str
     mults: int
+    slices: int
+    per_slice: dict
     sources: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        for attr in ("lut_inputs", "luts", "ffs", "brams", "bram_kbit", "mults"):
+        for attr in ("lut_inputs", "luts", "ffs", "brams", "bram_kbit", "mults", "slices"):
             value = getattr(self, attr)
             if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
                 raise ValueError(f"Device {attr} must be a positive integer, got {value!r}")
@@ -70,7 +78,8 @@ class Device:
             "name": self.name, "family": self.family, "lut_inputs": self.lut_inputs,
             "luts": self.luts, "ffs": self.ffs, "bram_name": self.bram_name,
             "brams": self.brams, "bram_kbit": self.bram_kbit, "mult_name": self.mult_name,
-            "mults": self.mults, "sources": dict(self.sources),
+            "mults": self.mults, "slices": self.slices, "per_slice": dict(self.per_slice),
+            "sources": dict(self.sources),
         }
 
 
@@ -138,8 +147,13 @@ _DS180 = ("Xilinx DS180, 7 Series FPGAs Data Sheet: Overview, Table 8 Virtex-7 F
 XC2V6000 = Device(
     name="XC2V6000", family="xc2v", lut_inputs=4,
     luts=67_584, ffs=67_584, bram_name="RAMB16", brams=144, bram_kbit=18,
-    mult_name="MULT18X18", mults=144,
-    sources={"luts": _DS031, "ffs": _DS031, "brams": _DS031, "mults": _DS031,
+    mult_name="MULT18X18", mults=144, slices=33_792,
+    # a Virtex-II slice: 2 LUT4, 2 FF, one MUXF5, one MUXFX (F6/F7/F8), 2 MUXCY, 2 XORCY
+    per_slice={"LUT": 2, "FF": 2, "MUXF5": 1, "MUXFX": 1, "MUXCY": 2, "XORCY": 2},
+    sources={"luts": _DS031, "ffs": _DS031, "brams": _DS031, "mults": _DS031, "slices": _DS031,
+             "per_slice": "Xilinx UG002, Virtex-II Platform FPGA User Guide, CLB overview "
+                          "(slice: two function generators, two storage elements, "
+                          "F5 and FX multiplexers, carry logic)",
              "cross-check": "paper.md, Introduction (SaarCOR's FPGA: 67,584 LUT4, 144 MULT18X18, "
                             "144 RAMB16)"},
 )
@@ -147,8 +161,12 @@ XC2V6000 = Device(
 XC7VX485T = Device(
     name="XC7VX485T", family="xc7", lut_inputs=6,
     luts=303_600, ffs=607_200, bram_name="RAMB36", brams=1_030, bram_kbit=36,
-    mult_name="DSP48E1", mults=2_800,
-    sources={"luts": _DS180, "ffs": _DS180, "brams": _DS180, "mults": _DS180},
+    mult_name="DSP48E1", mults=2_800, slices=75_900,
+    # a 7-series slice: 4 LUT6, 8 FF, 2 MUXF7, 1 MUXF8, 1 CARRY4
+    per_slice={"LUT": 4, "FF": 8, "MUXF7": 2, "MUXF8": 1, "CARRY4": 1},
+    sources={"luts": _DS180, "ffs": _DS180, "brams": _DS180, "mults": _DS180, "slices": _DS180,
+             "per_slice": "Xilinx UG474, 7 Series FPGAs CLB User Guide, chapter 2 (slice: four "
+                          "LUT6, eight storage elements, F7AMUX/F7BMUX, F8MUX, CARRY4)"},
 )
 
 #: Devices by Yosys family.

@@ -46,7 +46,7 @@ from gen.devices import DEVICES, FAMILIES, SAARCOR, Device, HostUsage, device_fo
 
 __all__ = [
     "CellCounts", "classify_cells", "DelayModel", "DELAY_MODELS", "LogicDepth", "logic_depth",
-    "SynthResult", "synthesize", "hierarchical_verilog", "hierarchy_breakdown", "source_revision", "DeviceShare", "device_share",
+    "SynthResult", "synthesize", "slice_bound", "hierarchical_verilog", "hierarchy_breakdown", "source_revision", "DeviceShare", "device_share",
     "HostFit", "host_fit", "GOAL_LUT_FRACTION", "GOAL_BRAMS", "ResourceReport",
     "build_report", "format_table", "format_markdown", "report_json", "yosys_command",
     "paper_n_pe", "DEFAULT_CONFIG", "build_parser", "config_from_args", "main",
@@ -862,6 +862,34 @@ def hierarchy_breakdown(verilog, family, top=None, workdir=None):
 # Shares, host fit, report
 # --------------------------------------------------------------------------------------------
 
+def slice_bound(counts, device):
+    """Fewest slices the cells could pack into: each slice resource divided by its capacity.
+
+    A Virtex-II slice holds one MUXF5 and one MUXFX, so a design heavy in wide
+    multiplexers may need more slices than its LUTs suggest.
+
+    Parameters
+    ----------
+    counts : CellCounts
+    device : Device
+
+    Returns
+    -------
+    tuple of (int, str)
+        The bound and the resource that sets it.
+    """
+    need = {"LUT": counts.luts_total, "FF": counts.ff}
+    for cell_type, number in counts.by_type.items():
+        name = re.sub(r"_[LD]$", "", cell_type)
+        if name in ("MUXF6", "MUXF7", "MUXF8") and "MUXFX" in device.per_slice:
+            name = "MUXFX"
+        if name in device.per_slice and name not in ("LUT", "FF"):
+            need[name] = need.get(name, 0) + number
+    bounds = {k: -(-n // device.per_slice[k]) for k, n in need.items()}
+    limit = max(bounds, key=lambda k: (bounds[k], k == "LUT"))
+    return bounds[limit], limit
+
+
 @dataclass
 class DeviceShare:
     """Fractions (0..1) of a device that one synthesis result takes."""
@@ -870,10 +898,16 @@ class DeviceShare:
     ffs: float
     brams: float
     mults: float
+    slices: float = 0.0
+    slices_bound: int = 0
+    slices_limit: str = "LUT"
 
     def as_dict(self):
         """Return the shares as a JSON-serialisable dict (fractions)."""
-        return {k: round(getattr(self, k), 8) for k in ("luts", "ffs", "brams", "mults")}
+        out = {k: round(getattr(self, k), 8) for k in ("luts", "ffs", "brams", "mults", "slices")}
+        out["slices_bound"] = self.slices_bound
+        out["slices_limit"] = self.slices_limit
+        return out
 
 
 def device_share(counts, device):
@@ -888,8 +922,10 @@ def device_share(counts, device):
     -------
     DeviceShare
     """
+    bound, limit = slice_bound(counts, device)
     return DeviceShare(luts=counts.luts_total / device.luts, ffs=counts.ff / device.ffs,
-                       brams=counts.bram / device.brams, mults=counts.mult / device.mults)
+                       brams=counts.bram / device.brams, mults=counts.mult / device.mults,
+                       slices=bound / device.slices, slices_bound=bound, slices_limit=limit)
 
 
 @dataclass
@@ -1091,6 +1127,8 @@ def _rows(report):
             ("MUXF cells", _num(c.muxf), ""),
             (d.bram_name, _num(c.bram), f"{_pct(s.brams)} of {d.brams:,}"),
             (d.mult_name, _num(c.mult), f"{_pct(s.mults)} of {d.mults:,}"),
+            ("slices (at least)", _num(s.slices_bound),
+             f"{_pct(s.slices)} of {d.slices:,} (set by {s.slices_limit})"),
             ("other cells", _num(sum(c.other.values())),
              ", ".join(f"{k}={v}" for k, v in c.other.items())),
         ]))
@@ -1224,11 +1262,13 @@ def format_markdown(report):
                        f"{o['luts_total']} | "
                        f"{t['luts_total']} | {t['ff']} | {_num(t['bram'])} | {t['mult']} |")
         out.append("")
-    out += ["## Device figures and sources", "", "| device | LUT | FF | block RAM | multipliers | source |",
-            "|---|---|---|---|---|---|"]
+    out += ["## Device figures and sources", "",
+            "| device | LUT | FF | block RAM | multipliers | slices | source |",
+            "|---|---|---|---|---|---|---|"]
     for d in DEVICES.values():
         out.append(f"| {d.name} | {d.luts:,} LUT{d.lut_inputs} | {d.ffs:,} | {d.brams:,} "
-                   f"{d.bram_name} | {d.mults:,} {d.mult_name} | {d.sources['luts']} |")
+                   f"{d.bram_name} | {d.mults:,} {d.mult_name} | {d.slices:,} | "
+                   f"{d.sources['luts']}; slice contents: {d.sources['per_slice']} |")
     out += ["", f"Host: {SAARCOR.name}, {_pct(SAARCOR.logic)} of logic and {_pct(SAARCOR.memory)} "
             f"of memory, {SAARCOR.clock_mhz:g} MHz. Source: {SAARCOR.source}.", ""]
     return "\n".join(out)

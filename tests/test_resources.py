@@ -37,9 +37,11 @@ def test_saarcor_headroom():
 
 def test_device_rejects_bad_figures():
     with pytest.raises(ValueError, match="luts"):
-        Device("X", "xc2v", 4, 0, 1, "B", 1, 18, "M", 1)
+        Device("X", "xc2v", 4, 0, 1, "B", 1, 18, "M", 1, 1, {"LUT": 2})
     with pytest.raises(ValueError, match="lut_inputs"):
-        Device("X", "xc2v", 5, 1, 1, "B", 1, 18, "M", 1)
+        Device("X", "xc2v", 5, 1, 1, "B", 1, 18, "M", 1, 1, {"LUT": 2})
+    with pytest.raises(ValueError, match="slices"):
+        Device("X", "xc2v", 4, 1, 1, "B", 1, 18, "M", 1, 0, {"LUT": 2})
     with pytest.raises(ValueError, match="memory"):
         HostUsage("H", "X", 0.5, 1.5, 90, "s")
     with pytest.raises(ValueError, match="family"):
@@ -79,6 +81,19 @@ def test_classify_rejects_bad_input():
         R.classify_cells({}, 5)
     with pytest.raises(ValueError, match="LUT4"):
         R.classify_cells({"LUT4": -1}, 4)
+
+
+def test_slice_bound():
+    # Virtex-II: one MUXF5 and one MUXFX per slice, two LUTs
+    c = R.classify_cells({"LUT4": 100, "MUXF5": 80, "MUXF6": 30, "MUXF7": 20, "FDRE": 10}, 4)
+    assert R.slice_bound(c, DEVICES["xc2v"]) == (80, "MUXF5")
+    c = R.classify_cells({"LUT4": 101, "MUXF5": 3, "FDRE": 10}, 4)
+    assert R.slice_bound(c, DEVICES["xc2v"]) == (51, "LUT")
+    # 7-series: eight flip-flops, four LUTs per slice
+    c = R.classify_cells({"LUT6": 10, "FDRE": 100, "CARRY4": 2}, 6)
+    assert R.slice_bound(c, DEVICES["xc7"]) == (13, "FF")
+    share = R.device_share(c, DEVICES["xc7"])
+    assert share.slices == pytest.approx(13 / 75_900)
 
 
 # ---- shares and the SaarCOR line ---------------------------------------------------------
