@@ -1,0 +1,140 @@
+"""gen.report end to end on a tiny sweep: files, rows, metrics, timing, recommendation."""
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+import golden
+from gen import report
+from gen.hw_cycles import CycleModel
+from gen.metrics import image_errors
+from gen.recommend import QualityTarget, load_recommendation
+from gen.reference_cache import ReferenceCache, SceneSpec
+from gen.sweep_points import SweepGrid
+
+W, H = 48, 32
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    import trimesh
+
+    tmp = tmp_path_factory.mktemp("report")
+    mesh = tmp / "box.ply"
+    trimesh.creation.box(extents=(1.0, 2.0, 0.5)).export(mesh)
+    scenes = [SceneSpec("thin"), SceneSpec.from_mesh(mesh)]
+    grid = SweepGrid(steps=(3,), eps=(4, 64))
+    target = QualityTarget(flip_max=0.05, share_over_25pct_max=0.05)
+    cfg = report.ReportConfig(scenes, grid, W, H, tmp / "out", target=target, repeats=1, jobs=0,
+                              hw_sim=False, progress=False)
+    lines = []
+    recs = report.run_report(cfg, log=lines.append)
+    rows = json.loads((tmp / "out" / "points.json").read_text())
+    return {"cfg": cfg, "recs": recs, "rows": rows, "out": tmp / "out", "lines": lines,
+            "grid": grid, "target": target}
+
+
+def _num(v):
+    return math.inf if v == "inf" else v
+
+
+def test_writes_every_output(tiny):
+    out = tiny["out"]
+    for name in ("REPORT.md", "points.csv", "points.json", "recommendation.json", "run.json"):
+        assert (out / name).is_file(), name
+    for scene in ("thin", "box"):
+        for sub in ("plots", "strips"):
+            png = out / sub / f"{scene}.png"
+            assert png.is_file() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    md = (out / "REPORT.md").read_text()
+    for needle in ("## What is measured and what is modelled", "## Scene `thin`", "## Scene `box`",
+                   "### The paper's figures", "### Pareto front", "### Baselines", "## Timing",
+                   "## Hardware cycle model"):
+        assert needle in md, needle
+
+
+def test_one_row_per_point_with_all_columns(tiny):
+    rows, grid = tiny["rows"], tiny["grid"]
+    assert len(rows) == 2 * grid.size()
+    assert len({r["key"] for r in rows}) == len(rows)
+    with open(tiny["out"] / "points.csv") as f:
+        table = list(csv.DictReader(f))
+    assert [r["key"] for r in table] == [r["key"] for r in rows]
+    assert set(table[0]) == set(report.CSV_COLUMNS)
+    methods = {r["method"] for r in rows}
+    assert methods == {"full", "refine", "fixed", "variable", "naive", "fig1_literal"}
+
+
+def test_full_reference_row(tiny):
+    for r in (r for r in tiny["rows"] if r["method"] == "full"):
+        assert r["rays"] == W * H and r["ray_fraction"] == 1.0
+        assert _num(r["psnr_db"]) == math.inf and r["flip_mean"] == 0.0 and r["ssim"] == 1.0
+        assert r["time_source"] == "measured"
+
+
+def test_metrics_and_rays_match_golden_on_the_cached_reference(tiny):
+    cfg = tiny["cfg"]
+    cache = ReferenceCache(cfg.cache, W, H)
+    ref, meta = cache.get(SceneSpec("thin"))
+    assert meta["cached"]  # the report cached it
+    for r in tiny["rows"]:
+        if r["scene"] != "thin" or r["method"] not in ("refine", "fixed", "variable"):
+            continue
+        res = golden.interpolate(ref, golden.Params(width=W, height=H, step=r["step"], eps=r["eps"],
+                                                    fill=r["fill"], mode=r["method"]))
+        assert r["rays"] == res.accounting.rays, r["key"]
+        want = image_errors(ref, res.frame)
+        for k, v in want.items():
+            assert _num(r[k]) == pytest.approx(v, rel=1e-9, abs=1e-12), (r["key"], k)
+
+
+def test_wall_and_hardware_times(tiny):
+    cfg = tiny["cfg"]
+    model = CycleModel()
+    measured = set()
+    for r in tiny["rows"]:
+        assert r["trace_seconds"] > 0 and r["wall_seconds"] >= r["trace_seconds"]
+        assert r["time_source"] in ("measured", "modelled")
+        if r["time_source"] == "measured":
+            measured.add((r["scene"], r["method"]))
+        assert r["hw_cycles"] == model.cycles(W, H, r["rays"], cfg.tracer_rate)
+        assert r["hw_frame_ms"] == pytest.approx(1e3 * r["hw_cycles"] / 90e6)
+    # The documented subset: full, refine, fixed and naive are measured on every scene.
+    for scene in ("thin", "box"):
+        for m in ("full", "refine", "fixed", "naive"):
+            assert (scene, m) in measured
+
+
+def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
+    target, rows = tiny["target"], tiny["rows"]
+    path = tiny["out"] / "recommendation.json"
+    for scene in ("thin", "box"):
+        mine = [r for r in rows if r["scene"] == scene]
+        hw_ok = [r for r in mine if r["method"] in ("refine", "naive") and target.met_by(
+            {k: _num(v) for k, v in r.items()})]
+        entry = tiny["recs"][scene]["hardware"]
+        if not hw_ok:
+            assert entry is None
+            continue
+        best = min(r["rays"] for r in hw_ok)
+        assert entry["rays"] == best
+        params = load_recommendation(path, scene)
+        chosen = next(r for r in mine if r["key"] == entry["key"])
+        assert params["step"] == chosen["step"] and params["fill"] == chosen["fill"]
+        assert params["eps"] == (256 if chosen["method"] == "naive" else chosen["eps"])
+        assert (params["width"], params["height"]) == (W, H)
+    assert any("recommendation" in line for line in tiny["lines"])
+
+
+def test_cli_rejects_bad_arguments(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        report.main(["--steps", "1", "-o", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "--steps values must be in 2..64" in capsys.readouterr().err
+    bad = tmp_path / "broken.obj"
+    bad.write_text("this is not a mesh\n")
+    assert report.main(["--scenes", "gradient", "--mesh", str(bad), "-o", str(tmp_path)]) == 2
+    assert "error:" in capsys.readouterr().err

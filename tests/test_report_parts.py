@@ -1,0 +1,278 @@
+"""The parts of gen.report: sweep points, baselines, the point evaluator's
+shortcuts against golden.run, the Pareto front, the recommendation file,
+the cycle model and the tracing-time fit."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import golden
+from gen.baselines import fig1_literal_frame, naive_params
+from gen.hw_cycles import CycleModel
+from gen.pareto import pareto_mask
+from gen.point_eval import SceneEvaluator
+from gen.recommend import (QualityTarget, RecommendationError, load_recommendation, recommend,
+                           write_recommendation)
+from gen.sweep_points import SweepGrid, SweepPoint
+from gen.trace_timing import Measurement, TraceTimeModel
+from golden.colour import pack, unpack
+
+
+def _frame(h=20, w=41, seed=0):
+    """Rows of smooth ramps with steps, a few noisy rows, so tests pass and fail."""
+    rng = np.random.default_rng(seed)
+    xx = np.arange(w)
+    rows = []
+    for y in range(h):
+        base = (xx * (3 + y % 5)) % 256
+        edges = np.where((xx // (4 + y % 7)) % 3 == 0, 90, 0)
+        r = (base + edges) % 256
+        g = np.clip(128 + (y % 3) * rng.integers(-20, 21, w), 0, 255)
+        b = np.full(w, 40 + 7 * y)
+        rows.append(np.stack([r, g, b], axis=-1))
+    return pack(np.array(rows, dtype=np.int64))
+
+
+# ------------------------------------------------------------------ points
+def test_sweep_point_validation_names_the_field():
+    with pytest.raises(ValueError, match="step"):
+        SweepPoint("cornell", "refine", "linear", 0, 8)
+    with pytest.raises(ValueError, match="method"):
+        SweepPoint("cornell", "magic", "linear", 3, 8)
+    with pytest.raises(ValueError, match="eps"):
+        SweepPoint("cornell", "naive", "linear", 3, 8)       # naive makes no test
+    with pytest.raises(TypeError, match="eps"):
+        SweepPoint("cornell", "fixed", "linear", 3, None)
+    with pytest.raises(ValueError, match="fill"):
+        SweepPoint("cornell", "fig1_literal", "linear", 3, 8)
+    with pytest.raises(ValueError, match="eps must be in 0..256"):
+        SweepPoint("cornell", "refine", "average", 3, 300)
+
+
+def test_default_grid_is_the_issue_sweep():
+    g = SweepGrid()
+    pts = g.points("x")
+    assert len(pts) == g.size() == len({p.key for p in pts})
+    model = [p for p in pts if not p.is_baseline]
+    assert len(model) == 3 * 2 * 7 * 7
+    assert {p.step for p in model} == set(range(2, 9))
+    assert {p.eps for p in model} == {1, 2, 4, 8, 16, 32, 64}
+    assert sum(p.method == "naive" for p in pts) == 7
+    assert sum(p.method == "full" for p in pts) == 1
+    assert {p.eps for p in pts if p.method == "fig1_literal"} == {8}
+    with pytest.raises(ValueError, match="steps"):
+        SweepGrid(steps=(1, 2))
+    with pytest.raises(ValueError, match="distinct"):
+        SweepGrid(eps=(4, 4))
+
+
+# --------------------------------------------------------------- baselines
+def _fig1_flowchart_row(row, s, eps):
+    """The paper's Fig. 1 flow chart, literally, on one fully known row.
+
+    Returns the written row and the set of pixels FireRay was called on."""
+    rgb = unpack(row).astype(np.int64)
+    w = row.size
+    out = np.zeros((w, 3), dtype=np.int64)
+    fired = set()
+    x = 0
+    while x < w:
+        col = rgb[x]
+        fired.add(x)
+        xt = x + s
+        skipflag = xt < w
+        if skipflag:
+            fired.add(xt)
+        if skipflag and np.all(np.abs(col - rgb[xt]) < eps):
+            out[x:xt + 1] = (col + rgb[xt]) // 2          # num_to_write = skipmult + 1
+            x = xt
+        else:
+            out[x] = col                                   # num_to_write = 1
+            x += 1
+    return pack(out), fired
+
+
+@pytest.mark.parametrize("s,eps", [(2, 8), (3, 30), (5, 60), (7, 256), (4, 1)])
+def test_fig1_literal_matches_the_flow_chart(s, eps):
+    frame = _frame()
+    h, w = frame.shape
+    ev = SceneEvaluator(frame)
+    pts = [SweepPoint("t", "fig1_literal", "colavrg", s, eps), SweepPoint("t", "fixed", "average", s, eps)]
+    outs = {o.point.method: o for o in ev.evaluate(pts)}
+    for y in range(h):
+        row, fired = _fig1_flowchart_row(frame[y], s, eps)
+        assert np.array_equal(outs["fig1_literal"].frame[y], row), f"row {y}"
+        assert set(np.flatnonzero(outs["fig1_literal"].traced[y])) == fired
+    # Same rays as the golden fixed mode; the fixed frame keeps traced pixels.
+    assert np.array_equal(outs["fig1_literal"].traced, outs["fixed"].traced)
+    traced = outs["fixed"].traced
+    assert np.array_equal(outs["fixed"].frame[traced], frame[traced])
+
+
+def test_fig1_literal_frame_rejects_overlapping_segments():
+    frame = np.zeros((1, 10), dtype=np.uint32)
+    with pytest.raises(ValueError, match="overlap"):
+        fig1_literal_frame(frame, frame.ravel(), np.array([0, 0]), np.array([0, 2]), np.array([4, 6]))
+
+
+@pytest.mark.parametrize("s", [2, 3, 5, 8])
+def test_naive_subsampling_traces_the_grid_and_fills_linearly(s):
+    frame = _frame(seed=2)
+    h, w = frame.shape
+    res = golden.interpolate(frame, naive_params(w, h, s))
+    grid = sorted(set(range(0, w, s)) | {w - 1})
+    assert np.array_equal(np.flatnonzero(res.traced[0]), grid)
+    assert res.traced.sum() == h * len(grid)
+    rgb = unpack(frame).astype(np.int64)
+    want = rgb.copy()
+    for x0, x1 in zip(grid[:-1], grid[1:]):
+        n = x1 - x0
+        for x in range(x0 + 1, x1):
+            i = x - x0
+            want[:, x] = (rgb[:, x0] * (n - i) + rgb[:, x1] * i + n // 2) // n
+    assert np.array_equal(res.frame, pack(want))
+
+
+# -------------------------------------------------------- evaluator shortcuts
+@pytest.mark.parametrize("eps", [1, 10, 40, 256])
+def test_evaluator_shortcuts_equal_golden_run(eps):
+    frame = _frame(h=24, w=45, seed=5)
+    h, w = frame.shape
+    ev = SceneEvaluator(frame)
+    pts = [SweepPoint("t", m, f, s, eps) for m in ("refine", "fixed", "variable")
+           for f in ("average", "linear") for s in (2, 3, 6)]
+    outs = list(ev.evaluate(pts))
+    assert sorted(o.point.key for o in outs) == sorted(p.key for p in pts)
+    for o in outs:
+        p = o.point
+        want = golden.interpolate(frame, golden.Params(width=w, height=h, step=p.step, eps=eps,
+                                                       fill=p.fill, mode=p.method))
+        assert np.array_equal(o.frame, want.frame), p.key
+        assert np.array_equal(o.traced, want.traced), p.key
+        assert o.accounting == want.accounting.as_dict(), p.key
+
+
+def test_variable_steps_move_within_bounds_and_match_golden():
+    frame = _frame(h=30, w=60, seed=9)
+    ev = SceneEvaluator(frame)
+    params = golden.Params(width=60, height=30, step=8, eps=30, mode="variable", s_max=9)
+    steps = ev.variable_steps(params)
+    want = golden.interpolate(frame, params).accounting.steps_per_row
+    assert tuple(steps.tolist()) == want
+    assert len(set(want)) > 1  # the frame makes the step move
+
+
+def test_full_point_traces_everything_and_is_exact():
+    frame = _frame()
+    out = next(iter(SceneEvaluator(frame).evaluate([SweepPoint("t", "full", "none", 1, None)])))
+    assert out.traced.all() and np.array_equal(out.frame, frame)
+    assert out.rays == frame.size
+
+
+# ------------------------------------------------------------------ pareto
+def test_pareto_mask_known_case():
+    cost = [1, 2, 2, 3, 4, 5, np.nan]
+    err = [5, 4, 3, 3, 1, 1, 0]
+    # (2,4) is beaten by (2,3); (3,3) by (2,3); (5,1) by (4,1); NaN never.
+    assert pareto_mask(cost, err).tolist() == [True, False, True, False, True, False, False]
+    assert pareto_mask([1, 1], [2, 2]).tolist() == [True, True]
+    with pytest.raises(ValueError, match="equal length"):
+        pareto_mask([1, 2], [1])
+
+
+# ---------------------------------------------------------- recommendation
+def _row(key, method, rays, flip, share25, step=3, eps=8, fill="linear", scene="sc"):
+    return {"key": f"{scene}/{key}", "scene": scene, "method": method, "fill": fill, "step": step,
+            "eps": eps, "width": 64, "height": 32, "rays": rays, "ray_fraction": rays / 2048,
+            "psnr_db": 40.0, "ssim": 0.99, "flip_mean": flip, "max_channel_error": 9,
+            "mean_abs_error": 0.1, "share_over_1pct": 0.01, "share_over_25pct": share25}
+
+
+def test_recommend_picks_fewest_rays_meeting_the_target(tmp_path):
+    rows = [
+        _row("a", "refine", 900, 0.004, 0.0),
+        _row("b", "refine", 800, 0.006, 0.0),            # FLIP too high
+        _row("c", "refine", 700, 0.001, 0.001),          # too many pixels off by > 25%
+        _row("d", "naive", 850, 0.003, 0.0, eps=None),   # naive = refine at eps 256
+        _row("e", "variable", 500, 0.002, 0.0),          # best overall, not hardware
+        _row("f", "fig1_literal", 100, 0.0, 0.0, fill="colavrg"),  # baselines never recommended
+        _row("g", "refine", 900, 0.001, 0.0, step=4),    # same rays as a, lower FLIP: wins the tie
+    ]
+    recs = recommend(rows, QualityTarget())
+    assert recs["sc"]["hardware"]["key"] == "sc/d"
+    assert recs["sc"]["hardware"]["params"] == {"width": 64, "height": 32, "step": 3, "eps": 256,
+                                                "fill": "linear", "mode": "refine"}
+    assert recs["sc"]["overall"]["key"] == "sc/e"
+    path = write_recommendation(tmp_path / "rec.json", recs, QualityTarget(), (64, 32))
+    assert load_recommendation(path, "sc") == {"width": 64, "height": 32, "step": 3, "eps": 256,
+                                               "fill": "linear"}
+    rows2 = [r for r in rows if r["key"] != "sc/d"]
+    recs2 = recommend(rows2, QualityTarget())
+    assert recs2["sc"]["hardware"]["key"] == "sc/g"
+
+
+def test_load_recommendation_errors_are_clear(tmp_path):
+    with pytest.raises(RecommendationError, match="does not exist"):
+        load_recommendation(tmp_path / "missing.json", "sc")
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(RecommendationError, match="not valid JSON"):
+        load_recommendation(bad, "sc")
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"format": "something-else"}))
+    with pytest.raises(RecommendationError, match="not an interpix recommendation"):
+        load_recommendation(other, "sc")
+    recs = recommend([_row("a", "refine", 900, 0.5, 0.0)], QualityTarget())
+    path = write_recommendation(tmp_path / "rec.json", recs, QualityTarget(), (64, 32))
+    with pytest.raises(RecommendationError, match="it has: sc"):
+        load_recommendation(path, "cornell")
+    with pytest.raises(RecommendationError, match="met the target"):
+        load_recommendation(path, "sc")
+    doc = json.loads(path.read_text())
+    doc["scenes"]["sc"]["hardware"] = {"params": {"width": 64, "height": 32, "step": 99, "eps": 8,
+                                                  "fill": "linear"}}
+    path.write_text(json.dumps(doc))
+    with pytest.raises(RecommendationError, match="step must be an integer in 1..64"):
+        load_recommendation(path, "sc")
+
+
+def test_quality_target_validation_and_bounds():
+    with pytest.raises(ValueError, match="flip_max"):
+        QualityTarget(flip_max=2.0)
+    with pytest.raises(ValueError, match="at least one bound"):
+        QualityTarget(flip_max=None, share_over_25pct_max=None)
+    t = QualityTarget(flip_max=None, share_over_25pct_max=None, psnr_min=30.0)
+    assert t.met_by({"psnr_db": math.inf}) and not t.met_by({"psnr_db": 29.9})
+    assert not QualityTarget().met_by({"flip_mean": None, "share_over_25pct": 0.0})
+
+
+# ------------------------------------------------------------- cycle model
+def test_cycle_model_is_the_larger_of_the_two_bounds_plus_startup():
+    m = CycleModel(c0=0.0, c1=0.0)
+    assert m.cycles(64, 16, 419, 1.0) == 1024            # one frame-buffer write per clock
+    assert m.cycles(64, 16, 419, 0.25) == 1676           # tracer-bound: 419 / 0.25
+    assert CycleModel(c0=10.0, c1=2.0).cycles(64, 16, 419, 1.0) == 1024 + 10 + 128
+    assert m.seconds(512, 512, 512 * 512, 1.0) == pytest.approx(512 * 512 / 90e6)
+    with pytest.raises(ValueError, match="rate"):
+        m.cycles(64, 16, 10, 0.0)
+    with pytest.raises(ValueError, match="rays"):
+        m.cycles(64, 16, 64 * 16 + 1, 1.0)
+    fitted = CycleModel.fit([{"width": 64, "height": 16, "rays": 400, "rate": 1.0, "cycles": 1024 + 300},
+                             {"width": 128, "height": 16, "rays": 600, "rate": 1.0, "cycles": 2048 + 556}])
+    assert fitted.c1 == pytest.approx(4.0) and fitted.c0 == pytest.approx(44.0)
+
+
+# ------------------------------------------------------------- timing fit
+def test_trace_time_model_recovers_known_coefficients():
+    a, b = 3e-6, 1e-3
+    ms = [Measurement(f"p{i}", r, c, a * r + b * c, 0.0, 1) for i, (r, c) in
+          enumerate([(262144, 1), (80000, 4), (50000, 200), (30000, 90)])]
+    fit = TraceTimeModel(ms)
+    assert fit.seconds_per_ray == pytest.approx(a, rel=1e-9)
+    assert fit.seconds_per_call == pytest.approx(b, rel=1e-9)
+    assert fit.max_rel_error < 1e-9
+    assert fit.predict(1000, 10) == pytest.approx(a * 1000 + b * 10)
+    with pytest.raises(ValueError, match="at least one"):
+        TraceTimeModel([])
