@@ -8,14 +8,29 @@ produce) or an RGB888 array of shape ``(H, W, 3)`` and dtype ``uint8``.
   peak 255 (``inf`` for identical images).
 * :func:`ssim` -- structural similarity of scikit-image
   (``structural_similarity`` with ``data_range=255``, ``channel_axis=-1``:
-  the 7x7 uniform window of Wang et al., averaged over the channels).
+  the 7x7 uniform window of Wang et al.): the mean of its SSIM map over
+  the three channels without the 3-pixel border, as scikit-image averages
+  it, but summed in float64 (scikit-image rounds each channel's mean to
+  float32 for float32 input, so the two differ by ~1e-7).
 * :func:`flip_mean` -- mean LDR-FLIP error of NVIDIA's ``flip-evaluator``
   (``flip_evaluator.evaluate(reference, test, "LDR")``, default viewing
-  conditions: 67 pixels per degree), inputs in ``[0, 1]``.
+  conditions: 67 pixels per degree, inputs in ``[0, 1]``): the float64
+  mean of its error map (the library's own float32 mean differs by ~1e-7).
 * :func:`channel_error_stats` -- the largest channel error (0..255), the
   mean absolute channel error, and the shares of pixels whose largest
   channel error is above 1% (2.55) and above 25% (63.75) of full scale.
 * :func:`image_errors` -- all of the above in one ``dict``.
+
+Both perceptual metrics are local: FLIP's error at a pixel depends only on
+the pixels within :data:`FLIP_RADIUS` rows and columns of it (the widest
+filter at 67 pixels per degree), SSIM's map on those within
+:data:`SSIM_RADIUS`. :func:`perceptual_row_sums` therefore computes the
+per-row sums of both maps either for every row or for chosen rows only,
+from row bands cropped with that margin, bit for bit the rows of the whole
+map for FLIP. When a frame differs from one already measured in a few rows
+only (``variable`` mode at neighbouring start steps), its means follow from
+the other frame's row sums with those rows recomputed
+(:func:`rows_to_update`).
 """
 
 from __future__ import annotations
@@ -32,7 +47,18 @@ __all__ = [
     "flip_mean",
     "channel_error_stats",
     "image_errors",
+    "FLIP_RADIUS",
+    "SSIM_RADIUS",
+    "perceptual_row_sums",
+    "rows_to_update",
+    "means_from_row_sums",
 ]
+
+#: Rows (and columns) of context FLIP's error at a pixel depends on, at
+#: 67 pixels per degree: ``ceil(3 * sqrt(0.04 / (2 pi^2)) * 67) = 10``.
+FLIP_RADIUS: int = 10
+#: Rows of context of scikit-image's 7x7 SSIM window (and its border).
+SSIM_RADIUS: int = 3
 
 #: Keys of the ``dict`` returned by :func:`image_errors`, in table order.
 ERROR_KEYS: tuple[str, ...] = (
@@ -121,11 +147,160 @@ def psnr(reference: object, image: object) -> float:
     return math.inf if mse == 0.0 else 10.0 * math.log10(255.0 ** 2 / mse)
 
 
-def ssim(reference: object, image: object) -> float:
-    """Mean structural similarity (scikit-image), ``data_range = 255``.
+def _flip_map(a: np.ndarray, b: np.ndarray, srgb: bool) -> np.ndarray:
+    """FLIP error map ``(h, w)`` float32 of two RGB888 arrays."""
+    import flip_evaluator
 
-    The channels are passed as ``float32`` (scikit-image then computes in
-    ``float32``); ``channel_axis=-1`` averages the per-channel SSIM.
+    ref = np.ascontiguousarray(a, dtype=np.float32) / np.float32(255.0)
+    test = np.ascontiguousarray(b, dtype=np.float32) / np.float32(255.0)
+    emap, _, _ = flip_evaluator.evaluate(ref, test, "LDR", inputsRGB=bool(srgb),
+                                         applyMagma=False, computeMeanError=False)
+    return np.asarray(emap).reshape(a.shape[:2])
+
+
+def _ssim_map(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """scikit-image SSIM map ``(h, w, 3)`` of two RGB888 arrays (float32)."""
+    from skimage.metrics import structural_similarity
+
+    _, smap = structural_similarity(a.astype(np.float32), b.astype(np.float32), channel_axis=-1,
+                                    data_range=255.0, full=True)
+    return smap
+
+
+def _runs(rows: np.ndarray) -> list[tuple[int, int]]:
+    """Sorted distinct rows as inclusive runs ``(y0, y1)``."""
+    if rows.size == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(rows) > 1)
+    starts = np.concatenate([[rows[0]], rows[breaks + 1]])
+    ends = np.concatenate([rows[breaks], [rows[-1]]])
+    return list(zip(starts.tolist(), ends.tolist()))
+
+
+def _check_rows(rows: object, height: int, name: str) -> np.ndarray | None:
+    if rows is None:
+        return None
+    r = np.unique(np.asarray(rows, dtype=np.int64).reshape(-1))
+    if r.size and (r[0] < 0 or r[-1] >= height):
+        raise ValueError(f"{name} must be row indices in 0..{height - 1}, got {r[0]}..{r[-1]}")
+    return r
+
+
+def perceptual_row_sums(reference: object, image: object, flip_rows: object = None,
+                        ssim_rows: object = None, *, srgb: bool = True,
+                        full: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Per-row sums of the FLIP error map and of the SSIM map.
+
+    Parameters
+    ----------
+    reference, image : array_like
+        The images (see the module docstring), at least 7x7 pixels.
+    flip_rows, ssim_rows : array_like of int or None
+        Rows to compute. ``None`` with ``full=True``: every row (one call of
+        each library on the whole image); otherwise only the given rows,
+        each band of neighbouring rows computed on a crop with
+        :data:`FLIP_RADIUS` / :data:`SSIM_RADIUS` rows of context.
+    srgb : bool
+        Passed to FLIP (``inputsRGB``).
+    full : bool
+        See above; ``False`` with ``None`` computes no row.
+
+    Returns
+    -------
+    flip : numpy.ndarray of float64, shape (H,)
+        ``flip[y]`` = sum of the FLIP map over row ``y``; NaN where not
+        computed.
+    ssim : numpy.ndarray of float64, shape (H,)
+        ``ssim[y]`` = sum of the SSIM map over row ``y``, the three
+        channels, and the columns ``3..W-4`` (scikit-image leaves out a
+        3-pixel border); ``0`` for the border rows ``y < 3`` and ``y >=
+        H-3``; NaN where not computed.
+
+    Raises
+    ------
+    ValueError
+        On mismatched or too small images, or rows out of range.
+    """
+    a, b = _pair(reference, image)
+    h, w = a.shape[:2]
+    if min(h, w) < 7:
+        raise ValueError(f"perceptual metrics need images of at least 7x7 pixels, got shape {(h, w)}")
+    fr = _check_rows(flip_rows, h, "flip_rows")
+    sr = _check_rows(ssim_rows, h, "ssim_rows")
+    flip = np.full(h, np.nan)
+    ssim_sum = np.full(h, np.nan)
+    pad = SSIM_RADIUS
+    if fr is None and full:
+        flip[:] = _flip_map(a, b, srgb).sum(axis=1, dtype=np.float64)
+    else:
+        for y0, y1 in _runs(fr if fr is not None else np.zeros(0, np.int64)):
+            c0, c1 = max(0, y0 - FLIP_RADIUS), min(h, y1 + 1 + FLIP_RADIUS)
+            emap = _flip_map(a[c0:c1], b[c0:c1], srgb)
+            flip[y0:y1 + 1] = emap[y0 - c0:y1 + 1 - c0].sum(axis=1, dtype=np.float64)
+    if sr is None and full:
+        smap = _ssim_map(a, b)
+        ssim_sum[:] = 0.0
+        ssim_sum[pad:h - pad] = smap[pad:h - pad, pad:w - pad].sum(axis=(1, 2), dtype=np.float64)
+    else:
+        for y0, y1 in _runs(sr if sr is not None else np.zeros(0, np.int64)):
+            ssim_sum[y0:y1 + 1] = 0.0
+            lo, hi = max(y0, pad), min(y1, h - 1 - pad)  # rows inside the averaged area
+            if lo > hi:
+                continue
+            c0, c1 = max(0, lo - SSIM_RADIUS), min(h, hi + 1 + SSIM_RADIUS)
+            if c1 - c0 < 7:  # keep the crop at least one window tall
+                c0, c1 = max(0, min(c0, h - 7)), min(h, max(c1, 7))
+            smap = _ssim_map(a[c0:c1], b[c0:c1])
+            ssim_sum[lo:hi + 1] = smap[lo - c0:hi + 1 - c0, pad:w - pad].sum(axis=(1, 2), dtype=np.float64)
+    return flip, ssim_sum
+
+
+def means_from_row_sums(flip: np.ndarray, ssim_rows: np.ndarray, width: int) -> tuple[float, float]:
+    """Mean FLIP and SSIM from the row sums of :func:`perceptual_row_sums`.
+
+    Raises
+    ------
+    ValueError
+        If a row sum is NaN (not computed).
+    """
+    flip = np.asarray(flip, dtype=np.float64)
+    ssim_rows = np.asarray(ssim_rows, dtype=np.float64)
+    h = flip.size
+    if np.isnan(flip).any() or np.isnan(ssim_rows).any():
+        raise ValueError("every row sum must be computed (found NaN)")
+    count = 3 * (h - 2 * SSIM_RADIUS) * (width - 2 * SSIM_RADIUS)
+    return float(flip.sum() / (h * width)), float(ssim_rows.sum() / count)
+
+
+def rows_to_update(base: object, image: object) -> tuple[np.ndarray, np.ndarray]:
+    """Rows whose FLIP and SSIM row sums can differ between two frames.
+
+    Parameters
+    ----------
+    base, image : array_like
+        Two frames of one size.
+
+    Returns
+    -------
+    flip_rows, ssim_rows : numpy.ndarray of int64
+        Rows within :data:`FLIP_RADIUS` (resp. :data:`SSIM_RADIUS`) of a
+        row where the frames differ.
+    """
+    a = np.asarray(base)
+    b = np.asarray(image)
+    if a.shape != b.shape:
+        raise ValueError(f"base shape {a.shape} must equal image shape {b.shape}")
+    changed = np.asarray(a != b).reshape(a.shape[0], -1).any(axis=1)
+
+    def dilate(radius: int) -> np.ndarray:
+        k = np.convolve(changed.astype(np.int64), np.ones(2 * radius + 1, dtype=np.int64), "same")
+        return np.flatnonzero(k > 0).astype(np.int64)
+
+    return dilate(FLIP_RADIUS), dilate(SSIM_RADIUS)
+
+
+def ssim(reference: object, image: object) -> float:
+    """Mean structural similarity (scikit-image map), ``data_range = 255``.
 
     Returns
     -------
@@ -137,22 +312,18 @@ def ssim(reference: object, image: object) -> float:
     ValueError
         If an image side is shorter than the 7-pixel window.
     """
-    from skimage.metrics import structural_similarity
-
     a, b = _pair(reference, image)
     if min(a.shape[:2]) < 7:
         raise ValueError(
             f"ssim needs images of at least 7x7 pixels (the window), got shape {a.shape[:2]}"
         )
-    return float(
-        structural_similarity(
-            a.astype(np.float32), b.astype(np.float32), channel_axis=-1, data_range=255.0
-        )
-    )
+    smap = _ssim_map(a, b)
+    p = SSIM_RADIUS
+    return float(smap[p:-p, p:-p].mean(dtype=np.float64))
 
 
 def flip_mean(reference: object, image: object, *, srgb: bool = True) -> float:
-    """Mean LDR-FLIP error (``flip-evaluator``).
+    """Mean LDR-FLIP error (``flip-evaluator``), averaged in float64.
 
     Parameters
     ----------
@@ -168,15 +339,8 @@ def flip_mean(reference: object, image: object, *, srgb: bool = True) -> float:
         Mean of the per-pixel FLIP error map, in ``[0, 1]``; ``0`` for
         identical images.
     """
-    import flip_evaluator
-
     a, b = _pair(reference, image)
-    ref = np.ascontiguousarray(a, dtype=np.float32) / np.float32(255.0)
-    test = np.ascontiguousarray(b, dtype=np.float32) / np.float32(255.0)
-    _, mean, _ = flip_evaluator.evaluate(
-        ref, test, "LDR", inputsRGB=bool(srgb), applyMagma=False, computeMeanError=True
-    )
-    return float(mean)
+    return float(_flip_map(a, b, srgb).mean(dtype=np.float64))
 
 
 def channel_error_stats(reference: object, image: object) -> dict:
@@ -233,7 +397,10 @@ def image_errors(reference: object, image: object, *, perceptual: bool = True,
         out["ssim"] = 1.0
         out["flip_mean"] = 0.0
     else:
-        out["ssim"] = ssim(a, b)
-        out["flip_mean"] = flip_mean(a, b, srgb=srgb)
+        if min(a.shape[:2]) < 7:
+            raise ValueError(f"perceptual metrics need images of at least 7x7 pixels, "
+                             f"got shape {a.shape[:2]}")
+        flip_rows, ssim_rows = perceptual_row_sums(a, b, srgb=srgb)
+        out["flip_mean"], out["ssim"] = means_from_row_sums(flip_rows, ssim_rows, a.shape[1])
     out.update(channel_error_stats(a, b))
     return {k: out[k] for k in ERROR_KEYS}

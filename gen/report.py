@@ -128,14 +128,38 @@ def _init_worker(refs: dict, threads: int, srgb: bool) -> None:
     _WORKER_SRGB = srgb
 
 
-def _worker_errors(scene: str, frame: np.ndarray) -> dict:
-    from .metrics import image_errors
+def _frame_errors(ref: np.ndarray, frame: np.ndarray, srgb: bool, flip_rows=None,
+                  ssim_rows=None) -> dict:
+    """Cheap metrics and FLIP/SSIM row sums of one frame (all rows, or the given ones)."""
+    from .metrics import SSIM_RADIUS, image_errors, perceptual_row_sums
 
-    return image_errors(_WORKER_REFS[scene], frame, srgb=_WORKER_SRGB)
+    t0 = time.process_time()
+    cheap = image_errors(ref, frame, perceptual=False)
+    h, w = ref.shape
+    if flip_rows is None and np.array_equal(ref, frame):
+        # Identical frames: FLIP's map is 0 and SSIM's 1 everywhere (checked in the tests).
+        flip = np.zeros(h)
+        ssim_sum = np.zeros(h)
+        ssim_sum[SSIM_RADIUS:h - SSIM_RADIUS] = 3.0 * (w - 2 * SSIM_RADIUS)
+    else:
+        flip, ssim_sum = perceptual_row_sums(ref, frame, flip_rows, ssim_rows, srgb=srgb,
+                                             full=flip_rows is None)
+    return {"cheap": cheap, "flip": flip, "ssim": ssim_sum, "cpu": time.process_time() - t0}
+
+
+def _worker_errors(scene: str, frame: np.ndarray, flip_rows=None, ssim_rows=None) -> dict:
+    return _frame_errors(_WORKER_REFS[scene], frame, _WORKER_SRGB, flip_rows, ssim_rows)
 
 
 class _MetricPool:
-    """Computes image errors in worker processes (or inline), deduplicating frames."""
+    """Computes image errors in worker processes (or inline), once per distinct frame.
+
+    A frame that differs from an earlier frame of the same scene in a few
+    rows only (``variable`` mode at neighbouring start steps) is a *delta*:
+    only the FLIP and SSIM row sums near the changed rows are computed, the
+    rest is taken from the earlier frame (exact: both maps are local, see
+    :mod:`gen.metrics`).
+    """
 
     def __init__(self, refs: dict, jobs: int, srgb: bool) -> None:
         self._refs = refs
@@ -151,29 +175,45 @@ class _MetricPool:
                                              initializer=_init_worker,
                                              initargs=(refs, threads, srgb))
         self._pending: dict = {}
-        self.done: dict = {}  # frame hash -> metrics
+        self._raw: dict = {}     # frame hash -> worker result
+        self._base: dict = {}    # frame hash -> (base hash, flip rows, ssim rows) of a delta
         self.waiting: dict = {}  # frame hash -> rows waiting for it
         self.computed = 0
+        self.deltas = 0
+        self.cpu_seconds = 0.0
         self.on_rows_done = None
 
-    def submit(self, digest: str, scene: str, frame: np.ndarray) -> None:
-        """Queue a frame's errors (once per distinct frame); a row waiting on it is counted."""
+    def known(self, digest: str) -> bool:
+        """Whether the frame was submitted already."""
+        return digest in self._raw or digest in self._pending
+
+    def submit(self, digest: str, scene: str, frame: np.ndarray, base: tuple | None = None) -> None:
+        """Queue a frame's errors; ``base = (hash, flip_rows, ssim_rows)`` makes it a delta."""
         self.waiting[digest] = self.waiting.get(digest, 0) + 1
-        if digest in self.done:
+        if digest in self._raw:
             self._finish(digest)
             return
         if digest in self._pending:
             return
+        rows = (None, None)
+        if base is not None:
+            self._base[digest] = base
+            rows = (base[1], base[2])
+            self.deltas += 1
         if self._pool is None:
-            from .metrics import image_errors
-
-            self.done[digest] = image_errors(self._refs[scene], frame, srgb=self._srgb)
-            self.computed += 1
-            self._finish(digest)
+            self._store(digest, _frame_errors(self._refs[scene], frame, self._srgb, *rows))
             return
         while len(self._pending) >= 2 * self._jobs + 2:
             self._collect(block=True)
-        self._pending[digest] = self._pool.submit(_worker_errors, scene, frame)
+        self._pending[digest] = self._pool.submit(_worker_errors, scene, frame, *rows)
+
+    def _store(self, digest: str, result: dict) -> None:
+        self._raw[digest] = result
+        self.computed += 1
+        self.cpu_seconds += result["cpu"]
+        n = self.waiting.pop(digest, 0)
+        if self.on_rows_done is not None and n:
+            self.on_rows_done(n)
 
     def _finish(self, digest: str) -> None:
         n = self.waiting.pop(digest, 0)
@@ -187,10 +227,8 @@ class _MetricPool:
         finished, _ = wait(list(futs), timeout=None if block else 0, return_when=FIRST_COMPLETED)
         for f in finished:
             d = futs[f]
-            self.done[d] = f.result()
-            self.computed += 1
             del self._pending[d]
-            self._finish(d)
+            self._store(d, f.result())
 
     def poll(self) -> None:
         """Collect finished work without waiting."""
@@ -201,9 +239,31 @@ class _MetricPool:
         while self._pending:
             self._collect(block=True)
 
+    def rows(self, digest: str) -> tuple[np.ndarray, np.ndarray]:
+        """Full FLIP and SSIM row sums of a frame (deltas resolved through their bases)."""
+        raw = self._raw[digest]
+        if digest not in self._base:
+            return raw["flip"], raw["ssim"]
+        base, fr, sr = self._base[digest]
+        flip, ssim_sum = (a.copy() for a in self.rows(base))
+        flip[fr] = raw["flip"][fr]
+        ssim_sum[sr] = raw["ssim"][sr]
+        return flip, ssim_sum
+
+    def metrics(self, digest: str, width: int) -> dict:
+        """The :data:`gen.metrics.ERROR_KEYS` of a frame."""
+        from .metrics import ERROR_KEYS, means_from_row_sums
+
+        out = dict(self._raw[digest]["cheap"])
+        out["flip_mean"], out["ssim"] = means_from_row_sums(*self.rows(digest), width)
+        if out["psnr_db"] == math.inf:  # identical to the reference
+            out["flip_mean"], out["ssim"] = 0.0, 1.0
+        return {k: out[k] for k in ERROR_KEYS}
+
     def close(self) -> None:
+        """Stop the workers."""
         if self._pool is not None:
-            self._pool.shutdown(wait=True)
+            self._pool.shutdown(wait=True, cancel_futures=True)
 
 
 # ------------------------------------------------------------------- helpers
@@ -245,6 +305,7 @@ def _middle(values):
 # --------------------------------------------------------------------- phases
 def _sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
     """Evaluate every point; returns rows and golden.run check times."""
+    from .metrics import rows_to_update
     from .point_eval import SceneEvaluator
 
     pool = _MetricPool(refs, cfg.jobs, cfg.encoding == "srgb")
@@ -262,6 +323,7 @@ def _sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
         for spec in cfg.scenes:
             ev = SceneEvaluator(refs[spec.name])
             first_of: dict = {}
+            last: dict = {}  # (method, fill) -> (frame, hash) of the last frame submitted
             for out in ev.evaluate(cfg.grid.points(spec.name)):
                 p = out.point
                 if (p.method in ("fixed", "variable") and p.fill == cfg.grid.fills[-1]
@@ -278,7 +340,14 @@ def _sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
                            frame_hash=digest, same_frame_as=first_of.get(digest, ""))
                 first_of.setdefault(digest, p.key)
                 rows.append(row)
-                pool.submit(digest, spec.name, out.frame)
+                base = None
+                prev = last.get((p.method, p.fill))
+                if prev is not None and not pool.known(digest):
+                    fr, sr = rows_to_update(prev[0], out.frame)
+                    if fr.size <= cfg.height // 2:
+                        base = (prev[1], fr, sr)
+                pool.submit(digest, spec.name, out.frame, base)
+                last[(p.method, p.fill)] = (out.frame, digest)
                 pool.poll()
                 if bar is not None:
                     bar.set_postfix_str(spec.name, refresh=False)
@@ -288,9 +357,12 @@ def _sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
             bar.close()
         pool.close()
     for row in rows:
-        row.update(pool.done[row["frame_hash"]])
-    log(f"sweep: {len(rows)} points, {pool.computed} distinct frames had their errors computed")
-    return rows, checks
+        row.update(pool.metrics(row["frame_hash"], cfg.width))
+    stats = {"points": len(rows), "distinct_frames": pool.computed, "delta_frames": pool.deltas,
+             "metric_cpu_seconds": pool.cpu_seconds}
+    log(f"sweep: {len(rows)} points, {pool.computed} distinct frames ({pool.deltas} of them as "
+        f"row deltas), {pool.cpu_seconds:.0f} s of metric CPU time")
+    return rows, checks, stats
 
 
 def _timing(cfg: ReportConfig, rows: list, log) -> dict:
@@ -388,7 +460,7 @@ def _table(head: list, body: list) -> list:
     return lines
 
 
-def _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, path: Path) -> None:
+def _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, path: Path) -> None:
     from .pareto import pareto_mask
 
     L: list = []
@@ -399,7 +471,10 @@ def _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, path: Path) ->
           f"hardware check {elapsed['hw']:.0f} s, plots {elapsed['plots']:.0f} s). "
           f"{len(rows)} points: modes {', '.join(cfg.grid.modes)}; fills {', '.join(cfg.grid.fills)}; "
           f"s in {list(cfg.grid.steps)}; eps in {list(cfg.grid.eps)}; plus the baselines. "
-          f"Every point is in `points.csv` / `points.json`.", "",
+          f"Every point is in `points.csv` / `points.json`. {sweep_stats['distinct_frames']} distinct "
+          f"frames had their errors computed ({sweep_stats['delta_frames']} of them as row deltas of a "
+          f"frame differing in a few rows only), {sweep_stats['metric_cpu_seconds']:.0f} s of metric "
+          f"CPU time.", "",
           "## What is measured and what is modelled", "",
           "* **Exact for every point:** rays traced, the frame, and every error metric against the "
           "full reference (PSNR; SSIM of scikit-image with `data_range=255`; mean LDR-FLIP of "
@@ -568,7 +643,7 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
         log(f"reference {spec.name}: {'cached' if meta['cached'] else 'rendered'} "
             f"({meta.get('render_seconds', 0):.1f} s to render)")
     t0 = time.perf_counter()
-    rows, checks = _sweep(cfg, refs, log)
+    rows, checks, sweep_stats = _sweep(cfg, refs, log)
     elapsed = {"sweep": time.perf_counter() - t0}
     t0 = time.perf_counter()
     timing = _timing(cfg, rows, log)
@@ -602,9 +677,9 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
     elapsed["total"] = time.perf_counter() - t_start
     _write_tables(rows, cfg.out)
     (cfg.out / "run.json").write_text(json.dumps(_json_value(
-        {"elapsed": elapsed, "timing": timing, "hardware": hw, "checks": checks,
+        {"elapsed": elapsed, "sweep": sweep_stats, "timing": timing, "hardware": hw, "checks": checks,
          "target": cfg.target.as_dict(), "size": [cfg.width, cfg.height]}), indent=1) + "\n")
-    _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, cfg.out / "REPORT.md")
+    _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, cfg.out / "REPORT.md")
     log(f"recommendation ({cfg.target.describe()}):")
     for spec in cfg.scenes:
         for kind in ("hardware", "overall"):
