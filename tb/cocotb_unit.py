@@ -530,7 +530,7 @@ TIMINGS = {
 
 
 @cocotb.test()
-@cocotb.parametrize(timing=list(TIMINGS))
+@cocotb.parametrize(timing=[cocotb.Param(value=name, name=name) for name in TIMINGS])
 async def test_tracer_timing(dut, timing):
     """Tracer latency 0, 64, 256 and random, rate 1, 1/2, 1/8 and random, with reordering."""
     cfg = _cfg()

@@ -128,7 +128,7 @@ ZERO_STATS = ("stat_errors",)
 
 
 def check_stats(stats: dict[str, int], accounting, measured_cycles: int | None = None,
-                cycle_slack: int = 2) -> tuple[list[str], list[str]]:
+                cycle_slack: int = 1) -> tuple[list[str], list[str]]:
     """Statistics ports against the model's counters.
 
     Parameters
