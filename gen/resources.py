@@ -1056,7 +1056,7 @@ def paper_n_pe(width, step):
 
 
 def source_revision():
-    """The git commit of the unit's sources, ``+dirty`` when tracked files of hdl/ or gen/verilog.py differ.
+    """The last commit of the unit's sources (hdl/, gen/verilog.py); ``+dirty`` when they differ.
 
     Returns
     -------
@@ -1065,7 +1065,8 @@ def source_revision():
     """
     root = Path(__file__).resolve().parents[1]
     try:
-        head = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=root,
+        head = subprocess.run(["git", "log", "-1", "--format=%h", "--abbrev=12", "--", "hdl",
+                               "gen/verilog.py"], cwd=root,
                               capture_output=True, text=True, check=True).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
                                 "hdl", "gen/verilog.py"], cwd=root,
