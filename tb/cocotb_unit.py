@@ -109,7 +109,6 @@ class UnitEnv:
         self.done_cycles: list[int] = []
         self.fb_transfers = 0
         self.last_fb_cycle = -1
-        self.busy_low_while_writing = 0
         self.handshake_counts = {s: {b: 0 for b in coverage.HANDSHAKE_BINS} for s in coverage.STREAMS}
         self._prev = {}
         dut.start.value = 0
@@ -204,6 +203,8 @@ class UnitEnv:
             if fv and fr:
                 self.fb_transfers += 1
                 self.last_fb_cycle = self.cycle
+            if prev.get("busy") and not busy and not done:
+                self.errors.append(f"cycle {self.cycle}: busy fell without done")
             if done:
                 if prev.get("done"):
                     self.errors.append(f"cycle {self.cycle}: done high for more than one cycle")
@@ -212,7 +213,7 @@ class UnitEnv:
                 self.done_cycles.append(self.cycle)
                 self.done_event.set()
             self._prev = {"fb_stall": fv and not fr, "fb": fb, "ray_stall": rv and not rr, "ray": ray,
-                          "done": done}
+                          "done": done, "busy": busy}
 
     def flush_coverage(self):
         """Move the per-cycle handshake counts into the coverage database."""
