@@ -108,15 +108,17 @@ def test_coverage_bins_merge_and_missing(tmp_path):
     assert coverage.handshake_bin(1, 0) == "stall" and coverage.handshake_bin(0, 1) == "idle_ready"
     a = tmp_path / "a.json"
     b = tmp_path / "b.json"
-    a.write_text('{"interpix.segment.outcome": {"ok_first": 2, "refined_1": 0}}')
-    b.write_text('{"interpix.segment.outcome": {"ok_first": 1, "refined_1": 4}}')
+    a.write_text('{"interpix.segment.outcome": {"ok_first": 2, "refined_1": 0, "refined_2": 0}}')
+    b.write_text('{"interpix.segment.outcome": {"ok_first": 1, "refined_1": 4, "refined_2": 0}}')
     merged = coverage.merge([a, b])
-    assert merged == {"interpix.segment.outcome": {"ok_first": 3, "refined_1": 4}}
+    assert merged == {"interpix.segment.outcome": {"ok_first": 3, "refined_1": 4, "refined_2": 0}}
     missing = coverage.missing_bins(merged)
     assert "interpix.segment.outcome:traced_fully" in missing
     assert "interpix.segment.outcome:ok_first" not in missing
     assert "interpix.backpressure.fb:stall" in missing
-    assert "MISS" in coverage.report(merged) or "refined_1" in coverage.report(merged)
+    report = coverage.report(merged).splitlines()
+    assert any("MISS" in line and "refined_2" in line for line in report)
+    assert not any("MISS" in line and "refined_1" in line for line in report)
 
 
 def test_coverage_export_counts_samples(tmp_path):
