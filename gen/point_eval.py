@@ -271,7 +271,7 @@ class SceneEvaluator:
         for (e, s), group in sorted(variable.items()):
             yield from self._variable_family(s, e, group)
 
-    def check_against_golden(self, outcome: PointOutcome) -> float:
+    def check_against_golden(self, outcome: PointOutcome) -> tuple[float, int]:
         """Compare an outcome of a ``fixed`` or ``variable`` point with :func:`golden.run`.
 
         Parameters
@@ -281,8 +281,10 @@ class SceneEvaluator:
 
         Returns
         -------
-        float
+        seconds : float
             Wall time of :func:`golden.run` for the point (source time taken out).
+        calls : int
+            Trace-callback calls :func:`golden.run` made.
 
         Raises
         ------
@@ -303,4 +305,4 @@ class SceneEvaluator:
             raise GoldenMismatchError(
                 f"{p.key}: accounting differs from golden.run: {ref.accounting} != {outcome.accounting}"
             )
-        return ref.model_seconds
+        return ref.model_seconds, ref.trace_calls

@@ -446,7 +446,7 @@ def _row_cells(r: dict) -> list:
     return [r["key"].split("/", 1)[1] if r["method"] != "full" else "full",
             _pct(r["ray_fraction"], 1), f"{1e3 * r['wall_seconds']:.0f} {src}",
             f"{r['hw_frame_ms']:.2f}", _fmt(r["psnr_db"], ".2f"), _fmt(r["ssim"], ".4f"),
-            _fmt(r["flip_mean"], ".4f"), str(r["max_channel_error"]),
+            _fmt(r["flip_mean"], ".5f"), str(r["max_channel_error"]),
             _pct(r["share_over_1pct"], 2), _pct(r["share_over_25pct"], 3)]
 
 
@@ -590,10 +590,18 @@ def _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, p
     L += _table(["scene", "a (us per ray)", "b (ms per call)", "largest error on the measured runs"], body)
     if checks:
         L += ["", "Shortcut checks: these points were also run through `golden.run` on the cached frame "
-              "and matched bit for bit (frame, ray set, accounting); `golden.run` wall time:", ""]
-        L += _table(["point", "golden.run s", "sweep model s"],
-                    [[k, f"{v:.2f}", f"{next(r['model_seconds'] for r in rows if r['key'] == k):.2f}"]
-                     for k, v in checks.items()])
+              "and matched bit for bit (frame, ray set, accounting). `golden.run` wall time and tracer "
+              "calls, against the sweep's evaluation; the last column is the tracing time the scene's "
+              "fit gives for `golden.run`'s call pattern (tracing on demand through it):", ""]
+        body = []
+        for k, (sec, calls) in checks.items():
+            r = next(x for x in rows if x["key"] == k)
+            fit = timing[r["scene"]]["fit"]
+            on_demand = fit["seconds_per_ray"] * r["rays"] + fit["seconds_per_call"] * calls
+            body.append([k, f"{sec:.2f}", calls, f"{r['model_seconds']:.2f}", r["trace_calls"],
+                         f"{on_demand:.1f}"])
+        L += _table(["point", "golden.run s", "golden.run calls", "sweep model s", "sweep calls",
+                     "on-demand tracing s (fit)"], body)
     L += ["", "## Hardware cycle model", ""]
     if hw["simulations"]:
         L += ["Amaranth simulation of `hdl.top.InterpUnit` (64x16 crop of the first scene, s = 5, "
@@ -677,7 +685,8 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
     elapsed["total"] = time.perf_counter() - t_start
     _write_tables(rows, cfg.out)
     (cfg.out / "run.json").write_text(json.dumps(_json_value(
-        {"elapsed": elapsed, "sweep": sweep_stats, "timing": timing, "hardware": hw, "checks": checks,
+        {"elapsed": elapsed, "sweep": sweep_stats, "timing": timing, "hardware": hw,
+         "checks": {k: {"golden_run_seconds": v[0], "golden_run_calls": v[1]} for k, v in checks.items()},
          "target": cfg.target.as_dict(), "size": [cfg.width, cfg.height]}), indent=1) + "\n")
     _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, cfg.out / "REPORT.md")
     log(f"recommendation ({cfg.target.describe()}):")
