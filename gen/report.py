@@ -46,7 +46,7 @@ __all__ = ["build_parser", "main", "run_report", "ReportConfig"]
 #: Columns of ``points.csv``, in order.
 CSV_COLUMNS = (
     "key", "scene", "method", "fill", "step", "eps", "width", "height", "rays", "ray_fraction",
-    "ok_segments", "failed_tests", "trace_calls", "psnr_db", "ssim", "flip_mean",
+    "ok_segments", "failed_tests", "trace_calls", "off_grid_rays", "psnr_db", "ssim", "flip_mean",
     "max_channel_error", "mean_abs_error", "share_over_1pct", "share_over_25pct",
     "trace_seconds", "model_seconds", "wall_seconds", "time_source", "hw_cycles",
     "hw_frame_ms", "hw_frame_ms_r1", "pairs_share_below_1pct", "pairs_share_above_25pct",
@@ -307,6 +307,7 @@ def _sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
     """Evaluate every point; returns rows and golden.run check times."""
     from .metrics import rows_to_update
     from .point_eval import SceneEvaluator
+    from .trace_timing import off_grid_rays
 
     pool = _MetricPool(refs, cfg.jobs, cfg.encoding == "srgb")
     rows: list = []
@@ -335,6 +336,7 @@ def _sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
                            rays=out.rays, ray_fraction=out.ray_fraction,
                            ok_segments=acc["ok_segments"], failed_tests=acc["failed_tests"],
                            trace_calls=out.trace_calls, model_seconds=out.model_seconds,
+                           off_grid_rays=off_grid_rays(out.traced, p.step),
                            pairs_share_below_1pct=acc["share_below_1pct"],
                            pairs_share_above_25pct=acc["share_above_25pct"],
                            frame_hash=digest, same_frame_as=first_of.get(digest, ""))
@@ -404,11 +406,12 @@ def _timing(cfg: ReportConfig, rows: list, log) -> dict:
                 r["time_source"] = "measured"
         for r in rows:
             if r["scene"] == spec.name and r.get("time_source") != "measured":
-                r["trace_seconds"] = fit.predict(r["rays"], r["trace_calls"])
+                r["trace_seconds"] = fit.predict(r["rays"], r["trace_calls"], r["off_grid_rays"])
                 r["time_source"] = "modelled"
         out[spec.name] = {"measurements": [m.as_dict() for m in meas], "fit": fit.as_dict(),
                           "seconds": time.perf_counter() - t0}
-        log(f"timing {spec.name}: {len(meas)} measured runs, {fit.seconds_per_ray * 1e6:.2f} us/ray, "
+        log(f"timing {spec.name}: {len(meas)} measured runs, {fit.seconds_per_ray * 1e6:.2f} us/ray "
+            f"+ {fit.seconds_per_off_grid_ray * 1e6:.2f} us/off-grid ray, "
             f"{fit.seconds_per_call * 1e3:.3f} ms/call, fit within {100 * fit.max_rel_error:.0f}%")
     for r in rows:
         r["wall_seconds"] = r["trace_seconds"] + (r["model_seconds"] or 0.0)
@@ -487,8 +490,9 @@ def _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, p
           "on demand) and the model's own overhead (the rest of that run), on a subset per scene: the "
           "full render and the points listed under *Timing*.",
           "* **Modelled** (`m`): the tracing time of every other point, from the per-scene fit "
-          "`t = a * rays + b * calls` of the measured runs (`calls` = tracer calls the golden model "
-          "makes); the model overhead there is the golden model's wall time on the cached frame. "
+          "`t = a * rays + c * off_grid + b * calls` of the measured runs (`off_grid` = rays off the "
+          "step's column grid, i.e. where tests failed: edges, whose shading costs more; `calls` = "
+          "tracer calls the golden model makes); the model overhead there is the golden model's wall time on the cached frame. "
           "`variable` points are evaluated with rows walked together (see `gen/point_eval.py`; "
           "checked bit for bit against `golden.run`), so their call count is that of a batched walk; "
           "`golden.run` itself makes one tracer call per segment test in that mode (see *Timing*).",
@@ -579,15 +583,19 @@ def _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, p
     for spec in cfg.scenes:
         t = timing[spec.name]
         for m in t["measurements"]:
-            body.append([m["key"], m["rays"], m["calls"], f"{1e3 * m['trace_seconds']:.1f}",
+            body.append([m["key"], m["rays"], m["off_grid"], m["calls"], f"{1e3 * m['trace_seconds']:.1f}",
                          f"{1e3 * m['model_seconds']:.1f}",
                          " ".join(f"{1e3 * x:.0f}" for x in m["runs"])])
-    L += _table(["point", "rays", "calls", "tracing ms", "model ms", "tracing ms per run"], body)
-    L += ["", "Per-scene fit of the tracing time, `t = a * rays + b * calls`:", ""]
+    L += _table(["point", "rays", "off grid", "calls", "tracing ms", "model ms", "tracing ms per run"], body)
+    L += ["", "Per-scene fit of the tracing time, `t = a * rays + c * off_grid + b * calls` "
+          "(the measured runs above run on a machine shared with other jobs; the spread of the "
+          "runs shows the noise):", ""]
     body = [[s.name, f"{1e6 * timing[s.name]['fit']['seconds_per_ray']:.3f}",
+             f"{1e6 * timing[s.name]['fit']['seconds_per_off_grid_ray']:.3f}",
              f"{1e3 * timing[s.name]['fit']['seconds_per_call']:.3f}",
              _pct(timing[s.name]['fit']['max_rel_error'], 1)] for s in cfg.scenes]
-    L += _table(["scene", "a (us per ray)", "b (ms per call)", "largest error on the measured runs"], body)
+    L += _table(["scene", "a (us per ray)", "c (us per off-grid ray)", "b (ms per call)",
+                 "largest error on the measured runs"], body)
     if checks:
         L += ["", "Shortcut checks: these points were also run through `golden.run` on the cached frame "
               "and matched bit for bit (frame, ray set, accounting). `golden.run` wall time and tracer "
@@ -597,7 +605,8 @@ def _write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, p
         for k, (sec, calls) in checks.items():
             r = next(x for x in rows if x["key"] == k)
             fit = timing[r["scene"]]["fit"]
-            on_demand = fit["seconds_per_ray"] * r["rays"] + fit["seconds_per_call"] * calls
+            on_demand = (fit["seconds_per_ray"] * r["rays"] + fit["seconds_per_call"] * calls
+                         + fit["seconds_per_off_grid_ray"] * r["off_grid_rays"])
             body.append([k, f"{sec:.2f}", calls, f"{r['model_seconds']:.2f}", r["trace_calls"],
                          f"{on_demand:.1f}"])
         L += _table(["point", "golden.run s", "golden.run calls", "sweep model s", "sweep calls",

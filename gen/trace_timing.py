@@ -8,13 +8,14 @@ renderer would run, several times, and taking the median of
 * the rest of the run (the golden model's own overhead).
 
 The full reference is measured as ``tracer.render()``. A tracer call costs
-a fixed overhead plus a cost per pixel, so per scene the tracing time is
-fitted as ``t = a * rays + b * calls`` (least squares, both coefficients
-non-negative) over the measured runs; :meth:`TraceTimeModel.predict` gives
-the modelled time of any other point from its rays and trace calls. The
-shading cost differs between pixels (shadow rays only where lit, mirror
-bounces), so the fit's largest relative error on the measured points is
-reported with it.
+a fixed overhead plus a cost per pixel, and pixels off the step's column
+grid ``0, s, 2s, ..., W-1`` are where the tests failed -- edges, where the
+shading is dearer (mirror bounces, shadow boundaries) -- so per scene the
+tracing time is fitted as ``t = a * rays + c * off_grid + b * calls``
+(non-negative least squares, weighted to relative error) over the measured
+runs; :meth:`TraceTimeModel.predict` gives the modelled time of any other
+point. The fit's largest relative error on the measured points is reported
+with it.
 """
 
 from __future__ import annotations
@@ -25,7 +26,27 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["TimedTrace", "Measurement", "TraceTimeModel", "measure_point", "measure_full",
-           "default_timing_points"]
+           "default_timing_points", "off_grid_rays"]
+
+
+def off_grid_rays(traced: np.ndarray, step: int) -> int:
+    """Traced pixels not on the columns ``0, s, 2s, ..., W-1`` (0 for ``s = 1``).
+
+    Parameters
+    ----------
+    traced : numpy.ndarray of bool, shape (H, W)
+    step : int
+        ``s >= 1``.
+    """
+    t = np.asarray(traced, dtype=bool)
+    if t.ndim != 2:
+        raise ValueError(f"traced must be an (H, W) mask, got shape {t.shape}")
+    if isinstance(step, bool) or not isinstance(step, (int, np.integer)) or step < 1:
+        raise ValueError(f"step must be an integer >= 1, got {step!r}")
+    grid = np.zeros(t.shape[1], dtype=bool)
+    grid[::step] = True
+    grid[-1] = True
+    return int(t[:, ~grid].sum())
 
 
 class TimedTrace:
@@ -58,6 +79,8 @@ class Measurement:
         The point's key.
     rays, calls : int
         Rays traced and tracer calls of one run.
+    off_grid : int
+        Of the rays, those off the step's column grid (:func:`off_grid_rays`).
     trace_seconds : float
         Median time inside the tracer.
     model_seconds : float
@@ -75,10 +98,11 @@ class Measurement:
     model_seconds: float
     repeats: int
     runs: list = field(default_factory=list)
+    off_grid: int = 0
 
     def as_dict(self) -> dict:
         """JSON-able fields."""
-        return {"key": self.key, "rays": self.rays, "calls": self.calls,
+        return {"key": self.key, "rays": self.rays, "calls": self.calls, "off_grid": self.off_grid,
                 "trace_seconds": self.trace_seconds, "model_seconds": self.model_seconds,
                 "repeats": self.repeats, "runs": list(self.runs)}
 
@@ -127,7 +151,7 @@ def measure_point(tracer, key: str, params, repeats: int = 3) -> Measurement:
 
     repeats = _check_repeats(repeats)
     traces, models = [], []
-    rays = calls = 0
+    rays = calls = off = 0
     for _ in range(repeats):
         timed = TimedTrace(tracer.trace)
         t0 = time.perf_counter()
@@ -136,8 +160,9 @@ def measure_point(tracer, key: str, params, repeats: int = 3) -> Measurement:
         traces.append(timed.seconds)
         models.append(total - timed.seconds)
         rays, calls = res.accounting.rays, timed.calls
+        off = off_grid_rays(res.traced, params.step)
     return Measurement(key, rays, calls, float(np.median(traces)), float(np.median(models)),
-                       repeats, traces)
+                       repeats, traces, off)
 
 
 def default_timing_points(scene: str, steps, eps) -> list:
@@ -166,49 +191,50 @@ def default_timing_points(scene: str, steps, eps) -> list:
 
 
 class TraceTimeModel:
-    """Per-scene fit ``t = a * rays + b * calls`` of measured tracing times.
+    """Per-scene fit ``t = a * rays + c * off_grid + b * calls`` of measured tracing times.
 
     Parameters
     ----------
     measurements : list of Measurement
-        At least one; the fit is exact with two independent ones.
+        At least one (with fewer than three independent ones some
+        coefficients stay 0).
 
     Attributes
     ----------
-    seconds_per_ray, seconds_per_call : float
-        ``a`` and ``b``, both ``>= 0``.
+    seconds_per_ray, seconds_per_off_grid_ray, seconds_per_call : float
+        ``a``, ``c`` and ``b``, all ``>= 0``.
     max_rel_error : float
         Largest ``|fit - measured| / measured`` over the measurements.
     """
 
     def __init__(self, measurements: list) -> None:
+        from scipy.optimize import nnls
+
         if not measurements:
             raise ValueError("measurements must hold at least one Measurement, got none")
-        rays = np.array([m.rays for m in measurements], dtype=np.float64)
-        calls = np.array([m.calls for m in measurements], dtype=np.float64)
+        X = np.array([[m.rays, m.off_grid, m.calls] for m in measurements], dtype=np.float64)
         t = np.array([m.trace_seconds for m in measurements], dtype=np.float64)
-        if np.any(t <= 0) or np.any(rays <= 0):
+        if np.any(t <= 0) or np.any(X[:, 0] <= 0):
             raise ValueError("every measurement must have rays > 0 and trace_seconds > 0")
-        # Weighted by 1/t so every point counts by its relative error.
-        w = 1.0 / t
-        A = np.stack([rays * w, calls * w], axis=1)
-        coef, *_ = np.linalg.lstsq(A, t * w, rcond=None)
-        a, b = float(coef[0]), float(coef[1])
-        if b < 0 or a < 0:  # refit with the negative coefficient at zero
-            if b < 0:
-                a, b = float(np.sum(rays * t * w * w) / np.sum((rays * w) ** 2)), 0.0
-            else:
-                a, b = 0.0, float(np.sum(calls * t * w * w) / np.sum((calls * w) ** 2))
-        self.seconds_per_ray = a
-        self.seconds_per_call = b
-        fit = a * rays + b * calls
+        w = 1.0 / t  # every run counts by its relative error
+        scale = X.max(axis=0)
+        scale[scale == 0] = 1.0
+        coef, _ = nnls((X / scale) * w[:, None], t * w)
+        a, c, b = (coef / scale).tolist()
+        self.seconds_per_ray = float(a)
+        self.seconds_per_off_grid_ray = float(c)
+        self.seconds_per_call = float(b)
+        fit = X @ np.array([a, c, b])
         self.max_rel_error = float(np.max(np.abs(fit - t) / t))
 
-    def predict(self, rays: int, calls: int) -> float:
-        """Modelled tracing time of a run with ``rays`` rays in ``calls`` tracer calls."""
-        return self.seconds_per_ray * float(rays) + self.seconds_per_call * float(calls)
+    def predict(self, rays: int, calls: int, off_grid: int = 0) -> float:
+        """Modelled tracing time of a run: ``rays`` rays (``off_grid`` of them off
+        the column grid) in ``calls`` tracer calls."""
+        return (self.seconds_per_ray * float(rays) + self.seconds_per_off_grid_ray * float(off_grid)
+                + self.seconds_per_call * float(calls))
 
     def as_dict(self) -> dict:
         """JSON-able coefficients and fit quality."""
-        return {"seconds_per_ray": self.seconds_per_ray, "seconds_per_call": self.seconds_per_call,
-                "max_rel_error": self.max_rel_error}
+        return {"seconds_per_ray": self.seconds_per_ray,
+                "seconds_per_off_grid_ray": self.seconds_per_off_grid_ray,
+                "seconds_per_call": self.seconds_per_call, "max_rel_error": self.max_rel_error}

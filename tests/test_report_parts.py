@@ -16,7 +16,7 @@ from gen.point_eval import SceneEvaluator
 from gen.recommend import (QualityTarget, RecommendationError, load_recommendation, recommend,
                            write_recommendation)
 from gen.sweep_points import SweepGrid, SweepPoint
-from gen.trace_timing import Measurement, TraceTimeModel
+from gen.trace_timing import Measurement, TraceTimeModel, off_grid_rays
 from golden.colour import pack, unpack
 
 
@@ -266,13 +266,24 @@ def test_cycle_model_is_the_larger_of_the_two_bounds_plus_startup():
 
 # ------------------------------------------------------------- timing fit
 def test_trace_time_model_recovers_known_coefficients():
-    a, b = 3e-6, 1e-3
-    ms = [Measurement(f"p{i}", r, c, a * r + b * c, 0.0, 1) for i, (r, c) in
-          enumerate([(262144, 1), (80000, 4), (50000, 200), (30000, 90)])]
+    a, c, b = 3e-6, 2e-5, 1e-3
+    runs = [(262144, 0, 1), (80000, 12000, 4), (50000, 3000, 200), (30000, 9000, 90), (60000, 0, 1)]
+    ms = [Measurement(f"p{i}", r, n, a * r + c * o + b * n, 0.0, 1, off_grid=o)
+          for i, (r, o, n) in enumerate(runs)]
     fit = TraceTimeModel(ms)
-    assert fit.seconds_per_ray == pytest.approx(a, rel=1e-9)
-    assert fit.seconds_per_call == pytest.approx(b, rel=1e-9)
-    assert fit.max_rel_error < 1e-9
-    assert fit.predict(1000, 10) == pytest.approx(a * 1000 + b * 10)
+    assert fit.seconds_per_ray == pytest.approx(a, rel=1e-6)
+    assert fit.seconds_per_off_grid_ray == pytest.approx(c, rel=1e-6)
+    assert fit.seconds_per_call == pytest.approx(b, rel=1e-6)
+    assert fit.max_rel_error < 1e-6
+    assert fit.predict(1000, 10, 100) == pytest.approx(a * 1000 + b * 10 + c * 100)
+
+
+def test_off_grid_rays_counts_pixels_off_the_column_grid():
+    traced = np.zeros((3, 10), dtype=bool)
+    traced[:, [0, 3, 6, 9]] = True   # the s = 3 grid (9 = W - 1 is on it too)
+    traced[1, 4] = traced[2, 8] = True
+    assert off_grid_rays(traced, 3) == 2
+    assert off_grid_rays(traced, 1) == 0
+    assert off_grid_rays(traced, 5) == traced.sum() - traced[:, [0, 5, 9]].sum()
     with pytest.raises(ValueError, match="at least one"):
         TraceTimeModel([])
