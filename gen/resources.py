@@ -29,10 +29,7 @@ the LUTs used as memory).
 
 from __future__ import annotations
 
-import argparse
 import json
-import math
-import os
 import re
 import shutil
 import subprocess
