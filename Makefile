@@ -8,7 +8,7 @@ PY     := $(BIN)/python
 OUT    ?= out
 JOBS   ?= 2
 
-.PHONY: all venv test unit demo bench clean
+.PHONY: all venv test unit sim demo bench clean
 
 all: test
 
@@ -21,19 +21,27 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 # Everything CI runs. pytest's exit code 5 (no test collected) counts as failure.
-test: unit
+test: unit sim
 
 unit: $(STAMP)
 	@$(PY) -m pytest -n $(JOBS) tests; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
 
+# cocotb regression of the generated Verilog (Icarus by default; SIM=verilator,
+# SIM_LONG=1 for 320x240 frames, WAVES=1 for waves under build/tb/).
+sim: $(STAMP)
+	@$(PY) -m pytest -n $(JOBS) tb; rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "pytest collected no cocotb tests: failing" >&2; exit 1; fi; exit $$rc
+
 # The main job on the default scene: full and interpolated render, accounting, error, PNGs.
 demo: $(STAMP)
 	$(PY) -m tracer render --scene cornell --size 256x256 --step 5 --eps 8 --fill linear --mode refine -o $(OUT)/demo
+	$(PY) -m tb.demo --out $(OUT)/demo
 
 # Throughput figures (printed, never asserted). Pinned to one core.
 bench: $(STAMP)
 	taskset -c 0 $(PY) -m tracer bench
+	$(PY) -m tb.bench --out $(OUT)/bench
 
 clean:
 	rm -rf build $(OUT) sim_build .pytest_cache .hypothesis
