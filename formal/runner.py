@@ -45,6 +45,8 @@ class Check:
         Keyword arguments of :class:`hdl.InterpUnit`.
     strays : bool
         Never-requested returns allowed (see :class:`UnitProperties`).
+    data_mask, groups, exclude_known_defects
+        Passed to :class:`UnitProperties`.
     tasks : tuple of (str, str, int, str)
         ``(task, mode, depth, engine)`` with mode ``bmc``, ``prove`` or
         ``cover``.
@@ -55,6 +57,7 @@ class Check:
     strays: bool = False
     data_mask: int = 0xFFFFFF
     groups: tuple = GROUPS
+    exclude_known_defects: bool = True
     tasks: tuple = field(default_factory=tuple)
 
 
@@ -120,7 +123,8 @@ def write_check(check, out_dir, depth=None, cover_depth=None):
     job = os.path.join(out_dir, check.name)
     os.makedirs(job, exist_ok=True)
     top = UnitProperties(strays=check.strays, data_mask=check.data_mask,
-                         groups=check.groups, **check.unit)
+                         groups=check.groups,
+                         exclude_known_defects=check.exclude_known_defects, **check.unit)
     text = rtlil.convert(top, name="top", ports=[top.domain.clk, top.domain.rst])
     with open(os.path.join(job, "props.il"), "w") as f:
         f.write(text)

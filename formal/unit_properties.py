@@ -52,8 +52,9 @@ completes after at least one stray return.
 """
 
 from amaranth import Elaboratable, Module, Signal, Cat, C, Mux, ResetSignal, ClockDomain
-from amaranth.asserts import AnySeq, Assume, Cover, Initial
-from amaranth.asserts import Assert as _Assert
+from amaranth.hdl import Assume, Cover
+from amaranth.hdl import Assert as _Assert
+from amaranth.asserts import AnyConst, AnySeq, Initial
 
 from hdl import InterpUnit
 
@@ -73,6 +74,9 @@ class UnitProperties(Elaboratable):
     groups : tuple of str
         Property groups to include (:data:`GROUPS`; default all); the
         assumptions are always included.
+    exclude_known_defects : bool
+        With ``strays``, leave out the two stray-return timings the unit is
+        known to mishandle (see below); ``False`` lets the solver find them.
     data_mask : int
         Returned colours only have bits of this mask set (an assumption that
         shrinks the search; ``0xFFFFFF``, the default, leaves them free).
@@ -87,7 +91,8 @@ class UnitProperties(Elaboratable):
         If ``width * height`` exceeds 256 (scoreboard too large for a proof).
     """
 
-    def __init__(self, *, strays=False, data_mask=0xFFFFFF, groups=GROUPS, **unit_kwargs):
+    def __init__(self, *, strays=False, data_mask=0xFFFFFF, groups=GROUPS,
+                 exclude_known_defects=True, **unit_kwargs):
         self.unit = InterpUnit(**unit_kwargs)
         p = self.unit.params
         if p.width * p.height > 256:
@@ -105,6 +110,9 @@ class UnitProperties(Elaboratable):
             raise ValueError(f"groups = {groups!r} is not allowed; allowed: a non-empty subset of "
                              f"{', '.join(GROUPS)}")
         self.groups = tuple(groups)
+        if not isinstance(exclude_known_defects, bool):
+            raise TypeError(f"exclude_known_defects must be a bool, not {exclude_known_defects!r}")
+        self.exclude_known_defects = exclude_known_defects
         #: The clock domain; its ``clk`` and ``rst`` are the wrapper's only ports.
         self.domain = ClockDomain("sync")
 
@@ -190,11 +198,22 @@ class UnitProperties(Elaboratable):
         req = Signal(NPIX, name="outstanding")  # transferred, not yet returned
         ray_fire = u.m_ray_tvalid & u.m_ray_tready
         r_idx, r_inside = pixel(u.m_ray_tdata)
+        # the repeat check watches one pixel the solver picks (AnyConst): proving it for
+        # an arbitrary pixel proves it for all, with one bit of state instead of W*H
+        probe = Signal(range(NPIX) if NPIX > 1 else 1, name="probe")
+        probe_seen = Signal(name="probe_seen")
+        m.d.comb += probe.eq(AnyConst(len(probe)))
+        m.d.comb += Assume(probe < NPIX)
+        with m.If(accept):
+            m.d.sync += probe_seen.eq(0)
+        with m.Elif(ray_fire & r_inside & (r_idx == probe)):
+            m.d.sync += probe_seen.eq(1)
         with m.If(ray_fire):
             m.d.comb += [
                 Assert(u.busy, "rays: request only while busy"),
                 Assert(r_inside, "rays: request inside the frame"),
-                Assert(~seen.bit_select(r_idx, 1), "rays: no pixel requested twice in a frame"),
+                Assert(~((r_idx == probe) & probe_seen),
+                       "rays: no pixel requested twice in a frame"),
             ]
 
         pix_fire = u.s_pix_tvalid & u.s_pix_tready
@@ -204,8 +223,11 @@ class UnitProperties(Elaboratable):
         offered = u.m_ray_tvalid & (u.m_ray_tdata == u.s_pix_tuser)
         never = Signal()
         m.d.comb += never.eq(~q_inside | (~seen.bit_select(q_idx, 1) & ~offered))
-        if self.strays:
+        if not self.strays:
+            m.d.comb += Assume(~u.s_pix_tvalid | legit)
+        else:
             m.d.comb += Assume(~u.s_pix_tvalid | legit | never)
+        if self.strays and self.exclude_known_defects:
             # Known defect (docs/STABILITY.md): a return in the very cycle a start is
             # accepted is lost by the unit's ResetInserter, neither counted nor flagged
             # (tests/test_stability_hdl.py shows it). Excluded so the rest is checked.
@@ -218,8 +240,6 @@ class UnitProperties(Elaboratable):
             p_stray_tag = past(u.s_pix_tuser, "stray_tag")
             m.d.comb += Assume(~(p_stray & ~p_rst & u.m_ray_tvalid
                                  & (u.m_ray_tdata == p_stray_tag)))
-        else:
-            m.d.comb += Assume(~u.s_pix_tvalid | legit)
 
         ray_hot = Signal(NPIX)
         pix_hot = Signal(NPIX)

@@ -1,0 +1,197 @@
+"""Every constructor and command line refuses out-of-range values with a message
+naming the range (issue 7).
+
+One case per parameter and side (below / above its range). Already tested by
+the owners and not repeated: ``golden.Params`` (``tests/test_golden_params.py``),
+``python -m tracer render`` (``tests/test_cli_render.py``), ``python -m
+gen.verilog`` (``tests/test_gen_verilog.py``), the tracer's size and the trace
+coordinates (``tests/test_tracer_errors.py``).
+"""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+if str(REPO) not in sys.path:           # formal/ and tb/ are not installed packages
+    sys.path.insert(0, str(REPO))
+
+from hdl import InterpUnit                      # noqa: E402
+from hdl.colour_compare import ColourCompare    # noqa: E402
+from hdl.interp_datapath import InterpDatapath  # noqa: E402
+from tracer import Camera, Checkerboard, Material, PointLight, Tracer, scenes  # noqa: E402
+
+
+def _unit(**kw):
+    args = dict(width=16, height=4, step=4, eps=8)
+    args.update(kw)
+    return InterpUnit(**args)
+
+
+def _cornell():
+    return scenes.build("cornell")
+
+
+def _tb_config(**kw):
+    from tb.runner import UnitConfig
+    args = dict(width=16, height=4, step=4, eps=8)
+    args.update(kw)
+    return UnitConfig(**args)
+
+
+def _formal(**kw):
+    from formal import UnitProperties
+    args = dict(width=8, height=2, step=3, eps=None)
+    args.update(kw)
+    return UnitProperties(**args)
+
+
+CONSTRUCTORS = [
+    # (id, callable, range text that must appear in the message)
+    ("unit width low", lambda: _unit(width=0), "1..8192"),
+    ("unit width high", lambda: _unit(width=8193), "1..8192"),
+    ("unit height low", lambda: _unit(height=0), "1..8192"),
+    ("unit height high", lambda: _unit(height=8193), "1..8192"),
+    ("unit step low", lambda: _unit(step=0), "1..64"),
+    ("unit step high", lambda: _unit(step=65), "1..64"),
+    ("unit eps low", lambda: _unit(eps=-1), "0..256"),
+    ("unit eps high", lambda: _unit(eps=257), "0..256"),
+    ("unit base low", lambda: _unit(base=-1), "0..4294967295"),
+    ("unit base high", lambda: _unit(base=2**32), "0..4294967295"),
+    ("unit rows low", lambda: _unit(rows=1), "2..64"),
+    ("unit rows high", lambda: _unit(rows=128), "2..64"),
+    ("unit rows not 2^k", lambda: _unit(rows=12), "2, 4, 8, 16, 32, 64"),
+    ("unit pending low", lambda: _unit(step=64, pending=31), "32..256"),
+    ("unit pending high", lambda: _unit(pending=257), "..256"),
+    ("unit lanes low", lambda: _unit(lanes=0), "1..2"),
+    ("unit lanes high", lambda: _unit(lanes=3), "1..2"),
+    ("unit fill_fifo low", lambda: _unit(fill_fifo=1), "2..64"),
+    ("unit fill_fifo high", lambda: _unit(fill_fifo=65), "2..64"),
+    ("unit fill", lambda: _unit(fill="cubic"), "average, linear"),
+    ("comparator eps low", lambda: ColourCompare(-1), "0..256"),
+    ("comparator eps high", lambda: ColourCompare(257), "0..256"),
+    ("datapath max_n low", lambda: InterpDatapath("linear", 0), "1..64"),
+    ("datapath max_n high", lambda: InterpDatapath("linear", 65), "1..64"),
+    ("datapath fill", lambda: InterpDatapath("cubic", 4), "average, linear"),
+    ("tracer reflection_depth low", lambda: Tracer(_cornell(), 8, 8, reflection_depth=-1), "0..16"),
+    ("tracer reflection_depth high", lambda: Tracer(_cornell(), 8, 8, reflection_depth=17), "0..16"),
+    ("camera fov low", lambda: Camera(position=(0, 0, 0), look_at=(0, 0, 1), fov_deg=0.0), "(0"),
+    ("material diffuse", lambda: Material(diffuse=1.5), "[0, 1]"),
+    ("material specular", lambda: Material(specular=-0.1), "[0, 1]"),
+    ("material exponent", lambda: Material(exponent=0.5), "[1.0, 10000.0]"),
+    ("material reflectivity", lambda: Material(reflectivity=2.0), "[0, 1]"),
+    ("material emission", lambda: Material(emission=-1.0), "[0, inf)"),
+    ("light intensity", lambda: PointLight(position=(0, 0, 0), intensity=-1.0), "[0.0, inf]"),
+    ("light reference_distance", lambda: PointLight(position=(0, 0, 0), reference_distance=0.0),
+     "(0.0, inf]"),
+    ("checker size", lambda: Checkerboard(0.5, 0.5, size=0.0), "(0.0, inf]"),
+    ("checker colour", lambda: Checkerboard(1.5, 0.5, size=1.0), "[0, 1]"),
+    ("spheres checker_size", lambda: scenes.build("spheres", checker_size=0.0), "(0.0, inf]"),
+    ("tb config width", lambda: _tb_config(width=0), "1..8192"),
+    ("tb config step", lambda: _tb_config(step=65), "1..64"),
+    ("tb config eps", lambda: _tb_config(eps=257), "0..256"),
+    ("formal size", lambda: _formal(width=32, height=16), "1..256"),
+    ("formal data_mask", lambda: _formal(data_mask=1 << 24), "0..0xFFFFFF"),
+    ("formal groups", lambda: _formal(groups=("nonsense",)), "reset"),
+]
+
+
+@pytest.mark.parametrize("make, needle", [c[1:] for c in CONSTRUCTORS],
+                         ids=[c[0] for c in CONSTRUCTORS])
+def test_constructor_refuses_out_of_range_naming_the_range(make, needle):
+    with pytest.raises(ValueError) as info:
+        make()
+    assert needle in str(info.value), str(info.value)
+
+
+def test_range_ends_are_accepted():
+    """The ends of every hardware range are legal (the refusals above are not off by one)."""
+    _unit(width=1, height=1, step=1, eps=0)
+    _unit(step=64, eps=256, base=2**32 - 1, rows=64, pending=256, lanes=1, fill_fifo=64)
+    ColourCompare(0), ColourCompare(256), InterpDatapath("linear", 64), InterpDatapath("average", 1)
+    Tracer(_cornell(), 8, 8, reflection_depth=16)
+
+
+@pytest.mark.xfail(strict=True, reason="tracer/camera.py: fov_deg = 180 is refused with "
+                   "'(0, 180)' but fov_deg = 0 is refused with '(0.0, 180.0]': the two messages "
+                   "name different ranges")
+def test_camera_fov_range_is_named_consistently():
+    msgs = []
+    for fov in (0.0, 180.0):
+        with pytest.raises(ValueError) as info:
+            Camera(position=(0, 0, 0), look_at=(0, 0, 1), fov_deg=fov)
+        msgs.append(re.sub(r".*must be (?:finite and )?in ", "", str(info.value)).split(",")[:2])
+    assert msgs[0] == msgs[1]
+
+
+@pytest.mark.xfail(strict=True, reason="tb/runner.py UnitConfig accepts base >= 2**32 (the unit "
+                   "allows 0..4294967295) and names no upper bound")
+def test_tb_config_base_range():
+    with pytest.raises(ValueError, match="0..4294967295"):
+        _tb_config(base=2**32)
+
+
+# ------------------------------------------------------------- command lines
+
+
+def _cli(*args, timeout=30):
+    """Run ``python -m ...`` from the repository; a command still running after
+    ``timeout`` s has not refused its arguments (a refusal needs only the imports)."""
+    try:
+        return subprocess.run([sys.executable, "-m", *args], cwd=REPO, capture_output=True,
+                              text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"python -m {' '.join(args)} ran on instead of refusing its arguments")
+
+
+CLIS = [
+    (("tracer", "bench", "--repeat", "0"), "1..20"),
+    (("tracer", "bench", "--size", "0x4"), "1..8192"),
+    (("tracer", "bench", "--step", "65"), "1..64"),
+    (("tracer", "bench", "--eps", "257"), "0..256"),
+    (("tb.bench", "--step", "0"), "1..64"),
+    (("tb.bench", "--eps", "300"), "0..256"),
+    (("tb.demo", "--step", "65"), "1..64"),
+    (("tb.demo", "--size", "0x4"), "1..8192"),
+    (("hdl.cycle_bench", "--pending", "0", "--sizes", "8x2", "--latencies", "0"), "..256"),
+    (("hdl.cycle_bench", "--lanes", "3", "--sizes", "8x2", "--latencies", "0"), "1..2"),
+    (("hdl.cycle_bench", "--sizes", "0x4", "--latencies", "0"), "1..8192"),
+    (("golden.benchmark", "--size", "0"), "1..8192"),
+    (("formal", "--depth", "0", "--list"), "1..1000"),
+    (("formal", "--jobs", "0", "--list"), "1..16"),
+    (("formal", "--only", "nonsense"), "reset"),
+]
+
+
+@pytest.mark.parametrize("args, needle", CLIS, ids=[" ".join(c[0]) for c in CLIS])
+def test_cli_refuses_out_of_range_naming_the_range(args, needle):
+    r = _cli(*args)
+    assert r.returncode != 0
+    assert needle in r.stderr, r.stderr[-2000:]
+
+
+CLI_BUGS = [
+    (("golden.benchmark", "--repeat", "0"), "1..",
+     "golden/benchmark.py: --repeat 0 crashes with AttributeError instead of naming a range"),
+    (("tracer.bench", "--repeat", "0", "--size", "8"), "1..",
+     "tracer/bench.py (python -m tracer.bench): --repeat 0 crashes in min() of an empty "
+     "sequence; python -m tracer bench checks 1..20"),
+    (("hdl.cycle_bench", "--latencies", "-1", "--sizes", "8x2"), "0..",
+     "hdl/cycle_bench.py: a negative --latencies value is accepted and run"),
+    (("gen.sweep", "--widths", "16", "--steps", "65", "--fills", "average", "--lanes", "2",
+      "--family", "xc2v", "--out", "build/stability_sweep"), "1..64",
+     "gen/sweep.py: --steps (and --widths, --lanes) are not range-checked; the sweep runs on"),
+]
+
+
+@pytest.mark.parametrize("args, needle", [
+    pytest.param(a, n, marks=pytest.mark.xfail(strict=True, reason=why), id=" ".join(a[:3]))
+    for a, n, why in CLI_BUGS])
+def test_cli_range_defects(args, needle):
+    """Known defects (routed to their owners): each should refuse with the range named."""
+    r = _cli(*args, timeout=20)
+    assert r.returncode != 0 and needle in r.stderr and "Traceback" not in r.stderr
