@@ -309,3 +309,34 @@ def test_sweep_axes_points():
     assert len(sweep_points("full")) == 5 * 5 * 2 * 2
     with pytest.raises(ValueError, match="grid"):
         sweep_points("diagonal")
+
+
+def _sweep_row(width, step, fill, luts, brams):
+    c = R.classify_cells({"LUT4": luts, "FDRE": 10, "RAMB16_S36_S36": brams}, 4)
+    share = R.device_share(c, DEVICES["xc2v"]).as_dict()
+    fit = R.host_fit(c, DEVICES["xc2v"])
+    return {"config": dict(R.DEFAULT_CONFIG, width=width, step=step, fill=fill, lanes=2),
+            "family": "xc2v", "luts": c.luts_total, "ffs": 10, "brams": brams, "mults": 0,
+            "share": share, "lut_levels": 5, "fmax_mhz": 80.0, "synth_seconds": 1.0,
+            "fits": fit.fits, "n_pe": R.paper_n_pe(width, step)}
+
+
+def test_sweep_table_and_plots(tmp_path):
+    from gen.sweep import format_sweep_markdown, format_sweep_table, plot_sweep
+    rows = [_sweep_row(w, 5, f, 1000 + w, 2 + w // 1024) for w in (256, 1024, 4096)
+            for f in ("average", "linear")]
+    rows += [_sweep_row(1024, s, "linear", 3000 // s, 4) for s in (2, 8)]
+    rows.append({"config": dict(R.DEFAULT_CONFIG, width=512, step=3, fill="average", lanes=1),
+                 "family": "xc2v", "error": "yosys failed", "n_pe": R.paper_n_pe(512, 3)})
+    text = format_sweep_table(rows)
+    lines = text.splitlines()
+    assert "N_PE" in lines[0] and len(lines) == 1 + len(rows)
+    assert "204.8" in text and "512.0" in text and "170.7" in text     # W / s beside each row
+    assert "error" in lines[-1]
+    md = format_sweep_markdown(rows, ["xc2v/luts_vs_width.png"])
+    assert "![xc2v/luts_vs_width.png](xc2v/luts_vs_width.png)" in md
+    written = plot_sweep(rows, tmp_path, "xc2v")
+    assert written == ["luts_vs_width.png", "bram_vs_width.png", "luts_vs_step.png",
+                       "bram_vs_step.png"]
+    for name in written:
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
