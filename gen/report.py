@@ -20,8 +20,8 @@ are exact for every point (the golden model run on the cached reference
 frame; a pixel's colour does not depend on which others are traced). The
 tracing wall time is measured (golden model with the real tracer answering
 on demand, median of ``--repeats`` runs) on a documented subset per scene,
-and modelled for the rest from a per-scene fit ``a * rays + b * calls`` of
-those measurements. The hardware frame time is the cycle model of
+and modelled for the rest from a per-scene fit
+``a * rays + c * off_grid + b * calls`` of those measurements. The hardware frame time is the cycle model of
 :mod:`gen.hw_cycles`, checked against Amaranth simulations of small frames.
 """
 
