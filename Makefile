@@ -8,7 +8,7 @@ PY     := $(BIN)/python
 OUT    ?= out
 JOBS   ?= 2
 
-.PHONY: all venv test unit sim demo bench clean
+.PHONY: all venv test unit sim demo bench report clean
 
 all: test
 
@@ -42,6 +42,12 @@ demo: $(STAMP)
 bench: $(STAMP)
 	taskset -c 0 $(PY) -m tracer bench
 	$(PY) -m tb.bench --out $(OUT)/bench
+
+# Error against run time: build/report/ (REPORT.md, points.csv/json, recommendation.json,
+# plots/, strips/). REPORT_ARGS="--hires" for 1024x1024, "--mesh FILE" adds a mesh scene.
+REPORT_ARGS ?=
+report: $(STAMP)
+	$(PY) -m gen.report -o build/report $(REPORT_ARGS)
 
 clean:
 	rm -rf build $(OUT) sim_build .pytest_cache .hypothesis
