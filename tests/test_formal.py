@@ -70,3 +70,25 @@ def test_wrapper_elaborates_to_rtlil_with_its_properties(tmp_path, strays):
     assert il.count("cell $check") >= 20
     sby = (job / "props.sby").read_text()
     assert "mode bmc" in sby and "depth 20" in sby and "smtbmc yices" in sby
+
+
+def test_a_timeout_ends_sby_and_its_solver(tmp_path):
+    import os
+    check = Check("slow", SMALL, groups=("rays",), tasks=(("bmc", "bmc", 40, "smtbmc yices"),))
+    job = write_check(check, str(tmp_path))
+    status, _, _ = run_check(job, "bmc", timeout=5)
+    assert status == "TIMEOUT"
+    import time
+    deadline = time.monotonic() + 20        # SIGTERMed solvers may take a moment to exit
+    while True:
+        left = []
+        for pid in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                if os.readlink(f"/proc/{pid}/cwd").startswith(str(tmp_path)):
+                    left.append(pid)
+            except OSError:
+                pass
+        if not left or time.monotonic() > deadline:
+            break
+        time.sleep(0.5)
+    assert not left, f"processes left running in the job folder: {left}"

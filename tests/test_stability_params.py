@@ -8,7 +8,9 @@ gen.verilog`` (``tests/test_gen_verilog.py``), the tracer's size and the trace
 coordinates (``tests/test_tracer_errors.py``).
 """
 
+import os
 import re
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -128,8 +130,6 @@ def test_camera_fov_range_is_named_consistently():
     assert msgs[0] == msgs[1]
 
 
-@pytest.mark.xfail(strict=True, reason="tb/runner.py UnitConfig accepts base >= 2**32 (the unit "
-                   "allows 0..4294967295) and names no upper bound")
 def test_tb_config_base_range():
     with pytest.raises(ValueError, match="0..4294967295"):
         _tb_config(base=2**32)
@@ -140,12 +140,17 @@ def test_tb_config_base_range():
 
 def _cli(*args, timeout=30):
     """Run ``python -m ...`` from the repository; a command still running after
-    ``timeout`` s has not refused its arguments (a refusal needs only the imports)."""
+    ``timeout`` s has not refused its arguments (a refusal needs only the imports).
+    It runs in its own process group, killed whole on timeout (no orphaned tools)."""
+    proc = subprocess.Popen([sys.executable, "-m", *args], cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
-        return subprocess.run([sys.executable, "-m", *args], cwd=REPO, capture_output=True,
-                              text=True, timeout=timeout)
+        out, err = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
         pytest.fail(f"python -m {' '.join(args)} ran on instead of refusing its arguments")
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
 CLIS = [
