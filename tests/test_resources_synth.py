@@ -95,3 +95,17 @@ def test_cli_report_files(port_report):
     md = (out / "resources.md").read_text()
     assert f"{100 * share:.2f}%" in md and "SaarCOR" in md
     assert "module interp_unit(" in (out / "interp_unit.v").read_text()
+
+
+def test_hierarchy_breakdown_adds_up():
+    config = dict(SMALL, eps=8, fill="average")
+    rows = R.hierarchy_breakdown(R.hierarchical_verilog(config), "xc2v", top=genv.TOP_NAME)
+    assert rows[0]["path"] == genv.TOP_NAME and rows[0]["depth"] == 0
+    paths = {r["path"] for r in rows}
+    assert {f"{genv.TOP_NAME}.pe", f"{genv.TOP_NAME}.fbw", f"{genv.TOP_NAME}.rowctl"} <= paths
+    for key in ("luts_total", "ff", "bram", "mult"):
+        # every cell sits in exactly one module: the top's total is the sum of the parts
+        assert rows[0]["total"][key] == sum(r["own"][key] * r["instances"] for r in rows)
+    # the line buffer is block RAM in the frame-buffer writer
+    fbw = next(r for r in rows if r["path"] == f"{genv.TOP_NAME}.fbw")
+    assert fbw["total"]["bram"] >= 1
