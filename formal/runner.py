@@ -46,7 +46,7 @@ class Check:
         Keyword arguments of :class:`hdl.InterpUnit`.
     strays : bool
         Never-requested returns allowed (see :class:`UnitProperties`).
-    data_mask, groups, exclude_known_defects
+    data_mask, groups, exclude_known_defects, mutate
         Passed to :class:`UnitProperties`.
     tasks : tuple of (str, str, int, str)
         ``(task, mode, depth, engine)`` with mode ``bmc``, ``prove`` or
@@ -59,6 +59,7 @@ class Check:
     data_mask: int = 0xFFFFFF
     groups: tuple = GROUPS
     exclude_known_defects: bool = True
+    mutate: object = None
     tasks: tuple = field(default_factory=tuple)
 
 
@@ -125,7 +126,8 @@ def write_check(check, out_dir, depth=None, cover_depth=None):
     os.makedirs(job, exist_ok=True)
     top = UnitProperties(strays=check.strays, data_mask=check.data_mask,
                          groups=check.groups,
-                         exclude_known_defects=check.exclude_known_defects, **check.unit)
+                         exclude_known_defects=check.exclude_known_defects,
+                         mutate=check.mutate, **check.unit)
     text = rtlil.convert(top, name="top", ports=[top.domain.clk, top.domain.rst])
     with open(os.path.join(job, "props.il"), "w") as f:
         f.write(text)

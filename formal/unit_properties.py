@@ -58,10 +58,15 @@ from amaranth.asserts import AnyConst, AnySeq, Initial
 
 from hdl import InterpUnit
 
-__all__ = ["UnitProperties", "GROUPS"]
+__all__ = ["UnitProperties", "GROUPS", "MUTATIONS"]
 
 #: Property groups (the prefix of every assertion's message); ``cover`` holds the covers.
 GROUPS = ("reset", "stable", "rays", "fb_order", "idle", "done", "errors", "cover")
+
+#: Deliberately wrong expectations (vacuity checks: the solver must find them false):
+#: ``"rays"`` asserts that no ray is ever transferred, ``"errors"`` that strays are not
+#: counted. ``None`` (the default) is the real property set.
+MUTATIONS = (None, "rays", "errors")
 
 
 class UnitProperties(Elaboratable):
@@ -77,6 +82,8 @@ class UnitProperties(Elaboratable):
     exclude_known_defects : bool
         With ``strays``, leave out the two stray-return timings the unit is
         known to mishandle (see below); ``False`` lets the solver find them.
+    mutate : None or str
+        A deliberately wrong expectation (:data:`MUTATIONS`) for vacuity checks.
     data_mask : int
         Returned colours only have bits of this mask set (an assumption that
         shrinks the search; ``0xFFFFFF``, the default, leaves them free).
@@ -92,7 +99,7 @@ class UnitProperties(Elaboratable):
     """
 
     def __init__(self, *, strays=False, data_mask=0xFFFFFF, groups=GROUPS,
-                 exclude_known_defects=True, **unit_kwargs):
+                 exclude_known_defects=True, mutate=None, **unit_kwargs):
         self.unit = InterpUnit(**unit_kwargs)
         p = self.unit.params
         if p.width * p.height > 256:
@@ -113,6 +120,10 @@ class UnitProperties(Elaboratable):
         if not isinstance(exclude_known_defects, bool):
             raise TypeError(f"exclude_known_defects must be a bool, not {exclude_known_defects!r}")
         self.exclude_known_defects = exclude_known_defects
+        if mutate not in MUTATIONS:
+            raise ValueError(f"mutate = {mutate!r} is not allowed; allowed: "
+                             f"{', '.join(map(repr, MUTATIONS))}")
+        self.mutate = mutate
         #: The clock domain; its ``clk`` and ``rst`` are the wrapper's only ports.
         self.domain = ClockDomain("sync")
 
@@ -210,7 +221,7 @@ class UnitProperties(Elaboratable):
             m.d.sync += probe_seen.eq(1)
         with m.If(ray_fire):
             m.d.comb += [
-                Assert(u.busy, "rays: request only while busy"),
+                Assert(u.busy & (self.mutate != "rays"), "rays: request only while busy"),
                 Assert(r_inside, "rays: request inside the frame"),
                 Assert(~((r_idx == probe) & probe_seen),
                        "rays: no pixel requested twice in a frame"),
@@ -286,7 +297,7 @@ class UnitProperties(Elaboratable):
             m.d.sync += exp_flag.eq(1)
         with m.If(accept):
             m.d.sync += exp_errors.eq(0)
-        with m.Elif(stray_d1):
+        with m.Elif(stray_d1 & (self.mutate != "errors")):
             m.d.sync += exp_errors.eq(exp_errors + 1)
         m.d.comb += [
             Assert(u.stat_errors == exp_errors, "errors: stat_errors counts the stray returns"),

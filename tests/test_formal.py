@@ -2,9 +2,8 @@
 
 The full checks (BMC to depth 20-24, covers of a whole frame) take minutes and
 run in ``make formal``; here every property group is model-checked to a
-shallow depth so a broken wrapper, runner or tool set-up fails CI, and the
-stray-return properties are shown to have teeth: without the two exclusions
-of known defects the solver finds a stray that is not counted.
+shallow depth so a broken wrapper, runner or tool set-up fails CI, and two
+deliberately wrong expectations are shown to fail (the assertions are live).
 """
 
 import subprocess
@@ -40,9 +39,14 @@ def test_stray_properties_hold_to_a_shallow_depth(tmp_path):
     assert status == "PASS", log
 
 
-def test_known_stray_defects_are_found_without_the_exclusions(tmp_path):
-    status, _, log = _bmc(tmp_path, "defects", 8, strays=True, groups=("errors",),
-                          exclude_known_defects=False)
+@pytest.mark.parametrize("mutate, strays, group", [("rays", False, "rays"),
+                                                   ("errors", True, "errors")])
+def test_wrong_expectations_are_found(tmp_path, mutate, strays, group):
+    """Vacuity checks: with a deliberately wrong expectation (no ray is ever requested;
+    strays are not counted) the solver must find a counterexample, so the environment
+    does drive the unit and the assertions are live."""
+    status, _, log = _bmc(tmp_path, f"mutant_{mutate}", 8, strays=strays, groups=(group,),
+                          mutate=mutate)
     assert status == "FAIL"
     assert "Assert failed" in log and "unit_properties.py" in log
 

@@ -166,6 +166,9 @@ CLIS = [
     (("hdl.cycle_bench", "--lanes", "3", "--sizes", "8x2", "--latencies", "0"), "1..2"),
     (("hdl.cycle_bench", "--sizes", "0x4", "--latencies", "0"), "1..8192"),
     (("golden.benchmark", "--size", "0"), "1..8192"),
+    (("golden.benchmark", "--repeat", "0"), "1..1000"),
+    (("tracer.bench", "--repeat", "0", "--size", "8"), "1..20"),
+    (("hdl.cycle_bench", "--latencies", "-1", "--sizes", "8x2"), "0..256"),
     (("formal", "--depth", "0", "--list"), "1..1000"),
     (("formal", "--jobs", "0", "--list"), "1..16"),
     (("formal", "--only", "nonsense"), "reset"),
@@ -180,13 +183,6 @@ def test_cli_refuses_out_of_range_naming_the_range(args, needle):
 
 
 CLI_BUGS = [
-    (("golden.benchmark", "--repeat", "0"), "1..",
-     "golden/benchmark.py: --repeat 0 crashes with AttributeError instead of naming a range"),
-    (("tracer.bench", "--repeat", "0", "--size", "8"), "1..",
-     "tracer/bench.py (python -m tracer.bench): --repeat 0 crashes in min() of an empty "
-     "sequence; python -m tracer bench checks 1..20"),
-    (("hdl.cycle_bench", "--latencies", "-1", "--sizes", "8x2"), "0..",
-     "hdl/cycle_bench.py: a negative --latencies value is accepted and run"),
     (("gen.sweep", "--widths", "16", "--steps", "65", "--fills", "average", "--lanes", "2",
       "--family", "xc2v", "--out", "build/stability_sweep"), "1..64",
      "gen/sweep.py: --steps (and --widths, --lanes) are not range-checked; the sweep runs on"),
