@@ -33,6 +33,7 @@ class FrameRun:
     done_cycle: int = -1
     fb_writes: int = 0
     errors: list = field(default_factory=list)
+    request_cycles: list = field(default_factory=list)
 
     @property
     def traced(self):
@@ -86,7 +87,7 @@ class TracerModel:
 
 def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder=True,
                    seed=0, eps=None, max_cycles=None, stale=(), before_start=None,
-                   extra_starts=(), inject=()):
+                   extra_starts=(), inject=(), start_return=None, ray_stall=()):
     """Simulate one frame and return a :class:`FrameRun`.
 
     Parameters
@@ -111,8 +112,14 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
         frame and a reset); ``rst`` is the unit's synchronous reset signal.
     extra_starts : iterable of int
         Cycles (after start) at which ``start`` is pulsed again while busy.
-    inject : iterable of (int, int, int)
-        ``(cycle, y, x)``: a return nobody requested, offered from that cycle on.
+    inject : iterable of (int, int, int) or (int, int, int, int)
+        ``(cycle, y, x[, colour])``: a return nobody requested, offered from that
+        cycle on, with the frame's colour of ``(y, x)`` unless ``colour`` is given.
+    start_return : (int, int) or None
+        ``(y, x)``: a return (colour ``0x777777``) transferred in the very cycle
+        the frame's ``start`` is accepted.
+    ray_stall : iterable of int
+        Cycles (after start) in which ``m_ray_tready`` is held low.
     """
     p = unit.params
     H, W = p.height, p.width
@@ -126,6 +133,7 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
     out = np.zeros((H, W), dtype=np.uint32)
     res = {}
     extra = set(extra_starts)
+    stall = set(ray_stall)
     injections = sorted(inject)
     m = Module()
     m.domains.sync = cd = ClockDomain("sync")
@@ -143,12 +151,18 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
             ctx.set(dut.s_pix_tdata, 0xABCDEF)
             await ctx.tick()
         ctx.set(dut.s_pix_tvalid, 0)
+        if start_return is not None:
+            ctx.set(dut.s_pix_tvalid, 1)
+            ctx.set(dut.s_pix_tuser, (start_return[0] << xw) | start_return[1])
+            ctx.set(dut.s_pix_tdata, 0x777777)
         ctx.set(dut.start, 1)
         await ctx.tick()
         ctx.set(dut.start, 0)
+        ctx.set(dut.s_pix_tvalid, 0)
         if ctx.get(dut.busy) != 1:
             raise StreamRuleError("busy did not rise after start")
         requests = []
+        request_cycles = []
         fb_pos = 0
         prev_ray = None
         prev_fb = None
@@ -157,10 +171,10 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
         while cycle < limit:
             ctx.set(dut.start, 1 if cycle in extra else 0)
             while injections and injections[0][0] <= cycle:
-                _, y, x = injections.pop(0)
-                tracer.queue.append((cycle, y, x))
+                inj = injections.pop(0)
+                tracer.queue.append((cycle, *inj[1:]))
             # ray requests
-            rr = tracer.accept_ray()
+            rr = tracer.accept_ray() and cycle not in stall
             ctx.set(dut.m_ray_tready, rr)
             rv = ctx.get(dut.m_ray_tvalid)
             if prev_ray is not None:
@@ -174,16 +188,21 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
                     if not (0 <= y < H and 0 <= x < W):
                         raise StreamRuleError(f"cycle {cycle}: ray request out of frame: {(y, x)}")
                     requests.append((y, x))
+                    request_cycles.append(cycle)
                     tracer.push(cycle, y, x)
                 else:
                     prev_ray = d
             # returns
             cur = tracer.offer(cycle)
             if cur is not None:
-                _, y, x = cur
+                y, x = cur[1], cur[2]
+                if len(cur) > 3:
+                    colour = cur[3]
+                else:
+                    colour = int(frame[y, x]) if (y < H and x < W) else 0x5A5A5A
                 ctx.set(dut.s_pix_tvalid, 1)
                 ctx.set(dut.s_pix_tuser, (y << xw) | x)
-                ctx.set(dut.s_pix_tdata, int(frame[y, x]) if (y < H and x < W) else 0x5A5A5A)
+                ctx.set(dut.s_pix_tdata, colour)
                 if ctx.get(dut.s_pix_tready):
                     tracer.current = None
             else:
@@ -231,7 +250,7 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
         if ctx.get(dut.m_fb_tvalid) or ctx.get(dut.m_ray_tvalid):
             raise StreamRuleError("output valid after done")
         res.update(
-            requests=requests, cycles=cycle, done_cycle=done_cycle, fb_writes=fb_pos,
+            requests=requests, request_cycles=request_cycles, cycles=cycle, done_cycle=done_cycle, fb_writes=fb_pos,
             stats={k: ctx.get(getattr(dut, k)) for k in (
                 "stat_rays", "stat_ok_segments", "stat_failed_tests", "stat_cycles",
                 "stat_errors", "error")},
@@ -241,5 +260,6 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
     sim.add_clock(1e-8)
     sim.add_testbench(bench)
     sim.run()
-    return FrameRun(frame=out, requests=res["requests"], cycles=res["cycles"],
+    return FrameRun(frame=out, requests=res["requests"], request_cycles=res["request_cycles"],
+                    cycles=res["cycles"],
                     stats=res["stats"], done_cycle=res["done_cycle"], fb_writes=res["fb_writes"])

@@ -110,21 +110,55 @@ class RowControl(wiring.Component):
                 m.d.sync += self.ray_valid.eq(0)
 
         # ---- return router ---------------------------------------------------
+        # A tag counts as requested from its m_ray *transfer* (a return in the very
+        # cycle of the transfer is legal: a zero-latency tracer). A return is
+        # classified one cycle after it arrives against state that already holds
+        # loads of that cycle, so it is first checked against m_ray as it was when
+        # it arrived (tag on offer and stalled then: not requested) and as it is
+        # now (tag on offer now: not transferred before it arrived either).
         m.d.comb += self.pix_ready.eq(1)
         r_any = Signal()             # a return, good or bad
+        r_pad_ok = Signal()
+        r_stalled = Signal()         # its tag was on offer, not transferring, on arrival
         m.d.sync += [
             r_any.eq(self.pix_valid),
-            self.ret_valid.eq(self.pix_valid & self.pix_pad_ok),
+            r_pad_ok.eq(self.pix_pad_ok),
+            r_stalled.eq(self.ray_valid & ~self.ray_ready
+                         & (self.ray_y == self.pix_y) & (self.ray_x == self.pix_x)),
             self.ret_y.eq(self.pix_y), self.ret_x.eq(self.pix_x), self.ret_data.eq(self.pix_data),
         ]
+        on_offer = self.ray_valid & (self.ray_y == self.ret_y) & (self.ray_x == self.ret_x)
+        m.d.comb += self.ret_valid.eq(r_any & r_pad_ok & ~r_stalled & ~on_offer)
         m.submodules.gmap = gmap = GridMap(W, s, xw, kw)
         m.d.comb += gmap.x.eq(self.ret_x)
         ry = self.ret_y
+        rslot = slot_of(ry)
+        ret_addr = Cat(gmap.k, rslot)
+        iss_addr = Cat(gk[:kw], slot_of(gy))
+
+        # Returned-grid-pixel bitmap, without any clearing: two 1-bit LUT-RAMs of
+        # rows * 2**KW entries. Issuing grid pixel a writes iss[a] = ~rtn[a]; its
+        # first return writes rtn[a] = iss[a]; so a has returned iff iss[a] == rtn[a]
+        # (whatever both held before the issue: stale contents never matter).
+        m.submodules.g_iss = g_iss = memory.Memory(shape=1, depth=p.grid_store_depth, init=[])
+        m.submodules.g_rtn = g_rtn = memory.Memory(shape=1, depth=p.grid_store_depth, init=[])
+        iss_w = g_iss.write_port()
+        iss_r = g_iss.read_port(domain="comb")
+        rtn_w = g_rtn.write_port()
+        rtn_r = g_rtn.read_port(domain="comb")      # at the return's address
+        rtn_ri = g_rtn.read_port(domain="comb")     # at the issue address
+        m.d.comb += [
+            iss_r.addr.eq(ret_addr), rtn_r.addr.eq(ret_addr), rtn_ri.addr.eq(iss_addr),
+            iss_w.addr.eq(iss_addr), iss_w.data.eq(~rtn_ri.data),
+            iss_w.en.eq(load & ~self.ref_valid & g_can),
+        ]
+        returned = iss_r.data == rtn_r.data
         requested = (self.ret_valid & (ry >= self.y_drain) & gmap.is_grid
-                     & ((ry < gy) | ((ry == gy) & (gmap.k < gk))))
+                     & ((ry < gy) | ((ry == gy) & (gmap.k < gk))) & ~returned)
         grid_ret = Signal()
         m.d.comb += [
             grid_ret.eq(self.ret_valid & ~self.ret_hit & requested),
+            rtn_w.addr.eq(ret_addr), rtn_w.data.eq(iss_r.data), rtn_w.en.eq(grid_ret),
             self.err.eq(r_any & ~self.ret_hit & ~requested),
             self.lbw_valid.eq(self.ret_valid & (self.ret_hit | requested)),
             self.lbw_slot.eq(slot_of(ry)),
@@ -137,7 +171,7 @@ class RowControl(wiring.Component):
         gwp = gstore.write_port()
         grp = gstore.read_port(domain="sync")
         m.d.comb += [
-            gwp.addr.eq(Cat(gmap.k, slot_of(ry))),
+            gwp.addr.eq(ret_addr),
             gwp.data.eq(self.ret_data),
             gwp.en.eq(grid_ret),
         ]
@@ -188,7 +222,6 @@ class RowControl(wiring.Component):
 
         # grid counters: a grid return increments; launch clears (never the same slot
         # in the same cycle: the launched row's grid is complete)
-        rslot = slot_of(ry)
         for j in range(R):
             with m.If(clear_slot & (lslot == j)):
                 m.d.sync += gcount[j].eq(0)

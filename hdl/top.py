@@ -48,7 +48,9 @@ class InterpUnit(wiring.Component):
     stat_cycles : out
         Cycles of the last completed frame (``start`` accepted to ``done``).
     stat_errors : out
-        Returns that were never requested (dropped), this frame.
+        Returns that were never requested by this frame, or duplicates of a grid
+        pixel already returned (dropped), this frame; a return in the cycle
+        ``start`` is accepted counts for the new frame.
     error : out
         Sticky: some return was dropped since reset.
     """
@@ -139,9 +141,12 @@ class InterpUnit(wiring.Component):
         cycles = Signal(p.cycle_width)
         m.d.sync += self.done.eq(0)
         with m.If(accept):
+            # a return in the cycle a start is accepted was never requested by the new
+            # frame, and the inserted reset clears RowControl's return register: count
+            # it here (tready is always 1, so tvalid is a transfer)
             m.d.sync += [self.busy.eq(1), cycles.eq(1), self.stat_rays.eq(0),
                          self.stat_ok_segments.eq(0), self.stat_failed_tests.eq(0),
-                         self.stat_errors.eq(0)]
+                         self.stat_errors.eq(self.s_pix_tvalid)]
         with m.Elif(self.busy):
             m.d.sync += cycles.eq(cycles + 1)
             with m.If(fb.frame_done):
@@ -152,7 +157,7 @@ class InterpUnit(wiring.Component):
                 self.stat_ok_segments.eq(self.stat_ok_segments + pe.ok_inc),
                 self.stat_failed_tests.eq(self.stat_failed_tests + pe.fail_inc),
             ]
-        with m.If(rc.err):
+        with m.If(rc.err | (accept & self.s_pix_tvalid)):
             m.d.sync += self.error.eq(1)
             with m.If(~accept):
                 m.d.sync += self.stat_errors.eq(self.stat_errors + 1)

@@ -203,3 +203,65 @@ def test_real_scene_rows(scene, w, h, s, eps, fill, kw):
     frame = _scene_rows(scene, w, h)
     unit = InterpUnit(w, h, s, eps, fill, **kw)
     check_frame(unit, frame, latency=(0, 64), fb_rate=0.8, seed=s)
+
+
+# ------------------------------------------------------------- returns that must be errors
+
+
+@pytest.mark.parametrize("tag", [(0, 0), (0, 5), (2, 3)])
+def test_return_in_the_start_cycle_is_an_error_of_the_new_frame(tag):
+    """A return transferred in the cycle ``start`` is accepted was never requested by
+    the new frame (here also grid pixels (0, 0), (0, 5) of it): counted once, sticky
+    error set, and its colour (0x777777) never reaches the frame."""
+    unit = InterpUnit(20, 4, 5, 12, "linear")
+    run = check_frame(unit, adversarial_frame(20, 4, seed=3), latency=(0, 6), fb_rate=0.8,
+                      seed=2, start_return=tag)
+    assert (run.stats["stat_errors"], run.stats["error"]) == (1, 1)
+
+
+@pytest.mark.parametrize("arrive", [0, 1, 2, 4])
+def test_stray_of_a_grid_tag_not_yet_transferred_is_an_error(arrive):
+    """``m_ray_tready`` is low for cycles 0..4 after start. (0, 0) is loaded into the
+    ray register in cycle 0 and on offer from cycle 1; a return tagged (0, 0) in cycle
+    ``arrive`` (one cycle before it is on offer, or while it is stalled) precedes the
+    transfer: an error, and the real return later is the one that counts."""
+    W, H = 20, 3
+    unit = InterpUnit(W, H, 5, 12, "average", rows=2)
+    frame = adversarial_frame(W, H, seed=5)
+    run = check_frame(unit, frame, latency=(0, 6), seed=arrive, ray_stall=range(5),
+                      inject=[(arrive, 0, 0, 0x777777)])
+    assert (run.stats["stat_errors"], run.stats["error"]) == (1, 1)
+
+
+def test_stray_of_a_centre_tag_on_offer_is_an_error():
+    """The same for a refinement (centre) tag: with every ray stalled except the grid
+    of row 0, the first centre of row 0 stays on offer; a return of it (with a wrong
+    colour) is an error and its colour is not used."""
+    W, H, s = 16, 1, 8
+    frame = np.zeros((H, W), dtype=np.uint32)
+    frame[0, 8:] = 0xFFFFFF                    # (0, 8) fails: centre (0, 4) and on
+    unit = InterpUnit(W, H, s, 10, "average")
+    # grid 0, 8, 15 goes out in cycles 1..3; then m_ray is stalled from cycle 4 to 40
+    run = check_frame(unit, frame, latency=0, reorder=False, seed=0,
+                      ray_stall=range(4, 41), inject=[(30, 0, 4, 0x777777)])
+    assert run.requests[:4] == [(0, 0), (0, 8), (0, 15), (0, 4)]
+    assert (run.stats["stat_errors"], run.stats["error"]) == (1, 1)
+
+
+@pytest.mark.parametrize("lanes", [1, 2])
+def test_duplicate_grid_returns_are_errors_and_do_not_corrupt_the_frame(lanes):
+    """Every grid pixel of rows 0..3 returns a second time, at many moments (the row's
+    grid still incomplete, complete but not launched, launched, drained): each
+    duplicate is counted and dropped, and the frame is still exact (a duplicate taken
+    as a return would complete a row's grid or line early)."""
+    W, H, s = 24, 4, 5
+    unit = InterpUnit(W, H, s, 8, "linear", rows=2, lanes=lanes)
+    frame = adversarial_frame(W, H, seed=2)
+    grid = golden.grid_positions(W, s).tolist()
+    first = check_frame(unit, frame, latency=3, reorder=False, seed=0)
+    # a request transferred in cycle c returns in cycle c + 4 (and, in order, first)
+    back = {yx: c + 4 for yx, c in zip(first.requests, first.request_cycles)}
+    dups = sorted((back[(y, x)] + d, y, x) for y in range(H) for x in grid for d in (1, 25))
+    run = check_frame(unit, frame, latency=3, reorder=False, seed=0, inject=dups)
+    assert run.stats["stat_errors"] == len(dups) == 2 * H * len(grid)
+    assert run.stats["error"] == 1
