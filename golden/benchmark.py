@@ -79,6 +79,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--modes", default="refine,fixed,variable")
     args = ap.parse_args(argv)
+    if not 1 <= args.repeat <= 1000:
+        ap.error(f"--repeat = {args.repeat} is out of range 1..1000")
     n = args.size
     frames = {k: synthetic_frame(k, n, n) for k in ("smooth", "noise")}
     cases = [("smooth", 4, 8), ("smooth", 8, 8), ("smooth", 16, 16), ("noise", 8, 0), ("smooth", 8, 256)]

@@ -57,19 +57,39 @@ def main(argv=None):
     """Command-line entry point."""
     ap = argparse.ArgumentParser(prog="python -m hdl.cycle_bench", description=__doc__.split("\n")[0])
     ap.add_argument("--scene", default="cornell")
-    ap.add_argument("--sizes", default="64x64,256x16")
-    ap.add_argument("--latencies", default="0,16,128")
+    ap.add_argument("--sizes", default="64x64,256x16", help="WxH,... (each 1..8192)")
+    ap.add_argument("--latencies", default="0,16,128",
+                    help="fixed tracer latencies, cycles, each 0..256")
     ap.add_argument("--fill", default="linear", choices=("average", "linear"))
     ap.add_argument("--pending", type=int, default=None)
     ap.add_argument("--lanes", type=int, default=2)
     a = ap.parse_args(argv)
+    from .params import UnitParams
+    try:
+        sizes = [tuple(int(v) for v in size.split("x")) for size in a.sizes.split(",")]
+        if any(len(wh) != 2 for wh in sizes):
+            raise ValueError
+    except ValueError:
+        ap.error(f"--sizes = {a.sizes!r} is not a list WxH,... (W, H each 1..8192)")
+    try:
+        lats = [int(v) for v in a.latencies.split(",")]
+    except ValueError:
+        ap.error(f"--latencies = {a.latencies!r} is not a list of integers 0..256")
+    for lat in lats:
+        if not 0 <= lat <= 256:
+            ap.error(f"--latencies: {lat} is out of range 0..256")
+    for w, h in sizes:
+        try:
+            UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, pending=a.pending,
+                       lanes=a.lanes)
+        except (ValueError, TypeError) as e:
+            ap.error(str(e))
     print(f"scene={a.scene} s=5 eps=8 fill={a.fill} one ray/clock, no FB back-pressure")
     print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} exact")
     ok = True
-    for size in a.sizes.split(","):
-        w, h = (int(v) for v in size.split("x"))
+    for w, h in sizes:
         frame = scene_frame(a.scene, w, h)
-        for lat in (int(v) for v in a.latencies.split(",")):
+        for lat in lats:
             t = time.time()
             r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame,
                         pending=a.pending, lanes=a.lanes)

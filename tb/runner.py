@@ -116,8 +116,10 @@ class UnitConfig:
                 raise ValueError(f"eps = {self.eps} is out of range 0..256 (or None for a port)")
         if self.fill not in FILLS:
             raise ValueError(f"fill = {self.fill!r} is not one of {FILLS}")
-        if not isinstance(self.base, int) or self.base < 0:
-            raise ValueError(f"base = {self.base!r} must be an int >= 0")
+        if not isinstance(self.base, int) or isinstance(self.base, bool):
+            raise TypeError(f"base must be an int, got {self.base!r}")
+        if not 0 <= self.base <= 2**32 - 1:
+            raise ValueError(f"base = {self.base} is out of range 0..4294967295")
         if isinstance(self.extra, dict):
             object.__setattr__(self, "extra", tuple(sorted(self.extra.items())))
 
