@@ -292,11 +292,15 @@ class UnitProperties(Elaboratable):
         stray_d1 = Signal(name="stray_d1")
         exp_errors = Signal(len(u.stat_errors), name="exp_errors")
         exp_flag = Signal(name="exp_error_flag")
-        m.d.sync += stray_d1.eq(pix_fire & ~legit)
-        with m.If(stray_d1):
+        stray_now = pix_fire & ~legit
+        # a stray is counted two cycles after it arrives (the unit registers it, then
+        # counts it); one in the cycle a start is accepted counts for the new frame,
+        # from the next cycle on (the unit cannot register it: its reset clears that)
+        m.d.sync += stray_d1.eq(stray_now & ~accept)
+        with m.If(stray_d1 | (accept & stray_now)):
             m.d.sync += exp_flag.eq(1)
         with m.If(accept):
-            m.d.sync += exp_errors.eq(0)
+            m.d.sync += exp_errors.eq(Mux(self.mutate != "errors", stray_now, 0))
         with m.Elif(stray_d1 & (self.mutate != "errors")):
             m.d.sync += exp_errors.eq(exp_errors + 1)
         m.d.comb += [
