@@ -165,9 +165,6 @@ def test_start_held_high_for_the_whole_frame_is_ignored_while_busy():
     assert held.done_cycle == quiet.done_cycle and held.requests == quiet.requests
 
 
-@pytest.mark.xfail(strict=True, reason="hdl/top.py: the ResetInserter(accept) on the submodules "
-                   "clears RowControl's registered return in the cycle a start is accepted, so "
-                   "a return transferred in that cycle is neither counted nor flagged")
 def test_return_in_the_start_cycle_is_counted():
     """A stray return transferred (s_pix_tready is 1) in the very cycle ``start`` is
     accepted was never requested by the new frame: it must be counted and flag error."""
@@ -228,10 +225,6 @@ def test_never_requested_returns_at_any_time_are_counted_and_dropped():
     assert run.stats["stat_failed_tests"] >= 2 * H          # the refinement did run
 
 
-@pytest.mark.xfail(strict=True, reason="hdl/row_control.py: a grid pixel counts as requested "
-                   "from the cycle it is loaded into m_ray, not from its transfer; a stray "
-                   "return of that tag while the request is stalled is taken as the grid "
-                   "return and the real one then corrupts the row (see docs/STABILITY.md)")
 def test_stray_return_of_a_tag_still_on_offer_is_an_error():
     """A return carrying the tag of a request that is on offer on m_ray but not yet
     transferred (m_ray_tready low) was never requested: SPEC 4 wants it counted and
