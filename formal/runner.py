@@ -58,7 +58,7 @@ class Check:
     strays: bool = False
     data_mask: int = 0xFFFFFF
     groups: tuple = GROUPS
-    exclude_known_defects: bool = True
+    exclude_known_defects: bool = False
     mutate: object = None
     tasks: tuple = field(default_factory=tuple)
 

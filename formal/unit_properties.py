@@ -18,10 +18,9 @@ Environment (assumptions)
   requested* in this frame (not transferred, not on offer on ``m_ray`` at
   the time, nor put on offer in the next cycle), a tag outside the frame or
   non-zero ``tuser`` padding.
-  Duplicates of a tag already returned are excluded (the unit documents that
-  it cannot detect a duplicate of a grid pixel still in flight), and so is a
-  return in the cycle a ``start`` is accepted (a known defect: it is lost
-  uncounted, see ``docs/STABILITY.md``).
+  Duplicates of a tag already returned are excluded. ``exclude_known_defects``
+  also leaves out a return in the cycle a ``start`` is accepted and a stray
+  whose tag goes on offer in the next cycle (defects D1, D2, fixed in d4bb6e4).
 
 Properties (assertions)
 -----------------------
@@ -80,8 +79,9 @@ class UnitProperties(Elaboratable):
         Property groups to include (:data:`GROUPS`; default all); the
         assumptions are always included.
     exclude_known_defects : bool
-        With ``strays``, leave out the two stray-return timings the unit is
-        known to mishandle (see below); ``False`` lets the solver find them.
+        With ``strays``, leave out the two stray-return timings the unit used to
+        mishandle before d4bb6e4 (D1, D2 of ``docs/STABILITY.md``); default
+        ``False``: the solver may try them.
     mutate : None or str
         A deliberately wrong expectation (:data:`MUTATIONS`) for vacuity checks.
     data_mask : int
@@ -99,7 +99,7 @@ class UnitProperties(Elaboratable):
     """
 
     def __init__(self, *, strays=False, data_mask=0xFFFFFF, groups=GROUPS,
-                 exclude_known_defects=True, mutate=None, **unit_kwargs):
+                 exclude_known_defects=False, mutate=None, **unit_kwargs):
         self.unit = InterpUnit(**unit_kwargs)
         p = self.unit.params
         if p.width * p.height > 256:
@@ -239,14 +239,13 @@ class UnitProperties(Elaboratable):
         else:
             m.d.comb += Assume(~u.s_pix_tvalid | legit | never)
         if self.strays and self.exclude_known_defects:
-            # Known defect (docs/STABILITY.md): a return in the very cycle a start is
-            # accepted is lost by the unit's ResetInserter, neither counted nor flagged
-            # (tests/test_stability_hdl.py shows it). Excluded so the rest is checked.
+            # D1 (docs/STABILITY.md, fixed in d4bb6e4): a return in the very cycle a start
+            # was accepted was lost by the unit's ResetInserter, neither counted nor flagged.
             m.d.comb += Assume(~(accept & u.s_pix_tvalid))
-            # Known defect (docs/STABILITY.md): the unit classifies a return one cycle
-            # after it arrives, against request state that advances when a tag is
-            # *loaded* into m_ray; so a stray whose tag goes on offer in the next cycle
-            # is taken as the real return. Excluded here like a tag already on offer.
+            # D2 (fixed in d4bb6e4): the unit classified a return one cycle after it
+            # arrived, against request state that advanced when a tag was *loaded* into
+            # m_ray; so a stray whose tag went on offer in the next cycle was taken as
+            # the real return.
             p_stray = past(pix_fire & ~legit & q_inside, "stray_inside")
             p_stray_tag = past(u.s_pix_tuser, "stray_tag")
             m.d.comb += Assume(~(p_stray & ~p_rst & u.m_ray_tvalid
