@@ -6,6 +6,14 @@ Usage::
         --fill average|linear [--base B] [--rows R] [--pending P] [--lanes L] \\
         [--fill-fifo D] -o build/interp_unit.v
 
+or, taking width, height, step, eps and fill from the recommendation JSON that
+``python -m gen.report`` writes (``gen.recommend.load_recommendation``)::
+
+    python -m gen.verilog --from-report build/report/recommendation.json \
+        --scene cornell [--width W ...] -o build/interp_unit.v
+
+(a flag given beside ``--from-report`` overrides the file's value, and the
+override is reported on stderr), which
 writes ``build/interp_unit.v``, ``build/interp_unit.json`` (the parameters,
 every derived width and the port list) and ``build/interp_unit.vlt`` (the
 Verilator waivers for Amaranth's unread internal nets). The same arguments give the same
@@ -218,15 +226,20 @@ def generate(params):
     return text, info
 
 
+#: Parameters ``--from-report`` takes from the recommendation file.
+REPORT_PARAMS = ("width", "height", "step", "eps", "fill")
+
+
 def _build_parser():
+    """The unit-configuration flags (shared with ``python -m gen.resources``)."""
     ap = argparse.ArgumentParser(prog="python -m gen.verilog", description=__doc__.split("\n")[0])
-    ap.add_argument("--width", type=int, required=True, help="frame width W, 1..8192")
-    ap.add_argument("--height", type=int, required=True, help="frame height H, 1..8192")
-    ap.add_argument("--step", type=int, required=True, help="grid step s, 1..64")
-    g = ap.add_mutually_exclusive_group(required=True)
-    g.add_argument("--eps", type=int, help="fixed tolerance, 0..256")
+    ap.add_argument("--width", type=int, default=None, help="frame width W, 1..8192")
+    ap.add_argument("--height", type=int, default=None, help="frame height H, 1..8192")
+    ap.add_argument("--step", type=int, default=None, help="grid step s, 1..64")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--eps", type=int, default=None, help="fixed tolerance, 0..256")
     g.add_argument("--eps-port", action="store_true", help="9-bit eps input port instead")
-    ap.add_argument("--fill", choices=("average", "linear"), required=True)
+    ap.add_argument("--fill", choices=("average", "linear"), default=None)
     ap.add_argument("--base", type=lambda v: int(v, 0), default=0,
                     help="frame-buffer base address, 0..2**32-1 (default 0)")
     ap.add_argument("--rows", type=int, default=None,
@@ -239,14 +252,49 @@ def _build_parser():
     return ap
 
 
+def _cli_parser():
+    """:func:`_build_parser` plus ``--from-report FILE --scene NAME``."""
+    ap = _build_parser()
+    ap.epilog = ("--width, --height, --step, --eps/--eps-port and --fill are required unless "
+                 "--from-report FILE --scene NAME gives them (the refine-mode setting "
+                 "python -m gen.report recommends for that scene); any of them given as well "
+                 "overrides the file's value (each override is reported on stderr).")
+    ap.add_argument("--from-report", metavar="FILE", default=None,
+                    help="recommendation JSON of python -m gen.report (needs --scene); "
+                         "explicit flags override its values")
+    ap.add_argument("--scene", default=None, help="scene of --from-report to generate for")
+    return ap
+
+
 def main(argv=None):
     """Command-line entry point; returns the exit status."""
-    ap = _build_parser()
+    ap = _cli_parser()
     a = ap.parse_args(argv)
     from hdl.params import UnitParams
+    given = {"width": a.width, "height": a.height, "step": a.step, "fill": a.fill,
+             "eps": "port" if a.eps_port else a.eps}
+    if (a.from_report is None) != (a.scene is None):
+        ap.error("--from-report FILE and --scene NAME go together")
+    if a.from_report is not None:
+        from gen.recommend import load_recommendation
+        try:
+            rec = load_recommendation(a.from_report, a.scene)
+        except ValueError as e:
+            ap.error(str(e))
+        for name in REPORT_PARAMS:
+            if given[name] is None:
+                given[name] = rec[name]
+            elif given[name] != rec[name]:
+                print(f"--{name} {given[name]} overrides the report's {name} = {rec[name]!r} "
+                      f"(scene {a.scene})", file=sys.stderr)
+    missing = [n for n in REPORT_PARAMS if given[n] is None]
+    if missing:
+        ap.error(f"missing {', '.join('--eps or --eps-port' if n == 'eps' else '--' + n for n in missing)}"
+                 " (or take them from --from-report FILE --scene NAME)")
     try:
-        p = UnitParams(width=a.width, height=a.height, step=a.step,
-                       eps=None if a.eps_port else a.eps, fill=a.fill, base=a.base,
+        p = UnitParams(width=given["width"], height=given["height"], step=given["step"],
+                       eps=None if given["eps"] == "port" else given["eps"], fill=given["fill"],
+                       base=a.base,
                        rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo)
     except (ValueError, TypeError) as e:
         ap.error(str(e))

@@ -135,3 +135,70 @@ def test_verilator_lint_wall_passes(cfg, tmp_path):
     # the waivers name internal nets only, never a port
     waived = set(re.findall(r"-match \"\*: '([^']+)'", vlt.read_text()))
     assert not waived & set(port_list(text))
+
+
+def _recommendation_file(path):
+    """A recommendation JSON written by gen.recommend's own writer from swept points."""
+    from gen.recommend import QualityTarget, recommend, write_recommendation
+
+    def row(scene, key, method, step, eps, fill, rays, flip):
+        return {"key": key, "scene": scene, "method": method, "fill": fill, "step": step,
+                "eps": eps, "width": 48, "height": 12, "rays": rays,
+                "ray_fraction": rays / (48 * 12), "flip_mean": flip, "share_over_25pct": 0.0}
+
+    rows = [row("cornell", "c1", "refine", 6, 12, "linear", 200, 0.001),
+            row("cornell", "c2", "refine", 8, 20, "average", 150, 0.002),    # fewest rays
+            row("cornell", "c3", "refine", 16, 40, "linear", 90, 0.5),       # misses target
+            row("thin", "t1", "refine", 3, 4, "average", 400, 0.004),
+            row("bad", "b1", "refine", 4, 4, "average", 100, 0.9)]           # nothing meets it
+    target = QualityTarget()
+    write_recommendation(path, recommend(rows, target), target, (48, 12))
+    return path
+
+
+def test_from_report_takes_the_recommended_setting(tmp_path):
+    rec = _recommendation_file(tmp_path / "recommendation.json")
+    out = tmp_path / "rec" / "interp_unit.v"
+    r = _cli("--from-report", str(rec), "--scene", "cornell", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    params = json.loads((tmp_path / "rec" / "interp_unit.json").read_text())["params"]
+    assert {k: params[k] for k in ("width", "height", "step", "eps", "fill")} == \
+        {"width": 48, "height": 12, "step": 8, "eps": 20, "fill": "average"}
+    text, _ = generate(UnitParams(48, 12, 8, 20, "average"))
+    assert out.read_text() == text
+    assert "overrides" not in r.stderr
+
+
+def test_from_report_explicit_flags_override_the_file(tmp_path):
+    rec = _recommendation_file(tmp_path / "recommendation.json")
+    out = tmp_path / "o" / "interp_unit.v"
+    r = _cli("--from-report", str(rec), "--scene", "thin", "--step", "5", "--eps-port",
+             "--width", "48", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    params = json.loads((tmp_path / "o" / "interp_unit.json").read_text())["params"]
+    assert (params["step"], params["eps"], params["fill"], params["width"]) == \
+        (5, None, "average", 48)
+    assert "--step 5 overrides the report's step = 3" in r.stderr
+    assert "--eps port overrides the report's eps = 4" in r.stderr
+    assert "width" not in r.stderr.split("wrote")[0]     # same value: not an override
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--scene", "nosuch"], "it has: bad, cornell, thin"),
+    (["--scene", "bad"], "met the target"),
+    ([], "--from-report FILE and --scene NAME go together"),
+    (["--scene", "cornell", "--step", "65"], "1..64"),
+])
+def test_from_report_refusals(extra, needle, tmp_path):
+    rec = _recommendation_file(tmp_path / "recommendation.json")
+    r = _cli("--from-report", str(rec), *extra, "-o", str(tmp_path / "x.v"))
+    assert r.returncode == 2 and needle in r.stderr, r.stderr
+    assert not (tmp_path / "x.v").exists()
+
+
+def test_without_a_report_the_setting_flags_are_required(tmp_path):
+    r = _cli("--width", "8", "--height", "2", "--fill", "average", "-o", str(tmp_path / "x.v"))
+    assert r.returncode == 2
+    assert "missing --step, --eps or --eps-port" in r.stderr
+    r = _cli("--scene", "cornell", "--width", "8", "-o", str(tmp_path / "x.v"))
+    assert r.returncode == 2 and "go together" in r.stderr
