@@ -1066,7 +1066,7 @@ def source_revision():
                                "gen/verilog.py"], cwd=root,
                               capture_output=True, text=True, check=True).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
-                                "hdl", "gen/verilog.py"], cwd=root,
+                                "hdl/*.py", "gen/verilog.py"], cwd=root,
                                capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"

@@ -170,11 +170,14 @@ def run_sweep(points, families, out, fresh=False, log=print):
     out.mkdir(parents=True, exist_ok=True)
     store = out / "sweep.json"
     done = {}
+    kept = []          # rows of other source revisions: kept in the file, never reused
     revision = source_revision()
     if store.exists() and not fresh:
         for row in json.loads(store.read_text()).get("rows", []):
-            if row.get("revision") == revision:        # rows of other sources are stale
+            if row.get("revision") == revision:
                 done[(point_key(row["config"]), row["family"])] = row
+            else:
+                kept.append(row)
     rows = []
     total = len(points) * len(families)
     for i, (config, family) in enumerate(itertools.product(points, families), 1):
@@ -190,7 +193,7 @@ def run_sweep(points, families, out, fresh=False, log=print):
                    "n_pe": paper_n_pe(config["width"], config["step"])}
         rows.append(row)
         done[key] = row
-        store.write_text(json.dumps({"rows": list(done.values())}, indent=1))
+        store.write_text(json.dumps({"rows": kept + list(done.values())}, indent=1))
         log(f"[{i}/{total}] {family} W={config['width']} s={config['step']} "
             f"fill={config['fill']} lanes={config.get('lanes')}: "
             f"{row.get('luts', 'error')} LUTs, {row.get('brams', '-')} BRAM "
@@ -248,6 +251,8 @@ def format_sweep_markdown(rows, plots=()):
            "N_PE = X_m / (l_segm + 1) = W / s is the paper's processing-element count "
            "(Barkalov et al. 2012, section 3); the unit itself keeps `pending` PE entries "
            "(see hdl/params.py).", "",
+           "Source revision (last commit of hdl/ and gen/verilog.py): "
+           + (", ".join(sorted({str(r.get("revision")) for r in rows})) or "-"), "",
            "| " + " | ".join(_COLUMNS) + " |", "|---" * len(_COLUMNS) + "|"]
     out += ["| " + " | ".join(str(x) for x in _row_cells(r)) + " |" for r in rows]
     out.append("")
@@ -334,6 +339,9 @@ def main(argv=None):
     ap.add_argument("--lanes", type=int, nargs="+", default=list(LANES))
     ap.add_argument("--fresh", action="store_true", help="ignore points finished earlier")
     ap.add_argument("--plot-only", action="store_true", help="only redraw from sweep.json")
+    ap.add_argument("--revision", default=None,
+                    help="tabulate and plot the rows of this source revision (default: the "
+                         "current one; 'any' for all rows of sweep.json)")
     a = ap.parse_args(argv)
     # a terminated sweep unwinds (and stops its Yosys) instead of dying mid-write
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
@@ -350,8 +358,12 @@ def main(argv=None):
             ap.error(f"--plot-only needs {store}")
         rows = json.loads(store.read_text())["rows"]
     else:
-        rows = run_sweep(points, families, out, fresh=a.fresh,
-                         log=lambda m: print(m, file=sys.stderr, flush=True))
+        run_sweep(points, families, out, fresh=a.fresh,
+                  log=lambda m: print(m, file=sys.stderr, flush=True))
+        rows = json.loads((out / "sweep.json").read_text())["rows"]
+    revision = a.revision or source_revision()
+    if revision != "any":
+        rows = [r for r in rows if r.get("revision") == revision]
     plots = []
     for f in families:
         plots += [f"{f}/{p}" for p in plot_sweep(rows, _mkdir(out / f), f)]
