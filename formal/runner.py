@@ -81,8 +81,9 @@ def _cover(name, depth, strays=False):
 
 
 #: Default checks run by ``make formal``: one property group per job (smaller
-#: solver queries), BMC depth 24 (20 for the two deepest groups), covers to 44
-#: cycles (a frame of this configuration needs at least 36).
+#: solver queries), BMC depth 24 (20 for ``rays``, 16 for ``stray_errors``, whose
+#: cost doubles with each step beyond), covers to 44 cycles (a frame of this
+#: configuration needs at least 36).
 CHECKS = (
     _bmc("reset", ("reset",), 24),
     _bmc("stable", ("stable",), 24),
@@ -90,7 +91,7 @@ CHECKS = (
     _bmc("idle_done", ("idle", "done"), 24),
     _bmc("rays", ("rays",), 20),
     _cover("frame", 44),
-    _bmc("stray_errors", ("errors",), 20, strays=True),
+    _bmc("stray_errors", ("errors",), 16, strays=True),
     _bmc("stray_fb_order", ("fb_order", "done"), 24, strays=True),
     _cover("stray_frame", 44, strays=True),
 )

@@ -56,7 +56,8 @@ def test_checks_cover_every_group_and_a_whole_frame():
     assert groups == set(GROUPS)
     covers = [c for c in CHECKS if c.tasks[0][1] == "cover"]
     assert covers and all(c.tasks[0][2] >= 40 for c in covers)  # a frame needs >= 36 cycles
-    assert all(t[2] >= 20 for c in CHECKS for t in c.tasks)
+    assert all(t[2] >= 20 for c in CHECKS for t in c.tasks if c.name != "stray_errors")
+    assert all(t[2] >= 16 for c in CHECKS for t in c.tasks)
 
 
 def test_cli_lists_the_checks():
