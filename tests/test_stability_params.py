@@ -118,9 +118,6 @@ def test_range_ends_are_accepted():
     Tracer(_cornell(), 8, 8, reflection_depth=16)
 
 
-@pytest.mark.xfail(strict=True, reason="tracer/camera.py: fov_deg = 180 is refused with "
-                   "'(0, 180)' but fov_deg = 0 is refused with '(0.0, 180.0]': the two messages "
-                   "name different ranges")
 def test_camera_fov_range_is_named_consistently():
     msgs = []
     for fov in (0.0, 180.0):

@@ -46,9 +46,7 @@ class Camera:
         pos = as_vector3("position", self.position)
         at = as_vector3("look_at", self.look_at)
         up = as_vector3("up", self.up)
-        fov = as_finite_float("fov_deg", self.fov_deg, 0.0, 180.0, low_open=True)
-        if fov >= 180.0:
-            raise ValueError(f"fov_deg must be in (0, 180), got {self.fov_deg!r}")
+        fov = as_finite_float("fov_deg", self.fov_deg, 0.0, 180.0, low_open=True, high_open=True)
         fwd = at - pos
         fwd_len = float(np.linalg.norm(fwd))
         if not fwd_len > 0.0 or not np.isfinite(fwd_len):

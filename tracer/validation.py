@@ -81,7 +81,7 @@ def as_colour(name, value, allow_above_one=False):
     return arr
 
 
-def as_finite_float(name, value, low=-math.inf, high=math.inf, low_open=False):
+def as_finite_float(name, value, low=-math.inf, high=math.inf, low_open=False, high_open=False):
     """Return ``value`` as a finite float in ``[low, high]``.
 
     Parameters
@@ -92,8 +92,8 @@ def as_finite_float(name, value, low=-math.inf, high=math.inf, low_open=False):
         The number.
     low, high : float
         Allowed range (inclusive unless ``low_open``).
-    low_open : bool
-        Whether ``low`` itself is excluded.
+    low_open, high_open : bool
+        Whether ``low`` (resp. ``high``) itself is excluded.
 
     Returns
     -------
@@ -110,9 +110,11 @@ def as_finite_float(name, value, low=-math.inf, high=math.inf, low_open=False):
         raise TypeError(f"{name} must be a real number, got {value!r}")
     v = float(value)
     bad_low = v <= low if low_open else v < low
-    if not math.isfinite(v) or bad_low or v > high:
+    bad_high = v >= high if high_open else v > high
+    if not math.isfinite(v) or bad_low or bad_high:
         lb = "(" if low_open else "["
-        raise ValueError(f"{name} must be finite and in {lb}{low}, {high}], got {value!r}")
+        rb = ")" if high_open else "]"
+        raise ValueError(f"{name} must be finite and in {lb}{low}, {high}{rb}, got {value!r}")
     return v
 
 
