@@ -8,7 +8,7 @@ PY     := $(BIN)/python
 OUT    ?= out
 JOBS   ?= 2
 
-.PHONY: all venv test unit sim demo bench report clean
+.PHONY: all venv test unit sim demo bench report resources formal clean
 
 all: test
 
@@ -48,6 +48,11 @@ bench: $(STAMP)
 REPORT_ARGS ?=
 report: $(STAMP)
 	$(PY) -m gen.report -o build/report $(REPORT_ARGS)
+
+# Formal checks (SymbiYosys + Yices via PyPI) of the stream properties on W=8, H=2, s=3;
+# about 5 minutes here, so outside `make test` (which runs a shallow pass in tests/test_formal.py).
+formal: $(STAMP)
+	$(PY) -m formal
 
 clean:
 	rm -rf build $(OUT) sim_build .pytest_cache .hypothesis
