@@ -21,7 +21,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 # Everything CI runs. pytest's exit code 5 (no test collected) counts as failure.
-test: unit sim
+test: unit sim resources
 
 unit: $(STAMP)
 	@$(PY) -m pytest -n $(JOBS) tests; rc=$$?; \
@@ -48,6 +48,13 @@ bench: $(STAMP)
 REPORT_ARGS ?=
 report: $(STAMP)
 	$(PY) -m gen.report -o build/report $(REPORT_ARGS)
+
+# SaarCOR headroom check of the default configuration (1024x768, s=5, eps port, linear) on the
+# XC2V6000: build/resources/{resources.md,resources.json}; fails above 44% LUTs / 22% block RAM.
+# `$(PY) -m gen.resources --family both --breakdown` adds Virtex-7 and a per-module breakdown;
+# `$(PY) -m gen.sweep --out build/sweep` sweeps W, s, fill and lanes (long).
+resources: $(STAMP)
+	$(PY) -m gen.resources --family xc2v --check-headroom --out build/resources
 
 # Formal checks (SymbiYosys + Yices via PyPI) of the stream properties on W=8, H=2, s=3;
 # about 5 minutes here, so outside `make test` (which runs a shallow pass in tests/test_formal.py).
