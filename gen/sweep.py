@@ -317,6 +317,20 @@ def plot_sweep(rows, out, family="xc2v"):
     return written
 
 
+def _int_in(lo, hi, what):
+    """argparse type: a whole number in ``lo..hi``, refused naming the range."""
+    def conv(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{what} values must be whole numbers in {lo}..{hi} (got {text!r})") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{what} values must be in {lo}..{hi} (got {v})")
+        return v
+    return conv
+
+
 def main(argv=None):
     """Run the sweep; return the exit status.
 
@@ -333,10 +347,13 @@ def main(argv=None):
                     help="one axis at a time around the default (default) or the cross product")
     ap.add_argument("--family", choices=[*FAMILIES, "both"], default="xc2v")
     ap.add_argument("--out", default="build/sweep", help="output directory (default build/sweep)")
-    ap.add_argument("--widths", type=int, nargs="+", default=list(WIDTHS))
-    ap.add_argument("--steps", type=int, nargs="+", default=list(STEPS))
+    ap.add_argument("--widths", type=_int_in(1, 8192, "--widths"), nargs="+", default=list(WIDTHS),
+                    help="frame widths, each 1..8192")
+    ap.add_argument("--steps", type=_int_in(1, 64, "--steps"), nargs="+", default=list(STEPS),
+                    help="grid steps, each 1..64")
     ap.add_argument("--fills", nargs="+", choices=FILLS, default=list(FILLS))
-    ap.add_argument("--lanes", type=int, nargs="+", default=list(LANES))
+    ap.add_argument("--lanes", type=_int_in(1, 2, "--lanes"), nargs="+", default=list(LANES),
+                    help="segments compared in parallel, each 1..2")
     ap.add_argument("--fresh", action="store_true", help="ignore points finished earlier")
     ap.add_argument("--plot-only", action="store_true", help="only redraw from sweep.json")
     ap.add_argument("--revision", default=None,

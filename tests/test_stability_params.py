@@ -179,17 +179,17 @@ def test_cli_refuses_out_of_range_naming_the_range(args, needle):
     assert needle in r.stderr, r.stderr[-2000:]
 
 
-CLI_BUGS = [
-    (("gen.sweep", "--widths", "16", "--steps", "65", "--fills", "average", "--lanes", "2",
-      "--family", "xc2v", "--out", "build/stability_sweep"), "1..64",
-     "gen/sweep.py: --steps (and --widths, --lanes) are not range-checked; the sweep runs on"),
+_SWEEP_TAIL = ("--fills", "average", "--family", "xc2v", "--out", "build/stability_sweep")
+CLI_FIXED = [  # D6, fixed: gen/sweep.py refuses --widths/--steps/--lanes out of range
+    (("gen.sweep", "--widths", "16", "--steps", "65", "--lanes", "2", *_SWEEP_TAIL), "1..64"),
+    (("gen.sweep", "--widths", "0", "--steps", "5", "--lanes", "2", *_SWEEP_TAIL), "1..8192"),
+    (("gen.sweep", "--widths", "16", "--steps", "5", "--lanes", "3", *_SWEEP_TAIL), "1..2"),
 ]
 
 
 @pytest.mark.parametrize("args, needle", [
-    pytest.param(a, n, marks=pytest.mark.xfail(strict=True, reason=why), id=" ".join(a[:3]))
-    for a, n, why in CLI_BUGS])
+    pytest.param(a, n, id=" ".join(a[:5])) for a, n in CLI_FIXED])
 def test_cli_range_defects(args, needle):
-    """Known defects (routed to their owners): each should refuse with the range named."""
+    """Defects found here and fixed: each refuses with the range named, before any work."""
     r = _cli(*args, timeout=20)
     assert r.returncode != 0 and needle in r.stderr and "Traceback" not in r.stderr
