@@ -21,7 +21,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 # Everything CI runs. pytest's exit code 5 (no test collected) counts as failure.
-test: unit sim resources
+test: unit sim resources formal
 
 unit: $(STAMP)
 	@$(PY) -m pytest -n $(JOBS) tests; rc=$$?; \
@@ -56,8 +56,8 @@ report: $(STAMP)
 resources: $(STAMP)
 	$(PY) -m gen.resources --family xc2v --check-headroom --out build/resources
 
-# Formal checks (SymbiYosys + Yices via PyPI) of the stream properties on W=8, H=2, s=3;
-# about 5 minutes here, so outside `make test` (which runs a shallow pass in tests/test_formal.py).
+# Formal checks (SymbiYosys + Yices via PyPI) of the stream properties on W=8, H=2, s=3:
+# BMC to depth 16..24 and whole-frame covers; about 2 minutes on this 2-core machine when idle.
 formal: $(STAMP)
 	$(PY) -m formal
 
