@@ -104,7 +104,7 @@ class InterpUnit(wiring.Component):
         # ray requests and returns
         m.d.comb += [
             rc.run.eq(self.busy),
-            rc.y_drain.eq(fb.y_drain),
+            rc.y_drain.eq(fb.y_drain), pe.y_drain.eq(fb.y_drain),
             self.m_ray_tvalid.eq(rc.ray_valid),
             rc.ray_ready.eq(self.m_ray_tready),
             self.m_ray_tdata.eq(Cat(rc.ray_x, rc.ray_y)),
