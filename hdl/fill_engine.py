@@ -5,8 +5,9 @@ middle colour: half 0 ``(x0, x0+n0, c0, c1)`` and half 1
 ``(x0+n0, x0+n0+n1, c1, c2)``. Jobs wait in a small FIFO; the engine walks the
 interior pixels of each enabled half without a bubble between halves or
 jobs, computes each colour with :class:`~hdl.interp_datapath.InterpDatapath`
-and offers it in a registered write request that holds while the line
-buffer's write port is taken by a traced colour (``wr_ready`` low).
+(pipelined, two register stages) and offers it in a registered write request;
+the whole pipeline holds while the line buffer's write port is taken by a
+traced colour (``wr_ready`` low).
 """
 
 from amaranth import Module, Signal, Mux, Cat
@@ -76,7 +77,10 @@ class FillEngine(wiring.Component):
         p_n = Signal(p.nw)
         p_c = Signal(24)
 
-        m.submodules.dp = dp = InterpDatapath(p.fill, p.step)
+        # the datapath is pipelined (two register stages); the pixel's slot and x
+        # travel beside it, and every stage advances together when the output
+        # register can take a pixel (``adv``)
+        m.submodules.dp = dp = InterpDatapath(p.fill, p.step, latency=2)
         m.d.comb += [dp.a.eq(c_a), dp.b.eq(c_b)]
         if p.fill == "linear":
             m.d.comb += [dp.n.eq(c_n), dp.i.eq(c_i)]
@@ -84,10 +88,18 @@ class FillEngine(wiring.Component):
         adv = ~self.wr_valid | self.wr_ready
         emit = cv & adv
         last = c_i == c_n - 1
+        s1_valid, s2_valid = Signal(), Signal()
+        s1_slot, s2_slot = Signal(p.sw), Signal(p.sw)
+        s1_x, s2_x = Signal(p.xw), Signal(p.xw)
+        m.d.comb += dp.en.eq(adv)
         with m.If(adv):
-            m.d.sync += self.wr_valid.eq(cv)
+            m.d.sync += [
+                s1_valid.eq(cv), s1_slot.eq(c_slot), s1_x.eq(c_x),
+                s2_valid.eq(s1_valid), s2_slot.eq(s1_slot), s2_x.eq(s1_x),
+                self.wr_valid.eq(s2_valid), self.wr_slot.eq(s2_slot), self.wr_x.eq(s2_x),
+                self.wr_data.eq(dp.c),
+            ]
         with m.If(emit):
-            m.d.sync += [self.wr_slot.eq(c_slot), self.wr_x.eq(c_x), self.wr_data.eq(dp.c)]
             with m.If(~last):
                 m.d.sync += [c_i.eq(c_i + 1), c_x.eq(c_x + 1)]
             with m.Elif(p_en):
@@ -105,5 +117,5 @@ class FillEngine(wiring.Component):
             with m.Else():
                 m.d.sync += [c_x.eq(rj.x0 + rj.n0 + 1), c_n.eq(rj.n1), c_a.eq(rj.c1),
                              c_b.eq(rj.c2), p_en.eq(0)]
-        m.d.comb += self.idle.eq(~cv & ~q.r_rdy & ~self.wr_valid)
+        m.d.comb += self.idle.eq(~cv & ~q.r_rdy & ~s1_valid & ~s2_valid & ~self.wr_valid)
         return m

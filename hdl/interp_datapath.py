@@ -11,6 +11,12 @@ symmetric under swapping the ends and ``i -> n - i``); the division by the
 variable ``n`` is a multiply by a reciprocal from a small constant table,
 checked exhaustively at elaboration for every ``n`` in 2..max_n and every
 reachable numerator. ``average`` has no multiplier and no ``n``/``i`` ports.
+
+With ``latency=2`` the datapath is pipelined for the clock: the ends' order,
+``lo``, ``d`` and ``j`` are registered, then ``t = d*j + n//2`` (one multiply),
+and the output ``c`` is the combinational second multiply and add on those
+registers; every register advances only while ``en`` is high, so ``c``
+belongs to the inputs presented two enabled cycles before.
 """
 
 from amaranth import Module, Signal, Mux, Cat, Array, C
@@ -58,6 +64,8 @@ class InterpDatapath(wiring.Component):
         ``"average"`` or ``"linear"``.
     max_n : int
         Largest segment length (the step ``s``), 1..64.
+    latency : int
+        0: combinational; 2: two register stages (see the module docstring).
 
     Attributes
     ----------
@@ -65,39 +73,63 @@ class InterpDatapath(wiring.Component):
         End colours of the segment (``a`` at ``x0``, ``b`` at ``x1``).
     n, i : Signal(range(max_n + 1)), in
         Segment length ``x1 - x0`` and position ``x - x0`` (``linear`` only).
+    en : Signal(1), in
+        Advance the pipeline (``latency=2`` only).
     c : Signal(24), out
         Fill colour.
     """
 
-    def __init__(self, fill, max_n):
+    def __init__(self, fill, max_n, latency=0):
         if fill not in FILLS:
             raise ValueError(f"fill = {fill!r} is not allowed; allowed: {', '.join(FILLS)}")
         if isinstance(max_n, bool) or not isinstance(max_n, int) or not 1 <= max_n <= 64:
             raise ValueError(f"max_n = {max_n!r} is out of range; allowed 1..64")
+        if latency not in (0, 2):
+            raise ValueError(f"latency = {latency!r} is not allowed; allowed 0 or 2")
         self._fill = fill
         self._max_n = max_n
+        self.latency = latency
         sig = {"a": In(24), "b": In(24), "c": Out(24)}
+        if latency:
+            sig["en"] = In(1)
         if fill == "linear":
             sig["n"] = In(bits_for(max_n))
             sig["i"] = In(bits_for(max_n))
         super().__init__(sig)
 
+    def _stage(self, m, value, name):
+        """``value`` itself (latency 0) or a register of it advancing with ``en``."""
+        if not self.latency:
+            return value
+        reg = Signal.like(value, name=name) if isinstance(value, Signal) else Signal(len(value), name=name)
+        with m.If(self.en):
+            m.d.sync += reg.eq(value)
+        return reg
+
     def elaborate(self, platform):
         m = Module()
         chans = []
         if self._fill == "average":
+            a = self._stage(m, self.a, "a_r")
+            b = self._stage(m, self.b, "b_r")
             for k in range(3):
-                ca = self.a[8 * k:8 * k + 8]
-                cb = self.b[8 * k:8 * k + 8]
+                ca = a[8 * k:8 * k + 8]
+                cb = b[8 * k:8 * k + 8]
                 chans.append((ca + cb)[1:9])
-            m.d.comb += self.c.eq(Cat(*chans))
+            c = Signal(24)
+            m.d.comb += c.eq(Cat(*chans))
+            m.d.comb += self.c.eq(self._stage(m, c, "c_r"))
             return m
         table, shift = linear_reciprocals(self._max_n)
         rw = max(r.bit_length() for r in table)
         table = table + [0] * ((1 << len(self.n)) - len(table))   # cover every n code
         recip = Signal(rw)
         m.d.comb += recip.eq(Array(C(r, rw) for r in table)[self.n])
-        half = self.n >> 1
+        half = Signal(len(self.n))
+        m.d.comb += half.eq(self.n >> 1)
+        # stage 1 registers: n's reciprocal and half; stage 2: the same, one later
+        recip1, half1 = self._stage(m, recip, "recip1"), self._stage(m, half, "half1")
+        recip2 = self._stage(m, recip1, "recip2")
         for k in range(3):
             ca = self.a[8 * k:8 * k + 8]
             cb = self.b[8 * k:8 * k + 8]
@@ -111,9 +143,11 @@ class InterpDatapath(wiring.Component):
                 lo.eq(Mux(up, ca, cb)),
                 d.eq(Mux(up, cb - ca, ca - cb)),
                 j.eq(Mux(up, self.i, self.n - self.i)),
-                t.eq(d * j + half),
-                q.eq((t * recip) >> shift),
             ]
-            chans.append((lo + q)[:8])
+            lo1, d1, j1 = (self._stage(m, v, f"{v.name}_r1") for v in (lo, d, j))
+            m.d.comb += t.eq(d1 * j1 + half1)
+            t2, lo2 = self._stage(m, t, f"t{k}_r2"), self._stage(m, lo1, f"lo{k}_r2")
+            m.d.comb += q.eq((t2 * recip2) >> shift)
+            chans.append((lo2 + q)[:8])
         m.d.comb += self.c.eq(Cat(*chans))
         return m

@@ -14,21 +14,50 @@ def _pack(r, g, b):
     return (r << 16) | (g << 8) | b
 
 
-def _run(dut, vectors):
-    """vectors: (a, b, n, i); returns the fill colours."""
+def _run(dut, vectors, seed=0):
+    """vectors: (a, b, n, i); returns the fill colours.
+
+    A pipelined datapath (``latency=2``) gets one vector per enabled cycle, with
+    random cycles of ``en`` low in between (its registers must hold then)."""
     got = []
     linear = "n" in dut.signature.members
+    lat = dut.latency
+    rng = random.Random(seed)
 
     async def bench(ctx):
-        for a, b, n, i in vectors:
+        if not lat:
+            for a, b, n, i in vectors:
+                ctx.set(dut.a, a)
+                ctx.set(dut.b, b)
+                if linear:
+                    ctx.set(dut.n, n)
+                    ctx.set(dut.i, i)
+                got.append(ctx.get(dut.c))
+            return
+        k = 0
+        fed = 0
+        while len(got) < len(vectors):
+            en = rng.random() < 0.8
+            if fed < len(vectors):
+                a, b, n, i = vectors[fed]
+            else:
+                a, b, n, i = 0, 0, 2, 1
             ctx.set(dut.a, a)
             ctx.set(dut.b, b)
             if linear:
                 ctx.set(dut.n, n)
                 ctx.set(dut.i, i)
-            got.append(ctx.get(dut.c))
+            ctx.set(dut.en, en)
+            if en:
+                if k >= lat:
+                    got.append(ctx.get(dut.c))
+                k += 1
+                fed += 1
+            await ctx.tick()
 
     sim = Simulator(dut)
+    if lat:
+        sim.add_clock(1e-8)
     sim.add_testbench(bench)
     sim.run()
     return got
@@ -49,7 +78,8 @@ def test_reciprocal_table_exact_for_every_n_and_numerator():
         assert np.array_equal((t * table[n]) >> k, t // n), n
 
 
-def test_linear_every_n_up_to_64_edge_and_random():
+@pytest.mark.parametrize("latency", [0, 2])
+def test_linear_every_n_up_to_64_edge_and_random(latency):
     rng = random.Random(1)
     vs = []
     for n in range(2, 65):
@@ -58,15 +88,16 @@ def test_linear_every_n_up_to_64_edge_and_random():
                 vs.append((_pack(ea, eb, rng.choice(EDGE)), _pack(eb, ea, rng.choice(EDGE)), n, i))
             for _ in range(2):
                 vs.append((rng.randrange(1 << 24), rng.randrange(1 << 24), n, i))
-    got = _run(InterpDatapath("linear", 64), vs)
+    got = _run(InterpDatapath("linear", 64, latency=latency), vs)
     assert got == _golden_linear(vs)
 
 
-def test_linear_every_position_for_every_n_up_to_64():
+@pytest.mark.parametrize("latency", [0, 2])
+def test_linear_every_position_for_every_n_up_to_64(latency):
     rng = random.Random(2)
     vs = [(rng.randrange(1 << 24), rng.randrange(1 << 24), n, i)
           for n in range(2, 65) for i in range(1, n)]
-    got = _run(InterpDatapath("linear", 64), vs)
+    got = _run(InterpDatapath("linear", 64, latency=latency), vs)
     assert got == _golden_linear(vs)
 
 
@@ -88,11 +119,12 @@ def test_linear_exhaustive_small_step(s):
     assert got == _golden_linear(vs)
 
 
-def test_average_edges_and_random():
+@pytest.mark.parametrize("latency", [0, 2])
+def test_average_edges_and_random(latency):
     rng = random.Random(3)
     vs = [(_pack(x, y, z), _pack(z, x, y), 0, 0) for x in EDGE for y in EDGE for z in (0, 255)]
     vs += [(rng.randrange(1 << 24), rng.randrange(1 << 24), 0, 0) for _ in range(300)]
-    dut = InterpDatapath("average", 5)
+    dut = InterpDatapath("average", 5, latency=latency)
     assert "n" not in dut.signature.members and "i" not in dut.signature.members
     got = _run(dut, vs)
     a = np.array([v[0] for v in vs], dtype=np.uint32)
@@ -105,3 +137,5 @@ def test_bad_parameters():
         InterpDatapath("cubic", 5)
     with pytest.raises(ValueError, match="max_n"):
         InterpDatapath("linear", 65)
+    with pytest.raises(ValueError, match="latency"):
+        InterpDatapath("linear", 5, latency=1)
