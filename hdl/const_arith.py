@@ -12,7 +12,7 @@ from amaranth.lib.wiring import In, Out
 
 from .params import grid_points
 
-__all__ = ["const_mul", "reciprocal_shift", "GridMap"]
+__all__ = ["const_mul", "reciprocal_shift", "divisibility_reciprocal", "GridMap"]
 
 
 def const_mul(x, c):
@@ -34,10 +34,11 @@ def const_mul(x, c):
     terms = [x << i for i in range(c.bit_length()) if (c >> i) & 1]
     if not terms:
         return C(0, 1)
-    acc = terms[0]
-    for t in terms[1:]:
-        acc = acc + t
-    return acc
+    # balanced adder tree: depth ceil(log2(terms)) instead of terms - 1
+    while len(terms) > 1:
+        terms = [terms[i] + terms[i + 1] if i + 1 < len(terms) else terms[i]
+                 for i in range(0, len(terms), 2)]
+    return terms[0]
 
 
 def reciprocal_shift(divisor, limit):
@@ -61,6 +62,25 @@ def reciprocal_shift(divisor, limit):
     for shift in range(0, 64):
         mult = -(-(1 << shift) // divisor)
         if all((x * mult) >> shift == x // divisor for x in xs):
+            return mult, shift
+    raise ValueError(f"no reciprocal for divisor {divisor} below 2**64")  # pragma: no cover
+
+
+def divisibility_reciprocal(divisor, limit):
+    """``(mult, shift)`` giving quotient and divisibility from one multiply.
+
+    For every ``0 <= x < limit``: ``(x * mult) >> shift == x // divisor`` and
+    ``(x * mult) mod 2**shift < mult`` exactly when ``divisor`` divides ``x``
+    (the fractional part of ``x / divisor`` is then near zero). Checked
+    exhaustively; the smallest such ``shift`` is returned.
+    """
+    if divisor < 1:
+        raise ValueError(f"divisor = {divisor} must be at least 1")
+    for shift in range(0, 64):
+        mult = -(-(1 << shift) // divisor)
+        mask = (1 << shift) - 1
+        if all((x * mult) >> shift == x // divisor
+               and (((x * mult) & mask) < mult) == (x % divisor == 0) for x in range(limit)):
             return mult, shift
     raise ValueError(f"no reciprocal for divisor {divisor} below 2**64")  # pragma: no cover
 
@@ -90,7 +110,7 @@ class GridMap(wiring.Component):
 
     def __init__(self, width, step, xw, kw):
         self._w, self._s = width, step
-        self._mult, self._shift = reciprocal_shift(step, width)
+        self._mult, self._shift = divisibility_reciprocal(step, width)
         self._grid = grid_points(width, step)
         super().__init__({"x": In(xw), "in_range": Out(1), "is_grid": Out(1), "k": Out(kw)})
 
@@ -98,12 +118,15 @@ class GridMap(wiring.Component):
         m = Module()
         w, s = self._w, self._s
         q = Signal(range(w + 1))
-        if s == 1:
-            m.d.comb += q.eq(self.x)
-        else:
-            m.d.comb += q.eq(const_mul(self.x, self._mult) >> self._shift)
         rem_zero = Signal()
-        m.d.comb += rem_zero.eq(const_mul(q, s)[:len(self.x) + 1] == self.x)
+        if s == 1:
+            m.d.comb += [q.eq(self.x), rem_zero.eq(1)]
+        else:
+            # one constant multiply gives both the quotient and the divisibility
+            prod = Signal(len(self.x) + self._mult.bit_length())
+            m.d.comb += prod.eq(const_mul(self.x, self._mult))
+            m.d.comb += [q.eq(prod >> self._shift),
+                         rem_zero.eq(prod[:self._shift] < self._mult)]
         last = self.x == (w - 1)
         m.d.comb += [
             self.in_range.eq(self.x < w),

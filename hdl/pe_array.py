@@ -162,8 +162,13 @@ class PEArray(wiring.Component):
         for b in range(iw):
             m.d.comb += hit_id[b].eq(Cat(*[hits[j] for j in range(P) if (j >> b) & 1]).any()
                                      if any((j >> b) & 1 for j in range(P)) else 0)
+        # the return queue is written one cycle after the match (registered)
+        push = Signal()
+        push_id = Signal(iw)
+        push_cm = Signal(24)
+        m.d.sync += [push.eq(hit), push_id.eq(hit_id), push_cm.eq(self.ret_data)]
         rq = data.View(ret_lay, ret_q.w_data)
-        m.d.comb += [rq.id.eq(hit_id), rq.cm.eq(self.ret_data), ret_q.w_en.eq(hit)]
+        m.d.comb += [rq.id.eq(push_id), rq.cm.eq(push_cm), ret_q.w_en.eq(push)]
 
         wait_set = Signal(P)
         wait_clr = Signal(P)

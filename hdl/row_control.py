@@ -9,7 +9,7 @@
   always high, so the tracer is never blocked), then classified: the centre
   of a waiting PE entry, a requested grid pixel (written to the grid colour
   store and counted), or an error (never requested; counted and dropped).
-  Traced colours of both kinds go to the line buffer.
+  Traced colours of both kinds go to the line buffer (registered, one cycle later).
 - **Row launcher**: once every grid pixel of row ``y`` has returned (rows are
   launched in order), walks the grid colour store and hands the PE array the
   row's grid segments, one per clock.
@@ -48,7 +48,7 @@ class RowControl(wiring.Component):
     ret_valid, ret_y, ret_x, ret_data, ret_hit
         The registered return, offered to the PE array (which answers ``ret_hit``).
     lbw_valid, lbw_slot, lbw_x, lbw_data : out
-        Traced colour to write into the line buffer.
+        Traced colour to write into the line buffer (registered).
     seg_valid, seg_ready, seg_y, seg_x0, seg_x1, seg_a, seg_b
         Grid segments to the PE array.
     err : out
@@ -129,11 +129,16 @@ class RowControl(wiring.Component):
         ]
         on_offer = self.ray_valid & (self.ray_y == self.ret_y) & (self.ray_x == self.ret_x)
         m.d.comb += self.ret_valid.eq(r_any & r_pad_ok & ~r_stalled & ~on_offer)
+        # the grid classification of a return's x is computed as it arrives and
+        # registered with it (keeps the multiply-by-reciprocal off the router's path)
         m.submodules.gmap = gmap = GridMap(W, s, xw, kw)
-        m.d.comb += gmap.x.eq(self.ret_x)
+        r_is_grid = Signal()
+        r_k = Signal(kw)
+        m.d.comb += gmap.x.eq(self.pix_x)
+        m.d.sync += [r_is_grid.eq(gmap.is_grid), r_k.eq(gmap.k)]
         ry = self.ret_y
         rslot = slot_of(ry)
-        ret_addr = Cat(gmap.k, rslot)
+        ret_addr = Cat(r_k, rslot)
         iss_addr = Cat(gk[:kw], slot_of(gy))
 
         # Returned-grid-pixel bitmap, without any clearing: two 1-bit LUT-RAMs of
@@ -153,13 +158,16 @@ class RowControl(wiring.Component):
             iss_w.en.eq(load & ~self.ref_valid & g_can),
         ]
         returned = iss_r.data == rtn_r.data
-        requested = (self.ret_valid & (ry >= self.y_drain) & gmap.is_grid
-                     & ((ry < gy) | ((ry == gy) & (gmap.k < gk))) & ~returned)
+        requested = (self.ret_valid & (ry >= self.y_drain) & r_is_grid
+                     & ((ry < gy) | ((ry == gy) & (r_k < gk))) & ~returned)
         grid_ret = Signal()
         m.d.comb += [
             grid_ret.eq(self.ret_valid & ~self.ret_hit & requested),
             rtn_w.addr.eq(ret_addr), rtn_w.data.eq(iss_r.data), rtn_w.en.eq(grid_ret),
             self.err.eq(r_any & ~self.ret_hit & ~requested),
+        ]
+        # traced colours go to the line buffer one cycle after classification
+        m.d.sync += [
             self.lbw_valid.eq(self.ret_valid & (self.ret_hit | requested)),
             self.lbw_slot.eq(slot_of(ry)),
             self.lbw_x.eq(self.ret_x),
