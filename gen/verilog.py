@@ -245,7 +245,7 @@ def _build_parser():
     ap.add_argument("--rows", type=int, default=None,
                     help="rows in flight, a power of two 2..64 (default clamp(2048 // 2**XW, 2, 16))")
     ap.add_argument("--pending", type=int, default=None,
-                    help="PE-array entries, max(1, s//2)..256 (default max(16, s//2))")
+                    help="PE-array entries, max(1, s//2)..256 (default max(64, s//2))")
     ap.add_argument("--lanes", type=int, default=2, help="segments compared in parallel, 1..2 (default 2)")
     ap.add_argument("--fill-fifo", type=int, default=4, help="fill-job queue depth, 2..64 (default 4)")
     ap.add_argument("-o", "--output", required=True, help="output Verilog file; the JSON goes beside it")

@@ -6,6 +6,11 @@ Run ``python -m hdl.cycle_bench [--scene cornell] [--sizes 64x64,256x16]
 prints the cycles from ``start`` to ``done``, the ratio to ``W*H`` and the
 ray count, and checks the frame against the golden model. Not a test: the
 numbers are measurements.
+
+``--fit`` also runs each frame stacked twice (``W x 2H``, the same rows again),
+so the two runs differ only in the number of rows, and prints the cost per
+pixel ``a = (cycles(2H) - cycles(H)) / (W*H)`` and the per-frame constant
+``c = cycles(H) - a*W*H``: the unit takes ``a*W*H + c`` cycles.
 """
 
 import argparse
@@ -63,6 +68,8 @@ def main(argv=None):
     ap.add_argument("--fill", default="linear", choices=("average", "linear"))
     ap.add_argument("--pending", type=int, default=None)
     ap.add_argument("--lanes", type=int, default=2)
+    ap.add_argument("--fit", action="store_true",
+                    help="also run each frame stacked twice and print cycles = a*W*H + c")
     a = ap.parse_args(argv)
     from .params import UnitParams
     try:
@@ -97,6 +104,15 @@ def main(argv=None):
             print(f"{w:>5} {h:>4} {lat:>4} {r['cycles']:>8} {r['ratio']:>7.3f} {r['rays']:>6} "
                   f"{r['rows']:>3} {r['pending']:>4} {r['exact']}  ({time.time() - t:.0f} s)",
                   flush=True)
+            if a.fit:
+                r2 = measure(w, 2 * h, lat, scene=a.scene, fill=a.fill,
+                             frame=np.vstack([frame, frame]), pending=a.pending, lanes=a.lanes)
+                ok &= r2["exact"]
+                slope = (r2["cycles"] - r["cycles"]) / (w * h)
+                const = r["cycles"] - slope * w * h
+                print(f"{w:>5} {2 * h:>4} {lat:>4} {r2['cycles']:>8} {r2['ratio']:>7.3f} "
+                      f"{r2['rays']:>6} {r2['rows']:>3} {r2['pending']:>4} {r2['exact']}  "
+                      f"(stacked) => cycles = {slope:.3f} * W*H + {const:.0f}", flush=True)
     return 0 if ok else 1
 
 

@@ -73,7 +73,7 @@ class UnitParams:
         Default ``clamp(min(2048 // 2**XW, 2**YW), 2, 16)`` rounded down to a power of two.
     pending : int or None
         Pending-segment entries of the PE array, ``max(1, s // 2)``..256.
-        Default ``max(16, s // 2)`` (the PE array dominates the LUT count: 16 entries fit SaarCOR's headroom with a wide margin, see ARCHITECTURE.md).
+        Default ``max(64, s // 2)``: enough to hide a 128-cycle tracer latency at one ray per clock on the measured scenes (entries sit in LUT-RAM; see ARCHITECTURE.md).
     lanes : int
         Segments compared in parallel (comparators), 1 or 2.
     fill_fifo : int
@@ -110,7 +110,7 @@ class UnitParams:
             raise ValueError(f"rows = {self.rows} is not a power of two; allowed 2, 4, 8, 16, 32, 64")
         lo_p = max(1, self.step // 2)
         if self.pending is None:
-            object.__setattr__(self, "pending", max(16, lo_p))
+            object.__setattr__(self, "pending", max(64, lo_p))
         _check_int("pending", self.pending, lo_p, 256)
         _check_int("lanes", self.lanes, 1, 2)
         _check_int("fill_fifo", self.fill_fifo, 2, 64)
