@@ -42,8 +42,9 @@ inside the frame (zero padding) that was not requested before in this frame;
 when ``done`` pulses no request is still unanswered.
 
 ``errors`` (``strays=True``): ``stat_errors`` equals the number of stray
-returns of this frame (two cycles later, as the unit registers the return
-and then counts it) and ``error`` is high exactly when a stray has been seen
+returns of this frame (three cycles later, as the unit registers the return
+twice, classifies and then counts it; a stray in the cycle before an accepted
+``start`` is cleared with the abandoned frame) and ``error`` is high exactly when a stray has been seen
 since reset; the legal returns' properties above still hold.
 
 Covers: a whole frame completes (``done``); with ``strays=True`` a frame
@@ -289,18 +290,22 @@ class UnitProperties(Elaboratable):
 
         # ---- stray returns: counted and flagged ----------------------------------
         stray_d1 = Signal(name="stray_d1")
+        stray_d2 = Signal(name="stray_d2")
         exp_errors = Signal(len(u.stat_errors), name="exp_errors")
         exp_flag = Signal(name="exp_error_flag")
         stray_now = pix_fire & ~legit
-        # a stray is counted two cycles after it arrives (the unit registers it, then
-        # counts it); one in the cycle a start is accepted counts for the new frame,
-        # from the next cycle on (the unit cannot register it: its reset clears that)
-        m.d.sync += stray_d1.eq(stray_now & ~accept)
-        with m.If(stray_d1 | (accept & stray_now)):
+        # a stray is counted three cycles after it arrives (the unit registers it
+        # twice, classifies it, then counts it); one in the cycle a start is accepted
+        # counts for the new frame, from the next cycle on (the unit cannot register
+        # it: its reset clears that); one in the cycle before an accepted start is
+        # still in the return registers, which the start clears: it belongs to the
+        # abandoned frame and is neither flagged nor counted
+        m.d.sync += [stray_d1.eq(stray_now & ~accept), stray_d2.eq(stray_d1 & ~accept)]
+        with m.If(stray_d2 | (accept & stray_now)):
             m.d.sync += exp_flag.eq(1)
         with m.If(accept):
             m.d.sync += exp_errors.eq(Mux(self.mutate != "errors", stray_now, 0))
-        with m.Elif(stray_d1 & (self.mutate != "errors")):
+        with m.Elif(stray_d2 & (self.mutate != "errors")):
             m.d.sync += exp_errors.eq(exp_errors + 1)
         m.d.comb += [
             Assert(u.stat_errors == exp_errors, "errors: stat_errors counts the stray returns"),

@@ -106,30 +106,56 @@ class GridMap(wiring.Component):
         ``x`` is a grid pixel (``x % s == 0`` or ``x == W-1``) and ``x < W``.
     k : Signal(kw), out
         Index of ``x`` in the grid (valid when ``is_grid``).
+
+    With ``stages=1`` the outputs belong to the ``x`` of the cycle before (the
+    first level of the multiply's adder tree is registered).
     """
 
-    def __init__(self, width, step, xw, kw):
+    def __init__(self, width, step, xw, kw, stages=0):
+        if stages not in (0, 1):
+            raise ValueError(f"stages = {stages!r} is not allowed; allowed 0 or 1")
         self._w, self._s = width, step
         self._mult, self._shift = divisibility_reciprocal(step, width)
         self._grid = grid_points(width, step)
+        self.stages = stages
         super().__init__({"x": In(xw), "in_range": Out(1), "is_grid": Out(1), "k": Out(kw)})
 
     def elaborate(self, platform):
         m = Module()
         w, s = self._w, self._s
+        x = self.x
+        if self.stages:
+            # the first level of the multiply's adder tree is registered with x, so
+            # the input feeds one adder before its register
+            x_r = Signal.like(self.x, name="x_r")
+            m.d.sync += x_r.eq(self.x)
+        else:
+            x_r = self.x
         q = Signal(range(w + 1))
         rem_zero = Signal()
         if s == 1:
-            m.d.comb += [q.eq(self.x), rem_zero.eq(1)]
+            m.d.comb += [q.eq(x_r), rem_zero.eq(1)]
         else:
             # one constant multiply gives both the quotient and the divisibility
+            terms = [x << i for i in range(self._mult.bit_length()) if (self._mult >> i) & 1]
+            level = []
+            for j in range(0, len(terms), 2):
+                v = terms[j] + terms[j + 1] if j + 1 < len(terms) else terms[j]
+                if self.stages:
+                    r = Signal(len(v), name=f"pp{j // 2}")
+                    m.d.sync += r.eq(v)
+                    v = r
+                level.append(v)
+            while len(level) > 1:
+                level = [level[i] + level[i + 1] if i + 1 < len(level) else level[i]
+                         for i in range(0, len(level), 2)]
             prod = Signal(len(self.x) + self._mult.bit_length())
-            m.d.comb += prod.eq(const_mul(self.x, self._mult))
+            m.d.comb += prod.eq(level[0])
             m.d.comb += [q.eq(prod >> self._shift),
                          rem_zero.eq(prod[:self._shift] < self._mult)]
-        last = self.x == (w - 1)
+        last = x_r == (w - 1)
         m.d.comb += [
-            self.in_range.eq(self.x < w),
+            self.in_range.eq(x_r < w),
             self.is_grid.eq(self.in_range & (rem_zero | last)),
             self.k.eq(Mux(last, len(self._grid) - 1, q)),
         ]

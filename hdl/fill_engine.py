@@ -87,7 +87,10 @@ class FillEngine(wiring.Component):
 
         adv = ~self.wr_valid | self.wr_ready
         emit = cv & adv
-        last = c_i == c_n - 1
+        # the half's last pixel, kept in a register (set when a half is loaded or
+        # stepped) so that the job queue's read does not wait on a compare
+        c_last = Signal()
+        last = c_last
         s1_valid, s2_valid = Signal(), Signal()
         s1_slot, s2_slot = Signal(p.sw), Signal(p.sw)
         s1_x, s2_x = Signal(p.xw), Signal(p.xw)
@@ -101,10 +104,10 @@ class FillEngine(wiring.Component):
             ]
         with m.If(emit):
             with m.If(~last):
-                m.d.sync += [c_i.eq(c_i + 1), c_x.eq(c_x + 1)]
+                m.d.sync += [c_i.eq(c_i + 1), c_x.eq(c_x + 1), c_last.eq(c_i + 2 == c_n)]
             with m.Elif(p_en):
-                m.d.sync += [c_i.eq(1), c_x.eq(c_x + 2), c_n.eq(p_n), c_a.eq(c_b),
-                             c_b.eq(p_c), p_en.eq(0)]
+                m.d.sync += [c_i.eq(1), c_x.eq(c_x + 2), c_n.eq(p_n), c_last.eq(p_n == 2),
+                             c_a.eq(c_b), c_b.eq(p_c), p_en.eq(0)]
             with m.Else():
                 m.d.sync += cv.eq(0)
         take = (~cv | (emit & last & ~p_en)) & q.r_rdy
@@ -112,10 +115,12 @@ class FillEngine(wiring.Component):
         with m.If(take):
             m.d.sync += [cv.eq(1), c_slot.eq(rj.slot), c_i.eq(1)]
             with m.If(rj.en0):
-                m.d.sync += [c_x.eq(rj.x0 + 1), c_n.eq(rj.n0), c_a.eq(rj.c0), c_b.eq(rj.c1),
+                m.d.sync += [c_x.eq(rj.x0 + 1), c_n.eq(rj.n0), c_last.eq(rj.n0 == 2),
+                             c_a.eq(rj.c0), c_b.eq(rj.c1),
                              p_en.eq(rj.en1), p_n.eq(rj.n1), p_c.eq(rj.c2)]
             with m.Else():
-                m.d.sync += [c_x.eq(rj.x0 + rj.n0 + 1), c_n.eq(rj.n1), c_a.eq(rj.c1),
+                m.d.sync += [c_x.eq(rj.x0 + rj.n0 + 1), c_n.eq(rj.n1), c_last.eq(rj.n1 == 2),
+                             c_a.eq(rj.c1),
                              c_b.eq(rj.c2), p_en.eq(0)]
         m.d.comb += self.idle.eq(~cv & ~q.r_rdy & ~s1_valid & ~s2_valid & ~self.wr_valid)
         return m

@@ -67,6 +67,9 @@ class PEArray(wiring.Component):
     y_drain : in
         Lowest row still in flight (the frame-buffer writer's drain row); a
         return's ``y`` must be in ``y_drain .. y_drain + rows - 1`` to match.
+    pre_y, pre_x : in
+        The tag of a return one cycle before it is offered on ``ret_*`` (the
+        tags are compared with it then and the match registered).
     ret_valid, ret_y, ret_x, ret_data : in
         A returned colour (one cycle); ``ret_hit`` (out) tells whether it was
         the centre of a waiting entry (then it is taken here).
@@ -90,6 +93,7 @@ class PEArray(wiring.Component):
             "grid_valid": In(1), "grid_ready": Out(1), "grid_y": In(p.yw),
             "grid_x0": In(p.xw), "grid_x1": In(p.xw), "grid_a": In(24), "grid_b": In(24),
             "y_drain": In(p.yw + 1),
+            "pre_y": In(p.yw), "pre_x": In(p.xw),
             "ret_valid": In(1), "ret_y": In(p.yw), "ret_x": In(p.xw), "ret_data": In(24),
             "ret_hit": Out(1),
             "req_valid": Out(1), "req_ready": In(1), "req_y": Out(p.yw), "req_x": Out(p.xw),
@@ -147,15 +151,24 @@ class PEArray(wiring.Component):
         req_slot = slot_of(nh.y)
 
         # ---- return matching (registered tags of waiting entries) ------------------
-        rslot = slot_of(self.ret_y)
-        in_window = Signal()
-        m.d.comb += in_window.eq((self.ret_y >= self.y_drain) & (self.ret_y < self.y_drain + R))
-        hits = Signal(P)
+        # the tags are compared with the return as it arrived (``pre_*``, one cycle
+        # before it is offered on ``ret_*``) and the match is registered, so an
+        # entry that starts waiting in between does not match (its tag was not
+        # transferred before the return arrived); one whose wait bit was cleared
+        # in between (a duplicate) no longer matches
+        pre_slot = slot_of(self.pre_y)
+        hits_pre = Signal(P)
         for j in range(P):
-            same = tag_x[j] == self.ret_x
+            same = tag_x[j] == self.pre_x
             if sw:
-                same = same & (tag_s[j] == rslot)
-            m.d.comb += hits[j].eq(waiting[j] & same)
+                same = same & (tag_s[j] == pre_slot)
+            m.d.comb += hits_pre[j].eq(waiting[j] & same)
+        hits_r = Signal(P)
+        m.d.sync += hits_r.eq(hits_pre)
+        in_window = Signal()
+        m.d.sync += in_window.eq((self.pre_y >= self.y_drain) & (self.pre_y < self.y_drain + R))
+        hits = Signal(P)
+        m.d.comb += hits.eq(hits_r & waiting)
         hit = Signal()
         m.d.comb += [hit.eq(self.ret_valid & in_window & hits.any()), self.ret_hit.eq(hit)]
         hit_id = Signal(iw)

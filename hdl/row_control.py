@@ -5,7 +5,7 @@
   buffer writer has drained row ``y - R``).
 - **Ray arbiter**: one registered ``m_ray`` output; centre-pixel refinements
   from the PE array have priority over grid requests.
-- **Return router**: every return is registered once (``s_pix_tready`` is
+- **Return router**: every return is registered twice (``s_pix_tready`` is
   always high, so the tracer is never blocked), then classified: the centre
   of a waiting PE entry, a requested grid pixel (written to the grid colour
   store and counted), or an error (never requested; counted and dropped).
@@ -45,8 +45,11 @@ class RowControl(wiring.Component):
         Returns from the tracer.
     pix_pad_ok : in
         The padding bits of the return's ``tuser`` are zero (else it is an error).
+    pre_y, pre_x, pre_data : out
+        A return as it arrived (stage A register), for the PE array's tag match.
     ret_valid, ret_y, ret_x, ret_data, ret_hit
-        The registered return, offered to the PE array (which answers ``ret_hit``).
+        The return one cycle later (stage B), offered to the PE array (which
+        answers ``ret_hit``).
     lbw_valid, lbw_slot, lbw_x, lbw_data : out
         Traced colour to write into the line buffer (registered).
     seg_valid, seg_ready, seg_y, seg_x0, seg_x1, seg_a, seg_b
@@ -65,6 +68,7 @@ class RowControl(wiring.Component):
             "ref_valid": In(1), "ref_ready": Out(1), "ref_y": In(p.yw), "ref_x": In(p.xw),
             "pix_valid": In(1), "pix_ready": Out(1), "pix_y": In(p.yw), "pix_x": In(p.xw),
             "pix_data": In(24), "pix_pad_ok": In(1),
+            "pre_y": Out(p.yw), "pre_x": Out(p.xw), "pre_data": Out(24),
             "ret_valid": Out(1), "ret_y": Out(p.yw), "ret_x": Out(p.xw), "ret_data": Out(24),
             "ret_hit": In(1),
             "lbw_valid": Out(1), "lbw_slot": Out(p.sw), "lbw_x": Out(p.xw), "lbw_data": Out(24),
@@ -111,31 +115,46 @@ class RowControl(wiring.Component):
 
         # ---- return router ---------------------------------------------------
         # A tag counts as requested from its m_ray *transfer* (a return in the very
-        # cycle of the transfer is legal: a zero-latency tracer). A return is
-        # classified one cycle after it arrives against state that already holds
-        # loads of that cycle, so it is first checked against m_ray as it was when
-        # it arrived (tag on offer and stalled then: not requested) and as it is
-        # now (tag on offer now: not transferred before it arrived either).
+        # cycle of the transfer is legal: a zero-latency tracer). A return goes
+        # through two registers: stage A holds it as it arrived (cycle t); in cycle
+        # t+1 its grid classification (GridMap), its place against the issue
+        # counters and, in the PE array, its match against the waiting tags are
+        # computed from stage A and registered into stage B; it is classified in
+        # cycle t+2 from those. The request state sampled at t+1 holds every tag
+        # *loaded* into m_ray up to cycle t; of those, the ones not transferred by
+        # cycle t were on offer and stalled at t or (loaded at t) on offer at t+1:
+        # both are checked against m_ray, and such a return is a stray.
         m.d.comb += self.pix_ready.eq(1)
-        r_any = Signal()             # a return, good or bad
-        r_pad_ok = Signal()
-        r_stalled = Signal()         # its tag was on offer, not transferring, on arrival
+        a_any = Signal()             # stage A: a return, good or bad
+        a_pad_ok = Signal()
+        a_stalled = Signal()         # its tag was on offer, not transferring, on arrival
         m.d.sync += [
-            r_any.eq(self.pix_valid),
-            r_pad_ok.eq(self.pix_pad_ok),
-            r_stalled.eq(self.ray_valid & ~self.ray_ready
+            a_any.eq(self.pix_valid),
+            a_pad_ok.eq(self.pix_pad_ok),
+            a_stalled.eq(self.ray_valid & ~self.ray_ready
                          & (self.ray_y == self.pix_y) & (self.ray_x == self.pix_x)),
-            self.ret_y.eq(self.pix_y), self.ret_x.eq(self.pix_x), self.ret_data.eq(self.pix_data),
+            self.pre_y.eq(self.pix_y), self.pre_x.eq(self.pix_x), self.pre_data.eq(self.pix_data),
         ]
-        on_offer = self.ray_valid & (self.ray_y == self.ret_y) & (self.ray_x == self.ret_x)
-        m.d.comb += self.ret_valid.eq(r_any & r_pad_ok & ~r_stalled & ~on_offer)
-        # the grid classification of a return's x is computed as it arrives and
-        # registered with it (keeps the multiply-by-reciprocal off the router's path)
-        m.submodules.gmap = gmap = GridMap(W, s, xw, kw)
+        r_any = Signal()             # stage B
+        r_pad_ok = Signal()
+        r_stalled = Signal()
+        r_req_cnt = Signal()         # row / column already issued (for a grid x)
+        # GridMap takes the return as it arrives and answers for stage A
+        m.submodules.gmap = gmap = GridMap(W, s, xw, kw, stages=1)
         r_is_grid = Signal()
         r_k = Signal(kw)
         m.d.comb += gmap.x.eq(self.pix_x)
-        m.d.sync += [r_is_grid.eq(gmap.is_grid), r_k.eq(gmap.k)]
+        m.d.sync += [
+            r_any.eq(a_any), r_pad_ok.eq(a_pad_ok),
+            r_stalled.eq(a_stalled | (self.ray_valid & (self.ray_y == self.pre_y)
+                                      & (self.ray_x == self.pre_x))),
+            self.ret_y.eq(self.pre_y), self.ret_x.eq(self.pre_x), self.ret_data.eq(self.pre_data),
+            r_is_grid.eq(gmap.is_grid), r_k.eq(gmap.k),
+            # grid x of index k of row gy is below gx exactly when k < gk
+            r_req_cnt.eq((self.pre_y >= self.y_drain)
+                         & ((self.pre_y < gy) | ((self.pre_y == gy) & (self.pre_x < gx)))),
+        ]
+        m.d.comb += self.ret_valid.eq(r_any & r_pad_ok & ~r_stalled)
         ry = self.ret_y
         rslot = slot_of(ry)
         ret_addr = Cat(r_k, rslot)
@@ -158,8 +177,7 @@ class RowControl(wiring.Component):
             iss_w.en.eq(load & ~self.ref_valid & g_can),
         ]
         returned = iss_r.data == rtn_r.data
-        requested = (self.ret_valid & (ry >= self.y_drain) & r_is_grid
-                     & ((ry < gy) | ((ry == gy) & (r_k < gk))) & ~returned)
+        requested = self.ret_valid & r_is_grid & r_req_cnt & ~returned
         grid_ret = Signal()
         m.d.comb += [
             grid_ret.eq(self.ret_valid & ~self.ret_hit & requested),

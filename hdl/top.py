@@ -114,6 +114,7 @@ class InterpUnit(wiring.Component):
             rc.pix_x.eq(self.s_pix_tuser[:xw]), rc.pix_y.eq(self.s_pix_tuser[xw:xw + yw]),
             rc.pix_data.eq(self.s_pix_tdata),
             rc.pix_pad_ok.eq(self.s_pix_tuser[xw + yw:] == 0 if cw > xw + yw else 1),
+            pe.pre_y.eq(rc.pre_y), pe.pre_x.eq(rc.pre_x),
             pe.ret_valid.eq(rc.ret_valid), pe.ret_y.eq(rc.ret_y), pe.ret_x.eq(rc.ret_x),
             pe.ret_data.eq(rc.ret_data), rc.ret_hit.eq(pe.ret_hit),
             # grid segments
@@ -157,8 +158,13 @@ class InterpUnit(wiring.Component):
                 self.stat_ok_segments.eq(self.stat_ok_segments + pe.ok_inc),
                 self.stat_failed_tests.eq(self.stat_failed_tests + pe.fail_inc),
             ]
+        # stat_errors + 1 is kept in its own register, so a dropped return only
+        # selects it (the increment's carry chain is off the return router's path)
+        errors_next = Signal(p.count_width, init=1)
+        with m.If(accept):
+            m.d.sync += errors_next.eq(self.s_pix_tvalid + 1)
         with m.If(rc.err | (accept & self.s_pix_tvalid)):
             m.d.sync += self.error.eq(1)
             with m.If(~accept):
-                m.d.sync += self.stat_errors.eq(self.stat_errors + 1)
+                m.d.sync += [self.stat_errors.eq(errors_next), errors_next.eq(errors_next + 1)]
         return m

@@ -34,6 +34,7 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(lanes, pending, eps, fill):
 
     async def bench(ctx):
         pend = []          # (ready_cycle, y, x)
+        staged = []        # the return on pre_* this cycle, offered next cycle
         todo = list(segs)
         cyc = 0
         idle_run = 0
@@ -55,10 +56,9 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(lanes, pending, eps, fill):
                 assert not traced[y, x], f"pixel {(y, x)} requested twice"
                 traced[y, x] = True
                 pend.append((cyc + prng.randint(2, 60), y, x))
-            ready = [e for e in pend if e[0] <= cyc]
-            if ready:
-                e = prng.choice(ready)
-                pend.remove(e)
+            # a return is shown on pre_* one cycle before it is offered on ret_*
+            if staged:
+                e = staged.pop()
                 ctx.set(dut.ret_valid, 1)
                 ctx.set(dut.ret_y, e[1])
                 ctx.set(dut.ret_x, e[2])
@@ -67,6 +67,16 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(lanes, pending, eps, fill):
                 got[e[1], e[2]] = frame[e[1], e[2]]
             else:
                 ctx.set(dut.ret_valid, 0)
+            ready = [e for e in pend if e[0] <= cyc]
+            if ready:
+                e = prng.choice(ready)
+                pend.remove(e)
+                staged.append(e)
+                ctx.set(dut.pre_y, e[1])
+                ctx.set(dut.pre_x, e[2])
+            else:
+                ctx.set(dut.pre_y, prng.randrange(H))
+                ctx.set(dut.pre_x, prng.randrange(W))
             fr = prng.random() < 0.7
             ctx.set(dut.fill_ready, fr)
             took = bool(todo) and ctx.get(dut.grid_ready)
@@ -88,11 +98,11 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(lanes, pending, eps, fill):
             counts["fail"] += ctx.get(dut.fail_inc)
             if took:
                 todo.pop(0)
-            busy = todo or pend or not ctx.get(dut.idle)
+            busy = todo or pend or staged or not ctx.get(dut.idle)
             idle_run = 0 if busy else idle_run + 1
             await ctx.tick()
             cyc += 1
-        assert not todo and not pend and ctx.get(dut.idle)
+        assert not todo and not pend and not staged and ctx.get(dut.idle)
 
     sim = Simulator(dut)
     sim.add_clock(1e-8)
