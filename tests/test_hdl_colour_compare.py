@@ -74,3 +74,17 @@ def test_fixed_eps_has_no_port_and_port_variant_has_one():
 def test_bad_eps_rejected(bad):
     with pytest.raises(ValueError, match="eps"):
         ColourCompare(bad)
+
+
+@pytest.mark.parametrize("eps,port", [(0, True), (1, True), (8, True), (255, True),
+                                      (256, True), (8, False), (129, False)])
+def test_every_channel_pair_for_a_tolerance(eps, port):
+    """All 65,536 (a_k, b_k) pairs of one channel (the green one; the others
+    equal, so they pass whenever eps >= 1) against golden.colour.ok."""
+    ca, cb = np.meshgrid(np.arange(256, dtype=np.uint32), np.arange(256, dtype=np.uint32))
+    a = (0x5A << 16) | (ca.ravel() << 8) | 0x33
+    b = (0x5A << 16) | (cb.ravel() << 8) | 0x33
+    dut = ColourCompare(None if port else eps)
+    got = _run(dut, list(zip(a.tolist(), b.tolist())), eps if port else None)
+    want = np.asarray(golden.colour.ok(a, b, eps)).ravel().astype(int).tolist()
+    assert got == want
