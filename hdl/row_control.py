@@ -93,11 +93,18 @@ class RowControl(wiring.Component):
         gx = Signal(xw)              # next grid x of that row
         gk = Signal(kw + 1)          # its grid index
         g_can = Signal()
-        m.d.comb += g_can.eq(self.run & (gy < H) & (gy < self.y_drain + R))
+        # room for row gy (gy < H and its slot drained: gy < y_drain + R), kept in a
+        # register computed for next cycle's gy; with this cycle's y_drain, which
+        # only grows, so it is never late to forbid and at most a cycle late to allow
+        room = Signal()
+        m.d.comb += g_can.eq(self.run & room)
 
         # ---- ray arbiter (registered output) -------------------------------
         load = ~self.ray_valid | self.ray_ready
         m.d.comb += self.ref_ready.eq(load)
+        wrap = load & ~self.ref_valid & g_can & (gk == NG - 1)
+        m.d.sync += room.eq(Mux(wrap, (gy + 1 < H) & (gy + 1 < self.y_drain + R),
+                                (gy < H) & (gy < self.y_drain + R)))
         with m.If(load):
             with m.If(self.ref_valid):
                 m.d.sync += [self.ray_valid.eq(1), self.ray_y.eq(self.ref_y),

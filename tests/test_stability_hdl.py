@@ -245,7 +245,10 @@ def test_stray_return_of_a_tag_still_on_offer_is_an_error():
         ctx.set(unit.start, 1)
         await ctx.tick()
         ctx.set(unit.start, 0)
-        await ctx.tick()
+        for _ in range(8):                       # m_ray_tready is low: the first request waits
+            await ctx.tick()
+            if ctx.get(unit.m_ray_tvalid):
+                break
         assert ctx.get(unit.m_ray_tvalid) and ctx.get(unit.m_ray_tdata) == 0  # (0, 0) on offer
         ctx.set(unit.s_pix_tvalid, 1)            # the stray: tag (0, 0), a wrong colour
         ctx.set(unit.s_pix_tuser, 0)
