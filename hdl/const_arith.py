@@ -12,10 +12,10 @@ from amaranth.lib.wiring import In, Out
 
 from .params import grid_points
 
-__all__ = ["const_mul", "reciprocal_shift", "divisibility_reciprocal", "GridMap"]
+__all__ = ["const_mul", "divisibility_reciprocal", "GridMap"]
 
 
-def const_mul(x, c):
+def const_mul(x, c, first_level=None):
     """``x * c`` for a non-negative integer constant ``c``, as shifts and adds.
 
     Parameters
@@ -24,6 +24,9 @@ def const_mul(x, c):
         Unsigned operand.
     c : int
         Non-negative constant.
+    first_level : callable, optional
+        Applied to each sum of the adder tree's first level (for example to
+        register it); the rest of the tree adds what it returns.
 
     Returns
     -------
@@ -35,35 +38,14 @@ def const_mul(x, c):
     if not terms:
         return C(0, 1)
     # balanced adder tree: depth ceil(log2(terms)) instead of terms - 1
-    while len(terms) > 1:
+    level = 0
+    while len(terms) > 1 or (level == 0 and first_level is not None):
         terms = [terms[i] + terms[i + 1] if i + 1 < len(terms) else terms[i]
                  for i in range(0, len(terms), 2)]
+        if level == 0 and first_level is not None:
+            terms = [first_level(j, t) for j, t in enumerate(terms)]
+        level += 1
     return terms[0]
-
-
-def reciprocal_shift(divisor, limit):
-    """Smallest ``(mult, shift)`` with ``(x * mult) >> shift == x // divisor`` for all ``0 <= x < limit``.
-
-    Parameters
-    ----------
-    divisor : int
-        Positive constant divisor.
-    limit : int
-        Exclusive bound of the dividend.
-
-    Returns
-    -------
-    tuple of int
-        ``(mult, shift)``, checked exhaustively.
-    """
-    if divisor < 1:
-        raise ValueError(f"divisor = {divisor} must be at least 1")
-    xs = range(limit)
-    for shift in range(0, 64):
-        mult = -(-(1 << shift) // divisor)
-        if all((x * mult) >> shift == x // divisor for x in xs):
-            return mult, shift
-    raise ValueError(f"no reciprocal for divisor {divisor} below 2**64")  # pragma: no cover
 
 
 def divisibility_reciprocal(divisor, limit):
@@ -137,20 +119,13 @@ class GridMap(wiring.Component):
             m.d.comb += [q.eq(x_r), rem_zero.eq(1)]
         else:
             # one constant multiply gives both the quotient and the divisibility
-            terms = [x << i for i in range(self._mult.bit_length()) if (self._mult >> i) & 1]
-            level = []
-            for j in range(0, len(terms), 2):
-                v = terms[j] + terms[j + 1] if j + 1 < len(terms) else terms[j]
-                if self.stages:
-                    r = Signal(len(v), name=f"pp{j // 2}")
-                    m.d.sync += r.eq(v)
-                    v = r
-                level.append(v)
-            while len(level) > 1:
-                level = [level[i] + level[i + 1] if i + 1 < len(level) else level[i]
-                         for i in range(0, len(level), 2)]
+            def register(j, v):
+                r = Signal(len(v), name=f"pp{j}")
+                m.d.sync += r.eq(v)
+                return r
+            product = const_mul(x, self._mult, register if self.stages else None)
             prod = Signal(len(self.x) + self._mult.bit_length())
-            m.d.comb += prod.eq(level[0])
+            m.d.comb += prod.eq(product)
             m.d.comb += [q.eq(prod >> self._shift),
                          rem_zero.eq(prod[:self._shift] < self._mult)]
         last = x_r == (w - 1)
