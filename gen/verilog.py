@@ -7,7 +7,7 @@ Usage::
         [--fill-fifo D] -o build/interp_unit.v
 
 or, taking width, height, step, eps and fill from the recommendation JSON that
-``python -m gen.report`` writes (``gen.recommend.load_recommendation``)::
+``python -m gen.report`` writes (``gen.report.recommend.load_recommendation``)::
 
     python -m gen.verilog --from-report build/report/recommendation.json \
         --scene cornell [--width W ...] -o build/interp_unit.v
@@ -21,7 +21,6 @@ bytes (source locations are not emitted). Bad parameters exit with status 2
 and a message naming the parameter and its allowed range.
 """
 
-import argparse
 import json
 import os
 import re
@@ -229,26 +228,37 @@ def generate(params):
 #: Parameters ``--from-report`` takes from the recommendation file.
 REPORT_PARAMS = ("width", "height", "step", "eps", "fill")
 
+_OUTPUTS_HELP = ("output Verilog file FILE.v; FILE.json (the parameters, every derived width and "
+                 "the port list) and FILE.vlt (Verilator waivers for Amaranth's unread internal "
+                 "nets: pass it to verilator before the .v) go beside it")
+
 
 def _build_parser():
     """The unit-configuration flags (shared with ``python -m gen.resources``)."""
-    ap = argparse.ArgumentParser(prog="python -m gen.verilog", description=__doc__.split("\n")[0])
-    ap.add_argument("--width", type=int, default=None, help="frame width W, 1..8192")
-    ap.add_argument("--height", type=int, default=None, help="frame height H, 1..8192")
-    ap.add_argument("--step", type=int, default=None, help="grid step s, 1..64")
+    from cmdline import ArgumentParser, address, int_in
+    from contract import FILLS, MAX_EPS, MAX_SIDE, MAX_STEP
+
+    ap = ArgumentParser(prog="python -m gen.verilog", description=__doc__.split("\n")[0])
+    ap.add_argument("--width", type=int_in(1, MAX_SIDE, "--width"), default=None,
+                    help=f"frame width W, 1..{MAX_SIDE}")
+    ap.add_argument("--height", type=int_in(1, MAX_SIDE, "--height"), default=None,
+                    help=f"frame height H, 1..{MAX_SIDE}")
+    ap.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=None,
+                    help=f"grid step s, 1..{MAX_STEP}")
     g = ap.add_mutually_exclusive_group()
-    g.add_argument("--eps", type=int, default=None, help="fixed tolerance, 0..256")
+    g.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=None,
+                   help=f"fixed tolerance, 0..{MAX_EPS}")
     g.add_argument("--eps-port", action="store_true", help="9-bit eps input port instead")
-    ap.add_argument("--fill", choices=("average", "linear"), default=None)
-    ap.add_argument("--base", type=lambda v: int(v, 0), default=0,
-                    help="frame-buffer base address, 0..2**32-1 (default 0)")
+    ap.add_argument("--fill", choices=FILLS, default=None)
+    ap.add_argument("--base", type=address("--base"), default=0,
+                    help="frame-buffer base address, 0..2**32-1, decimal or 0x hex (default 0)")
     ap.add_argument("--rows", type=int, default=None,
                     help="rows in flight, a power of two 2..64 (default clamp(2048 // 2**XW, 2, 16))")
     ap.add_argument("--pending", type=int, default=None,
                     help="PE-array entries, max(1, s//2)..256 (default max(64, s//2))")
     ap.add_argument("--lanes", type=int, default=2, help="segments compared in parallel, 1..2 (default 2)")
     ap.add_argument("--fill-fifo", type=int, default=4, help="fill-job queue depth, 2..64 (default 4)")
-    ap.add_argument("-o", "--output", required=True, help="output Verilog file; the JSON goes beside it")
+    ap.add_argument("-o", "--output", required=True, metavar="FILE.v", help=_OUTPUTS_HELP)
     return ap
 
 
@@ -258,25 +268,23 @@ def _cli_parser():
     ap.epilog = ("--width, --height, --step, --eps/--eps-port and --fill are required unless "
                  "--from-report FILE --scene NAME gives them (the refine-mode setting "
                  "python -m gen.report recommends for that scene); any of them given as well "
-                 "overrides the file's value (each override is reported on stderr).")
+                 "overrides the file's value (each override is reported on stderr). "
+                 "Writes FILE.v, FILE.json and FILE.vlt all together or, on an error, none.")
     ap.add_argument("--from-report", metavar="FILE", default=None,
-                    help="recommendation JSON of python -m gen.report (needs --scene); "
-                         "explicit flags override its values")
+                    help="recommendation.json of python -m gen.report, or the report folder "
+                         "holding it (needs --scene); explicit flags override its values")
     ap.add_argument("--scene", default=None, help="scene of --from-report to generate for")
     return ap
 
 
-def main(argv=None):
-    """Command-line entry point; returns the exit status."""
-    ap = _cli_parser()
-    a = ap.parse_args(argv)
-    from hdl.params import UnitParams
+def _settings(ap, a):
+    """Width, height, step, eps and fill from the flags and ``--from-report``."""
     given = {"width": a.width, "height": a.height, "step": a.step, "fill": a.fill,
              "eps": "port" if a.eps_port else a.eps}
     if (a.from_report is None) != (a.scene is None):
         ap.error("--from-report FILE and --scene NAME go together")
     if a.from_report is not None:
-        from gen.recommend import load_recommendation
+        from gen.report.recommend import load_recommendation
         try:
             rec = load_recommendation(a.from_report, a.scene)
         except ValueError as e:
@@ -291,6 +299,16 @@ def main(argv=None):
     if missing:
         ap.error(f"missing {', '.join('--eps or --eps-port' if n == 'eps' else '--' + n for n in missing)}"
                  " (or take them from --from-report FILE --scene NAME)")
+    return given
+
+
+def _main(argv=None):
+    from cmdline import Outputs
+    from hdl.params import UnitParams
+
+    ap = _cli_parser()
+    a = ap.parse_args(argv)
+    given = _settings(ap, a)
     try:
         p = UnitParams(width=given["width"], height=given["height"], step=given["step"],
                        eps=None if given["eps"] == "port" else given["eps"], fill=given["fill"],
@@ -298,22 +316,28 @@ def main(argv=None):
                        rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo)
     except (ValueError, TypeError) as e:
         ap.error(str(e))
-    text, info = generate(p)
-    out = a.output
-    d = os.path.dirname(out)
-    if d:
-        os.makedirs(d, exist_ok=True)
-    with open(out, "w", newline="\n") as f:
-        f.write(text)
-    js = os.path.splitext(out)[0] + ".json"
-    with open(js, "w", newline="\n") as f:
-        json.dump(info, f, indent=2, sort_keys=True)
-        f.write("\n")
-    vlt = os.path.splitext(out)[0] + ".vlt"
-    with open(vlt, "w", newline="\n") as f:
-        f.write(lint_waivers(text))
+    with Outputs() as outputs:
+        out = outputs.file(a.output, "-o")
+        stem = os.path.splitext(out)[0]
+        js = outputs.file(stem + ".json", "-o (its .json)")
+        vlt = outputs.file(stem + ".vlt", "-o (its .vlt)")
+        text, info = generate(p)
+        with open(outputs.stage(out), "w", newline="\n") as f:
+            f.write(text)
+        with open(outputs.stage(js), "w", newline="\n") as f:
+            json.dump(info, f, indent=2, sort_keys=True)
+            f.write("\n")
+        with open(outputs.stage(vlt), "w", newline="\n") as f:
+            f.write(lint_waivers(text))
+        outputs.commit()
     print(f"wrote {out}, {js} and {vlt}", file=sys.stderr)
     return 0
+
+
+def main(argv=None):
+    """Command-line entry point; returns the exit status (2 with one ``error:`` line on bad input)."""
+    from cmdline import guarded
+    return guarded(_main)(argv)
 
 
 if __name__ == "__main__":

@@ -17,12 +17,13 @@ are printed and written to ``<out>/bench_cosim.json``.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
 from fractions import Fraction
-from pathlib import Path
+
+from cmdline import ArgumentParser, Outputs, guarded, int_in, size
+from contract import FILLS, MAX_EPS, MAX_STEP
 
 __all__ = ["main", "timing_table", "wall_ratio"]
 
@@ -74,27 +75,39 @@ def wall_ratio(unit, scene: str) -> dict:
     return out
 
 
+@guarded
 def main(argv=None) -> int:
-    """Run the benchmark; returns the exit status."""
-    from tb.demo import _size
+    """Run the benchmark; returns the exit status (2 on bad arguments or an unusable --out)."""
     from tb.runner import UnitConfig
+    from tracer.scenes import SCENE_NAMES
 
-    ap = argparse.ArgumentParser(prog="python -m tb.bench", description=__doc__.split("\n")[0])
-    ap.add_argument("--scene", default="cornell")
-    ap.add_argument("--size", type=_size, default=(64, 16), help="WxH (default 64x16)")
-    ap.add_argument("--step", type=int, default=4)
-    ap.add_argument("--eps", type=int, default=8)
-    ap.add_argument("--fill", choices=("average", "linear"), default="linear")
+    ap = ArgumentParser(prog="python -m tb.bench", description=__doc__.split("\n")[0])
+    ap.add_argument("--scene", choices=SCENE_NAMES, default="cornell",
+                    help=f"built-in scene: {', '.join(SCENE_NAMES)} (default cornell)")
+    ap.add_argument("--size", type=size, default=(64, 16), help="WxH (default 64x16)")
+    ap.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=4)
+    ap.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8)
+    ap.add_argument("--fill", choices=FILLS, default="linear")
     ap.add_argument("--timing-sim", choices=("icarus", "verilator"), default="verilator",
                     help="simulator of the timing table (default verilator)")
     ap.add_argument("--skip-wall", action="store_true", help="only the timing table")
-    ap.add_argument("--out", type=Path, default=Path("out"))
+    ap.add_argument("--out", default="out", help="output folder of bench_cosim.json (default out/)")
     a = ap.parse_args(argv)
     try:
         unit = UnitConfig(a.size[0], a.size[1], a.step, a.eps, a.fill)
     except (ValueError, TypeError) as exc:
         ap.error(str(exc))
-    a.out.mkdir(parents=True, exist_ok=True)
+    with Outputs() as outputs:
+        out = outputs.folder(a.out, "--out")
+        result = _run(a, unit)
+        outputs.stage(out / "bench_cosim.json").write_text(json.dumps(result, indent=1))
+        outputs.commit()
+    print(f"wrote {out / 'bench_cosim.json'}")
+    return 0
+
+
+def _run(a, unit) -> dict:
+    """The timing table and (unless ``--skip-wall``) the wall-time ratio, printed and returned."""
     result = {"unit": unit.to_dict(), "scene": a.scene}
     rows = timing_table(unit, a.scene, a.timing_sim)
     result["timing"] = rows
@@ -113,9 +126,7 @@ def main(argv=None) -> int:
         print(f"  (cocotb test real time: icarus {wall['icarus']['test_real_s']:.2f} s, verilator "
               f"{wall['verilator']['test_real_s']:.2f} s; builds {wall['icarus']['build_s']:.1f} s / "
               f"{wall['verilator']['build_s']:.1f} s)")
-    (a.out / "bench_cosim.json").write_text(json.dumps(result, indent=1))
-    print(f"wrote {a.out / 'bench_cosim.json'}")
-    return 0
+    return result
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ from PIL import Image
 
 import golden
 from tracer import Tracer, scenes
-from tracer.cli import error_metrics, main, parse_size
+from tracer.cli import main
 
 
 def run_cli(*args):
@@ -80,20 +80,20 @@ def test_bad_mesh_file_is_a_clear_error(tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-def test_parse_size():
-    assert parse_size("512x256") == (512, 256)
-    assert parse_size("1X1") == (1, 1)
+def test_render_checks_its_folder_first_and_creates_it_only_at_the_end(tmp_path, monkeypatch):
+    """The renders run only after -o is checked; a failure after them leaves no folder."""
+    calls = []
 
+    def boom(*a, **k):
+        calls.append(1)
+        raise RuntimeError("interrupted")
 
-def test_error_metrics_known_cases():
-    a = np.full((4, 4), 0x808080, dtype=np.uint32)
-    m = error_metrics(a, a)
-    assert m["psnr_db"] == float("inf") and m["max_channel_error"] == 0
-    b = a.copy()
-    b[0, 0] = 0x808080 + 0x10  # blue off by 16 in one of 16 pixels
-    m = error_metrics(a, b)
-    mse = 16 ** 2 / (16 * 3)
-    assert m["psnr_db"] == pytest.approx(10 * np.log10(255 ** 2 / mse))
-    assert m["max_channel_error"] == 16
-    assert m["share_over_1pct"] == pytest.approx(1 / 16)
-    assert m["share_over_25pct"] == 0.0
+    monkeypatch.setattr(golden, "run", boom)
+    out = tmp_path / "a" / "b"
+    with pytest.raises(RuntimeError):
+        main(["render", "--scene", "gradient", "--size", "8x4", "-o", str(out)])
+    assert calls and not (tmp_path / "a").exists() and not any(tmp_path.iterdir())
+    (tmp_path / "file").write_text("x")
+    assert main(["render", "--scene", "gradient", "--size", "8x4",
+                 "-o", str(tmp_path / "file")]) == 2
+    assert len(calls) == 1          # refused before any tracing

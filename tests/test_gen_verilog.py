@@ -139,7 +139,7 @@ def test_verilator_lint_wall_passes(cfg, tmp_path):
 
 def _recommendation_file(path):
     """A recommendation JSON written by gen.recommend's own writer from swept points."""
-    from gen.recommend import QualityTarget, recommend, write_recommendation
+    from gen.report.recommend import QualityTarget, recommend, write_recommendation
 
     def row(scene, key, method, step, eps, fill, rays, flip):
         return {"key": key, "scene": scene, "method": method, "fill": fill, "step": step,

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gen import metrics
+from gen.report import metrics
 from golden.colour import pack
 
 
@@ -152,3 +152,35 @@ def test_row_sum_arguments_are_checked():
         metrics.means_from_row_sums(np.array([np.nan] * 10), np.zeros(10), 10)
     with pytest.raises(ValueError, match="shape"):
         metrics.rows_to_update(ref[:, :, 0], ref[:10, :, 0])
+
+
+def test_cheap_errors_known_cases():
+    """PSNR and the channel statistics without the perceptual metrics (what tracer render prints)."""
+    a = np.full((4, 4), 0x808080, dtype=np.uint32)
+    m = metrics.image_errors(a, a, perceptual=False)
+    assert m["psnr_db"] == float("inf") and m["max_channel_error"] == 0
+    b = a.copy()
+    b[0, 0] = 0x808080 + 0x10  # blue off by 16 in one of 16 pixels
+    m = metrics.image_errors(a, b, perceptual=False)
+    mse = 16 ** 2 / (16 * 3)
+    assert m["psnr_db"] == pytest.approx(10 * np.log10(255 ** 2 / mse))
+    assert m["max_channel_error"] == 16
+    assert m["share_over_1pct"] == pytest.approx(1 / 16)
+    assert m["share_over_25pct"] == 0.0
+    assert m["ssim"] is None and m["flip_mean"] is None
+
+
+def test_error_map_is_black_exactly_where_the_frames_agree():
+    a = np.full((3, 5), 0x102030, dtype=np.uint32)
+    b = a.copy()
+    b[1, 2] = 0x102030 + 0x04           # 4 levels off in blue
+    b[2, 4] = 0x102030 + (40 << 16)     # 40 levels off in red: beyond full scale
+    rgb = metrics.error_map_rgb(a, b)
+    assert rgb.shape == (3, 5, 3) and rgb.dtype == np.uint8
+    black = rgb[0, 0]
+    assert np.all(rgb[a == b] == black)
+    assert not np.array_equal(rgb[1, 2], black)
+    assert rgb[2, 4].sum() > rgb[1, 2].sum()       # farther off is brighter
+    c = b.copy()
+    c[2, 4] = 0x102030 + (16 << 16)     # exactly full scale: the same colour as beyond it
+    assert np.array_equal(metrics.error_map_rgb(a, c)[2, 4], rgb[2, 4])

@@ -9,11 +9,12 @@ import pytest
 
 import golden
 from gen import report
-from gen.hw_cycles import CycleModel
-from gen.metrics import image_errors
-from gen.recommend import QualityTarget, load_recommendation
-from gen.reference_cache import ReferenceCache, SceneSpec
-from gen.sweep_points import SweepGrid
+from gen.report import cli as report_cli
+from gen.report.hw_cycles import CycleModel
+from gen.report.metrics import image_errors
+from gen.report.recommend import QualityTarget, load_recommendation
+from gen.report.reference_cache import ReferenceCache, SceneSpec
+from gen.report.study_points import SweepGrid
 
 W, H = 48, 32
 
@@ -131,10 +132,10 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
 
 def test_cli_rejects_bad_arguments(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
-        report.main(["--steps", "1", "-o", str(tmp_path)])
+        report_cli.main(["--steps", "1", "-o", str(tmp_path)])
     assert exc.value.code == 2
     assert "--steps values must be in 2..64" in capsys.readouterr().err
     bad = tmp_path / "broken.obj"
     bad.write_text("this is not a mesh\n")
-    assert report.main(["--scenes", "gradient", "--mesh", str(bad), "-o", str(tmp_path)]) == 2
+    assert report_cli.main(["--scenes", "gradient", "--mesh", str(bad), "-o", str(tmp_path)]) == 2
     assert "error:" in capsys.readouterr().err

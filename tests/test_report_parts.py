@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 import golden
-from gen.baselines import fig1_literal_frame, naive_params
-from gen.hw_cycles import CycleModel
-from gen.pareto import pareto_mask
-from gen.point_eval import SceneEvaluator
-from gen.recommend import (QualityTarget, RecommendationError, load_recommendation, recommend,
+from gen.report.baselines import fig1_literal_frame, naive_params
+from gen.report.hw_cycles import CycleModel
+from gen.report.pareto import pareto_mask
+from gen.report.point_eval import SceneEvaluator
+from gen.report.recommend import (QualityTarget, RecommendationError, load_recommendation, recommend,
                            write_recommendation)
-from gen.sweep_points import SweepGrid, SweepPoint
-from gen.trace_timing import Measurement, TraceTimeModel, off_grid_rays
+from gen.report.study_points import SweepGrid, SweepPoint
+from gen.report.trace_timing import Measurement, TraceTimeModel, off_grid_rays
 from golden.colour import pack, unpack
 
 

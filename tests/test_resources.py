@@ -11,8 +11,10 @@ import json
 import pytest
 
 from gen import resources as R
-from gen.devices import DEVICES, SAARCOR, Device, HostUsage, device_for_family
-from gen.sweep import point_key, sweep_points
+from gen.resources import cli as RC
+from gen.resources import timing as RT
+from gen.resources.devices import DEVICES, SAARCOR, Device, HostUsage, device_for_family
+from gen.resources.resource_sweep import point_key, sweep_points
 
 
 # ---- device table ------------------------------------------------------------------------
@@ -195,13 +197,13 @@ def test_depth_carry_chain_uses_dedicated_wires():
 
 
 def test_dedicated_wire_rules():
-    assert R._dedicated("LUT4", "muxf5") and R._dedicated("MUXF5", "muxf6")
-    assert not R._dedicated("MUXF8", "muxf8")        # no dedicated MUXF8 -> MUXF8 wire
-    assert R._dedicated("MUXCY", "carry") and not R._dedicated("LUT3", "carry")
-    assert R._dedicated("LUT2", "ff") and not R._dedicated("FDRE", "ff")
-    assert not R._dedicated("LUT2", None)
+    assert RT._dedicated("LUT4", "muxf5") and RT._dedicated("MUXF5", "muxf6")
+    assert not RT._dedicated("MUXF8", "muxf8")        # no dedicated MUXF8 -> MUXF8 wire
+    assert RT._dedicated("MUXCY", "carry") and not RT._dedicated("LUT3", "carry")
+    assert RT._dedicated("LUT2", "ff") and not RT._dedicated("FDRE", "ff")
+    assert not RT._dedicated("LUT2", None)
     with pytest.raises(ValueError, match="wire"):
-        R._dedicated("LUT2", "bus")
+        RT._dedicated("LUT2", "bus")
 
 
 def test_depth_finds_combinational_loop():
@@ -254,11 +256,11 @@ def test_report_outputs_agree():
 
 def test_cli_check_headroom_fails_when_unit_too_big(monkeypatch, tmp_path):
     huge = R.classify_cells({"LUT4": 30_000, "RAMB16_S36_S36": 2}, 4)   # 44.4% of the LUTs
-    monkeypatch.setattr(R, "_generate", lambda config: ("module interp_unit(); endmodule",
+    monkeypatch.setattr(RC, "_generate", lambda config: ("module interp_unit(); endmodule",
                                                         {"top": "interp_unit"}))
-    monkeypatch.setattr(R, "synthesize", lambda *a, **k: _fake_result("xc2v", huge))
-    assert R.main(["--family", "xc2v", "--out", str(tmp_path), "--check-headroom"]) == 1
-    assert R.main(["--family", "xc2v", "--out", str(tmp_path)]) == 0
+    monkeypatch.setattr(RC, "synthesize", lambda *a, **k: _fake_result("xc2v", huge))
+    assert RC.main(["--family", "xc2v", "--out", str(tmp_path), "--check-headroom"]) == 1
+    assert RC.main(["--family", "xc2v", "--out", str(tmp_path)]) == 0
     data = json.loads((tmp_path / "resources.json").read_text())
     assert data["saarcor"]["fits"] is False
     assert "DOES NOT FIT" in (tmp_path / "resources.md").read_text()
@@ -266,32 +268,32 @@ def test_cli_check_headroom_fails_when_unit_too_big(monkeypatch, tmp_path):
 
 def test_cli_takes_the_generator_flags():
     from gen import verilog as genv
-    ours = {o for a in R.build_parser()._actions for o in a.option_strings}
+    ours = {o for a in RC.build_parser()._actions for o in a.option_strings}
     theirs = {o for a in genv._build_parser()._actions for o in a.option_strings}
     assert theirs <= ours
     assert {"--family", "--out", "--check-headroom"} <= ours
 
 
 def test_cli_defaults_to_issue_configuration():
-    args = R.build_parser().parse_args([])
-    config = R._resolved_config(R.config_from_args(args))
+    args = RC.build_parser().parse_args([])
+    config = RC._resolved_config(RC.config_from_args(args))
     assert (config["width"], config["height"], config["step"]) == (1024, 768, 5)
     assert config["eps"] is None and config["fill"] == "linear"
-    args = R.build_parser().parse_args(["--eps", "12", "--fill", "average", "--lanes", "1"])
-    config = R._resolved_config(R.config_from_args(args))
+    args = RC.build_parser().parse_args(["--eps", "12", "--fill", "average", "--lanes", "1"])
+    config = RC._resolved_config(RC.config_from_args(args))
     assert (config["eps"], config["fill"], config["lanes"]) == (12, "average", 1)
 
 
 def test_cli_bad_parameter_names_it(capsys):
     with pytest.raises(SystemExit) as exc:
-        R.main(["--step", "0", "--no-depth"])
+        RC.main(["--step", "0", "--no-depth"])
     assert exc.value.code == 2
     assert "step" in capsys.readouterr().err
 
 
 def test_cli_check_needs_xc2v(capsys):
     with pytest.raises(SystemExit):
-        R.main(["--family", "xc7", "--check-headroom"])
+        RC.main(["--family", "xc7", "--check-headroom"])
     assert "xc2v" in capsys.readouterr().err
 
 
@@ -322,7 +324,7 @@ def _sweep_row(width, step, fill, luts, brams):
 
 
 def test_sweep_table_and_plots(tmp_path):
-    from gen.sweep import format_sweep_markdown, format_sweep_table, plot_sweep
+    from gen.resources.resource_sweep import format_sweep_markdown, format_sweep_table, plot_sweep
     rows = [_sweep_row(w, 5, f, 1000 + w, 2 + w // 1024) for w in (256, 1024, 4096)
             for f in ("average", "linear")]
     rows += [_sweep_row(1024, s, "linear", 3000 // s, 4) for s in (2, 8)]

@@ -16,6 +16,7 @@ import json
 import pytest
 
 from gen import resources as R
+from gen.resources import cli as RC
 from gen import verilog as genv
 
 SMALL = {"width": 64, "height": 8, "step": 4, "lanes": 1, "pending": 4}
@@ -42,7 +43,7 @@ def port_report(tmp_path_factory):
     argv = ["--width", "64", "--height", "8", "--step", "4", "--lanes", "1", "--pending", "4",
             "--eps-port", "--fill", "average", "--family", "xc2v", "--out", str(out),
             "--check-headroom"]
-    status = R.main(argv)
+    status = RC.main(argv)
     return status, out, json.loads((out / "resources.json").read_text())
 
 

@@ -13,7 +13,6 @@ Run ``python -m tracer.bench`` (or ``make bench``). Options: ``--size``,
 ``--scene``, ``--repeat``, ``--no-pin``.
 """
 
-import argparse
 import os
 import platform
 import sys
@@ -137,16 +136,17 @@ def main(argv=None):
     int
         Exit status 0.
     """
-    p = argparse.ArgumentParser(prog="python -m tracer.bench", description=__doc__.split("\n")[0])
+    from cmdline import ArgumentParser, int_in
+    from contract import MAX_SIDE
+
+    p = ArgumentParser(prog="python -m tracer.bench", description=__doc__.split("\n")[0])
     p.add_argument("--scene", default="cornell", choices=scenes.SCENE_NAMES)
-    p.add_argument("--size", type=int, default=1024, help="frame width and height (1..8192)")
-    p.add_argument("--repeat", type=int, default=3, help="runs per figure, 1..20 (fastest counts)")
+    p.add_argument("--size", type=int_in(1, MAX_SIDE, "--size"), default=1024,
+                   help=f"frame width and height (1..{MAX_SIDE})")
+    p.add_argument("--repeat", type=int_in(1, 20, "--repeat"), default=3,
+                   help="runs per figure, 1..20 (fastest counts)")
     p.add_argument("--no-pin", action="store_true", help="do not pin to one core")
     args = p.parse_args(argv)
-    if not 1 <= args.repeat <= 20:
-        p.error(f"--repeat = {args.repeat} is out of range 1..20")
-    if not 1 <= args.size <= 8192:
-        p.error(f"--size = {args.size} is out of range 1..8192")
     cpu = None if args.no_pin else _pin_to_one_core()
     import embreex
 

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from contract import FILLS
+
 from .pareto import pareto_mask
 
 __all__ = ["plot_scene", "image_strip", "FLIP_FLOOR"]
@@ -35,6 +37,89 @@ def _num(v) -> float:
         return float(v)
     except (TypeError, ValueError):
         return math.nan
+
+
+def _yval(r, yk):
+    v = _num(r.get(yk))
+    if yk == "flip_mean":
+        return max(v, FLIP_FLOOR) if not math.isnan(v) else v
+    return v
+
+
+def _draw_model_points(ax, model, xk, yk):
+    """The model points by mode (colour, marker) and fill (filled: linear, hollow: average)."""
+    def yval(r):
+        return _yval(r, yk)
+
+    for mode, (colour, marker) in _MODE_STYLE.items():
+        for fill in FILLS[::-1]:   # linear first, drawn below the hollow average markers
+            pts = [r for r in model if r["method"] == mode and r["fill"] == fill]
+            if not pts:
+                continue
+            xs = [_num(r[xk]) for r in pts]
+            ys = [yval(r) for r in pts]
+            ax.scatter(xs, ys, s=14, marker=marker, alpha=0.6,
+                       facecolors=colour if fill == "linear" else "none", edgecolors=colour,
+                       label=f"{mode} {fill}")
+
+
+def _draw_references(ax, mine, model, xk, yk, recommended):
+    """The Pareto front, the baselines, full tracing and the recommended point."""
+    def yval(r):
+        return _yval(r, yk)
+
+    # Pareto front of the model points.
+    if model:
+        xs = np.array([_num(r[xk]) for r in model])
+        ys = np.array([yval(r) for r in model])
+        err = ys if yk == "flip_mean" else -ys
+        front = pareto_mask(xs, err)
+        order = np.argsort(xs[front])
+        ax.step(xs[front][order], ys[front][order], where="post", color="black", lw=1.2,
+                label="Pareto front (model points)")
+    naive = sorted((r for r in mine if r["method"] == "naive"), key=lambda r: _num(r[xk]))
+    if naive:
+        ax.plot([_num(r[xk]) for r in naive], [yval(r) for r in naive], "k--", lw=1,
+                marker="D", ms=4, label="naive subsampling (baseline)")
+    lit = [r for r in mine if r["method"] == "fig1_literal"]
+    if lit:
+        ax.scatter([_num(r[xk]) for r in lit], [yval(r) for r in lit], marker="x", s=14,
+                   color="grey", alpha=0.6, label="Fig. 1 literal fill (baseline)")
+    full = [r for r in mine if r["method"] == "full"]
+    if full:
+        fx = _num(full[0][xk])
+        if yk == "flip_mean":
+            ax.scatter([fx], [FLIP_FLOOR], marker="*", s=120, color="red",
+                       label="full tracing (reference)")
+        else:
+            ax.axvline(fx, color="red", lw=1, ls=":", label="full tracing (reference, PSNR inf)")
+    if recommended is not None:
+        rec = [r for r in mine if r["key"] == recommended]
+        if rec:
+            ax.scatter([_num(rec[0][xk])], [yval(rec[0])], s=160, facecolors="none",
+                       edgecolors="magenta", linewidths=2, label="recommended")
+
+
+def _label_axes(ax, xk, yk, target_flip):
+    """Scales, labels, the target line and the grid of one panel."""
+    import matplotlib.ticker
+
+    if yk == "flip_mean":
+        ax.set_yscale("log")
+        ax.set_ylabel(f"mean FLIP (log; 0 drawn at {FLIP_FLOOR:g})")
+        if target_flip is not None:
+            ax.axhline(max(target_flip, FLIP_FLOOR), color="magenta", lw=0.8, ls="--",
+                       label=f"target FLIP {target_flip:g}")
+    else:
+        ax.set_ylabel("PSNR (dB)")
+    if xk == "ray_fraction":
+        ax.set_xlabel("rays traced (fraction of W*H)")
+    else:
+        ax.set_xscale("log")
+        ax.set_xlabel("wall time, tracing + model (s, log)")
+        ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.grid(True, which="both", alpha=0.3)
 
 
 def plot_scene(rows: list, scene: str, path: str | Path, *, recommended: str | None = None,
@@ -63,7 +148,6 @@ def plot_scene(rows: list, scene: str, path: str | Path, *, recommended: str | N
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import matplotlib.ticker  # noqa: F401  (formatters below)
 
     mine = [r for r in rows if r["scene"] == scene]
     if not mine:
@@ -73,68 +157,9 @@ def plot_scene(rows: list, scene: str, path: str | Path, *, recommended: str | N
               ("ray_fraction", "psnr_db", axes[1, 0]), ("wall_seconds", "psnr_db", axes[1, 1])]
     model = [r for r in mine if r["method"] in _MODE_STYLE]
     for xk, yk, ax in panels:
-        def yval(r):
-            v = _num(r.get(yk))
-            if yk == "flip_mean":
-                return max(v, FLIP_FLOOR) if not math.isnan(v) else v
-            return v
-
-        for mode, (colour, marker) in _MODE_STYLE.items():
-            for fill in ("linear", "average"):
-                pts = [r for r in model if r["method"] == mode and r["fill"] == fill]
-                if not pts:
-                    continue
-                xs = [_num(r[xk]) for r in pts]
-                ys = [yval(r) for r in pts]
-                ax.scatter(xs, ys, s=14, marker=marker, alpha=0.6,
-                           facecolors=colour if fill == "linear" else "none", edgecolors=colour,
-                           label=f"{mode} {fill}")
-        # Pareto front of the model points.
-        if model:
-            xs = np.array([_num(r[xk]) for r in model])
-            ys = np.array([yval(r) for r in model])
-            err = ys if yk == "flip_mean" else -ys
-            front = pareto_mask(xs, err)
-            order = np.argsort(xs[front])
-            ax.step(xs[front][order], ys[front][order], where="post", color="black", lw=1.2,
-                    label="Pareto front (model points)")
-        naive = sorted((r for r in mine if r["method"] == "naive"), key=lambda r: _num(r[xk]))
-        if naive:
-            ax.plot([_num(r[xk]) for r in naive], [yval(r) for r in naive], "k--", lw=1,
-                    marker="D", ms=4, label="naive subsampling (baseline)")
-        lit = [r for r in mine if r["method"] == "fig1_literal"]
-        if lit:
-            ax.scatter([_num(r[xk]) for r in lit], [yval(r) for r in lit], marker="x", s=14,
-                       color="grey", alpha=0.6, label="Fig. 1 literal fill (baseline)")
-        full = [r for r in mine if r["method"] == "full"]
-        if full:
-            fx = _num(full[0][xk])
-            if yk == "flip_mean":
-                ax.scatter([fx], [FLIP_FLOOR], marker="*", s=120, color="red",
-                           label="full tracing (reference)")
-            else:
-                ax.axvline(fx, color="red", lw=1, ls=":", label="full tracing (reference, PSNR inf)")
-        if recommended is not None:
-            rec = [r for r in mine if r["key"] == recommended]
-            if rec:
-                ax.scatter([_num(rec[0][xk])], [yval(rec[0])], s=160, facecolors="none",
-                           edgecolors="magenta", linewidths=2, label="recommended")
-        if yk == "flip_mean":
-            ax.set_yscale("log")
-            ax.set_ylabel(f"mean FLIP (log; 0 drawn at {FLIP_FLOOR:g})")
-            if target_flip is not None:
-                ax.axhline(max(target_flip, FLIP_FLOOR), color="magenta", lw=0.8, ls="--",
-                           label=f"target FLIP {target_flip:g}")
-        else:
-            ax.set_ylabel("PSNR (dB)")
-        if xk == "ray_fraction":
-            ax.set_xlabel("rays traced (fraction of W*H)")
-        else:
-            ax.set_xscale("log")
-            ax.set_xlabel("wall time, tracing + model (s, log)")
-            ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
-            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.grid(True, which="both", alpha=0.3)
+        _draw_model_points(ax, model, xk, yk)
+        _draw_references(ax, mine, model, xk, yk, recommended)
+        _label_axes(ax, xk, yk, target_flip)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     fig.suptitle(f"{scene}: error against rays and wall time")
     p = Path(path)
@@ -166,8 +191,9 @@ def image_strip(reference: np.ndarray, image: np.ndarray, traced: np.ndarray,
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from golden.colour import unpack
-    from tracer.cli import ERROR_FULL_SCALE, error_map_rgb
+    from contract import unpack_rgb as unpack
+
+    from .metrics import ERROR_FULL_SCALE, error_map_rgb
 
     if reference.shape != image.shape or reference.shape != traced.shape:
         raise ValueError(f"reference, image and traced must have one shape, got "

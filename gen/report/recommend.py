@@ -24,6 +24,8 @@ import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
+from contract import FILLS, MODES, MAX_EPS, MAX_SIDE, MAX_STEP
+
 __all__ = [
     "FORMAT",
     "QualityTarget",
@@ -157,7 +159,7 @@ def recommend(rows: list, target: QualityTarget) -> dict:
     rows : list of dict
         One per point: ``key``, ``scene``, ``method``, ``fill``, ``step``,
         ``eps``, ``width``, ``height``, ``rays``, ``ray_fraction`` and the
-        metrics of :data:`gen.metrics.ERROR_KEYS`.
+        metrics of :data:`gen.report.metrics.ERROR_KEYS`.
     target : QualityTarget
 
     Returns
@@ -177,7 +179,7 @@ def recommend(rows: list, target: QualityTarget) -> dict:
         mine = [r for r in rows if r["scene"] == scene]
         hw = sorted((r for r in mine if r["method"] in ("refine", "naive") and target.met_by(r)),
                     key=_sort_key)
-        allm = sorted((r for r in mine if r["method"] in ("refine", "fixed", "variable")
+        allm = sorted((r for r in mine if r["method"] in MODES
                        and target.met_by(r)), key=_sort_key)
 
         def entry(r):
@@ -246,7 +248,8 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
     ----------
     path : str or pathlib.Path
         A JSON written by :func:`write_recommendation` (``python -m
-        gen.report`` writes ``build/report/recommendation.json``).
+        gen.report`` writes ``build/report/recommendation.json``), or the
+        folder holding it.
     scene : str
         A scene of that report.
 
@@ -260,15 +263,25 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
     Raises
     ------
     RecommendationError
-        (a ``ValueError``) if the file does not exist, is not JSON, is not a
+        (a ``ValueError``) if the file does not exist (or the folder holds
+        none), is not JSON, is not a
         recommendation file, has no such scene (the message lists those it
         has), no setting of the scene met the target, or the parameters are
         out of range.
     """
     p = Path(path)
-    if not p.is_file():
+    if p.is_dir():
+        if not (p / "recommendation.json").is_file():
+            raise RecommendationError(
+                f"{str(p)!r} is a folder with no recommendation.json in it (python -m gen.report "
+                f"-o {p} writes one there)")
+        p = p / "recommendation.json"
+    elif not p.exists():
         raise RecommendationError(f"recommendation file {str(p)!r} does not exist "
                                   f"(make it with: python -m gen.report)")
+    elif not p.is_file():
+        raise RecommendationError(f"{str(p)!r} is not a regular file: give the recommendation.json "
+                                  f"python -m gen.report writes")
     try:
         doc = json.loads(p.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -296,7 +309,8 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
     if not isinstance(params, dict):
         raise RecommendationError(f"scene {scene!r} in {str(p)!r} has no 'params' object")
     out = {}
-    for name, lo, hi in (("width", 1, 8192), ("height", 1, 8192), ("step", 1, 64), ("eps", 0, 256)):
+    for name, lo, hi in (("width", 1, MAX_SIDE), ("height", 1, MAX_SIDE), ("step", 1, MAX_STEP),
+                         ("eps", 0, MAX_EPS)):
         v = params.get(name)
         if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
             raise RecommendationError(
@@ -304,9 +318,10 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
             )
         out[name] = v
     fill = params.get("fill")
-    if fill not in ("average", "linear"):
+    if fill not in FILLS:
         raise RecommendationError(
-            f"scene {scene!r} in {str(p)!r}: fill must be 'average' or 'linear', got {fill!r}"
+            f"scene {scene!r} in {str(p)!r}: fill must be one of {', '.join(map(repr, FILLS))}, "
+            f"got {fill!r}"
         )
     if params.get("mode", "refine") != "refine":
         raise RecommendationError(

@@ -176,7 +176,7 @@ def default_timing_points(scene: str, steps, eps) -> list:
     default: ``golden.run`` walks its rows one segment test at a time, one
     tracer call each (tens of thousands of calls per frame).
     """
-    from .sweep_points import SweepPoint
+    from .study_points import SweepPoint
 
     steps = sorted(steps)
     eps = sorted(eps)

@@ -23,7 +23,7 @@ How each method is computed (all rays and fills come from :mod:`golden`):
   one point per mode and scene and stops if anything differs).
 * ``full`` -- :func:`golden.run` with ``s = 1`` (every pixel traced; its
   accounting gives the paper's statistic over all neighbouring pixels).
-* ``naive`` and ``fig1_literal`` -- :mod:`gen.baselines`.
+* ``naive`` and ``fig1_literal`` -- :mod:`gen.report.baselines`.
 
 ``model_seconds`` is the wall time of the golden code for that point with
 the answering source's time taken out (for ``fixed`` and ``fig1_literal``
@@ -40,7 +40,7 @@ from typing import Iterable, Iterator
 import numpy as np
 
 from .baselines import fig1_literal_frame, naive_params
-from .sweep_points import SweepPoint
+from .study_points import SweepPoint
 
 __all__ = ["CountingSource", "PointOutcome", "SceneEvaluator", "GoldenMismatchError"]
 

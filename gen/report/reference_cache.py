@@ -12,11 +12,14 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from contract import ENCODINGS, check_choice
 
 __all__ = ["SceneSpec", "ReferenceCache", "tracer_fingerprint"]
 
@@ -98,6 +101,8 @@ class ReferenceCache:
         Frame size, 1..8192 each.
     encoding : {'srgb', 'linear'}
         The tracer's colour encoding.
+    also : sequence of str or pathlib.Path
+        Folders searched (read only) for a cached frame when ``folder`` has none.
 
     Attributes
     ----------
@@ -105,13 +110,14 @@ class ReferenceCache:
         Cached frames reused and frames rendered.
     """
 
-    def __init__(self, folder: str | Path, width: int, height: int, encoding: str = "srgb") -> None:
+    def __init__(self, folder: str | Path, width: int, height: int, encoding: str = "srgb",
+                 also=()) -> None:
         for name, v in (("width", width), ("height", height)):
             if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 8192:
                 raise ValueError(f"{name} must be an integer in 1..8192, got {v!r}")
-        if encoding not in ("srgb", "linear"):
-            raise ValueError(f"encoding must be 'srgb' or 'linear', got {encoding!r}")
+        check_choice("encoding", encoding, ENCODINGS)
         self.folder = Path(folder)
+        self.also = tuple(Path(f) for f in also)
         self.width = width
         self.height = height
         self.encoding = encoding
@@ -132,6 +138,21 @@ class ReferenceCache:
         key, _ = self._key(spec)
         return self.folder / f"{spec.name}_{self.width}x{self.height}_{key}.npy"
 
+    def _read(self, path: Path):
+        """``(frame, meta)`` of a cached entry, or None when it is missing or unusable."""
+        side = path.with_suffix(".json")
+        if not (path.is_file() and side.is_file()):
+            return None
+        try:
+            frame = np.load(path)
+            meta = json.loads(side.read_text())
+        except (OSError, ValueError):
+            return None
+        if frame.shape != (self.height, self.width) or frame.dtype != np.uint32:
+            return None
+        meta["cached"] = True
+        return frame, meta
+
     def get(self, spec: SceneSpec) -> tuple[np.ndarray, dict]:
         """The scene's reference frame, rendered now or read from the cache.
 
@@ -145,17 +166,11 @@ class ReferenceCache:
         from tracer import Tracer
 
         path = self.path(spec)
-        side = path.with_suffix(".json")
-        if path.is_file() and side.is_file():
-            try:
-                frame = np.load(path)
-                meta = json.loads(side.read_text())
-            except (OSError, ValueError):
-                frame = None
-            if frame is not None and frame.shape == (self.height, self.width) and frame.dtype == np.uint32:
+        for folder in (self.folder, *self.also):
+            found = self._read(folder / path.name)
+            if found is not None:
                 self.hits += 1
-                meta["cached"] = True
-                return frame, meta
+                return found
         _, meta = self._key(spec)
         tracer = Tracer(spec.build(), self.width, self.height, encoding=self.encoding)
         t0 = time.perf_counter()
@@ -163,8 +178,13 @@ class ReferenceCache:
         meta["render_seconds"] = time.perf_counter() - t0
         meta["nan_pixels"] = int(tracer.counters.nan_pixels)
         self.folder.mkdir(parents=True, exist_ok=True)
-        np.save(path, frame)
-        side.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
+        # under temporary names first: an interrupted run leaves no half-written entry
+        tmp = path.with_name(f".{path.stem}.tmp.npy")
+        np.save(tmp, frame)
+        tmp_side = path.with_name(f".{path.stem}.tmp.json")
+        tmp_side.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
+        os.replace(tmp, path)
+        os.replace(tmp_side, path.with_suffix(".json"))
         self.misses += 1
         meta["cached"] = False
         return frame, meta

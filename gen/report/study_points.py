@@ -21,6 +21,8 @@ from __future__ import annotations
 import numbers
 from dataclasses import dataclass
 
+from contract import FILLS, MODES
+
 __all__ = [
     "MODEL_METHODS",
     "BASELINE_METHODS",
@@ -34,7 +36,7 @@ __all__ = [
 ]
 
 #: Golden-model modes.
-MODEL_METHODS: tuple[str, ...] = ("refine", "fixed", "variable")
+MODEL_METHODS: tuple[str, ...] = MODES
 #: Baselines (see the module docstring).
 BASELINE_METHODS: tuple[str, ...] = ("full", "naive", "fig1_literal")
 #: Every method a point can have.
@@ -46,7 +48,7 @@ DEFAULT_EPS: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64)
 #: Modes of the default sweep.
 DEFAULT_MODES: tuple[str, ...] = MODEL_METHODS
 #: Fills of the default sweep.
-DEFAULT_FILLS: tuple[str, ...] = ("average", "linear")
+DEFAULT_FILLS: tuple[str, ...] = FILLS
 
 #: The fill each baseline uses (fixed by its definition).
 _BASELINE_FILL = {"full": "none", "naive": "linear", "fig1_literal": "colavrg"}

@@ -52,7 +52,12 @@ __all__ = [
     "perceptual_row_sums",
     "rows_to_update",
     "means_from_row_sums",
+    "ERROR_FULL_SCALE",
+    "error_map_rgb",
 ]
+
+#: Largest channel error (levels of 255) an error map shows at full brightness.
+ERROR_FULL_SCALE: float = 16.0
 
 #: Rows (and columns) of context FLIP's error at a pixel depends on, at
 #: 67 pixels per degree: ``ceil(3 * sqrt(0.04 / (2 pi^2)) * 67) = 10``.
@@ -404,3 +409,22 @@ def image_errors(reference: object, image: object, *, perceptual: bool = True,
         out["flip_mean"], out["ssim"] = means_from_row_sums(flip_rows, ssim_rows, a.shape[1])
     out.update(channel_error_stats(a, b))
     return {k: out[k] for k in ERROR_KEYS}
+
+
+def error_map_rgb(reference: object, image: object) -> np.ndarray:
+    """Per-pixel largest channel error as an RGB image.
+
+    ``magma`` colour map: black = exact, full brightness =
+    :data:`ERROR_FULL_SCALE` or more levels off.
+
+    Returns
+    -------
+    numpy.ndarray of uint8, shape (H, W, 3)
+    """
+    from matplotlib import colormaps
+
+    a, b = _pair(reference, image)
+    worst = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=-1)
+    level = np.clip(worst / ERROR_FULL_SCALE, 0.0, 1.0)
+    rgb = colormaps["magma"](level)[..., :3]
+    return (rgb * 255.0 + 0.5).astype(np.uint8)

@@ -1,0 +1,57 @@
+"""The error exit of every command line: one line ``error: ...`` and exit status 2."""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import sys
+
+__all__ = ["EXIT_USAGE", "CommandError", "ArgumentParser", "guarded"]
+
+#: Exit status of a command refused for a bad argument, input or output path.
+EXIT_USAGE = 2
+
+
+class CommandError(Exception):
+    """A problem the user can fix (bad argument, unusable output path, ...).
+
+    :func:`guarded` prints it as ``error: <message>`` and exits with
+    :data:`EXIT_USAGE`.
+    """
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """``argparse.ArgumentParser`` whose errors are one line, ``error: ...``, exit status 2.
+
+    The line ends with a pointer to ``--help``. Sub-parsers made through
+    ``add_subparsers`` are of this class too.
+    """
+
+    def error(self, message):  # noqa: D102 - argparse API
+        self.exit(EXIT_USAGE, f"error: {_one_line(message)} (see {self.prog} --help)\n")
+
+
+def guarded(main):
+    """Wrap a command's ``main(argv) -> int`` so expected failures exit cleanly.
+
+    A :class:`CommandError` or an ``OSError`` (an output that cannot be
+    written, a disk that is full, ...) is printed as one line
+    ``error: ...`` on stderr and the wrapper returns :data:`EXIT_USAGE`;
+    the command's :class:`~cmdline.outputs.Outputs` have already removed
+    what they staged by then.
+    """
+    @functools.wraps(main)
+    def wrapper(argv=None):
+        try:
+            return main(argv)
+        except CommandError as exc:
+            print(f"error: {_one_line(exc)}", file=sys.stderr)
+        except OSError as exc:
+            where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+            print(f"error: {_one_line(exc.strerror or exc)}{where}", file=sys.stderr)
+        return EXIT_USAGE
+    return wrapper

@@ -1,0 +1,127 @@
+"""Command line of the image-quality study: ``python -m gen.report`` (``make report``)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+__all__ = ["build_parser", "main"]
+
+
+def build_parser():
+    """The argument parser of ``python -m gen.report``."""
+    from cmdline import ArgumentParser, int_in, int_list, name_list, real_in, size
+    from contract import ENCODINGS, MAX_EPS, MAX_STEP
+    from tracer.scenes import SCENE_NAMES
+
+    from .study_points import DEFAULT_EPS, DEFAULT_FILLS, DEFAULT_MODES, DEFAULT_STEPS, MODEL_METHODS
+
+    p = ArgumentParser(prog="python -m gen.report",
+                       description="Image error against run time: sweep, tables, plots, "
+                                   "recommendation (build/report/).")
+    p.add_argument("--scenes", type=name_list(SCENE_NAMES, "--scenes"), default=list(SCENE_NAMES),
+                   help=f"built-in scenes (default: {','.join(SCENE_NAMES)})")
+    p.add_argument("--mesh", type=Path, action="append", default=[],
+                   help="a mesh file to add as a scene (repeatable)")
+    sizes = p.add_mutually_exclusive_group()
+    sizes.add_argument("--size", type=size, default=(512, 512), help="WxH (default 512x512)")
+    sizes.add_argument("--hires", action="store_const", dest="size", const=(1024, 1024),
+                      help="1024x1024 (about 4x the run time)")
+    p.add_argument("--modes", type=name_list(MODEL_METHODS, "--modes"), default=list(DEFAULT_MODES))
+    p.add_argument("--fills", type=name_list(DEFAULT_FILLS, "--fills"), default=list(DEFAULT_FILLS))
+    p.add_argument("--steps", type=int_list(2, MAX_STEP, "--steps"), default=list(DEFAULT_STEPS),
+                   help="e.g. 2-8 (default) or 3,5")
+    p.add_argument("--eps", type=int_list(0, MAX_EPS, "--eps"), default=list(DEFAULT_EPS),
+                   help="default 1,2,4,8,16,32,64")
+    p.add_argument("--no-baselines", action="store_true", help="leave out naive and Fig. 1 literal")
+    p.add_argument("--literal-eps", type=int_list(0, MAX_EPS, "--literal-eps"), default=None,
+                   help="tolerances of the Fig. 1 literal baseline (default: the middle --eps)")
+    p.add_argument("--repeats", type=int_in(1, 50, "--repeats"), default=3,
+                   help="runs per measured tracing time, median taken (default 3)")
+    p.add_argument("--no-timing", action="store_true",
+                   help="measure only the full render per scene (model the rest from it)")
+    p.add_argument("--jobs", type=int_in(0, 16, "--jobs"), default=2,
+                   help="metric worker processes (default 2; 0 = in this process)")
+    p.add_argument("--tracer-rate", type=real_in(0.0, 1.0, "--tracer-rate", open_lo=True), default=None,
+                   help="rays per clock of the tracer for the hardware estimate (default 0.05)")
+    p.add_argument("--no-hw-sim", action="store_true", help="skip the Amaranth cycle check")
+    p.add_argument("--target-flip", type=real_in(0.0, 1.0, "--target-flip"), default=0.005,
+                   help="largest mean FLIP (default 0.005)")
+    p.add_argument("--target-share25", type=real_in(0.0, 100.0, "--target-share25"), default=0.01,
+                   help="largest percentage of pixels off by more than 25%% (default 0.01)")
+    p.add_argument("--target-psnr", type=real_in(0.0, 200.0, "--target-psnr"), default=None,
+                   help="smallest PSNR in dB (default: no bound)")
+    p.add_argument("--target-ssim", type=real_in(-1.0, 1.0, "--target-ssim"), default=None,
+                   help="smallest SSIM (default: no bound)")
+    p.add_argument("--encoding", choices=ENCODINGS, default="srgb")
+    p.add_argument("-o", "--out", default="build/report",
+                   help="output folder (default build/report); written all at once at the end, "
+                        "nothing of it on an error")
+    p.add_argument("--cache", default=None,
+                   help="a reference cache kept between runs, written as references are rendered "
+                        "(default OUT/cache, written with the rest of OUT)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def _config(args, out, cache, cache_also):
+    """The :class:`ReportConfig` of parsed arguments (a bad mesh or setting raises here)."""
+    from .config import ReportConfig
+    from .recommend import QualityTarget
+    from .reference_cache import SceneSpec
+    from .study_points import SweepGrid
+
+    specs = [SceneSpec(n) for n in args.scenes] + [SceneSpec.from_mesh(m) for m in args.mesh]
+    for s in specs:
+        if s.mesh is not None:
+            s.build()  # a bad mesh file fails here, with the tracer's message
+    grid = SweepGrid(args.modes, args.fills, args.steps, args.eps, not args.no_baselines,
+                     args.literal_eps)
+    target = QualityTarget(flip_max=args.target_flip,
+                           share_over_25pct_max=args.target_share25 / 100.0,
+                           psnr_min=args.target_psnr, ssim_min=args.target_ssim)
+    w, h = args.size
+    cfg = ReportConfig(specs, grid, w, h, out, cache, target, args.repeats,
+                       not args.no_timing, args.jobs, args.tracer_rate, not args.no_hw_sim,
+                       not args.no_progress, args.encoding)
+    cfg.cache_also = tuple(cache_also)
+    return cfg
+
+
+def _main(argv):
+    from cmdline import CommandError, Outputs, check_path
+
+    from .run import run_report
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(argv)
+    with Outputs() as outputs:
+        out = outputs.folder(args.out, "-o")
+        staged = outputs.stage(out, folder=True)
+        if args.cache is None:
+            cache, also = staged / "cache", [out / "cache"]
+        else:
+            cache, also = check_path(args.cache, "--cache"), []
+        try:
+            cfg = _config(args, staged, cache, also)
+        except (ValueError, TypeError, OSError) as exc:
+            raise CommandError(str(exc)) from None
+        cfg.argv = argv
+        cfg.shown_out = Path(out)
+        run_report(cfg)
+        outputs.commit()
+    print(f"wrote {out}/ (REPORT.md, points.csv, points.json, recommendation.json, run.json, "
+          f"plots/, strips/)", file=sys.stderr)
+    return 0
+
+
+def main(argv: list | None = None) -> int:
+    """Entry point; returns the exit code (2 with one ``error:`` line on bad arguments, a bad
+    mesh or an unusable output folder)."""
+    from cmdline import guarded
+
+    return guarded(_main)(argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

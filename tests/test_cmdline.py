@@ -1,0 +1,169 @@
+"""cmdline: argument types, the one-line error exit, staged outputs and PNG writing."""
+
+import argparse
+import os
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from cmdline import (ArgumentParser, CommandError, Outputs, address, check_path, guarded, int_in,
+                     int_list, name_list, real_in, size, write_png)
+
+
+def _refused(conv, text):
+    with pytest.raises(argparse.ArgumentTypeError) as exc:
+        conv(text)
+    return str(exc.value)
+
+
+def test_int_in_names_flag_range_and_value():
+    conv = int_in(1, 64, "--step")
+    assert conv("1") == 1 and conv("64") == 64
+    assert _refused(conv, "65") == "--step must be in 1..64 (got 65)"
+    assert "whole number in 1..64" in _refused(conv, "2.5")
+
+
+def test_real_in_bounds():
+    conv = real_in(0.0, 1.0, "--rate", open_lo=True)
+    assert conv("1") == 1.0 and conv("0.5") == 0.5
+    assert "(0.0, 1.0]" in _refused(conv, "0")
+    assert "(0.0, 1.0]" in _refused(conv, "nan")
+    assert "must be a number" in _refused(conv, "fast")
+
+
+def test_size():
+    assert size("512x256") == (512, 256) and size("1X1") == (1, 1)
+    assert "WxH" in _refused(size, "12")
+    assert "width must be in 1..8192 (got 0)" in _refused(size, "0x4")
+    assert "height must be in 1..8192 (got 9000)" in _refused(size, "4x9000")
+
+
+def test_int_list_values_ranges_and_messages():
+    conv = int_list(2, 64, "--steps")
+    assert conv("2-5,8") == [2, 3, 4, 5, 8]
+    assert conv("7") == [7]
+    msg = _refused(conv, "8-2")
+    assert "range 8-2 is empty" in msg and "2-8" in msg and "distinct" not in msg
+    assert "lists 3 more than once" in _refused(conv, "3,2-4")
+    assert "--steps values must be in 2..64 (got 1)" in _refused(conv, "1")
+    assert "--steps values must be in 2..64 (got 65)" in _refused(conv, "60-65")
+    assert "comma-separated" in _refused(conv, "3,,5")
+
+
+def test_name_list_and_address():
+    conv = name_list(("average", "linear"), "--fills")
+    assert conv("linear,average") == ["linear", "average"]
+    assert "average, linear" in _refused(conv, "cubic")
+    assert address("--base")("0x10") == 16 and address("--base")("17") == 17
+    assert "0..4294967295" in _refused(address("--base"), str(2 ** 32))
+
+
+def test_parser_error_is_one_line_exit_2(capsys):
+    ap = ArgumentParser(prog="prog")
+    ap.add_argument("--step", type=int_in(1, 64, "--step"))
+    with pytest.raises(SystemExit) as exc:
+        ap.parse_args(["--step", "0"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: ")
+    assert "--step must be in 1..64 (got 0)" in err and "prog --help" in err
+
+
+def test_guarded_turns_command_and_os_errors_into_one_line(capsys):
+    @guarded
+    def bad(argv):
+        raise CommandError(argv)
+
+    @guarded
+    def full(argv):
+        raise OSError(28, "No space left on device", "/dev/full")
+
+    assert bad("the\nreason") == 2
+    assert capsys.readouterr().err == "error: the reason\n"
+    assert full(None) == 2
+    assert capsys.readouterr().err == "error: No space left on device (/dev/full)\n"
+
+
+def _tree(path):
+    return sorted(str(p.relative_to(path)) for p in path.rglob("*"))
+
+
+def test_outputs_commit_renames_everything_at_once(tmp_path):
+    with Outputs() as out:
+        folder = out.folder(tmp_path / "a" / "b", "--out")
+        single = out.file(tmp_path / "x.v", "-o")
+        assert not (tmp_path / "a").exists()
+        out.stage(folder / "sub" / "one.txt").write_text("1")
+        out.stage(single).write_text("v")
+        work = out.stage(folder / "work", folder=True)
+        (work / "log").write_text("l")
+        assert not (tmp_path / "a").exists() and not single.exists()
+        out.commit()
+    assert _tree(tmp_path) == ["a", "a/b", "a/b/sub", "a/b/sub/one.txt", "a/b/work",
+                               "a/b/work/log", "x.v"]
+
+
+def test_outputs_leave_nothing_behind_on_failure(tmp_path):
+    (tmp_path / "keep").mkdir()
+    (tmp_path / "keep" / "old.txt").write_text("old")
+    with pytest.raises(RuntimeError):
+        with Outputs() as out:
+            folder = out.folder(tmp_path / "keep", "--out")
+            out.stage(folder / "old.txt").write_text("new")
+            out.stage(folder / "new.txt").write_text("new")
+            out.file(tmp_path / "n" / "x.v", "-o")
+            raise RuntimeError("interrupted")
+    assert _tree(tmp_path) == ["keep", "keep/old.txt"]
+    assert (tmp_path / "keep" / "old.txt").read_text() == "old"
+
+
+def test_outputs_commit_refuses_before_moving_anything(tmp_path):
+    with Outputs() as out:
+        folder = out.folder(tmp_path / "o", "--out")
+        out.stage(folder / "a.txt").write_text("a")
+        out.stage(folder / "b.txt").write_text("b")
+        (tmp_path / "o" / "b.txt").mkdir(parents=True)     # appears while the command runs
+        with pytest.raises(CommandError, match="folder of that name"):
+            out.commit()
+    assert _tree(tmp_path) == ["o", "o/b.txt"]
+
+
+@pytest.mark.parametrize("kind, make, needle", [
+    ("file", lambda t: t / "d", "is a folder"),
+    ("file", lambda t: t / "f" / "x.v", "is a file, not a folder"),
+    ("folder", lambda t: t / "f", "exists and is not a folder"),
+    ("folder", lambda t: t / "f" / "sub", "is a file, not a folder"),
+])
+def test_check_path_refusals(tmp_path, kind, make, needle):
+    (tmp_path / "d").mkdir()
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(CommandError, match=needle):
+        check_path(make(tmp_path), "-o", kind)
+    assert _tree(tmp_path) == ["d", "f"]
+
+
+def test_check_path_special_paths(tmp_path):
+    with pytest.raises(CommandError, match="is empty"):
+        check_path("", "-o")
+    with pytest.raises(CommandError, match="not a regular file"):
+        check_path("/dev/full", "-o", "file")
+    with pytest.raises(CommandError, match="cannot write in /proc"):
+        check_path("/proc/x", "-o", "folder")
+    assert check_path(tmp_path / "new" / "deeper", "--out") == tmp_path / "new" / "deeper"
+    assert not any(tmp_path.iterdir())
+
+
+def test_write_png_frames_images_and_masks(tmp_path):
+    frame = np.array([[0x102030, 0xFFFFFF]], dtype=np.uint32)
+    rgb = np.asarray(Image.open(write_png(tmp_path / "f.png", frame)))
+    assert rgb.tolist() == [[[0x10, 0x20, 0x30], [255, 255, 255]]]
+    mask = np.asarray(Image.open(write_png(tmp_path / "m.png", np.array([[True, False]]))))
+    assert mask.tolist() == [[255, 0]]
+    img = np.zeros((1, 2, 3), dtype=np.uint8)
+    assert np.array_equal(np.asarray(Image.open(write_png(tmp_path / "i.png", img))), img)
+    with pytest.raises(ValueError, match="0..16777215"):
+        write_png(tmp_path / "bad.png", np.array([[1 << 24]], dtype=np.uint32))
+    with pytest.raises(ValueError, match="packed"):
+        write_png(tmp_path / "bad.png", np.zeros((2, 2, 4), dtype=np.uint8))
+    assert sorted(os.listdir(tmp_path)) == ["f.png", "i.png", "m.png"]
