@@ -115,9 +115,16 @@ class Outputs:
         """Declare an output file; check it now (see :func:`check_path`). Returns it as a Path."""
         return self._declare(text, flag, "file")
 
-    def folder(self, text, flag: str) -> Path:
-        """Declare an output folder; everything :meth:`stage` d under it is an output too."""
-        return self._declare(text, flag, "folder")
+    def folder(self, text, flag: str, files=()) -> Path:
+        """Declare an output folder; everything :meth:`stage` d under it is an output too.
+
+        ``files`` names files the command will write in it; each is checked
+        now as a file output (an existing folder of that name is refused).
+        """
+        out = self._declare(text, flag, "folder")
+        for name in files:
+            _locate(out / name, flag, "file")
+        return out
 
     def _anchor_of(self, p: Path) -> Path:
         for out, anchor in self._declared:

@@ -98,7 +98,7 @@ def main(argv=None) -> int:
     except (ValueError, TypeError) as exc:
         ap.error(str(exc))
     with Outputs() as outputs:
-        out = outputs.folder(a.out, "--out")
+        out = outputs.folder(a.out, "--out", ["bench_cosim.json"])
         result = _run(a, unit)
         outputs.stage(out / "bench_cosim.json").write_text(json.dumps(result, indent=1))
         outputs.commit()

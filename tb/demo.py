@@ -25,6 +25,9 @@ from contract import FILLS, MAX_EPS, MAX_STEP
 
 __all__ = ["main", "build_parser"]
 
+#: The files the demo writes into ``--out``.
+_FILES = ("cosim_unit.v", "cosim_hw.png", "cosim_model.png")
+
 
 def build_parser() -> ArgumentParser:
     """The argument parser of ``python -m tb.demo``."""
@@ -88,7 +91,7 @@ def main(argv=None) -> int:
     except (ValueError, TypeError) as exc:
         ap.error(str(exc))
     with Outputs() as outputs:
-        out = outputs.folder(a.out, "--out")
+        out = outputs.folder(a.out, "--out", _FILES)
         print(f"demo: {a.scene} {width}x{height}, s={a.step}, eps={a.eps}, fill={a.fill}, {a.sim}")
         failure, hw, model, meas = _cosimulate(a, unit, outputs, out)
         outputs.commit()

@@ -1,4 +1,4 @@
-"""Tests of the resource report machinery (gen.resources, gen.devices, gen.sweep).
+"""Tests of the resource report machinery (gen.resources, its devices and resource sweep).
 
 The arithmetic (classification, shares, SaarCOR line, timing model) is checked
 on hand-built inputs whose answers are worked out in the test; the synthesis

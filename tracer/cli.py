@@ -79,7 +79,7 @@ def _render(args) -> int:
 
     w, h = args.size
     with Outputs() as outputs:
-        out = outputs.folder(args.out, "-o")
+        out = outputs.folder(args.out, "-o", RENDER_FILES)
         try:
             params = golden.Params(width=w, height=h, step=args.step, eps=args.eps,
                                    fill=args.fill, mode=args.mode)

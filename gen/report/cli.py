@@ -7,6 +7,9 @@ from pathlib import Path
 
 __all__ = ["build_parser", "main"]
 
+#: The files of the report in ``-o`` (beside plots/, strips/ and the reference cache).
+_FILES = ("REPORT.md", "points.csv", "points.json", "recommendation.json", "run.json")
+
 
 def build_parser():
     """The argument parser of ``python -m gen.report``."""
@@ -96,7 +99,7 @@ def _main(argv):
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     with Outputs() as outputs:
-        out = outputs.folder(args.out, "-o")
+        out = outputs.folder(args.out, "-o", _FILES)
         staged = outputs.stage(out, folder=True)
         if args.cache is None:
             cache, also = staged / "cache", [out / "cache"]

@@ -23,7 +23,7 @@ class ReportConfig:
     Parameters
     ----------
     scenes : list of gen.reference_cache.SceneSpec
-    grid : gen.sweep_points.SweepGrid
+    grid : gen.report.study_points.SweepGrid
     width, height : int
     out : pathlib.Path
     cache : pathlib.Path

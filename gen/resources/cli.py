@@ -14,6 +14,9 @@ from .yosys import hierarchical_verilog, hierarchy_breakdown, synthesize
 
 __all__ = ["DEFAULT_CONFIG", "build_parser", "config_from_args", "main"]
 
+#: The files of the report in ``--out`` (beside the Yosys logs, netlists and statistics).
+_FILES = ("resources.md", "resources.json", "interp_unit.v")
+
 
 def build_parser():
     """Argument parser: the configuration flags of ``gen.verilog`` plus the report's own.
@@ -157,7 +160,7 @@ def main(argv=None):
     except (ValueError, TypeError) as exc:
         parser.error(str(exc))
     with Outputs() as outputs:
-        out = outputs.folder(args.out, "--out")
+        out = outputs.folder(args.out, "--out", _FILES)
         copy = outputs.file(args.output, "-o") if args.output is not None else None
         work = outputs.stage(out, folder=True)
         report = _synthesise_all(config, families, args, work,
