@@ -90,7 +90,7 @@ def int_list(lo: int, hi: int, what: str):
             b = _whole(part[dash + 1:], what, lo, hi, True)
             if b < a:
                 raise argparse.ArgumentTypeError(
-                    f"{what}: the range {part} is empty; write the low end first ({b}-{a})")
+                    f"the range {part} is empty; write the low end first ({b}-{a})")
             return list(range(a, b + 1))
         return [_whole(part, what, lo, hi, True)]
 

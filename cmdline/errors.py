@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import functools
+import signal
 import sys
+import threading
 
 __all__ = ["EXIT_USAGE", "CommandError", "ArgumentParser", "guarded"]
 
@@ -42,10 +44,14 @@ def guarded(main):
     written, a disk that is full, ...) is printed as one line
     ``error: ...`` on stderr and the wrapper returns :data:`EXIT_USAGE`;
     the command's :class:`~cmdline.outputs.Outputs` have already removed
-    what they staged by then.
+    what they staged by then. While the command runs, SIGTERM unwinds it
+    like Ctrl-C does (exit status 143), so that staged files are removed and
+    child tools are stopped.
     """
     @functools.wraps(main)
     def wrapper(argv=None):
+        main_thread = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
         try:
             return main(argv)
         except CommandError as exc:
@@ -53,5 +59,12 @@ def guarded(main):
         except OSError as exc:
             where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
             print(f"error: {_one_line(exc.strerror or exc)}{where}", file=sys.stderr)
+        finally:
+            if main_thread and previous is not None:
+                signal.signal(signal.SIGTERM, previous)
         return EXIT_USAGE
     return wrapper
+
+
+def _terminate(signum, frame):
+    raise SystemExit(128 + signum)

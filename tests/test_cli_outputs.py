@@ -124,3 +124,4 @@ def test_python_m_entry_points_still_run():
         r = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True,
                            text=True, timeout=120)
         assert r.returncode == 0 and "usage: python -m" in r.stdout, (module, r.stderr)
+

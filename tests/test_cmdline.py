@@ -167,3 +167,33 @@ def test_write_png_frames_images_and_masks(tmp_path):
     with pytest.raises(ValueError, match="packed"):
         write_png(tmp_path / "bad.png", np.zeros((2, 2, 4), dtype=np.uint8))
     assert sorted(os.listdir(tmp_path)) == ["f.png", "i.png", "m.png"]
+
+
+def test_sigterm_unwinds_a_guarded_command_and_removes_what_it_staged(tmp_path):
+    """SIGTERM while a command works raises SystemExit(143) there: its staged files go."""
+    import signal
+    import threading
+
+    from cmdline import errors
+
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are installed from the main thread only")
+    before = signal.getsignal(signal.SIGTERM)
+
+    @guarded
+    def command(argv):
+        with Outputs() as out:
+            folder = out.folder(tmp_path / "o", "--out")
+            out.stage(folder / "half.txt").write_text("half")
+            assert signal.getsignal(signal.SIGTERM) is errors._terminate
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(1000):          # the handler runs at the next bytecode
+                pass
+            out.commit()
+        return 0
+
+    with pytest.raises(SystemExit) as exc:
+        command(None)
+    assert exc.value.code == 143
+    assert not any(tmp_path.iterdir())
+    assert signal.getsignal(signal.SIGTERM) is before

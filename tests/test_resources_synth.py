@@ -110,3 +110,14 @@ def test_hierarchy_breakdown_adds_up():
     # the line buffer is block RAM in the frame-buffer writer
     fbw = next(r for r in rows if r["path"] == f"{genv.TOP_NAME}.fbw")
     assert fbw["total"]["bram"] >= 1
+
+
+def test_cli_writes_its_folder_at_once_naming_final_paths(port_report):
+    """The report's files are renamed into --out at the end: the JSON names the log there, and no
+    staging folder is left."""
+    status, out, data = port_report
+    log = data["families"]["xc2v"]["log"]
+    assert log == str(out / "yosys_xc2v.log") and (out / "yosys_xc2v.log").is_file()
+    for name in ("resources.md", "resources.json", "interp_unit.v", "netlist_xc2v.json"):
+        assert (out / name).is_file(), name
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
