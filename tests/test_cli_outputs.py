@@ -119,8 +119,9 @@ def test_report_steps_range_backwards_says_so(tmp_path, capsys):
 
 
 def test_python_m_entry_points_still_run():
-    """``python -m gen.resources``, ``gen.report`` and ``gen.sweep`` (the alias) start and parse."""
-    for module in ("gen.resources", "gen.report", "gen.sweep", "gen.verilog"):
+    """``python -m gen.resources``, ``gen.report`` and ``gen.sweep`` (the alias) start and parse
+    (``gen.verilog`` runs as a module in ``test_gen_verilog``)."""
+    for module in ("gen.resources", "gen.report", "gen.sweep"):
         r = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True,
                            text=True, timeout=120)
         assert r.returncode == 0 and "usage: python -m" in r.stdout, (module, r.stderr)

@@ -50,6 +50,8 @@ def test_render_prints_accounting_and_error(tmp_path):
     assert r.returncode == 0, r.stderr
     for word in ("rays:", "ok segments", "PSNR", "largest channel error", "tracing wall time"):
         assert word in r.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["reference.png", "interpolated.png", "error.png", "traced.png"])
 
 
 @pytest.mark.parametrize("args, needle", [
@@ -64,20 +66,22 @@ def test_render_prints_accounting_and_error(tmp_path):
     (["--mode", "zigzag"], "refine"),
     (["--scene", "nowhere"], "cornell"),
 ])
-def test_bad_arguments_exit_nonzero_naming_the_range(tmp_path, args, needle):
-    r = run_cli("render", *args, "-o", str(tmp_path))
-    assert r.returncode != 0
-    assert needle in r.stderr
+def test_bad_arguments_exit_nonzero_naming_the_range(tmp_path, args, needle, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["render", *args, "-o", str(tmp_path)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.startswith("error: ") and err.count("\n") == 1
     assert not any(tmp_path.iterdir())
 
 
-def test_bad_mesh_file_is_a_clear_error(tmp_path):
+def test_bad_mesh_file_is_a_clear_error(tmp_path, capsys):
     bad = tmp_path / "broken.obj"
     bad.write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
-    r = run_cli("render", "--mesh", str(bad), "--size", "8x8", "-o", str(tmp_path / "o"))
-    assert r.returncode != 0
-    assert "error:" in r.stderr and ("NaN" in r.stderr or "nan" in r.stderr)
-    assert not (tmp_path / "o").exists()
+    assert main(["render", "--mesh", str(bad), "--size", "8x8", "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and ("NaN" in err or "nan" in err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.obj"]
 
 
 def test_render_checks_its_folder_first_and_creates_it_only_at_the_end(tmp_path, monkeypatch):

@@ -54,10 +54,7 @@ _REPORT_OWN = ("family", "out", "check_headroom", "check_goal", "breakdown", "no
 def _verilog_parser():
     """The argument parser of ``python -m gen.verilog`` (so both CLIs take the same flags)."""
     from gen import verilog as genv
-    for name in ("build_parser", "_build_parser"):
-        if hasattr(genv, name):
-            return getattr(genv, name)()
-    raise ImportError("gen.verilog offers no argument parser (build_parser)")
+    return genv._build_parser()
 
 
 def _relax(parser):
