@@ -113,8 +113,6 @@ def _main(argv):
         cfg.shown_out = Path(out)
         run_report(cfg)
         outputs.commit()
-    print(f"wrote {out}/ (REPORT.md, points.csv, points.json, recommendation.json, run.json, "
-          f"plots/, strips/)", file=sys.stderr)
     return 0
 
 
