@@ -21,6 +21,7 @@ from .colour import fill_average, fill_linear, max_channel_diff, ok, pack, unpac
 from .fixed import run_fixed
 from .params import FILLS, MODES, Params
 from .refine import depth_levels, grid_positions, refine_row, run_refine
+from .refine2d import run_refine2d
 from .result import Accounting, Result
 from .trace_source import DuplicateTraceError, FrameSource, Trace
 from .variable import next_step, run_variable
@@ -46,9 +47,11 @@ __all__ = [
     "next_step",
     "run",
     "interpolate",
+    "run_refine2d",
 ]
 
-_RUNNERS = {"refine": run_refine, "fixed": run_fixed, "variable": run_variable}
+_RUNNERS = {"refine": run_refine, "fixed": run_fixed, "variable": run_variable,
+            "refine2d": run_refine2d}
 
 
 def run(trace: Trace, params: Params) -> Result:
@@ -76,7 +79,7 @@ def run(trace: Trace, params: Params) -> Result:
     return _RUNNERS[params.mode](trace, params)
 
 
-def interpolate(frame: object, params: Params) -> Result:
+def interpolate(frame: object, params: Params, ids: object = None) -> Result:
     """Run on a frame traced in advance (through a :class:`FrameSource`).
 
     Parameters
@@ -85,6 +88,9 @@ def interpolate(frame: object, params: Params) -> Result:
         Packed colours of every pixel; only the ray set is read.
     params : Params
         Parameters; ``width`` and ``height`` must match the frame.
+    ids : array_like of int, shape (H, W), optional
+        Per-pixel ID words (``0..0xFFFF``), needed when ``params.id_bits > 0``
+        (``docs/METHODS.md`` section 4).
 
     Returns
     -------
@@ -103,4 +109,7 @@ def interpolate(frame: object, params: Params) -> Result:
             f"frame shape {shape} does not match params (height, width) = "
             f"({params.height}, {params.width})"
         )
-    return run(FrameSource(frame), params)
+    if params.id_bits and ids is None:
+        raise ValueError(f"id_bits = {params.id_bits} needs the per-pixel ids: "
+                         f"interpolate(frame, params, ids=...)")
+    return run(FrameSource(frame, ids), params)

@@ -27,6 +27,7 @@ def assemble_result(
     depth_histogram: tuple[int, ...] | None = None,
     failed_depth_histogram: tuple[int, ...] | None = None,
     steps_per_row: tuple[int, ...] | None = None,
+    filled: np.ndarray | None = None,
 ) -> Result:
     """Write the frame and compute the accounting.
 
@@ -45,6 +46,9 @@ def assemble_result(
         Test counts (see :class:`golden.result.Accounting`).
     depth_histogram, failed_depth_histogram, steps_per_row : tuple of int, optional
         Mode-specific accounting.
+    filled : numpy.ndarray of uint32, optional
+        Flat fill of every pixel made by the caller (``refine2d``); then the
+        ``ok_*`` segments are not used (pass ``None``).
 
     Returns
     -------
@@ -56,9 +60,13 @@ def assemble_result(
         If a pixel is left unwritten (an internal error of the model).
     """
     W, H = params.width, params.height
-    frame = np.full(W * H, _UNWRITTEN, dtype=np.uint32)
-    index, values = segment_interiors(state.colours, ok_row_offset, ok_x0, ok_x1, params.fill)
-    frame[index] = values
+    state.flush()
+    if filled is not None:
+        frame = filled.copy()
+    else:
+        frame = np.full(W * H, _UNWRITTEN, dtype=np.uint32)
+        index, values = segment_interiors(state.colours, ok_row_offset, ok_x0, ok_x1, params.fill)
+        frame[index] = values
     # Traced pixels keep their traced colour, also inside a filled segment.
     np.copyto(frame, state.colours, where=state.traced)
     if (frame == _UNWRITTEN).any():

@@ -30,7 +30,6 @@ from __future__ import annotations
 import numpy as np
 
 from .assemble import assemble_result
-from .colour import _ok
 from .params import Params
 from .result import Result
 from .trace_source import Trace
@@ -119,7 +118,7 @@ def walk_rows(state: TraceState, rows: np.ndarray, steps: np.ndarray, eps: int) 
         if testable.any():
             t = np.flatnonzero(testable)
             ow = off[walk[t]]
-            good[t] = _ok(state.colours[ow + xw[t]], state.colours[ow + xtw[t]], eps)
+            good[t] = state.test(ow + xw[t], ow + xtw[t], eps)
         failed = testable & ~good
         ok_count[walk[good]] += 1
         fail_count[walk[failed]] += 1
@@ -154,8 +153,14 @@ def run_fixed(trace: Trace, params: Params) -> Result:
     Result
     """
     W, H = params.width, params.height
-    state = TraceState(trace, W, H)
-    walk = walk_rows(state, np.arange(H, dtype=np.int64), np.full(H, params.step, dtype=np.int64), params.eps)
+    state = TraceState(trace, W, H, params.id_bits)
+    rows, steps = np.arange(H, dtype=np.int64), np.full(H, params.step, dtype=np.int64)
+    if state.oracle is not None:
+        from .table_walk import table_walk
+
+        walk = table_walk(state, rows, steps, params.eps)
+    else:
+        walk = walk_rows(state, rows, steps, params.eps)
     return assemble_result(
         params,
         state,

@@ -1,91 +1,26 @@
-"""Parameters of one interpolation run (SPEC section 1).
+"""Parameters of one interpolation run (SPEC section 1, ``docs/METHODS.md``).
 
 The :class:`Params` dataclass is the single, validated description of a run:
-frame size, grid step, colour tolerance, fill rule, algorithm, and the
-parameters of the variable-step update rule (SPEC section 3, ``variable``).
+frame size, grid step, colour tolerance, fill rule, algorithm, the parameters
+of the variable-step update rule (SPEC section 3, ``variable``) and those of
+the methods beyond the paper (``docs/METHODS.md``). Limits, choices and
+validation messages come from the :mod:`contract` package.
 """
 
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass
 
-__all__ = [
-    "Params",
-    "FILLS",
-    "MODES",
-    "MAX_SIDE",
-    "MAX_STEP",
-    "MAX_EPS",
-]
+from contract.limits import (COHERENCE_MODES, FILLS, MAX_EPS, MAX_ID_BITS, MAX_SIDE, MAX_STEP,
+                             MAX_STEP_Y, MODES)
+from contract.validate import check_choice, check_fraction, check_int
 
-#: Allowed values of :attr:`Params.fill`.
-FILLS: tuple[str, ...] = ("average", "linear")
-#: Allowed values of :attr:`Params.mode`.
-MODES: tuple[str, ...] = ("refine", "fixed", "variable")
-#: Largest frame width or height (SPEC section 1).
-MAX_SIDE: int = 8192
-#: Largest grid step ``s`` and largest ``s_max`` (SPEC section 1).
-MAX_STEP: int = 64
-#: Largest tolerance; ``eps = 256`` makes every pair of colours OK.
-MAX_EPS: int = 256
+__all__ = ["Params", "FILLS", "MODES", "MAX_SIDE", "MAX_STEP", "MAX_EPS", "MAX_STEP_Y",
+           "MAX_ID_BITS"]
 
 
-def _check_int(name: str, value: object, lo: int, hi: int) -> int:
-    """Return ``value`` as ``int`` if it is an integer in ``lo..hi``.
-
-    Raises
-    ------
-    TypeError
-        If ``value`` is not an integer (``bool`` is rejected).
-    ValueError
-        If ``value`` lies outside ``lo..hi``.
-    """
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise TypeError(
-            f"{name} must be an integer in {lo}..{hi}, got {value!r} "
-            f"of type {type(value).__name__}"
-        )
-    value = int(value)
-    if not lo <= value <= hi:
-        raise ValueError(f"{name} must be in {lo}..{hi}, got {value}")
-    return value
-
-
-def _check_fraction(name: str, value: object) -> float:
-    """Return ``value`` as ``float`` if it is a real number in ``[0, 1]``.
-
-    Raises
-    ------
-    TypeError
-        If ``value`` is not a real number (``bool`` is rejected).
-    ValueError
-        If ``value`` is NaN or lies outside ``[0, 1]``.
-    """
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(
-            f"{name} must be a real number in [0, 1], got {value!r} "
-            f"of type {type(value).__name__}"
-        )
-    value = float(value)
-    if math.isnan(value) or not 0.0 <= value <= 1.0:
-        raise ValueError(f"{name} must be in [0, 1], got {value!r}")
-    return value
-
-
-def _check_choice(name: str, value: object, allowed: tuple[str, ...]) -> str:
-    """Return ``value`` if it is one of the strings in ``allowed``.
-
-    Raises
-    ------
-    ValueError
-        If ``value`` is not one of ``allowed``.
-    """
-    if not isinstance(value, str) or value not in allowed:
-        choices = ", ".join(repr(a) for a in allowed)
-        raise ValueError(f"{name} must be one of {choices}, got {value!r}")
-    return value
+#: Fields of the methods beyond the paper (left out of :meth:`Params.as_dict` at their defaults).
+_BEYOND_PAPER = ("step_y", "id_bits", "coherence", "stagger")
 
 
 @dataclass(frozen=True)
@@ -99,16 +34,19 @@ class Params:
         ``stopy``), each in ``1..8192``.
     step : int
         Grid step ``s`` (the paper's ``skipmult``), ``1..64``. ``s = 1``
-        traces every pixel. In ``variable`` mode it is the step of row 0.
+        traces every pixel. In ``variable`` mode it is the step of row 0; in
+        ``refine2d`` the horizontal cell size ``s_x``.
     eps : int
         Colour tolerance, ``0..256``. A pair is OK when every channel
         differs by strictly less than ``eps``; ``0`` makes nothing OK
         (full tracing), ``256`` makes everything OK.
     fill : {'average', 'linear'}
-        How the interior of an OK segment is filled (SPEC section 3).
-    mode : {'refine', 'fixed', 'variable'}
+        How the interior of an OK segment is filled (SPEC section 3; in
+        ``refine2d`` ``linear`` is bilinear, ``docs/METHODS.md`` section 2).
+    mode : {'refine', 'fixed', 'variable', 'refine2d'}
         The algorithm: the paper's hardware algorithm (Fig. 3-4), the fixed
-        step (Fig. 1) or the variable step (Fig. 2).
+        step (Fig. 1), the variable step (Fig. 2), or the 2D adaptive step
+        (beyond the paper, ``docs/METHODS.md`` section 2).
     p_hi, p_lo : float
         Thresholds of the variable-step update rule, ``0 <= p_lo <= p_hi
         <= 1`` (defaults 0.9 and 0.5). Used only in ``variable`` mode but
@@ -117,6 +55,21 @@ class Params:
         Bounds of the variable-step update rule, ``1 <= s_min <= s_max <=
         64`` (defaults 2 and 16). The rule only moves the step towards this
         range one unit per row; ``step`` itself need not lie inside it.
+    step_y : int or None
+        ``refine2d`` only: the vertical cell size ``s_y``, ``1..16``;
+        ``None`` (the default) means ``s_y = step`` capped at 16.
+    id_bits : int
+        Geometry-aware test (``docs/METHODS.md`` section 4), any mode: a test
+        also fails where the low ``id_bits`` bits of the two end pixels' ID
+        words differ, ``0..16``; ``0`` (default) is the paper's test and the
+        trace callback returns colours only.
+    coherence : int
+        ``refine`` only (``docs/METHODS.md`` section 3): ``1`` adds to each
+        row's grid the end pixels of the failed tests of the row above;
+        ``0`` (default) is the paper's.
+    stagger : int
+        ``refine`` only: ``1`` shifts row ``y``'s grid by ``((s // 2 + 1) *
+        y) mod s``; ``0`` (default) is the paper's grid.
 
     Raises
     ------
@@ -124,8 +77,9 @@ class Params:
         If an integer field is not an integer or a fraction is not a real
         number.
     ValueError
-        If a field lies outside its range; the message names the field, the
-        bad value and the range.
+        If a field lies outside its range, or a method's option is given for
+        a mode that does not take it; the message names the field, the bad
+        value and the range.
     """
 
     width: int
@@ -138,17 +92,21 @@ class Params:
     p_lo: float = 0.5
     s_min: int = 2
     s_max: int = 16
+    step_y: int | None = None
+    id_bits: int = 0
+    coherence: int = 0
+    stagger: int = 0
 
     def __post_init__(self) -> None:
         put = object.__setattr__
-        put(self, "width", _check_int("width", self.width, 1, MAX_SIDE))
-        put(self, "height", _check_int("height", self.height, 1, MAX_SIDE))
-        put(self, "step", _check_int("step", self.step, 1, MAX_STEP))
-        put(self, "eps", _check_int("eps", self.eps, 0, MAX_EPS))
-        put(self, "fill", _check_choice("fill", self.fill, FILLS))
-        put(self, "mode", _check_choice("mode", self.mode, MODES))
-        p_hi = _check_fraction("p_hi", self.p_hi)
-        p_lo = _check_fraction("p_lo", self.p_lo)
+        put(self, "width", check_int("width", self.width, 1, MAX_SIDE))
+        put(self, "height", check_int("height", self.height, 1, MAX_SIDE))
+        put(self, "step", check_int("step", self.step, 1, MAX_STEP))
+        put(self, "eps", check_int("eps", self.eps, 0, MAX_EPS))
+        put(self, "fill", check_choice("fill", self.fill, FILLS))
+        put(self, "mode", check_choice("mode", self.mode, MODES))
+        p_hi = check_fraction("p_hi", self.p_hi)
+        p_lo = check_fraction("p_lo", self.p_lo)
         if p_lo > p_hi:
             raise ValueError(
                 f"p_lo must be in [0, p_hi] = [0, {p_hi!r}] "
@@ -156,8 +114,8 @@ class Params:
             )
         put(self, "p_hi", p_hi)
         put(self, "p_lo", p_lo)
-        s_min = _check_int("s_min", self.s_min, 1, MAX_STEP)
-        s_max = _check_int("s_max", self.s_max, 1, MAX_STEP)
+        s_min = check_int("s_min", self.s_min, 1, MAX_STEP)
+        s_max = check_int("s_max", self.s_max, 1, MAX_STEP)
         if s_max < s_min:
             raise ValueError(
                 f"s_max must be in s_min..{MAX_STEP} = {s_min}..{MAX_STEP} "
@@ -165,23 +123,52 @@ class Params:
             )
         put(self, "s_min", s_min)
         put(self, "s_max", s_max)
+        self._check_methods()
+
+    def _check_methods(self) -> None:
+        """Validate the options of the methods beyond the paper."""
+        put = object.__setattr__
+        if self.step_y is not None:
+            if self.mode != "refine2d":
+                raise ValueError(f"step_y applies to mode 'refine2d' only, got mode {self.mode!r} "
+                                 f"with step_y={self.step_y!r}")
+            put(self, "step_y", check_int("step_y", self.step_y, 1, MAX_STEP_Y))
+        put(self, "id_bits", check_int("id_bits", self.id_bits, 0, MAX_ID_BITS))
+        for name in ("coherence", "stagger"):
+            value = check_int(name, getattr(self, name), 0, 1)
+            if value and self.mode not in COHERENCE_MODES:
+                allowed = ", ".join(repr(m) for m in COHERENCE_MODES)
+                raise ValueError(f"{name} applies to mode {allowed} only, got mode "
+                                 f"{self.mode!r} with {name}={value}")
+            put(self, name, value)
 
     @property
     def pixels(self) -> int:
         """Number of pixels ``W * H``."""
         return self.width * self.height
 
+    @property
+    def cell_height(self) -> int:
+        """``s_y`` of ``refine2d``: ``step_y``, or ``min(step, 16)`` when not given."""
+        return self.step_y if self.step_y is not None else min(self.step, MAX_STEP_Y)
+
+    @property
+    def is_paper(self) -> bool:
+        """Whether the run is exactly one of the paper's (no option beyond it given)."""
+        return (self.mode != "refine2d" and self.id_bits == 0 and self.coherence == 0
+                and self.stagger == 0)
+
     def as_dict(self) -> dict:
-        """Return the parameters as a JSON-able ``dict``."""
-        return {
-            "width": self.width,
-            "height": self.height,
-            "step": self.step,
-            "eps": self.eps,
-            "fill": self.fill,
-            "mode": self.mode,
-            "p_hi": self.p_hi,
-            "p_lo": self.p_lo,
-            "s_min": self.s_min,
-            "s_max": self.s_max,
-        }
+        """Return the parameters as a JSON-able ``dict``.
+
+        The options beyond the paper (``step_y``, ``id_bits``, ``coherence``,
+        ``stagger``) appear only when given (not at their defaults), so the
+        dict of a paper run is the paper's.
+        """
+        out = {}
+        for name, f in self.__dataclass_fields__.items():
+            value = getattr(self, name)
+            if name in _BEYOND_PAPER and value == f.default:
+                continue
+            out[name] = value
+        return out

@@ -27,13 +27,13 @@ from __future__ import annotations
 import numpy as np
 
 from .assemble import assemble_result
-from .colour import _ok
 from .params import Params
 from .result import Accounting, Result
 from .trace_source import FrameSource, Trace
 from .trace_state import TraceState
 
-__all__ = ["grid_positions", "depth_levels", "run_refine", "refine_row"]
+__all__ = ["grid_positions", "row_grid", "depth_levels", "SegmentRun", "refine_segments",
+           "run_refine", "refine_row"]
 
 
 def grid_positions(width: int, step: int) -> np.ndarray:
@@ -78,8 +78,86 @@ def depth_levels(step: int) -> int:
     return (int(step) - 1).bit_length()
 
 
+def row_grid(width: int, step: int, y: int, stagger: int) -> np.ndarray:
+    """The grid of row ``y``: :func:`grid_positions`, shifted when ``stagger`` is 1.
+
+    With ``stagger = 1`` and ``o = ((s // 2 + 1) * y) mod s`` the grid is
+    ``{0} | {o + k*s <= W-1} | {W-1}`` (``docs/METHODS.md`` section 3).
+    """
+    if not stagger:
+        return grid_positions(width, step)
+    o = ((step // 2 + 1) * y) % step
+    if o == 0:
+        return grid_positions(width, step)
+    pos = np.arange(o, width, step, dtype=np.int64)
+    grid = np.concatenate([[0], pos])
+    if grid[-1] != width - 1:
+        grid = np.append(grid, np.int64(width - 1))
+    return grid
+
+
+class SegmentRun:
+    """Outcome of :func:`refine_segments`: OK segments, histograms, failed tests."""
+
+    def __init__(self, levels: int) -> None:
+        self.ok_hist = [0] * levels
+        self.fail_hist = [0] * levels
+        self.ok_parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self.fail_parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def ok_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Concatenated ``(row_offset, x0, x1)`` of the OK segments."""
+        if self.ok_parts:
+            return tuple(np.concatenate(p) for p in zip(*self.ok_parts))
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, empty
+
+
+def refine_segments(state: TraceState, y: np.ndarray, x0: np.ndarray, x1: np.ndarray, eps: int,
+                    out: SegmentRun, keep_failed: bool = False) -> SegmentRun:
+    """Run ``process(x0, x1)`` breadth first on segments of any rows (ends traced).
+
+    Level ``d`` tests every depth-``d`` segment together; the centres of the
+    failed ones are traced in one call. Segments with ``x1 - x0 <= 1`` are
+    dropped untested. With ``keep_failed`` the failed tests ``(row offset,
+    x0, x1)`` are kept in ``out.fail_parts``.
+    """
+    W = state.width
+    inner = x1 - x0 > 1
+    y, x0, x1 = y[inner], x0[inner], x1[inner]
+    levels = len(out.ok_hist)
+    depth = 0
+    while y.size:
+        if depth >= levels:  # pragma: no cover - excluded by depth_levels()
+            raise RuntimeError(f"internal error: segment tested at depth {depth} >= {levels}")
+        off = y * W
+        good = state.test(off + x0, off + x1, eps)
+        n_good = int(np.count_nonzero(good))
+        out.ok_hist[depth] += n_good
+        out.fail_hist[depth] += int(good.size - n_good)
+        if n_good:
+            out.ok_parts.append((off[good], x0[good], x1[good]))
+        if n_good == good.size:
+            break
+        bad = ~good
+        y, x0, x1 = y[bad], x0[bad], x1[bad]
+        if keep_failed:
+            out.fail_parts.append((y, x0, x1))
+        mid = (x0 + x1) // 2
+        state.request(y, mid)
+        left = mid - x0 > 1
+        right = x1 - mid > 1
+        y = np.concatenate([y[left], y[right]])
+        x0, x1 = np.concatenate([x0[left], mid[right]]), np.concatenate([mid[left], x1[right]])
+        depth += 1
+    return out
+
+
 def run_refine(trace: Trace, params: Params) -> Result:
     """Run the ``refine`` algorithm on a whole frame.
+
+    With ``coherence = 1`` the rows are run one after another
+    (:func:`golden.coherent.run_coherent`); otherwise all rows at once.
 
     Parameters
     ----------
@@ -93,59 +171,37 @@ def run_refine(trace: Trace, params: Params) -> Result:
     Result
         With ``depth_histogram`` and ``failed_depth_histogram`` set.
     """
+    if params.coherence:
+        from .coherent import run_coherent
+
+        return run_coherent(trace, params)
     W, H, s, eps = params.width, params.height, params.step, params.eps
-    state = TraceState(trace, W, H)
-    colours = state.colours
-    grid = grid_positions(W, s)
-    state.request(np.repeat(np.arange(H, dtype=np.int64), grid.size), np.tile(grid, H))
-
-    levels = depth_levels(s)
-    ok_hist = [0] * levels
-    fail_hist = [0] * levels
-    ok_parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-    # The segments of the current depth: row y, end pixels x0 < x1, all
-    # with an interior (x1 - x0 > 1); shorter ones are never tested.
-    inner = grid[1:] - grid[:-1] > 1
-    y = np.repeat(np.arange(H, dtype=np.int64), int(inner.sum()))
-    x0 = np.tile(grid[:-1][inner], H)
-    x1 = np.tile(grid[1:][inner], H)
-    depth = 0
-    while y.size:
-        if depth >= levels:  # pragma: no cover - excluded by depth_levels()
-            raise RuntimeError(f"internal error: segment tested at depth {depth} >= {levels}")
-        off = y * W
-        good = _ok(colours[off + x0], colours[off + x1], eps)
-        n_good = int(np.count_nonzero(good))
-        ok_hist[depth] = n_good
-        fail_hist[depth] = int(good.size - n_good)
-        if n_good:
-            ok_parts.append((off[good], x0[good], x1[good]))
-        if n_good == good.size:
-            break
-        bad = ~good
-        y, x0, x1 = y[bad], x0[bad], x1[bad]
-        mid = (x0 + x1) // 2
-        state.request(y, mid)
-        left = mid - x0 > 1
-        right = x1 - mid > 1
-        y = np.concatenate([y[left], y[right]])
-        x0, x1 = np.concatenate([x0[left], mid[right]]), np.concatenate([mid[left], x1[right]])
-        depth += 1
-
-    if ok_parts:
-        ok_off, ok_x0, ok_x1 = (np.concatenate(p) for p in zip(*ok_parts))
+    state = TraceState(trace, W, H, params.id_bits)
+    if params.stagger:
+        grids = [row_grid(W, s, y, 1) for y in range(H)]
+        sizes = np.array([g.size for g in grids], dtype=np.int64)
+        gy = np.repeat(np.arange(H, dtype=np.int64), sizes)
+        gx = np.concatenate(grids)
+        same_row = gy[1:] == gy[:-1]
+        y, x0, x1 = gy[:-1][same_row], gx[:-1][same_row], gx[1:][same_row]
     else:
-        ok_off = ok_x0 = ok_x1 = np.zeros(0, dtype=np.int64)
+        grid = grid_positions(W, s)
+        gy, gx = np.repeat(np.arange(H, dtype=np.int64), grid.size), np.tile(grid, H)
+        y = np.repeat(np.arange(H, dtype=np.int64), grid.size - 1)
+        x0, x1 = np.tile(grid[:-1], H), np.tile(grid[1:], H)
+    state.request(gy, gx)
+    run = refine_segments(state, y, x0, x1, eps, SegmentRun(depth_levels(s)))
+    ok_off, ok_x0, ok_x1 = run.ok_arrays()
     return assemble_result(
         params,
         state,
         ok_off,
         ok_x0,
         ok_x1,
-        ok_segments=sum(ok_hist),
-        failed_tests=sum(fail_hist),
-        depth_histogram=tuple(ok_hist),
-        failed_depth_histogram=tuple(fail_hist),
+        ok_segments=sum(run.ok_hist),
+        failed_tests=sum(run.fail_hist),
+        depth_histogram=tuple(run.ok_hist),
+        failed_depth_histogram=tuple(run.fail_hist),
     )
 
 

@@ -15,6 +15,12 @@ The model never traces by itself: it asks a *trace callback* for colours.
 :class:`FrameSource` implements the callback from a frame traced in advance
 and enforces the at-most-once rule; :func:`call_trace` is how the model calls
 any callback (it validates the answer).
+
+With ``Params.id_bits > 0`` (the geometry-aware test, ``docs/METHODS.md``
+section 4) the model asks for colours and per-pixel ID words together, with
+``trace.trace_ids(xs, ys) -> (colours, ids)``: the callback object must have
+that method (a :class:`FrameSource` made with ``ids``, a ``tracer.Tracer``);
+``ids`` are integers in ``0..2**16 - 1``. It counts as one request per pixel.
 """
 
 from __future__ import annotations
@@ -25,7 +31,11 @@ import numpy as np
 
 from .colour import MAX_COLOUR
 
-__all__ = ["Trace", "FrameSource", "DuplicateTraceError", "call_trace"]
+__all__ = ["Trace", "FrameSource", "DuplicateTraceError", "call_trace", "call_trace_ids",
+           "MAX_ID"]
+
+#: Largest per-pixel ID word (16 bits, ``contract.limits.ID_WORD_BITS``).
+MAX_ID: int = 0xFFFF
 
 
 def _is_int(arr: np.ndarray) -> bool:
@@ -102,6 +112,35 @@ def call_trace(trace: Trace, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     return col.astype(np.uint32, copy=False)
 
 
+def call_trace_ids(trace: Trace, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Call ``trace.trace_ids`` and validate its answer (colours and ID words).
+
+    Raises
+    ------
+    TypeError
+        If ``trace`` has no ``trace_ids`` method or returns no pair of integer arrays.
+    ValueError
+        If a shape is wrong or a colour or ID is out of range.
+    """
+    method = getattr(trace, "trace_ids", None)
+    if not callable(method):
+        raise TypeError("id_bits > 0 needs a trace callback with a method trace_ids(xs, ys) -> "
+                        f"(colours, ids), got {type(trace).__name__}")
+    answer = method(xs, ys)
+    if not isinstance(answer, tuple) or len(answer) != 2:
+        raise TypeError("trace_ids must return a pair (colours, ids)")
+    col = call_trace(lambda _x, _y: answer[0], xs, ys)
+    ids = np.asarray(answer[1])
+    if ids.shape != xs.shape or not _is_int(ids):
+        raise ValueError(f"trace_ids returned ids of shape {ids.shape} dtype {ids.dtype}, "
+                         f"expected integers of shape {xs.shape}")
+    if ids.size:
+        lo, hi = _range(ids)
+        if lo < 0 or hi > MAX_ID:
+            raise ValueError(f"trace_ids returned ids outside 0..{MAX_ID} (range {lo}..{hi})")
+    return col, ids.astype(np.uint16, copy=False)
+
+
 class FrameSource:
     """A trace callback answering from a frame traced in advance.
 
@@ -109,6 +148,8 @@ class FrameSource:
     ----------
     frame : array_like of int, shape (H, W)
         Packed ``0xRRGGBB`` colours of every pixel. Copied.
+    ids : array_like of int, shape (H, W), optional
+        Per-pixel ID words (``0..0xFFFF``) answered by :meth:`trace_ids`.
 
     Attributes
     ----------
@@ -133,7 +174,7 @@ class FrameSource:
     the source unchanged: the model must trace each pixel at most once.
     """
 
-    def __init__(self, frame: object) -> None:
+    def __init__(self, frame: object, ids: object = None) -> None:
         arr = np.asarray(frame)
         if arr.ndim != 2 or arr.size == 0:
             raise ValueError(f"frame must be a non-empty 2-D (H, W) array, got shape {arr.shape}")
@@ -153,6 +194,42 @@ class FrameSource:
         self._requested = np.zeros(self._flat.size, dtype=bool)
         self.calls = 0
         self.pixels = 0
+        self._ids = None
+        if ids is not None:
+            ida = np.asarray(ids)
+            if ida.shape != arr.shape or not _is_int(ida):
+                raise ValueError(f"ids must be integers of the frame's shape {arr.shape}, "
+                                 f"got shape {ida.shape} dtype {ida.dtype}")
+            if int(ida.min()) < 0 or int(ida.max()) > MAX_ID:
+                raise ValueError(f"ids must be in 0..{MAX_ID}, got range "
+                                 f"{int(ida.min())}..{int(ida.max())}")
+            self._ids = np.ascontiguousarray(ida, dtype=np.uint16).ravel().copy()
+            self._ids.setflags(write=False)
+
+    @property
+    def flat_colours(self) -> np.ndarray:
+        """All colours, flat (``y * W + x``), read-only; the model's fast walks read them."""
+        return self._flat
+
+    @property
+    def flat_ids(self) -> np.ndarray | None:
+        """All ID words, flat and read-only, or ``None`` when made without ``ids``."""
+        return self._ids
+
+    def trace_ids(self, xs: object, ys: object) -> tuple[np.ndarray, np.ndarray]:
+        """Colours and ID words of pixels ``(xs[k], ys[k])`` (one request per pixel).
+
+        Raises
+        ------
+        TypeError
+            If the source was made without ``ids``.
+        """
+        if self._ids is None:
+            raise TypeError("this FrameSource was made without ids: give FrameSource(frame, ids) "
+                            "for a run with id_bits > 0")
+        colours = self(xs, ys)
+        flat = (np.asarray(ys, dtype=np.int64) * self.width + np.asarray(xs, dtype=np.int64))
+        return colours, self._ids[flat.ravel()].reshape(np.shape(xs))
 
     @property
     def frame(self) -> np.ndarray:

@@ -107,7 +107,8 @@ def walk_row(state: TraceState, y: int, step: int, eps: int) -> tuple[list[int],
         if need:
             trace(need)
         if xt - x > 1:  # a segment without interior is never tested
-            if _ok_int(known[x], known[xt], eps):
+            if _ok_int(known[x], known[xt], eps) and (
+                    not state.id_bits or not (int(state.ids[y * W + x] ^ state.ids[y * W + xt]) & state.id_mask)):
                 ok_x0.append(x)
                 ok_x1.append(xt)
                 x = xt
@@ -122,6 +123,12 @@ def walk_row(state: TraceState, y: int, step: int, eps: int) -> tuple[list[int],
 def run_variable(trace: Trace, params: Params) -> Result:
     """Run the ``variable`` algorithm on a whole frame, row after row.
 
+    With an :attr:`~golden.trace_state.TraceState.oracle` (a frame known in
+    advance) the steps are chained with
+    :class:`golden.table_walk.RowCounter` and all rows are then walked
+    at once with :func:`golden.table_walk.table_walk`; otherwise row after
+    row with :func:`walk_row`. Both give the same result (tested).
+
     Parameters
     ----------
     trace : Trace
@@ -135,7 +142,9 @@ def run_variable(trace: Trace, params: Params) -> Result:
         With ``steps_per_row`` set.
     """
     W, H = params.width, params.height
-    state = TraceState(trace, W, H)
+    state = TraceState(trace, W, H, params.id_bits)
+    if state.oracle is not None:
+        return _run_variable_oracle(state, params)
     step = params.step
     steps: list[int] = []
     ok_y: list[int] = []
@@ -159,4 +168,23 @@ def run_variable(trace: Trace, params: Params) -> Result:
         ok_segments=len(ok_x0),
         failed_tests=failed,
         steps_per_row=tuple(steps),
+    )
+
+
+def _run_variable_oracle(state: TraceState, params: Params) -> Result:
+    """``variable`` from a frame known in advance (see :func:`run_variable`)."""
+    from .table_walk import RowCounter, table_walk
+
+    H = params.height
+    steps = np.empty(H, dtype=np.int64)
+    step = params.step
+    counter = RowCounter(state, params.eps)
+    for y in range(H):
+        steps[y] = step
+        step = next_step(step, counter.count(y, step), params)
+    walk = table_walk(state, np.arange(H, dtype=np.int64), steps, params.eps)
+    return assemble_result(
+        params, state, walk.ok_row_offset, walk.ok_x0, walk.ok_x1,
+        ok_segments=int(walk.ok_per_row.sum()), failed_tests=int(walk.failed_per_row.sum()),
+        steps_per_row=tuple(int(v) for v in steps),
     )

@@ -366,7 +366,7 @@ def test_interpolate_checks_its_arguments():
         interpolate(frame, {"width": 4})
     with pytest.raises(TypeError, match="golden.Params"):
         run(FrameSource(frame), None)
-    with pytest.raises(ValueError, match=r"width must be in 1\.\.8192"):
+    with pytest.raises(ValueError, match=r"width must be an integer in 1\.\.8192"):
         refine_row(np.zeros(0, dtype=np.uint32), 4, 4, "linear")
     with pytest.raises(ValueError, match="1-D"):
         refine_row(frame, 4, 4, "linear")

@@ -1,0 +1,173 @@
+"""The 2D adaptive step ``refine2d`` (beyond the paper, ``docs/METHODS.md`` section 2).
+
+Cells of ``s_x x s_y`` pixels (``s_x = step``, ``s_y = Params.cell_height``)
+on the grid ``grid_positions(W, s_x) x grid_positions(H, s_y)``. A cell is
+tested on its four corners; a cell that fails is cut through its centre and
+its edge midpoints (quadtree-like; only along an axis longer than 1), the new
+pixels are traced and the four (or two) children are processed. The cells of
+one depth are processed together for the whole frame, so a frame costs at
+most ``1 + max(levels(s_x), levels(s_y))`` trace calls.
+
+Every pixel that is not traced takes the fill of the deepest OK cell that
+contains it (cells are closed): on a cell's edge the 1D fill of the edge's two
+end pixels (SPEC section 3), inside the cell the 2D fill of its four corners
+(bilinear for ``linear``, the floor of the mean for ``average``). Two cells of
+the same depth sharing an edge share its end pixels, so they give it the same
+fill.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .assemble import assemble_result
+from .colour import _channels, _join
+from .params import Params
+from .refine import depth_levels, grid_positions
+from .result import Result
+from .trace_source import Trace
+from .trace_state import TraceState
+
+__all__ = ["run_refine2d", "cell_fill"]
+
+
+def _pairs(grid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Neighbouring pairs of a grid; ``[(0, 0)]`` for a one-pixel side."""
+    if grid.size == 1:
+        return grid, grid
+    return grid[:-1], grid[1:]
+
+
+def _test_cells(state: TraceState, x0, x1, y0, y1, eps) -> np.ndarray:
+    """Corner test: the six pairs of the four corners all pass."""
+    W = state.width
+    corners = (y0 * W + x0, y0 * W + x1, y1 * W + x0, y1 * W + x1)
+    good = np.ones(x0.size, dtype=bool)
+    for i in range(4):
+        for j in range(i + 1, 4):
+            good &= state.test(corners[i], corners[j], eps)
+    return good
+
+
+def _split(x0: np.ndarray, x1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centre of each range, whether it is cut (longer than 1)."""
+    cut = x1 - x0 > 1
+    return (x0 + x1) // 2, cut, ~cut
+
+
+def _children(x0, x1, y0, y1):
+    """The cut points of failed cells and their children (two or four each)."""
+    xm, xcut, _ = _split(x0, x1)
+    ym, ycut, _ = _split(y0, y1)
+    lo_x = [x0, np.where(xcut, xm, x0)]
+    hi_x = [np.where(xcut, xm, x1), x1]
+    lo_y = [y0, np.where(ycut, ym, y0)]
+    hi_y = [np.where(ycut, ym, y1), y1]
+    cx0, cx1, cy0, cy1 = [], [], [], []
+    for a in range(2):
+        for b in range(2):
+            keep = (xcut | (a == 0)) & (ycut | (b == 0))
+            cx0.append(lo_x[a][keep]); cx1.append(hi_x[a][keep])
+            cy0.append(lo_y[b][keep]); cy1.append(hi_y[b][keep])
+    new_x = [xm[xcut], xm[xcut], x0[ycut], x1[ycut], xm[xcut & ycut]]
+    new_y = [y0[xcut], y1[xcut], ym[ycut], ym[ycut], ym[xcut & ycut]]
+    return ([np.concatenate(v) for v in (cx0, cx1, cy0, cy1)],
+            np.concatenate(new_x), np.concatenate(new_y))
+
+
+def run_refine2d(trace: Trace, params: Params) -> Result:
+    """Run the 2D adaptive step on a whole frame.
+
+    Returns
+    -------
+    Result
+        ``ok_segments`` / ``failed_tests`` count OK / failed cells; the depth
+        histograms count them by depth.
+    """
+    W, H, eps = params.width, params.height, params.eps
+    sx, sy = params.step, params.cell_height
+    state = TraceState(trace, W, H, params.id_bits)
+    gx, gy = grid_positions(W, sx), grid_positions(H, sy)
+    state.request(np.repeat(gy, gx.size), np.tile(gx, gy.size))
+    ax0, ax1 = _pairs(gx)
+    ay0, ay1 = _pairs(gy)
+    x0, x1 = np.tile(ax0, ay0.size), np.tile(ax1, ay0.size)
+    y0, y1 = np.repeat(ay0, ax0.size), np.repeat(ay1, ax0.size)
+    levels = max(depth_levels(sx), depth_levels(sy))
+    ok_hist, fail_hist, ok_cells = [0] * levels, [0] * levels, []
+    depth = 0
+    while True:
+        live = (x1 - x0 > 1) | (y1 - y0 > 1)
+        x0, x1, y0, y1 = x0[live], x1[live], y0[live], y1[live]
+        if not x0.size:
+            break
+        good = _test_cells(state, x0, x1, y0, y1, eps)
+        ok_hist[depth] = int(np.count_nonzero(good))
+        fail_hist[depth] = int(good.size - ok_hist[depth])
+        ok_cells.append((x0[good], x1[good], y0[good], y1[good]))
+        bad = ~good
+        (x0, x1, y0, y1), nx, ny = _children(x0[bad], x1[bad], y0[bad], y1[bad])
+        flat = np.unique(ny * W + nx)
+        flat = flat[~state.traced[flat]]
+        state.request(flat // W, flat % W)
+        depth += 1
+    state.flush()
+    frame = np.zeros(W * H, dtype=np.uint32)
+    for cells in ok_cells:              # deeper cells overwrite shallower ones
+        index, values = cell_fill(state.colours, W, *cells, params.fill)
+        frame[index] = values
+    return assemble_result(
+        params, state, None, None, None,
+        ok_segments=sum(ok_hist), failed_tests=sum(fail_hist),
+        depth_histogram=tuple(ok_hist), failed_depth_histogram=tuple(fail_hist),
+        filled=frame,
+    )
+
+
+def _fill1d(a, b, n, i, fill):
+    """SPEC section 3 fill, per channel arrays (int32), ``n >= 1``."""
+    if fill == "average":
+        return (a + b) >> 1
+    return (a * (n - i) + b * i + n // 2) // n
+
+
+def cell_fill(colours: np.ndarray, width: int, x0, x1, y0, y1, fill: str):
+    """Flat indices and fill colours of every pixel of OK cells (corners included).
+
+    Corners get their own colour back; the caller keeps traced pixels anyway.
+
+    Returns
+    -------
+    index : numpy.ndarray of int64
+    values : numpy.ndarray of uint32
+    """
+    nx_all, ny_all = x1 - x0, y1 - y0
+    parts_i, parts_v = [], []
+    shapes = np.unique(np.stack([nx_all, ny_all], axis=1), axis=0) if x0.size else []
+    for nx, ny in shapes:
+        sel = (nx_all == nx) & (ny_all == ny)
+        cx0, cy0 = x0[sel], y0[sel]
+        j, i = np.mgrid[0:ny + 1, 0:nx + 1]
+        i, j = i.ravel()[:, None], j.ravel()[:, None]
+        corner = [(cy0 + dy) * width + cx0 + dx for dy in (0, ny) for dx in (0, nx)]
+        chans = [_channels(colours[c]) for c in corner]    # a, b, c, d
+        out = []
+        for k in range(3):
+            a, b, c, d = (ch[k][None, :].astype(np.int64) for ch in chans)
+            n1x, n1y = max(int(nx), 1), max(int(ny), 1)
+            if fill == "average":
+                inner = (a + b + c + d) >> 2
+            else:
+                inner = (a * (nx - i) * (ny - j) + b * i * (ny - j) + c * (nx - i) * j
+                         + d * i * j + (nx * ny) // 2) // max(int(nx * ny), 1)
+            top, bottom = _fill1d(a, b, n1x, i, fill), _fill1d(c, d, n1x, i, fill)
+            left, right = _fill1d(a, c, n1y, j, fill), _fill1d(b, d, n1y, j, fill)
+            v = np.where(j == 0, top, np.where(j == ny, bottom, inner))
+            v = np.where((i == 0) & (j > 0) & (j < ny), left, v)
+            v = np.where((i == nx) & (j > 0) & (j < ny), right, v)
+            out.append(v)
+        parts_i.append(((cy0[None, :] + j) * width + cx0[None, :] + i).ravel())
+        parts_v.append(_join(*(o.ravel() for o in out)))
+    if not parts_i:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.uint32)
+    return np.concatenate(parts_i), np.concatenate(parts_v)
