@@ -103,6 +103,7 @@ class Tracer:
             "reflection_depth", reflection_depth, 0, MAX_REFLECTION_DEPTH
         )
         self.counters = RayCounters()
+        self._ids_out = None  # collects ID words during trace_ids
         self.frame = frame = EmbreeFrame.for_scene(scene)
 
         # Geometry in frame coordinates (float64 for shading, float32 for Embree).
@@ -207,6 +208,48 @@ class Tracer:
             self.counters.nan_pixels += int(np.count_nonzero(bad))
         return out.reshape(shape)
 
+    def __call__(self, xs, ys):
+        """The same as :meth:`trace`: a tracer is a trace callback of ``golden.run``."""
+        return self.trace(xs, ys)
+
+    def trace_ids(self, xs, ys):
+        """Colours and ID words of the pixels ``(xs[i], ys[i])``, with no extra ray.
+
+        The ID word comes from the camera ray's hit (``docs/METHODS.md``
+        section 4): bits 0-7 hold ``(material id + 1) mod 256`` (0: the ray hit
+        nothing), bits 8-10 the quantised geometric normal of the hit facing
+        the camera, ``1 + 2 * axis + (component < 0)`` for its largest
+        component (``axis`` 0, 1, 2 for x, y, z; 0 on a miss), bits 11-15 zero.
+
+        Returns
+        -------
+        colours : numpy.ndarray of uint32
+            As :meth:`trace`.
+        ids : numpy.ndarray of uint16
+            ID words, shape of ``xs``.
+        """
+        self._ids_out = []
+        try:
+            colours = self.trace(xs, ys)
+            ids = np.concatenate(self._ids_out) if self._ids_out else np.zeros(0, np.uint16)
+        finally:
+            self._ids_out = None
+        return colours, ids.reshape(np.shape(colours))
+
+    def render_ids(self):
+        """The full frame and its ID words, ``(height, width)`` each."""
+        ys, xs = np.indices((self.height, self.width))
+        return self.trace_ids(xs, ys)
+
+    def _primary_ids(self, n, pix, face, ng):
+        """ID words of a batch from its camera rays' hits (see :meth:`trace_ids`)."""
+        ids = np.zeros(n, dtype=np.uint16)
+        mat = self._mid[face]
+        axis = np.argmax(np.abs(ng), axis=1)
+        neg = ng[np.arange(ng.shape[0]), axis] < 0.0
+        ids[pix] = (((mat + 1) & 0xFF) | ((1 + 2 * axis + neg) << 8)).astype(np.uint16)
+        self._ids_out.append(ids)
+
     def render(self):
         """The full frame.
 
@@ -309,10 +352,14 @@ class Tracer:
                 rad[pix[miss]] += w[miss] * background
             hit = ~miss
             if not np.any(hit):
+                if bounce == 0 and getattr(self, "_ids_out", None) is not None:
+                    self._ids_out.append(np.zeros(n, dtype=np.uint16))
                 break
             pix, o, d, w = pix[hit], o[hit], d[hit], w[hit]
             face, t_embree, u, v = face[hit], t_embree[hit], u[hit], v[hit]
             q, t, ng, ns, mat = self._hit_geometry(o, d, face, t_embree, u, v)
+            if bounce == 0 and getattr(self, "_ids_out", None) is not None:
+                self._primary_ids(n, pix, face, ng)
             local, kd = self._local_shading(q, d, ng, ns, mat, face, t)
             rad[pix] += w * local
             if bounce >= self.reflection_depth or not self._reflections_needed:
