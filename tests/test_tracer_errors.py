@@ -146,11 +146,17 @@ def test_too_many_lights():
 
 
 def test_coordinate_span_too_large_for_float32():
-    v = np.vstack([TRI, TRI + 1.0, [[1e45, 1e45, 0.0]]])
+    v = np.vstack([TRI, TRI + 1.0, [[1e35, 1e35, 0.0]]])
     scene = _scene(vertices=v, faces=[[0, 1, 2], [3, 4, 5], [0, 1, 6]],
                    material_ids=[0, 0, 0])
     with pytest.raises(SceneError, match="float32"):
         Tracer(scene, 8, 8)
+
+
+def test_vertex_beyond_float32_range_is_refused_by_the_scene():
+    v = np.vstack([TRI, [[1e45, 1e45, 0.0]]])
+    with pytest.raises(SceneError, match="out of float32 range.*vertex 3"):
+        _scene(vertices=v, faces=[[0, 1, 2], [0, 1, 3]], material_ids=[0, 0])
 
 
 # --------------------------------------------------------- parameter checks

@@ -11,7 +11,10 @@ from .material import Material
 from .textures import transform_texture
 from .validation import as_colour, as_finite_float, as_vector3
 
-__all__ = ["Scene", "MAX_LIGHTS", "DEGENERATE_SINE"]
+__all__ = ["Scene", "MAX_LIGHTS", "DEGENERATE_SINE", "FLOAT32_MAX"]
+
+#: Largest float32 magnitude; a vertex coordinate beyond it cannot reach Embree.
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 #: Most point lights a scene may hold (SaarCOR's figure, SPEC section 5).
 MAX_LIGHTS = 256
@@ -106,6 +109,14 @@ class Scene:
         bad = ~np.all(np.isfinite(verts), axis=1)
         if np.any(bad):
             raise SceneError(_describe_bad_rows("vertices", "vertex", bad, verts))
+        huge = np.any(np.abs(verts) > FLOAT32_MAX, axis=1)
+        if np.any(huge):
+            idx = np.flatnonzero(huge)
+            raise SceneError(
+                f"{idx.size} of {len(verts)} vertices are out of float32 range (a coordinate "
+                f"beyond +-{FLOAT32_MAX:.4g}; first: vertex {int(idx[0])} = "
+                f"{verts[idx[0]].tolist()})"
+            )
         if faces.min() < 0 or faces.max() >= len(verts):
             raise SceneError(
                 f"face vertex indices must be in 0..{len(verts) - 1}, "

@@ -9,9 +9,32 @@ from ..camera import Camera
 from ..errors import SceneError
 from ..light import PointLight
 from ..material import Material
-from ..scene import Scene
+from ..scene import FLOAT32_MAX, Scene
 
 __all__ = ["load_mesh_arrays", "load_mesh_scene", "default_camera"]
+
+
+#: Text mesh formats: a file of one of these holding binary bytes is not a mesh.
+_TEXT_FORMATS = (".obj", ".off", ".stl", ".ply")
+
+
+def _looks_binary(path):
+    """Whether a text-format mesh file's first 4 KiB look like binary data.
+
+    NUL bytes, or more than 10% of bytes that are neither printable ASCII,
+    whitespace nor part of a UTF-8/Latin-1 text, mark binary data. Binary
+    STL and PLY files with no triangles also count (they are empty then).
+    """
+    if os.path.splitext(path)[1].lower() not in _TEXT_FORMATS:
+        return False
+    with open(path, "rb") as fh:
+        head = fh.read(4096)
+    if not head:
+        return False
+    if b"\0" in head and os.path.splitext(path)[1].lower() in (".obj", ".off"):
+        return True
+    control = sum(1 for b in head if b < 32 and b not in (9, 10, 13))
+    return control > len(head) // 10
 
 
 def load_mesh_arrays(path):
@@ -60,6 +83,11 @@ def load_mesh_arrays(path):
     vertices = np.asarray(loaded.vertices, dtype=np.float64)
     faces = np.asarray(loaded.faces)
     if faces.size == 0:
+        if _looks_binary(path):
+            raise SceneError(
+                f"mesh file {path} does not parse: it holds binary data that is not a mesh "
+                f"(no triangles found; is it really a {os.path.splitext(path)[1] or 'mesh'} file?)"
+            )
         raise SceneError(
             f"mesh file {path} is empty: no triangles (the file is empty or not a mesh "
             f"trimesh can parse)"
@@ -70,6 +98,14 @@ def load_mesh_arrays(path):
         raise SceneError(
             f"mesh file {path} has {idx.size} NaN or infinite vertices of {len(vertices)} "
             f"(first: vertex {int(idx[0])} = {vertices[idx[0]].tolist()})"
+        )
+    huge = np.any(np.abs(vertices) > FLOAT32_MAX, axis=1)
+    if np.any(huge):
+        idx = np.flatnonzero(huge)
+        raise SceneError(
+            f"mesh file {path} has {idx.size} vertices of {len(vertices)} out of float32 range "
+            f"(a coordinate beyond +-{FLOAT32_MAX:.4g}; first: vertex {int(idx[0])} = "
+            f"{vertices[idx[0]].tolist()})"
         )
     return vertices, faces.astype(np.int64)
 
