@@ -360,7 +360,7 @@ class Tracer:
             q, t, ng, ns, mat = self._hit_geometry(o, d, face, t_embree, u, v)
             if bounce == 0 and getattr(self, "_ids_out", None) is not None:
                 self._primary_ids(n, pix, face, ng)
-            local, kd = self._local_shading(q, d, ng, ns, mat, face, t)
+            local, kd = self._local_shading(q, d, ng, ns, mat, face, t, u, v)
             rad[pix] += w * local
             if bounce >= self.reflection_depth or not self._reflections_needed:
                 break
@@ -418,14 +418,18 @@ class Tracer:
             ns[idx] = interp
         return q, t, ng, ns, mat
 
-    def _diffuse_colours(self, q, mat):
+    def _diffuse_colours(self, q, mat, face, u, v):
         kd = self._kd[mat]
         for m in self._textured:
             sel = mat == m
             if not np.any(sel):
                 continue
+            texture = self.scene.materials[m].texture
+            if hasattr(texture, "at_hits"):  # a mesh file's own colours (tracer.mesh_visuals)
+                kd[sel] = texture.at_hits(face[sel], u[sel], v[sel])
+                continue
             pts = self.frame.from_frame(q[sel])
-            col = np.asarray(self.scene.materials[m].texture(pts), dtype=np.float64)
+            col = np.asarray(texture(pts), dtype=np.float64)
             if col.shape != (pts.shape[0], 3):
                 raise ValueError(
                     f"texture of material {m} returned shape {col.shape}, "
@@ -434,9 +438,9 @@ class Tracer:
             kd[sel] = col
         return kd
 
-    def _local_shading(self, q, d, ng, ns, mat, face, t):
+    def _local_shading(self, q, d, ng, ns, mat, face, t, u, v):
         """Emission, ambient and direct light (with shadow rays) at the hits."""
-        kd = self._diffuse_colours(q, mat)
+        kd = self._diffuse_colours(q, mat, face, u, v)
         local = self._emit[mat] + self.scene.ambient * kd
         if not self._shadows_needed:
             return local, kd

@@ -11,16 +11,22 @@
 * ``gradient`` -- one smoothly shaded wall, the best case
   (:mod:`tracer.scenes.gradient`).
 
-``load_mesh_scene(path)`` frames any mesh file trimesh reads.
+``build`` also makes the real meshes of :data:`MESH_SCENE_NAMES` (``duck``,
+``soccerball``, ``bunny``, shipped in ``pybullet_data``;
+:mod:`tracer.scenes.real_meshes`). ``load_mesh_scene(path)`` frames any mesh
+file trimesh reads, with its own colours and textures.
 """
+
+from functools import partial
 
 from .cornell import build_cornell
 from .gradient import build_gradient
 from .mesh_file import load_mesh_scene
+from .real_meshes import MESH_SCENES, build_mesh_scene
 from .spheres import build_spheres
 from .thin import build_thin
 
-__all__ = ["SCENE_NAMES", "build", "load_mesh_scene"]
+__all__ = ["SCENE_NAMES", "MESH_SCENE_NAMES", "ALL_SCENE_NAMES", "build", "load_mesh_scene"]
 
 _BUILDERS = {
     "cornell": build_cornell,
@@ -29,8 +35,13 @@ _BUILDERS = {
     "gradient": build_gradient,
 }
 
-#: Names accepted by :func:`build`.
+#: The built-in (procedural) scenes.
 SCENE_NAMES = tuple(_BUILDERS)
+#: The real meshes shipped in ``pybullet_data``.
+MESH_SCENE_NAMES = tuple(MESH_SCENES)
+#: Every name :func:`build` accepts.
+ALL_SCENE_NAMES = SCENE_NAMES + MESH_SCENE_NAMES
+_BUILDERS.update({name: partial(build_mesh_scene, name) for name in MESH_SCENE_NAMES})
 
 
 def build(name, **options):
@@ -39,7 +50,7 @@ def build(name, **options):
     Parameters
     ----------
     name : str
-        One of :data:`SCENE_NAMES`.
+        One of :data:`ALL_SCENE_NAMES`.
     **options
         Keyword options of the scene's builder (e.g. ``light_grid`` for
         ``cornell``, ``checker_size`` for ``spheres``).
@@ -58,5 +69,5 @@ def build(name, **options):
     try:
         builder = _BUILDERS[name]
     except (KeyError, TypeError):
-        raise ValueError(f"scene name must be one of {SCENE_NAMES}, got {name!r}") from None
+        raise ValueError(f"scene name must be one of {ALL_SCENE_NAMES}, got {name!r}") from None
     return builder(**options)

@@ -9,9 +9,10 @@ from ..camera import Camera
 from ..errors import SceneError
 from ..light import PointLight
 from ..material import Material
+from ..mesh_visuals import surface_from_visual
 from ..scene import FLOAT32_MAX, Scene
 
-__all__ = ["load_mesh_arrays", "load_mesh_scene", "default_camera"]
+__all__ = ["load_mesh", "load_mesh_arrays", "load_mesh_scene", "default_camera"]
 
 
 #: Text mesh formats: a file of one of these holding binary bytes is not a mesh.
@@ -40,6 +41,9 @@ def _looks_binary(path):
 def load_mesh_arrays(path):
     """Read a mesh file's raw vertex and face arrays, validated.
 
+    (:func:`load_mesh_scene` also reads the file's colours; see
+    :func:`load_mesh`.)
+
     The file is loaded with ``process=False`` so trimesh neither merges nor
     drops anything (by default it silently removes NaN vertices, and a single
     NaN vertex handed to Embree makes every ray miss); the raw arrays are
@@ -63,6 +67,12 @@ def load_mesh_arrays(path):
         If the file is missing, does not parse, holds no triangles, or has NaN
         or infinite vertices; the message names the file and the problem.
     """
+    vertices, faces, _ = load_mesh(path)
+    return vertices, faces
+
+
+def load_mesh(path):
+    """:func:`load_mesh_arrays` plus the :class:`trimesh.Trimesh` read (for its visuals)."""
     import trimesh
 
     path = os.fspath(path)
@@ -107,7 +117,7 @@ def load_mesh_arrays(path):
             f"(a coordinate beyond +-{FLOAT32_MAX:.4g}; first: vertex {int(idx[0])} = "
             f"{vertices[idx[0]].tolist()})"
         )
-    return vertices, faces.astype(np.int64)
+    return vertices, faces.astype(np.int64), loaded
 
 
 def default_camera(lo, hi, fov_deg=40.0):
@@ -135,10 +145,13 @@ def default_camera(lo, hi, fov_deg=40.0):
                   fov_deg=fov_deg)
 
 
-def load_mesh_scene(path):
+def load_mesh_scene(path, name=None):
     """A scene made of the mesh in ``path``, framed by a default camera and light.
 
-    The mesh gets one grey material (diffuse 0.75, a faint highlight); the
+    The mesh is rendered with its own colours when the file has them
+    (trimesh's visuals: face or vertex colours, an MTL diffuse colour, a UV
+    texture; :mod:`tracer.mesh_visuals`), else with one grey material
+    (diffuse 0.75); both with a faint highlight. The
     camera looks at the centre of the mesh's bounding box from +z, a little
     above and to the right, far enough that the bounding sphere fills the
     view (40 degrees vertical); one white point light without falloff sits
@@ -148,6 +161,8 @@ def load_mesh_scene(path):
     ----------
     path : str or os.PathLike
         A mesh file trimesh reads.
+    name : str or None
+        The scene's label (default: the file name).
 
     Returns
     -------
@@ -159,7 +174,7 @@ def load_mesh_scene(path):
         If the file is missing, does not parse, is empty, has NaN or infinite
         vertices, or only degenerate triangles (the message names the file).
     """
-    vertices, faces = load_mesh_arrays(path)
+    vertices, faces, mesh = load_mesh(path)
     if faces.min() < 0 or faces.max() >= len(vertices):
         raise SceneError(
             f"mesh file {os.fspath(path)}: face vertex indices must be in "
@@ -182,12 +197,13 @@ def load_mesh_scene(path):
             vertices=vertices,
             faces=faces,
             material_ids=np.zeros(len(faces), dtype=np.int64),
-            materials=(Material(diffuse=0.75, specular=0.15, exponent=40.0),),
+            materials=(Material(diffuse=0.75, specular=0.15, exponent=40.0,
+                                texture=surface_from_visual(mesh)),),
             lights=(light,),
             camera=camera,
             background=0.05,
             ambient=0.1,
-            name=os.path.basename(os.fspath(path)),
+            name=name or os.path.basename(os.fspath(path)),
         )
     except SceneError as exc:
         raise SceneError(f"mesh file {os.fspath(path)}: {exc}") from exc
