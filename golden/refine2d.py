@@ -107,8 +107,10 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
         ok_cells.append((x0[good], x1[good], y0[good], y1[good]))
         bad = ~good
         (x0, x1, y0, y1), nx, ny = _children(x0[bad], x1[bad], y0[bad], y1[bad])
-        flat = np.unique(ny * W + nx)
-        flat = flat[~state.traced[flat]]
+        mark = np.zeros(W * H, dtype=bool)
+        mark[ny * W + nx] = True
+        mark &= ~state.traced
+        flat = np.flatnonzero(mark)
         state.request(flat // W, flat % W)
         depth += 1
     state.flush()
@@ -131,43 +133,65 @@ def _fill1d(a, b, n, i, fill):
     return (a * (n - i) + b * i + n // 2) // n
 
 
-def cell_fill(colours: np.ndarray, width: int, x0, x1, y0, y1, fill: str):
-    """Flat indices and fill colours of every pixel of OK cells (corners included).
+def _edge(colours, width, p, q, offsets, n, fill):
+    """1D fill of the pixels ``p + offsets * step`` between corners ``p`` and ``q`` (flat)."""
+    ca, cb = _channels(colours[p]), _channels(colours[q])
+    i = np.arange(1, n, dtype=np.int32)[:, None]
+    index = p[None, :] + i * offsets
+    vals = [np.broadcast_to(_fill1d(x[None, :], y[None, :], n, i, fill), index.shape)
+            for x, y in zip(ca, cb)]
+    return index.ravel(), _join(*(v.ravel() for v in vals))
 
-    Corners get their own colour back; the caller keeps traced pixels anyway.
+
+def _inside(colours, width, corner, nx, ny, fill):
+    """2D fill of the pixels strictly inside cells of size ``nx x ny``."""
+    j, i = np.mgrid[1:ny, 1:nx]
+    i = i.ravel()[:, None].astype(np.int32)
+    j = j.ravel()[:, None].astype(np.int32)
+    chans = [_channels(colours[c]) for c in corner]          # A, B, C, D
+    out = []
+    for k in range(3):
+        a, b, c, d = (ch[k][None, :] for ch in chans)
+        if fill == "average":
+            out.append((a + b + c + d) >> 2)
+        else:
+            out.append((a * ((nx - i) * (ny - j)) + b * (i * (ny - j)) + c * ((nx - i) * j)
+                        + d * (i * j) + (nx * ny) // 2) // (nx * ny))
+    index = corner[0][None, :] + j * width + i
+    return index.ravel(), _join(*(np.broadcast_to(o, index.shape).ravel() for o in out))
+
+
+def cell_fill(colours: np.ndarray, width: int, x0, x1, y0, y1, fill: str):
+    """Flat indices and fill colours of the untraced-able pixels of OK cells.
+
+    Every pixel of each cell but its four corners: edges by the 1D fill of
+    their end pixels, the inside by the 2D fill of the four corners.
 
     Returns
     -------
     index : numpy.ndarray of int64
     values : numpy.ndarray of uint32
     """
-    nx_all, ny_all = x1 - x0, y1 - y0
     parts_i, parts_v = [], []
-    shapes = np.unique(np.stack([nx_all, ny_all], axis=1), axis=0) if x0.size else []
-    for nx, ny in shapes:
-        sel = (nx_all == nx) & (ny_all == ny)
-        cx0, cy0 = x0[sel], y0[sel]
-        j, i = np.mgrid[0:ny + 1, 0:nx + 1]
-        i, j = i.ravel()[:, None], j.ravel()[:, None]
-        corner = [(cy0 + dy) * width + cx0 + dx for dy in (0, ny) for dx in (0, nx)]
-        chans = [_channels(colours[c]) for c in corner]    # a, b, c, d
-        out = []
-        for k in range(3):
-            a, b, c, d = (ch[k][None, :].astype(np.int64) for ch in chans)
-            n1x, n1y = max(int(nx), 1), max(int(ny), 1)
-            if fill == "average":
-                inner = (a + b + c + d) >> 2
-            else:
-                inner = (a * (nx - i) * (ny - j) + b * i * (ny - j) + c * (nx - i) * j
-                         + d * i * j + (nx * ny) // 2) // max(int(nx * ny), 1)
-            top, bottom = _fill1d(a, b, n1x, i, fill), _fill1d(c, d, n1x, i, fill)
-            left, right = _fill1d(a, c, n1y, j, fill), _fill1d(b, d, n1y, j, fill)
-            v = np.where(j == 0, top, np.where(j == ny, bottom, inner))
-            v = np.where((i == 0) & (j > 0) & (j < ny), left, v)
-            v = np.where((i == nx) & (j > 0) & (j < ny), right, v)
-            out.append(v)
-        parts_i.append(((cy0[None, :] + j) * width + cx0[None, :] + i).ravel())
-        parts_v.append(_join(*(o.ravel() for o in out)))
+    nx_all, ny_all = x1 - x0, y1 - y0
+    key = nx_all * 65536 + ny_all
+    for k in np.unique(key).tolist():
+        nx, ny = k // 65536, k % 65536
+        sel = key == k
+        cx0, cx1, cy0, cy1 = x0[sel], x1[sel], y0[sel], y1[sel]
+        A, B = cy0 * width + cx0, cy0 * width + cx1
+        C, D = cy1 * width + cx0, cy1 * width + cx1
+        if nx > 1:
+            for p, q in ((A, B), (C, D)) if ny > 0 else ((A, B),):
+                parts = _edge(colours, width, p, q, 1, nx, fill)
+                parts_i.append(parts[0]); parts_v.append(parts[1])
+        if ny > 1:
+            for p, q in ((A, C), (B, D)) if nx > 0 else ((A, C),):
+                parts = _edge(colours, width, p, q, width, ny, fill)
+                parts_i.append(parts[0]); parts_v.append(parts[1])
+        if nx > 1 and ny > 1:
+            parts = _inside(colours, width, (A, B, C, D), nx, ny, fill)
+            parts_i.append(parts[0]); parts_v.append(parts[1])
     if not parts_i:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.uint32)
     return np.concatenate(parts_i), np.concatenate(parts_v)
