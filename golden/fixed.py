@@ -156,9 +156,9 @@ def run_fixed(trace: Trace, params: Params) -> Result:
     state = TraceState(trace, W, H, params.id_bits)
     rows, steps = np.arange(H, dtype=np.int64), np.full(H, params.step, dtype=np.int64)
     if state.oracle is not None:
-        from .table_walk import table_walk
+        from .oracle_runs import oracle_walk
 
-        walk = table_walk(state, rows, steps, params.eps)
+        walk, _ = oracle_walk(state, params, variable=False)
     else:
         walk = walk_rows(state, rows, steps, params.eps)
     return assemble_result(

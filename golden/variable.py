@@ -124,10 +124,9 @@ def run_variable(trace: Trace, params: Params) -> Result:
     """Run the ``variable`` algorithm on a whole frame, row after row.
 
     With an :attr:`~golden.trace_state.TraceState.oracle` (a frame known in
-    advance) the steps are chained with
-    :class:`golden.table_walk.RowCounter` and all rows are then walked
-    at once with :func:`golden.table_walk.table_walk`; otherwise row after
-    row with :func:`walk_row`. Both give the same result (tested).
+    advance) the compiled walk :func:`golden.oracle_runs.oracle_walk` runs
+    every row and the step rule; otherwise row after row with
+    :func:`walk_row`. Both give the same result (tested).
 
     Parameters
     ----------
@@ -173,16 +172,9 @@ def run_variable(trace: Trace, params: Params) -> Result:
 
 def _run_variable_oracle(state: TraceState, params: Params) -> Result:
     """``variable`` from a frame known in advance (see :func:`run_variable`)."""
-    from .table_walk import RowCounter, table_walk
+    from .oracle_runs import oracle_walk
 
-    H = params.height
-    steps = np.empty(H, dtype=np.int64)
-    step = params.step
-    counter = RowCounter(state, params.eps)
-    for y in range(H):
-        steps[y] = step
-        step = next_step(step, counter.count(y, step), params)
-    walk = table_walk(state, np.arange(H, dtype=np.int64), steps, params.eps)
+    walk, steps = oracle_walk(state, params, variable=True)
     return assemble_result(
         params, state, walk.ok_row_offset, walk.ok_x0, walk.ok_x1,
         ok_segments=int(walk.ok_per_row.sum()), failed_tests=int(walk.failed_per_row.sum()),

@@ -1,0 +1,81 @@
+"""Runs of ``fixed``, ``variable`` and the coherent ``refine`` from a frame known in advance.
+
+When the trace callback is a :class:`~golden.trace_source.FrameSource`
+(``TraceState.oracle``), these call the compiled scalar walks of
+:mod:`golden.kernels` on the whole frame and then ask the source for exactly
+the ray set, in one call. The result is the same as tracing on demand (the
+tests run both paths against the scalar references).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .fixed import RowWalk
+from .kernels import coherent_kernel, walk_rows_kernel
+from .params import Params
+from .refine import depth_levels
+from .trace_state import TraceState
+
+__all__ = ["oracle_walk", "oracle_coherent"]
+
+
+def _frame(state: TraceState):
+    W = state.width
+    c = state.oracle_colours().reshape(-1, W)
+    ids = state.oracle_ids()
+    ids = np.zeros((1, 1), dtype=np.uint16) if ids is None else ids.reshape(-1, W)
+    return c, ids, np.int64(state.id_mask)
+
+
+def _segments(seg_x: np.ndarray, seg_n: np.ndarray):
+    """Rows and x0 of the per-row segment lists ``seg_x[y, :seg_n[y]]``, row-major."""
+    keep = np.arange(seg_x.shape[1])[None, :] < seg_n[:, None]
+    rows = np.repeat(np.arange(seg_x.shape[0], dtype=np.int64), seg_n)
+    return rows, seg_x[keep]
+
+
+def oracle_walk(state: TraceState, params: Params, variable: bool) -> tuple[RowWalk, np.ndarray]:
+    """The walk of every row (``variable``: with the step rule) and the steps used.
+
+    Returns
+    -------
+    walk : RowWalk
+    steps : numpy.ndarray of int64, shape (H,)
+    """
+    W, H = state.width, state.height
+    c, ids, mask = _frame(state)
+    traced = np.zeros((H, W), dtype=np.bool_)
+    seg_x = np.zeros((H, W), dtype=np.int64)
+    seg_n = np.zeros(H, dtype=np.int64)
+    fails = np.zeros(H, dtype=np.int64)
+    steps = np.full(H, params.step, dtype=np.int64)
+    walk_rows_kernel(c, ids, mask, np.int64(params.eps), steps, bool(variable),
+                     float(params.p_hi), float(params.p_lo), np.int64(params.s_min),
+                     np.int64(params.s_max), traced, seg_x, seg_n, fails)
+    ty, tx = np.nonzero(traced)
+    state.request(ty.astype(np.int64), tx.astype(np.int64))
+    rows, x0 = _segments(seg_x, seg_n)
+    return RowWalk(rows * W, x0, x0 + steps[rows], seg_n, fails), steps
+
+
+def oracle_coherent(state: TraceState, params: Params):
+    """Coherent ``refine``: OK segments ``(row offset, x0, x1)`` and the depth histograms."""
+    W, H = state.width, state.height
+    c, ids, mask = _frame(state)
+    levels = depth_levels(params.step)
+    traced = np.zeros((H, W), dtype=np.bool_)
+    seg_x0 = np.zeros((H, W), dtype=np.int64)
+    seg_x1 = np.zeros((H, W), dtype=np.int64)
+    seg_n = np.zeros(H, dtype=np.int64)
+    ok_hist = np.zeros(levels + 1, dtype=np.int64)
+    fail_hist = np.zeros(levels + 1, dtype=np.int64)
+    coherent_kernel(c, ids, mask, np.int64(params.eps), np.int64(params.step),
+                    bool(params.stagger), traced, seg_x0, seg_x1, seg_n, ok_hist, fail_hist)
+    if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - segments are at most s long
+        raise RuntimeError(f"internal error: a segment was tested at depth {levels}")
+    ty, tx = np.nonzero(traced)
+    state.request(ty.astype(np.int64), tx.astype(np.int64))
+    rows, x0 = _segments(seg_x0, seg_n)
+    _, x1 = _segments(seg_x1, seg_n)
+    return rows * W, x0, x1, tuple(ok_hist[:levels].tolist()), tuple(fail_hist[:levels].tolist())
