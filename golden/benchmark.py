@@ -16,7 +16,17 @@ import numpy as np
 
 from . import Params, interpolate
 
-__all__ = ["synthetic_frame", "measure", "main"]
+__all__ = ["synthetic_frame", "measure", "main", "METHODS"]
+
+#: Benchmarked methods: name -> Params options (``docs/METHODS.md`` for those beyond the paper).
+METHODS: dict[str, dict] = {
+    "refine": {},
+    "fixed": {"mode": "fixed"},
+    "variable": {"mode": "variable"},
+    "refine2d": {"mode": "refine2d"},
+    "coherent": {"coherence": 1, "stagger": 1},
+    "ids": {"id_bits": 8},
+}
 
 
 def synthetic_frame(kind: str, width: int, height: int, seed: int = 0) -> np.ndarray:
@@ -53,7 +63,8 @@ def synthetic_frame(kind: str, width: int, height: int, seed: int = 0) -> np.nda
     return (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
 
 
-def measure(frame: np.ndarray, params: Params, repeat: int) -> tuple[float, float]:
+def measure(frame: np.ndarray, params: Params, repeat: int, ids: np.ndarray | None = None
+            ) -> tuple[float, float]:
     """Best-of-``repeat`` throughput of :func:`golden.interpolate`.
 
     The time is the process's CPU time (``time.process_time``), so other
@@ -64,10 +75,10 @@ def measure(frame: np.ndarray, params: Params, repeat: int) -> tuple[float, floa
     mpix_per_s, ray_fraction : float
     """
     best = float("inf")
-    result = None
+    result = interpolate(frame, params, ids=ids)  # warm-up (compiled walks load their cache)
     for _ in range(repeat):
         t0 = time.process_time()
-        result = interpolate(frame, params)
+        result = interpolate(frame, params, ids=ids)
         best = min(best, time.process_time() - t0)
     return params.pixels / best / 1e6, result.accounting.ray_fraction
 
@@ -77,19 +88,24 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--size", type=int, default=1024)
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--modes", default="refine,fixed,variable")
+    ap.add_argument("--modes", default=",".join(METHODS),
+                    help=f"comma-separated, of {', '.join(METHODS)}")
     args = ap.parse_args(argv)
     if not 1 <= args.repeat <= 1000:
         ap.error(f"--repeat = {args.repeat} is out of range 1..1000")
+    modes = args.modes.split(",")
+    for mode in modes:
+        if mode not in METHODS:
+            ap.error(f"--modes: {mode!r} is not one of {', '.join(METHODS)}")
     n = args.size
     frames = {k: synthetic_frame(k, n, n) for k in ("smooth", "noise")}
+    ids = {k: (f >> 20).astype(np.uint16) for k, f in frames.items()}  # 16 colour classes
     cases = [("smooth", 4, 8), ("smooth", 8, 8), ("smooth", 16, 16), ("noise", 8, 0), ("smooth", 8, 256)]
-    for mode in args.modes.split(","):
+    for mode in modes:
         for kind, step, eps in cases:
             for fill in ("average", "linear"):
-                p = Params(width=n, height=n, step=step, eps=eps, fill=fill, mode=mode)
-                rep = args.repeat if mode == "refine" else 1
-                mpix, frac = measure(frames[kind], p, rep)
+                p = Params(width=n, height=n, step=step, eps=eps, fill=fill, **METHODS[mode])
+                mpix, frac = measure(frames[kind], p, args.repeat, ids[kind] if p.id_bits else None)
                 print(f"{mode:8s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "
                       f"{mpix:7.2f} Mpixel/s  rays {100 * frac:6.2f}%", flush=True)
 

@@ -33,6 +33,21 @@ def _describe_bad_rows(name, one, bad, values):
     )
 
 
+def _check_vertices(verts):
+    """Raise :class:`SceneError` for NaN, infinite or beyond-float32 vertex coordinates."""
+    bad = ~np.all(np.isfinite(verts), axis=1)
+    if np.any(bad):
+        raise SceneError(_describe_bad_rows("vertices", "vertex", bad, verts))
+    huge = np.any(np.abs(verts) > FLOAT32_MAX, axis=1)
+    if np.any(huge):
+        idx = np.flatnonzero(huge)
+        raise SceneError(
+            f"{idx.size} of {len(verts)} vertices are out of float32 range (a coordinate "
+            f"beyond +-{FLOAT32_MAX:.4g}; first: vertex {int(idx[0])} = "
+            f"{verts[idx[0]].tolist()})"
+        )
+
+
 @dataclass(frozen=True, eq=False)
 class Scene:
     """Everything the tracer needs to render one image.
@@ -106,17 +121,7 @@ class Scene:
         if not np.issubdtype(faces.dtype, np.integer):
             raise SceneError(f"faces must hold integer vertex indices, got dtype {faces.dtype}")
         faces = faces.astype(np.int64)
-        bad = ~np.all(np.isfinite(verts), axis=1)
-        if np.any(bad):
-            raise SceneError(_describe_bad_rows("vertices", "vertex", bad, verts))
-        huge = np.any(np.abs(verts) > FLOAT32_MAX, axis=1)
-        if np.any(huge):
-            idx = np.flatnonzero(huge)
-            raise SceneError(
-                f"{idx.size} of {len(verts)} vertices are out of float32 range (a coordinate "
-                f"beyond +-{FLOAT32_MAX:.4g}; first: vertex {int(idx[0])} = "
-                f"{verts[idx[0]].tolist()})"
-            )
+        _check_vertices(verts)
         if faces.min() < 0 or faces.max() >= len(verts):
             raise SceneError(
                 f"face vertex indices must be in 0..{len(verts) - 1}, "
