@@ -39,13 +39,26 @@ def _pairs(grid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _test_cells(state: TraceState, x0, x1, y0, y1, eps) -> np.ndarray:
-    """Corner test: the six pairs of the four corners all pass."""
+    """Corner test: the six pairs of the four corners all pass.
+
+    Computed as: for every channel, the largest minus the smallest of the
+    four corners is below ``eps`` (on the bytes of the packed colours), and
+    the four ID words agree in their low ``id_bits`` bits.
+    """
     W = state.width
-    corners = (y0 * W + x0, y0 * W + x1, y1 * W + x0, y1 * W + x1)
+    corners = np.stack([y0 * W + x0, y0 * W + x1, y1 * W + x0, y1 * W + x1])
+    if eps <= 0:
+        return np.zeros(x0.size, dtype=bool)
     good = np.ones(x0.size, dtype=bool)
-    for i in range(4):
-        for j in range(i + 1, 4):
-            good &= state.test(corners[i], corners[j], eps)
+    if eps <= 255:
+        col = np.ascontiguousarray(state.colours[corners], dtype="<u4")
+        b = col.view(np.uint8).reshape(4, x0.size, 4)
+        spread = b.max(axis=0) - b.min(axis=0)
+        good = (spread[:, :3] < eps).all(axis=1)
+    if state.id_bits:
+        ids = state.ids[corners].astype(np.int64)
+        diff = (ids[0] ^ ids[1]) | (ids[0] ^ ids[2]) | (ids[0] ^ ids[3])
+        good &= (diff & state.id_mask) == 0
     return good
 
 
