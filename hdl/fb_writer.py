@@ -11,9 +11,13 @@ counter reaching ``W`` marks the row complete. Rows are drained in order
 counters. The slot is freed once the row's last pixel has been read.
 """
 
-from amaranth import Module, Signal, Mux, Array, Cat
-from amaranth.lib import wiring, memory, fifo
+from amaranth import Module, Signal, Array, Cat
+from amaranth.lib import wiring, memory, stream
 from amaranth.lib.wiring import In, Out
+
+from .params import slot_of
+from .payloads import lb_write_layout, fb_beat_layout
+from .stream_queue import StreamQueue
 
 __all__ = ["FrameBufferWriter"]
 
@@ -29,13 +33,13 @@ class FrameBufferWriter(wiring.Component):
 
     Attributes
     ----------
-    ret_valid, ret_slot, ret_x, ret_data : in
+    traced : In(stream.Signature(lb_write_layout, always_ready=True))
         Traced colour write (always accepted).
-    fill_valid, fill_ready, fill_slot, fill_x, fill_data
+    fill : In(stream.Signature(lb_write_layout))
         Fill-engine write (accepted when no traced colour is written).
     y_drain : out
         Row being drained; rows below it are out of the line buffer.
-    fb_valid, fb_ready, fb_data, fb_first, fb_last, fb_addr
+    fb : Out(stream.Signature(fb_beat_layout))
         The frame-buffer stream.
     frame_done : out
         The last pixel of the frame transfers this cycle.
@@ -45,12 +49,11 @@ class FrameBufferWriter(wiring.Component):
         p = self.p = params
         self._out_depth = out_depth
         super().__init__({
-            "ret_valid": In(1), "ret_slot": In(p.sw), "ret_x": In(p.xw), "ret_data": In(24),
-            "fill_valid": In(1), "fill_ready": Out(1), "fill_slot": In(p.sw),
-            "fill_x": In(p.xw), "fill_data": In(24),
+            "traced": In(stream.Signature(lb_write_layout(p), always_ready=True)),
+            "fill": In(stream.Signature(lb_write_layout(p))),
             "y_drain": Out(p.yw + 1),
-            "fb_valid": Out(1), "fb_ready": In(1), "fb_data": Out(24), "fb_first": Out(1),
-            "fb_last": Out(1), "fb_addr": Out(p.addr_width), "frame_done": Out(1),
+            "fb": Out(stream.Signature(fb_beat_layout(p))),
+            "frame_done": Out(1),
         })
 
     def elaborate(self, platform):
@@ -64,24 +67,24 @@ class FrameBufferWriter(wiring.Component):
         # ---- write arbitration and row completion ---------------------------
         w_en = Signal()
         w_slot = Signal(p.sw)
-        m.d.comb += self.fill_ready.eq(~self.ret_valid)
-        with m.If(self.ret_valid):
-            m.d.comb += [w_en.eq(1), w_slot.eq(self.ret_slot),
-                         wp.addr.eq(Cat(self.ret_x, self.ret_slot)), wp.data.eq(self.ret_data)]
-        with m.Elif(self.fill_valid):
-            m.d.comb += [w_en.eq(1), w_slot.eq(self.fill_slot),
-                         wp.addr.eq(Cat(self.fill_x, self.fill_slot)), wp.data.eq(self.fill_data)]
+        tr, fl = self.traced.payload, self.fill.payload
+        m.d.comb += self.fill.ready.eq(~self.traced.valid)
+        with m.If(self.traced.valid):
+            m.d.comb += [w_en.eq(1), w_slot.eq(tr.slot),
+                         wp.addr.eq(Cat(tr.x, tr.slot)), wp.data.eq(tr.data)]
+        with m.Elif(self.fill.valid):
+            m.d.comb += [w_en.eq(1), w_slot.eq(fl.slot),
+                         wp.addr.eq(Cat(fl.x, fl.slot)), wp.data.eq(fl.data)]
         m.d.comb += wp.en.eq(w_en)
         wcount = Array(Signal(range(W + 1), name=f"wcount{j}") for j in range(R))
 
         # ---- drain --------------------------------------------------------------
         yd = self.y_drain
         dslot = Signal(p.sw)
-        yds = Signal(max(p.yw + 1, p.sw))
-        m.d.comb += [yds.eq(yd), dslot.eq(yds[:p.sw])]
+        m.d.comb += dslot.eq(slot_of(yd, p.sw))
         rx = Signal(p.xw)
         reading = Signal()
-        m.submodules.ob = ob = fifo.SyncFIFO(width=24, depth=self._out_depth)
+        m.submodules.ob = ob = StreamQueue(24, self._out_depth)
         pend = Signal()
         space = (ob.level + pend) < self._out_depth
         row_done = (yd < H) & (wcount[dslot] == W)
@@ -101,17 +104,18 @@ class FrameBufferWriter(wiring.Component):
                 m.d.sync += wcount[j].eq(0)
             with m.Elif(w_en & (w_slot == j)):
                 m.d.sync += wcount[j].eq(wcount[j] + 1)
-        m.d.comb += [ob.w_data.eq(rp.data), ob.w_en.eq(pend)]
+        m.d.comb += [ob.w.payload.eq(rp.data), ob.w.valid.eq(pend)]
 
         # ---- output stream -----------------------------------------------------
         ox = Signal(p.xw)
         oy = Signal(p.yw)
         oaddr = Signal(p.addr_width, init=p.base)
-        xfer = ob.r_rdy & self.fb_ready
+        beat = self.fb.payload
+        xfer = ob.r.valid & self.fb.ready
         m.d.comb += [
-            self.fb_valid.eq(ob.r_rdy), self.fb_data.eq(ob.r_data), ob.r_en.eq(self.fb_ready),
-            self.fb_first.eq((ox == 0) & (oy == 0)), self.fb_last.eq(ox == W - 1),
-            self.fb_addr.eq(oaddr),
+            self.fb.valid.eq(ob.r.valid), beat.data.eq(ob.r.payload), ob.r.ready.eq(self.fb.ready),
+            beat.first.eq((ox == 0) & (oy == 0)), beat.last.eq(ox == W - 1),
+            beat.addr.eq(oaddr),
         ]
         with m.If(xfer):
             with m.If(ox == W - 1):

@@ -7,10 +7,11 @@ and derives the coordinate, address, counter and memory geometry.
 
 from dataclasses import dataclass, field
 
-__all__ = ["UnitParams", "FILLS", "bits_for", "grid_points"]
+from amaranth import Cat, C
 
-#: Fill rules of SPEC section 3.
-FILLS = ("average", "linear")
+from contract import FILLS, MAX_SIDE, MAX_STEP, MAX_EPS, MAX_BASE, check_int, check_choice
+
+__all__ = ["UnitParams", "FILLS", "bits_for", "grid_points", "slot_of"]
 
 
 def bits_for(value):
@@ -38,11 +39,23 @@ def grid_points(width, step):
     return pts
 
 
-def _check_int(name, value, lo, hi):
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise TypeError(f"{name} must be an int in {lo}..{hi}, not {value!r}")
-    if not lo <= value <= hi:
-        raise ValueError(f"{name} = {value} is out of range; allowed {lo}..{hi}")
+def slot_of(y, sw):
+    """Line-buffer slot of row ``y``: ``y mod 2**sw`` (``y`` zero-extended if narrower).
+
+    Parameters
+    ----------
+    y : Value
+        A row number (unsigned).
+    sw : int
+        Slot bits (:attr:`UnitParams.sw`).
+
+    Returns
+    -------
+    Value
+        ``sw`` bits.
+    """
+    pad = max(0, sw - len(y))
+    return Cat(y, C(0, pad))[:sw] if pad else y[:sw]
 
 
 def _default_rows(width, height):
@@ -95,25 +108,25 @@ class UnitParams:
     yw: int = field(init=False)
 
     def __post_init__(self):
-        _check_int("width", self.width, 1, 8192)
-        _check_int("height", self.height, 1, 8192)
-        _check_int("step", self.step, 1, 64)
+        check_int("width", self.width, 1, MAX_SIDE)
+        check_int("height", self.height, 1, MAX_SIDE)
+        check_int("step", self.step, 1, MAX_STEP)
         if self.eps is not None:
-            _check_int("eps", self.eps, 0, 256)
-        if self.fill not in FILLS:
-            raise ValueError(f"fill = {self.fill!r} is not allowed; allowed: {', '.join(FILLS)}")
-        _check_int("base", self.base, 0, 2**32 - 1)
+            check_int("eps (fixed tolerance; None for an eps port)", self.eps, 0, MAX_EPS)
+        check_choice("fill", self.fill, FILLS)
+        check_int("base", self.base, 0, MAX_BASE)
         if self.rows is None:
             object.__setattr__(self, "rows", _default_rows(self.width, self.height))
-        _check_int("rows", self.rows, 2, 64)
+        check_int("rows", self.rows, 2, 64)
         if self.rows & (self.rows - 1):
-            raise ValueError(f"rows = {self.rows} is not a power of two; allowed 2, 4, 8, 16, 32, 64")
+            raise ValueError(f"rows must be a power of two in 2..64 (2, 4, 8, 16, 32, 64), "
+                             f"got {self.rows}")
         lo_p = max(1, self.step // 2)
         if self.pending is None:
             object.__setattr__(self, "pending", max(64, lo_p))
-        _check_int("pending", self.pending, lo_p, 256)
-        _check_int("lanes", self.lanes, 1, 2)
-        _check_int("fill_fifo", self.fill_fifo, 2, 64)
+        check_int("pending", self.pending, lo_p, 256)
+        check_int("lanes", self.lanes, 1, 2)
+        check_int("fill_fifo", self.fill_fifo, 2, 64)
         object.__setattr__(self, "xw", max(1, (self.width - 1).bit_length()))
         object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
 

@@ -1,9 +1,11 @@
 """The interpolation unit: top level with exactly the ports of SPEC section 4.
 
 ``InterpUnit(width, height, step, eps=None|int, fill="average"|"linear", ...)``
-wires :class:`~hdl.row_control.RowControl`, :class:`~hdl.pe_array.PEArray`,
+connects the streams (:mod:`hdl.payloads`) of
+:class:`~hdl.row_control.RowControl`, :class:`~hdl.pe_array.PEArray`,
 :class:`~hdl.fill_engine.FillEngine` and
-:class:`~hdl.fb_writer.FrameBufferWriter`, and adds the frame control
+:class:`~hdl.fb_writer.FrameBufferWriter` (one ``wiring.connect`` per stream),
+adapts the flat SPEC ports to them, and adds the frame control
 (``start``/``busy``/``done``), the latched tolerance and the statistics.
 An accepted ``start`` also synchronously clears every datapath register, so
 a frame never sees state left over from the one before.
@@ -101,42 +103,27 @@ class InterpUnit(wiring.Component):
                 m.d.sync += eps_r.eq(self.eps)
             m.d.comb += pe.eps.eq(eps_r)
 
-        # ray requests and returns
+        # the flat SPEC ports <-> the internal streams
+        ray, pix, beat = rc.ray.payload, rc.pix.payload, fb.fb.payload
         m.d.comb += [
-            rc.run.eq(self.busy),
-            rc.y_drain.eq(fb.y_drain), pe.y_drain.eq(fb.y_drain),
-            self.m_ray_tvalid.eq(rc.ray_valid),
-            rc.ray_ready.eq(self.m_ray_tready),
-            self.m_ray_tdata.eq(Cat(rc.ray_x, rc.ray_y)),
-            rc.ref_valid.eq(pe.req_valid), pe.req_ready.eq(rc.ref_ready),
-            rc.ref_y.eq(pe.req_y), rc.ref_x.eq(pe.req_x),
-            rc.pix_valid.eq(self.s_pix_tvalid), self.s_pix_tready.eq(rc.pix_ready),
-            rc.pix_x.eq(self.s_pix_tuser[:xw]), rc.pix_y.eq(self.s_pix_tuser[xw:xw + yw]),
-            rc.pix_data.eq(self.s_pix_tdata),
+            self.m_ray_tvalid.eq(rc.ray.valid), rc.ray.ready.eq(self.m_ray_tready),
+            self.m_ray_tdata.eq(Cat(ray.x, ray.y)),
+            rc.pix.valid.eq(self.s_pix_tvalid), self.s_pix_tready.eq(rc.pix.ready),
+            pix.x.eq(self.s_pix_tuser[:xw]), pix.y.eq(self.s_pix_tuser[xw:xw + yw]),
+            pix.data.eq(self.s_pix_tdata),
             rc.pix_pad_ok.eq(self.s_pix_tuser[xw + yw:] == 0 if cw > xw + yw else 1),
-            pe.pre_y.eq(rc.pre_y), pe.pre_x.eq(rc.pre_x),
-            pe.ret_valid.eq(rc.ret_valid), pe.ret_y.eq(rc.ret_y), pe.ret_x.eq(rc.ret_x),
-            pe.ret_data.eq(rc.ret_data), rc.ret_hit.eq(pe.ret_hit),
-            # grid segments
-            pe.grid_valid.eq(rc.seg_valid), rc.seg_ready.eq(pe.grid_ready),
-            pe.grid_y.eq(rc.seg_y), pe.grid_x0.eq(rc.seg_x0), pe.grid_x1.eq(rc.seg_x1),
-            pe.grid_a.eq(rc.seg_a), pe.grid_b.eq(rc.seg_b),
-            # fill jobs
-            fe.job_valid.eq(pe.fill_valid), pe.fill_ready.eq(fe.job_ready),
-            fe.job_slot.eq(pe.fill_slot), fe.job_x0.eq(pe.fill_x0),
-            fe.job_n0.eq(pe.fill_n0), fe.job_n1.eq(pe.fill_n1),
-            fe.job_c0.eq(pe.fill_c0), fe.job_c1.eq(pe.fill_c1), fe.job_c2.eq(pe.fill_c2),
-            fe.job_en0.eq(pe.fill_en0), fe.job_en1.eq(pe.fill_en1),
-            # line buffer writes
-            fb.ret_valid.eq(rc.lbw_valid), fb.ret_slot.eq(rc.lbw_slot),
-            fb.ret_x.eq(rc.lbw_x), fb.ret_data.eq(rc.lbw_data),
-            fb.fill_valid.eq(fe.wr_valid), fe.wr_ready.eq(fb.fill_ready),
-            fb.fill_slot.eq(fe.wr_slot), fb.fill_x.eq(fe.wr_x), fb.fill_data.eq(fe.wr_data),
-            # frame-buffer stream
-            self.m_fb_tvalid.eq(fb.fb_valid), fb.fb_ready.eq(self.m_fb_tready),
-            self.m_fb_tdata.eq(fb.fb_data), self.m_fb_tuser.eq(fb.fb_first),
-            self.m_fb_tlast.eq(fb.fb_last), self.m_fb_addr.eq(fb.fb_addr),
+            self.m_fb_tvalid.eq(fb.fb.valid), fb.fb.ready.eq(self.m_fb_tready),
+            self.m_fb_tdata.eq(beat.data), self.m_fb_tuser.eq(beat.first),
+            self.m_fb_tlast.eq(beat.last), self.m_fb_addr.eq(beat.addr),
         ]
+        m.d.comb += [rc.run.eq(self.busy), rc.y_drain.eq(fb.y_drain), pe.y_drain.eq(fb.y_drain),
+                     pe.pre.eq(rc.pre)]
+        wiring.connect(m, pe.ref, rc.ref)             # centre-ray requests
+        wiring.connect(m, rc.ret, pe.ret)             # returns offered to the tag match
+        wiring.connect(m, rc.seg, pe.seg)             # grid segments
+        wiring.connect(m, pe.job, fe.job)             # fill jobs
+        wiring.connect(m, rc.traced, fb.traced)       # traced colours -> line buffer
+        wiring.connect(m, fe.fill, fb.fill)           # interior pixels -> line buffer
 
         # frame control
         cycles = Signal(p.cycle_width)

@@ -3,7 +3,7 @@
 import random
 
 import numpy as np
-from amaranth.sim import Simulator
+from conftest import run_sim
 
 from hdl.fb_writer import FrameBufferWriter
 from hdl.params import UnitParams
@@ -29,34 +29,28 @@ def test_rows_written_in_any_order_come_out_in_raster_order():
                 next_row += 1
             prng.shuffle(todo)
             # a traced write on the priority port, a fill write on the other
-            ctx.set(dut.ret_valid, 0)
-            ctx.set(dut.fill_valid, 0)
+            ctx.set(dut.traced.valid, 0)
+            ctx.set(dut.fill.valid, 0)
             if todo and prng.random() < 0.5:
                 s, y, x = todo.pop()
-                ctx.set(dut.ret_valid, 1)
-                ctx.set(dut.ret_slot, s)
-                ctx.set(dut.ret_x, x)
-                ctx.set(dut.ret_data, int(frame[y, x]))
+                ctx.set(dut.traced.valid, 1)
+                ctx.set(dut.traced.payload, {"slot": s, "x": x, "data": int(frame[y, x])})
             if todo:
                 s, y, x = todo[-1]
-                ctx.set(dut.fill_valid, 1)
-                ctx.set(dut.fill_slot, s)
-                ctx.set(dut.fill_x, x)
-                ctx.set(dut.fill_data, int(frame[y, x]))
-                if ctx.get(dut.fill_ready):
+                ctx.set(dut.fill.valid, 1)
+                ctx.set(dut.fill.payload, {"slot": s, "x": x, "data": int(frame[y, x])})
+                if ctx.get(dut.fill.ready):
                     todo.pop()
             r = prng.random() < 0.7
-            ctx.set(dut.fb_ready, r)
-            if ctx.get(dut.fb_valid) and r:
-                out.append((ctx.get(dut.fb_data), ctx.get(dut.fb_addr), ctx.get(dut.fb_first),
-                            ctx.get(dut.fb_last), ctx.get(dut.frame_done)))
+            ctx.set(dut.fb.ready, r)
+            if ctx.get(dut.fb.valid) and r:
+                b = dut.fb.payload
+                out.append((ctx.get(b.data), ctx.get(b.addr), ctx.get(b.first),
+                            ctx.get(b.last), ctx.get(dut.frame_done)))
             await ctx.tick()
             cyc += 1
 
-    sim = Simulator(dut)
-    sim.add_clock(1e-8)
-    sim.add_testbench(bench)
-    sim.run()
+    run_sim(dut, bench)
     assert len(out) == W * H
     assert [o[0] for o in out] == [int(v) for v in frame.ravel()]
     assert [o[1] for o in out] == [77 + k for k in range(W * H)]

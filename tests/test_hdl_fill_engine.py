@@ -4,9 +4,9 @@ import random
 
 import numpy as np
 import pytest
-from amaranth.sim import Simulator
 
 import golden
+from conftest import run_sim
 from hdl.fill_engine import FillEngine
 from hdl.params import UnitParams
 
@@ -53,27 +53,25 @@ def test_jobs_become_exact_writes(fill, ready_rate):
         while (pending or not ctx.get(dut.idle)) and cyc < 3000:
             if pending:
                 j = pending[0]
-                for name, v in zip(("slot", "x0", "n0", "n1", "c0", "c1", "c2", "en0", "en1"), j):
-                    ctx.set(getattr(dut, f"job_{name}"), v)
-                ctx.set(dut.job_valid, 1)
-                if ctx.get(dut.job_ready):
+                names = ("slot", "x0", "n0", "n1", "c0", "c1", "c2", "en0", "en1")
+                ctx.set(dut.job.payload, dict(zip(names, j)))
+                ctx.set(dut.job.valid, 1)
+                if ctx.get(dut.job.ready):
                     pending.pop(0)
             else:
-                ctx.set(dut.job_valid, 0)
+                ctx.set(dut.job.valid, 0)
             r = rng.random() < ready_rate
-            ctx.set(dut.wr_ready, r)
-            if ctx.get(dut.wr_valid) and r:
-                key = (ctx.get(dut.wr_slot), ctx.get(dut.wr_x))
+            ctx.set(dut.fill.ready, r)
+            if ctx.get(dut.fill.valid) and r:
+                wr = dut.fill.payload
+                key = (ctx.get(wr.slot), ctx.get(wr.x))
                 assert key not in got, f"pixel {key} written twice"
-                got[key] = ctx.get(dut.wr_data)
+                got[key] = ctx.get(wr.data)
                 busy_cycles.append(cyc)
             await ctx.tick()
             cyc += 1
 
-    sim = Simulator(dut)
-    sim.add_clock(1e-8)
-    sim.add_testbench(bench)
-    sim.run()
+    run_sim(dut, bench)
     assert got == want
     if ready_rate == 1.0:
         # no bubble between halves or jobs once the queue is primed

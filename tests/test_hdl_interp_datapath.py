@@ -7,11 +7,8 @@ import pytest
 from amaranth.sim import Simulator
 
 import golden
+from conftest import pack
 from hdl.interp_datapath import InterpDatapath, linear_reciprocals
-
-
-def _pack(r, g, b):
-    return (r << 16) | (g << 8) | b
 
 
 def _run(dut, vectors, seed=0):
@@ -85,7 +82,7 @@ def test_linear_every_n_up_to_64_edge_and_random(latency):
     for n in range(2, 65):
         for i in sorted({1, n // 2, n - 1, rng.randrange(1, n)}):
             for ea, eb in [(0, 255), (255, 0), (255, 255), (0, 0), (1, 254), (128, 127)]:
-                vs.append((_pack(ea, eb, rng.choice(EDGE)), _pack(eb, ea, rng.choice(EDGE)), n, i))
+                vs.append((pack(ea, eb, rng.choice(EDGE)), pack(eb, ea, rng.choice(EDGE)), n, i))
             for _ in range(2):
                 vs.append((rng.randrange(1 << 24), rng.randrange(1 << 24), n, i))
     got = _run(InterpDatapath("linear", 64, latency=latency), vs)
@@ -112,8 +109,8 @@ def test_linear_exhaustive_small_step(s):
             # channel k of vector j tests pair j*3+k (rotated so every pair is used)
             for j in range(0, len(vals), 3):
                 idx = [(j + k) % len(vals) for k in range(3)]
-                a = _pack(int(ca[idx[0]]), int(ca[idx[1]]), int(ca[idx[2]]))
-                b = _pack(int(cb[idx[0]]), int(cb[idx[1]]), int(cb[idx[2]]))
+                a = pack(int(ca[idx[0]]), int(ca[idx[1]]), int(ca[idx[2]]))
+                b = pack(int(cb[idx[0]]), int(cb[idx[1]]), int(cb[idx[2]]))
                 vs.append((a, b, n, i))
     got = _run(InterpDatapath("linear", s), vs)
     assert got == _golden_linear(vs)
@@ -122,7 +119,7 @@ def test_linear_exhaustive_small_step(s):
 @pytest.mark.parametrize("latency", [0, 2])
 def test_average_edges_and_random(latency):
     rng = random.Random(3)
-    vs = [(_pack(x, y, z), _pack(z, x, y), 0, 0) for x in EDGE for y in EDGE for z in (0, 255)]
+    vs = [(pack(x, y, z), pack(z, x, y), 0, 0) for x in EDGE for y in EDGE for z in (0, 255)]
     vs += [(rng.randrange(1 << 24), rng.randrange(1 << 24), 0, 0) for _ in range(300)]
     dut = InterpDatapath("average", 5, latency=latency)
     assert "n" not in dut.signature.members and "i" not in dut.signature.members

@@ -5,17 +5,23 @@ import random
 
 import numpy as np
 import pytest
-from amaranth.sim import Simulator
 
 import golden
+from conftest import run_sim
 from hdl.params import UnitParams
 from hdl.pe_array import PEArray
 
 
-@pytest.mark.parametrize("lanes,pending,eps,fill", [(2, 4, 10, "linear"), (1, 4, 10, "average"),
-                                                    (2, 32, 40, "average"), (1, 8, 0, "linear")])
-def test_rows_rebuilt_from_fill_jobs_match_golden(lanes, pending, eps, fill):
-    W, H, s = 33, 3, 8
+# W = 33, s = 8: every segment length is a power of two (8, 4, 2); the others
+# have odd lengths (5 -> 2 + 3, 6 -> 3 + 3, 7 -> 3 + 4), where the centre
+# m = (x0 + x1) // 2 rounds down
+@pytest.mark.parametrize("W,s,lanes,pending,eps,fill", [
+    (33, 8, 2, 4, 10, "linear"), (33, 8, 1, 4, 10, "average"),
+    (33, 8, 2, 32, 40, "average"), (33, 8, 1, 8, 0, "linear"),
+    (29, 5, 2, 4, 10, "linear"), (31, 7, 1, 6, 6, "average"), (32, 6, 2, 8, 0, "linear"),
+])
+def test_rows_rebuilt_from_fill_jobs_match_golden(W, s, lanes, pending, eps, fill):
+    H = 3
     p = UnitParams(W, H, s, eps, fill, lanes=lanes, pending=pending, rows=4)
     rng = np.random.default_rng(lanes * 10 + pending)
     frame = rng.integers(0, 1 << 24, (H, W)).astype(np.uint32)
@@ -41,53 +47,47 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(lanes, pending, eps, fill):
         while cyc < 20000 and idle_run < 300:
             if todo:
                 y, x0, x1 = todo[0]
-                ctx.set(dut.grid_valid, 1)
-                ctx.set(dut.grid_y, y)
-                ctx.set(dut.grid_x0, x0)
-                ctx.set(dut.grid_x1, x1)
-                ctx.set(dut.grid_a, int(frame[y, x0]))
-                ctx.set(dut.grid_b, int(frame[y, x1]))
+                ctx.set(dut.seg.valid, 1)
+                ctx.set(dut.seg.payload, {"y": y, "x0": x0, "x1": x1,
+                                          "a": int(frame[y, x0]), "b": int(frame[y, x1])})
             else:
-                ctx.set(dut.grid_valid, 0)
+                ctx.set(dut.seg.valid, 0)
             rr = prng.random() < 0.8
-            ctx.set(dut.req_ready, rr)
-            if ctx.get(dut.req_valid) and rr:
-                y, x = ctx.get(dut.req_y), ctx.get(dut.req_x)
+            ctx.set(dut.ref.ready, rr)
+            if ctx.get(dut.ref.valid) and rr:
+                y, x = ctx.get(dut.ref.payload.y), ctx.get(dut.ref.payload.x)
                 assert not traced[y, x], f"pixel {(y, x)} requested twice"
                 traced[y, x] = True
                 pend.append((cyc + prng.randint(2, 60), y, x))
-            # a return is shown on pre_* one cycle before it is offered on ret_*
+            # a return is shown on pre one cycle before it is offered on ret
             if staged:
                 e = staged.pop()
-                ctx.set(dut.ret_valid, 1)
-                ctx.set(dut.ret_y, e[1])
-                ctx.set(dut.ret_x, e[2])
-                ctx.set(dut.ret_data, int(frame[e[1], e[2]]))
-                assert ctx.get(dut.ret_hit)
+                ctx.set(dut.ret.valid, 1)
+                ctx.set(dut.ret.payload, {"y": e[1], "x": e[2], "data": int(frame[e[1], e[2]])})
+                assert ctx.get(dut.ret.ready)
                 got[e[1], e[2]] = frame[e[1], e[2]]
             else:
-                ctx.set(dut.ret_valid, 0)
+                ctx.set(dut.ret.valid, 0)
             ready = [e for e in pend if e[0] <= cyc]
             if ready:
                 e = prng.choice(ready)
                 pend.remove(e)
                 staged.append(e)
-                ctx.set(dut.pre_y, e[1])
-                ctx.set(dut.pre_x, e[2])
+                ctx.set(dut.pre, {"y": e[1], "x": e[2]})
             else:
-                ctx.set(dut.pre_y, prng.randrange(H))
-                ctx.set(dut.pre_x, prng.randrange(W))
+                ctx.set(dut.pre, {"y": prng.randrange(H), "x": prng.randrange(W)})
             fr = prng.random() < 0.7
-            ctx.set(dut.fill_ready, fr)
-            took = bool(todo) and ctx.get(dut.grid_ready)
-            if ctx.get(dut.fill_valid) and fr:
-                slot, x0 = ctx.get(dut.fill_slot), ctx.get(dut.fill_x0)
-                n0, n1 = ctx.get(dut.fill_n0), ctx.get(dut.fill_n1)
-                c = [ctx.get(dut.fill_c0), ctx.get(dut.fill_c1), ctx.get(dut.fill_c2)]
+            ctx.set(dut.job.ready, fr)
+            took = bool(todo) and ctx.get(dut.seg.ready)
+            if ctx.get(dut.job.valid) and fr:
+                jb = dut.job.payload
+                slot, x0 = ctx.get(jb.slot), ctx.get(jb.x0)
+                n0, n1 = ctx.get(jb.n0), ctx.get(jb.n1)
+                c = [ctx.get(jb.c0), ctx.get(jb.c1), ctx.get(jb.c2)]
                 ys = [yy for yy in range(H) if yy % p.rows == slot]
                 y = ys[0]
-                halves = [(x0, n0, c[0], c[1], ctx.get(dut.fill_en0)),
-                          (x0 + n0, n1, c[1], c[2], ctx.get(dut.fill_en1))]
+                halves = [(x0, n0, c[0], c[1], ctx.get(jb.en0)),
+                          (x0 + n0, n1, c[1], c[2], ctx.get(jb.en1))]
                 counts["jobs_ok"] = counts.get("jobs_ok", 0) + halves[0][4] + halves[1][4]
                 for xs, n, a, b, en in halves:
                     if en:
@@ -104,10 +104,7 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(lanes, pending, eps, fill):
             cyc += 1
         assert not todo and not pend and not staged and ctx.get(dut.idle)
 
-    sim = Simulator(dut)
-    sim.add_clock(1e-8)
-    sim.add_testbench(bench)
-    sim.run()
+    run_sim(dut, bench)
     assert np.array_equal(traced, ref.traced)
     assert np.array_equal(got, ref.frame)
     assert counts["fail"] == ref.accounting.failed_tests

@@ -10,13 +10,9 @@ import numpy as np
 import pytest
 
 import golden
+from conftest import pack
 from hdl import InterpUnit
 from hdl.frame_sim import simulate_frame
-
-
-def _pack(r, g, b):
-    return ((np.asarray(r, np.uint32) & 255) << 16) | ((np.asarray(g, np.uint32) & 255) << 8) \
-        | (np.asarray(b, np.uint32) & 255)
 
 
 def adversarial_frame(width, height, seed=0):
@@ -30,10 +26,10 @@ def adversarial_frame(width, height, seed=0):
     spikes[rng.choice(width, size=max(1, width // 7), replace=False)] = 0xFFFFFF
     kinds.append(spikes)                                                          # spikes
     ramp = np.clip(x * 40, 0, 255)
-    kinds.append(_pack(ramp, 255 - ramp, np.full(width, 255)))                    # saturated ramp
+    kinds.append(pack(ramp, 255 - ramp, np.full(width, 255)))                    # saturated ramp
     kinds.append(rng.integers(0, 1 << 24, width))                                # noise
     kinds.append(np.full(width, 0x123456))                                        # flat
-    kinds.append(_pack(x * 3, x * 2 + 10, 200 - x))                              # soft ramp
+    kinds.append(pack((x * 3) & 255, (x * 2 + 10) & 255, (200 - x) & 255))     # soft ramp (wraps)
     rows = [kinds[(y + seed) % len(kinds)] for y in range(height)]
     return np.array(rows, dtype=np.uint32).reshape(height, width)
 

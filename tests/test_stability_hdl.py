@@ -14,16 +14,12 @@ import numpy as np
 import pytest
 
 import golden
+from conftest import pack
 from hdl import InterpUnit
 from hdl.frame_sim import simulate_frame
 from test_hdl_top import adversarial_frame, check_frame
 
 WHITE, BLACK = 0xFFFFFF, 0x000000
-
-
-def _pack(r, g, b):
-    r, g, b = (np.asarray(v, dtype=np.uint32) for v in (r, g, b))
-    return (r << 16) | (g << 8) | b
 
 
 def _noise(h, w, seed):
@@ -89,9 +85,9 @@ def test_saturated_ramps_linear_fill():
     W, H = 60, 3
     x = np.arange(W)
     up = np.clip(x * 9 - 100, 0, 255)
-    frame = np.stack([_pack(up, 255 - up, np.full(W, 255)),
-                      _pack(np.where(x < 30, 0, 255), np.where(x < 30, 255, 0), up),
-                      _pack(np.full(W, 255), up, np.full(W, 0))]).astype(np.uint32)
+    frame = np.stack([pack(up, 255 - up, np.full(W, 255)),
+                      pack(np.where(x < 30, 0, 255), np.where(x < 30, 255, 0), up),
+                      pack(np.full(W, 255), up, np.full(W, 0))]).astype(np.uint32)
     for eps in (64, 256):
         run = check_frame(InterpUnit(W, H, 16, eps, "linear"), frame, latency=(0, 10), seed=eps)
         out = run.frame

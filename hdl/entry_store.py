@@ -1,0 +1,104 @@
+"""Entry store of the PE array: entry payloads, need / return / free queues, numbering.
+
+Storage, chosen so that nothing grows with the number of entries ``P`` but
+memory depth:
+
+- entry payloads ``(y, x0, x1, m, a, b)``: one LUT-RAM of ``P`` words (one
+  write port, one asynchronous read port, read at the return queue's head);
+- *need* queue: entries written and waiting for their centre ray request;
+- *return* queue: entries whose centre colour has returned;
+- *free* queue: entry numbers given back; before them a counter hands out the
+  numbers ``0..P-1`` once after a start.
+
+All three queues hold every entry, so a writer never waits (their ``ready`` is
+not looked at; the PE array's reservation keeps the live entries at most ``P``).
+"""
+
+from amaranth import Module, Signal, Mux
+from amaranth.lib import wiring, memory, stream
+from amaranth.lib.wiring import In, Out
+
+from .payloads import (entry_id_bits, entry_layout, entry_write_layout, need_layout,
+                       centre_layout, returned_entry_layout)
+from .stream_queue import StreamQueue
+
+__all__ = ["EntryStore"]
+
+
+class EntryStore(wiring.Component):
+    """``pending`` entries: payload memory and the queues between their states.
+
+    Parameters
+    ----------
+    params : UnitParams
+
+    Attributes
+    ----------
+    write : In(stream.Signature(entry_write_layout, always_ready=True))
+        Write an entry's payload; the entry joins the need queue.
+    need : Out(stream.Signature(need_layout))
+        Head of the need queue.
+    centre : In(stream.Signature(centre_layout, always_ready=True))
+        An entry's centre colour has returned: to the return queue.
+    fetch : Out(stream.Signature(returned_entry_layout))
+        Head of the return queue, with the entry's payload.
+    alloc : in
+        A new entry number is taken this cycle: ``alloc_id`` (out).
+    free : In(stream.Signature(entry_id_bits, always_ready=True))
+        An entry number given back.
+    empty : out
+        No entry is live.
+    """
+
+    def __init__(self, params):
+        p = self.p = params
+        iw = entry_id_bits(p)
+        super().__init__({
+            "write": In(stream.Signature(entry_write_layout(p), always_ready=True)),
+            "need": Out(stream.Signature(need_layout(p))),
+            "centre": In(stream.Signature(centre_layout(p), always_ready=True)),
+            "fetch": Out(stream.Signature(returned_entry_layout(p))),
+            "alloc": In(1), "alloc_id": Out(iw),
+            "free": In(stream.Signature(iw, always_ready=True)),
+            "empty": Out(1),
+        })
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self.p
+        P = p.pending
+        m.submodules.pay = pay = memory.Memory(shape=entry_layout(p), depth=P, init=[])
+        pay_w = pay.write_port()
+        pay_r = pay.read_port(domain="comb")
+        m.submodules.need_q = need_q = StreamQueue(need_layout(p), P)
+        m.submodules.ret_q = ret_q = StreamQueue(centre_layout(p), P)
+        m.submodules.free_q = free_q = StreamQueue(entry_id_bits(p), P)
+
+        wr = self.write.payload
+        m.d.comb += [
+            pay_w.addr.eq(wr.id), pay_w.data.eq(wr.entry), pay_w.en.eq(self.write.valid),
+            need_q.w.payload.id.eq(wr.id), need_q.w.payload.y.eq(wr.entry.y),
+            need_q.w.payload.m.eq(wr.entry.m), need_q.w.valid.eq(self.write.valid),
+        ]
+        wiring.connect(m, need_q.r, wiring.flipped(self.need))
+        m.d.comb += [ret_q.w.payload.eq(self.centre.payload), ret_q.w.valid.eq(self.centre.valid)]
+        fe = self.fetch.payload
+        m.d.comb += [
+            pay_r.addr.eq(ret_q.r.payload.id),
+            fe.id.eq(ret_q.r.payload.id), fe.cm.eq(ret_q.r.payload.cm), fe.entry.eq(pay_r.data),
+            self.fetch.valid.eq(ret_q.r.valid), ret_q.r.ready.eq(self.fetch.ready),
+        ]
+
+        fresh = Signal(range(P + 1))     # numbers 0..fresh-1 have been handed out
+        live = Signal(range(P + 1))
+        from_fresh = fresh < P
+        m.d.comb += [
+            self.alloc_id.eq(Mux(from_fresh, fresh, free_q.r.payload)),
+            free_q.r.ready.eq(self.alloc & ~from_fresh),
+            free_q.w.payload.eq(self.free.payload), free_q.w.valid.eq(self.free.valid),
+            self.empty.eq(live == 0),
+        ]
+        with m.If(self.alloc & from_fresh):
+            m.d.sync += fresh.eq(fresh + 1)
+        m.d.sync += live.eq(live + self.alloc - self.free.valid)
+        return m

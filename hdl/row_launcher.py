@@ -1,0 +1,99 @@
+"""Row launcher: grid colour store, per-slot grid counters, grid segments out.
+
+Every first return of a requested grid pixel (``grid``) is written into the
+grid colour store (``rows * 2**KW`` x 24 bits, address ``{slot, k}``) and
+counted for its slot. Once all ``NG`` grid pixels of row ``y`` have returned
+(rows are launched in order), the launcher walks the store and hands the PE
+array the row's grid segments ``(y, x_k, x_k+1, c_k, c_k+1)``, one per clock,
+then clears the slot's counter.
+"""
+
+from amaranth import Module, Signal, Mux, Array, Cat, C
+from amaranth.lib import wiring, memory, stream
+from amaranth.lib.wiring import In, Out
+
+from .params import slot_of
+from .payloads import grid_return_layout, segment_layout
+
+__all__ = ["RowLauncher"]
+
+
+class RowLauncher(wiring.Component):
+    """Grid store and segment walker.
+
+    Parameters
+    ----------
+    params : UnitParams
+
+    Attributes
+    ----------
+    grid : In(stream.Signature(grid_return_layout, always_ready=True))
+        First returns of requested grid pixels.
+    seg : Out(stream.Signature(segment_layout))
+        Grid segments of the launched rows, in row order.
+    """
+
+    def __init__(self, params):
+        p = self.p = params
+        super().__init__({
+            "grid": In(stream.Signature(grid_return_layout(p), always_ready=True)),
+            "seg": Out(stream.Signature(segment_layout(p))),
+        })
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self.p
+        W, H, s, R, NG, kw = p.width, p.height, p.step, p.rows, p.ngrid, p.kw
+        g = self.grid.payload
+        m.submodules.gstore = gstore = memory.Memory(shape=24, depth=p.grid_store_depth, init=[])
+        gwp = gstore.write_port()
+        grp = gstore.read_port(domain="sync")
+        m.d.comb += [gwp.addr.eq(Cat(g.k, g.slot)), gwp.data.eq(g.data), gwp.en.eq(self.grid.valid)]
+        gcount = Array(Signal(range(NG + 1), name=f"gcount{j}") for j in range(R))
+
+        ly = Signal(p.yw + 1)        # next row to launch
+        lslot = slot_of(ly, p.sw)
+        lk = Signal(kw + 1)          # k of the colour on grp.data
+        lrd = Signal(kw + 1)         # next k to read
+        lx = Signal(p.xw)            # x of the colour on grp.data
+        px = Signal(p.xw)            # previous grid x
+        pc = Signal(24)              # previous grid colour
+        running = Signal()
+        ready_row = (ly < H) & (gcount[lslot] == NG)
+        m.d.comb += grp.en.eq(0)
+        clear_slot = Signal()
+        with m.If(~running):
+            with m.If(ready_row):
+                m.d.comb += clear_slot.eq(1)
+                if NG == 1:
+                    m.d.sync += ly.eq(ly + 1)
+                else:
+                    m.d.comb += [grp.addr.eq(Cat(C(0, kw), lslot)), grp.en.eq(1)]
+                    m.d.sync += [running.eq(1), lk.eq(0), lx.eq(0), lrd.eq(1)]
+        with m.Else():
+            advance = Signal()
+            with m.If(lk == 0):
+                m.d.comb += advance.eq(1)
+            with m.Else():
+                m.d.comb += self.seg.valid.eq(1)
+                with m.If(self.seg.ready):
+                    with m.If(lk == NG - 1):
+                        m.d.sync += [running.eq(0), ly.eq(ly + 1)]
+                    with m.Else():
+                        m.d.comb += advance.eq(1)
+            with m.If(advance):
+                m.d.comb += [grp.addr.eq(Cat(lrd[:kw], lslot)), grp.en.eq(1)]
+                m.d.sync += [
+                    pc.eq(grp.data), px.eq(lx), lk.eq(lrd), lrd.eq(lrd + 1),
+                    lx.eq(Mux(lrd == NG - 1, W - 1, lx + s)),
+                ]
+        sg = self.seg.payload
+        m.d.comb += [sg.y.eq(ly), sg.x0.eq(px), sg.x1.eq(lx), sg.a.eq(pc), sg.b.eq(grp.data)]
+        # a grid return increments; launch clears (never the same slot in the same
+        # cycle: the launched row's grid is complete)
+        for j in range(R):
+            with m.If(clear_slot & (lslot == j)):
+                m.d.sync += gcount[j].eq(0)
+            with m.Elif(self.grid.valid & (g.slot == j)):
+                m.d.sync += gcount[j].eq(gcount[j] + 1)
+        return m

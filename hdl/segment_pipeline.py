@@ -1,0 +1,241 @@
+"""Segment pipeline of the PE array: fetch, test, act (Fig. 4's processor).
+
+An *item* is up to two adjacent segments ``(x0, x1)``, ``(x1, x2)`` with
+colours ``(c0, c1, c2)``; segment 1 only for returned entries with ``lanes = 2``.
+
+- *fetch* (-> register ``A``): a returned entry (first) or a grid segment from
+  the row launcher; a returned entry ``(x0, x1, m, a, b)`` with centre colour
+  ``cm`` becomes its children ``(x0, m, a, cm)`` and ``(m, x1, cm, b)``, in one
+  item (``lanes = 2``) or two consecutive ones (``lanes = 1``);
+- *test* (``A`` -> ``B``): lengths ``n``, ``lanes`` colour comparators;
+- *act* (on ``B``): fill job for the OK children with interior pixels, entry
+  write (re-using the returned entry, or a new number) and need-queue push for
+  the failing ones (one entry write per cycle: when both fail, the second is
+  written in the next cycle), entry freed when no child fails.
+
+Both stage registers are ``data.Struct``\\ s (:func:`item_layout`,
+:func:`tested_layout`).
+
+Deadlock freedom: ``reserved`` = sum over live entries of ``n_e >> 1`` plus
+``s >> 1`` for every grid segment in the pipeline. A failing segment of length
+``n`` has at most ``n >> 1`` simultaneously failing descendants, so splitting an
+entry never raises ``reserved``; a grid segment is fetched only when
+``reserved + (s >> 1) <= P`` (released at *act*, down to ``n >> 1`` if it
+fails). Hence live entries ``<= reserved <= P``: a child that needs an entry
+always finds one. Requires ``P >= s // 2``.
+"""
+
+from amaranth import Module, Signal, Mux, C
+from amaranth.lib import wiring, stream, data
+from amaranth.lib.wiring import In, Out
+
+from .colour_compare import ColourCompare
+from .params import slot_of
+from .payloads import (entry_id_bits, segment_layout, returned_entry_layout, fill_job_layout,
+                       entry_write_layout)
+
+__all__ = ["SegmentPipeline", "item_layout", "tested_layout"]
+
+
+def item_layout(p):
+    """Fetch-stage register ``A``: an item and where it came from."""
+    return data.StructLayout({
+        "valid": 1, "ret": 1,        # from a returned entry
+        "last": 1,                   # last item of that entry
+        "two": 1,                    # segment 1 present
+        "id": entry_id_bits(p), "y": p.yw,
+        "x0": p.xw, "x1": p.xw, "x2": p.xw, "c0": 24, "c1": 24, "c2": 24,
+        "hn": range(p.step + 1),     # reservation to release at act
+    })
+
+
+def tested_layout(p):
+    """Test-stage register ``B``: the item, its lengths and test results."""
+    return data.StructLayout({
+        "item": item_layout(p), "n0": p.nw, "n1": p.nw,
+        "ok0": 1, "ok1": 1,          # colour test passed
+        "i0": 1, "i1": 1,            # segment has interior pixels (n >= 2)
+        "f0": 1, "f1": 1,            # segment has interior pixels and failed
+    })
+
+
+class SegmentPipeline(wiring.Component):
+    """Three-stage segment processor.
+
+    Parameters
+    ----------
+    params : UnitParams
+
+    Attributes
+    ----------
+    seg : In(stream.Signature(segment_layout))
+        Grid segments from the row launcher.
+    fetch : In(stream.Signature(returned_entry_layout))
+        Returned entries (taken before grid segments).
+    job : Out(stream.Signature(fill_job_layout))
+        Fill jobs.
+    write : Out(stream.Signature(entry_write_layout, always_ready=True))
+        Entry writes (each also queues the entry's centre request).
+    alloc : out
+        A new entry number ``alloc_id`` (in) is used this cycle.
+    free : Out(stream.Signature(entry_id_bits, always_ready=True))
+        An entry with no failing child is given back.
+    ok_inc, fail_inc : out
+        OK / failed ``ok()`` tests performed this cycle.
+    busy : out
+        An item is in the pipeline.
+    eps : in
+        Tolerance (only with an eps port).
+    """
+
+    def __init__(self, params):
+        p = self.p = params
+        iw = entry_id_bits(p)
+        sig = {
+            "seg": In(stream.Signature(segment_layout(p))),
+            "fetch": In(stream.Signature(returned_entry_layout(p))),
+            "job": Out(stream.Signature(fill_job_layout(p))),
+            "write": Out(stream.Signature(entry_write_layout(p), always_ready=True)),
+            "alloc": Out(1), "alloc_id": In(iw),
+            "free": Out(stream.Signature(iw, always_ready=True)),
+            "ok_inc": Out(2), "fail_inc": Out(2), "busy": Out(1),
+        }
+        if p.eps is None:
+            sig["eps"] = In(9)
+        super().__init__(sig)
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self.p
+        A = Signal(item_layout(p), name="fa")
+        B = Signal(tested_layout(p), name="tb")
+        reserved = Signal(range(2 * p.pending + 2 * p.step + 2))
+        cmps = []
+        for k in range(p.lanes):
+            m.submodules[f"cmp{k}"] = cmp = ColourCompare(p.eps)
+            if p.eps is None:
+                m.d.comb += cmp.eps.eq(self.eps)
+            cmps.append(cmp)
+        b_done, r_inc, r_dec = self._act(m, B)
+        b_take = ~B.item.valid | b_done
+        self._test(m, A, B, b_take, cmps)
+        g_inc = self._fetch(m, A, ~A.valid | b_take, reserved)
+        m.d.sync += reserved.eq(reserved + g_inc + r_inc - r_dec)
+        m.d.comb += self.busy.eq(A.valid | B.item.valid)
+        return m
+
+    def _act(self, m, B):
+        """Act stage on ``B``; returns (``b_done``, reservation taken, released)."""
+        p = self.p
+        it = B.item
+        ph = Signal()                # second cycle of a both-children-fail item
+        reused = Signal()            # the returned entry already holds a failing child
+        i0, i1 = B.i0, B.i1 & it.two
+        ok0, ok1 = B.ok0, B.ok1
+        f0, f1 = B.f0, B.f1 & it.two
+        want_fill = (i0 & ok0) | (i1 & ok1)
+        need2 = f0 & f1                                 # two entry writes
+        b_done = Signal()
+        m.d.comb += b_done.eq(it.valid & (ph | ~want_fill | self.job.ready) & (ph | ~need2))
+        with m.If(it.valid & need2 & ~ph & (~want_fill | self.job.ready)):
+            m.d.sync += ph.eq(1)
+        with m.If(b_done):
+            m.d.sync += ph.eq(0)
+        jb = self.job.payload
+        m.d.comb += [
+            self.job.valid.eq(it.valid & ~ph & want_fill),
+            jb.slot.eq(slot_of(it.y, p.sw)),
+            jb.x0.eq(it.x0), jb.n0.eq(B.n0), jb.n1.eq(B.n1),
+            jb.c0.eq(it.c0), jb.c1.eq(it.c1), jb.c2.eq(it.c2),
+            jb.en0.eq(i0 & ok0), jb.en1.eq(i1 & ok1),
+        ]
+        first_fire = it.valid & ~ph & (~want_fill | self.job.ready)
+        m.d.comb += [
+            self.ok_inc.eq(Mux(first_fire, (i0 & ok0) + (i1 & ok1), 0)),
+            self.fail_inc.eq(Mux(first_fire, f0 + f1, 0)),
+        ]
+        # the segment written this cycle: seg 0 (phase 0, if it fails) or seg 1
+        w_any = self.write.valid
+        w_seg1 = Signal()
+        m.d.comb += [w_any.eq(first_fire & (f0 | f1) | (it.valid & ph)), w_seg1.eq(ph | ~f0)]
+        use_e = it.ret & ~reused & ~ph     # the item's own entry takes it
+        m.d.comb += self.alloc.eq(w_any & ~use_e)
+        wx0 = Mux(w_seg1, it.x1, it.x0)
+        wx1 = Mux(w_seg1, it.x2, it.x1)
+        wm = Signal(p.xw)
+        m.d.comb += wm.eq((wx0 + wx1) >> 1)
+        w = self.write.payload
+        m.d.comb += [
+            w.id.eq(Mux(use_e, it.id, self.alloc_id)),
+            w.entry.y.eq(it.y), w.entry.x0.eq(wx0), w.entry.x1.eq(wx1), w.entry.m.eq(wm),
+            w.entry.a.eq(Mux(w_seg1, it.c1, it.c0)), w.entry.b.eq(Mux(w_seg1, it.c2, it.c1)),
+        ]
+        with m.If(b_done):
+            m.d.sync += reused.eq(it.ret & ~it.last & (reused | w_any))
+        # the entry is freed when its last item leaves without a failing child in it
+        m.d.comb += [self.free.payload.eq(it.id),
+                     self.free.valid.eq(b_done & it.ret & it.last & ~reused & ~w_any & ~ph)]
+        r_dec = Signal(range(2 * p.step + 2))
+        r_inc = Signal(range(2 * p.step + 2))
+        with m.If(first_fire):
+            m.d.comb += [r_dec.eq(it.hn),
+                         r_inc.eq(Mux(f0, B.n0 >> 1, 0) + Mux(f1, B.n1 >> 1, 0))]
+        return b_done, r_inc, r_dec
+
+    def _test(self, m, A, B, b_take, cmps):
+        """Test stage: ``A`` -> ``B`` when ``b_take``."""
+        n0 = Signal(self.p.xw + 1)
+        n1 = Signal(self.p.xw + 1)
+        m.d.comb += [n0.eq(A.x1 - A.x0), n1.eq(A.x2 - A.x1),
+                     cmps[0].a.eq(A.c0), cmps[0].b.eq(A.c1)]
+        if self.p.lanes == 2:
+            m.d.comb += [cmps[1].a.eq(A.c1), cmps[1].b.eq(A.c2)]
+            ok1_now = cmps[1].ok
+        else:
+            ok1_now = C(0, 1)
+        with m.If(b_take):
+            m.d.sync += [
+                B.item.eq(A), B.n0.eq(n0), B.n1.eq(n1),
+                B.i0.eq(n0 >= 2), B.i1.eq(n1 >= 2),
+                B.ok0.eq(cmps[0].ok), B.ok1.eq(ok1_now),
+                B.f0.eq((n0 >= 2) & ~cmps[0].ok), B.f1.eq((n1 >= 2) & ~ok1_now),
+            ]
+
+    def _fetch(self, m, A, a_take, reserved):
+        """Fetch stage into ``A`` when ``a_take``; returns the reservation taken."""
+        p = self.p
+        half_s = p.step >> 1
+        rh = self.fetch.payload
+        e = rh.entry
+        g = self.seg.payload
+        second = Signal()            # lanes = 1: the next item is child 1
+        admit = reserved <= p.pending - half_s
+        take_ret = a_take & self.fetch.valid
+        take_grid = a_take & ~self.fetch.valid & self.seg.valid & admit
+        m.d.comb += self.seg.ready.eq(a_take & ~self.fetch.valid & admit)
+        with m.If(a_take):
+            m.d.sync += A.valid.eq(take_ret | take_grid)
+        with m.If(take_ret):
+            m.d.sync += [A.ret.eq(1), A.id.eq(rh.id), A.y.eq(e.y)]
+            if p.lanes == 2:
+                m.d.comb += self.fetch.ready.eq(1)
+                m.d.sync += [
+                    A.last.eq(1), A.two.eq(1), A.hn.eq((e.x1 - e.x0) >> 1),
+                    A.x0.eq(e.x0), A.x1.eq(e.m), A.x2.eq(e.x1),
+                    A.c0.eq(e.a), A.c1.eq(rh.cm), A.c2.eq(e.b),
+                ]
+            else:
+                m.d.comb += self.fetch.ready.eq(second)
+                m.d.sync += [A.two.eq(0), A.last.eq(second), second.eq(~second)]
+                with m.If(~second):
+                    m.d.sync += [A.hn.eq(0), A.x0.eq(e.x0), A.x1.eq(e.m),
+                                 A.c0.eq(e.a), A.c1.eq(rh.cm)]
+                with m.Else():
+                    m.d.sync += [A.hn.eq((e.x1 - e.x0) >> 1), A.x0.eq(e.m),
+                                 A.x1.eq(e.x1), A.c0.eq(rh.cm), A.c1.eq(e.b)]
+        with m.Elif(take_grid):
+            m.d.sync += [
+                A.ret.eq(0), A.last.eq(1), A.two.eq(0), A.hn.eq(half_s),
+                A.y.eq(g.y), A.x0.eq(g.x0), A.x1.eq(g.x1), A.c0.eq(g.a), A.c1.eq(g.b),
+            ]
+        return Mux(take_grid, half_s, 0)
