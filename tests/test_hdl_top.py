@@ -2,7 +2,7 @@
 
 Every run uses random tracer latency, out-of-order returns and random
 frame-buffer back-pressure unless stated; the harness
-(:func:`hdl.frame_sim.simulate_frame`) also checks the AXI4-Stream rules,
+(:func:`sim.amaranth_frame.simulate_frame`) also checks the AXI4-Stream rules,
 raster order, ``tuser``/``tlast`` and ``m_fb_addr`` of every write.
 """
 
@@ -12,7 +12,7 @@ import pytest
 import golden
 from conftest import pack
 from hdl import InterpUnit
-from hdl.frame_sim import simulate_frame
+from sim.amaranth_frame import simulate_frame
 
 
 def adversarial_frame(width, height, seed=0):

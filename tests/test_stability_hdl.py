@@ -1,6 +1,6 @@
 """Extreme cases and robustness of :class:`hdl.InterpUnit` in the Amaranth simulator (issue 7).
 
-Reuses the owners' whole-frame harness (:func:`hdl.frame_sim.simulate_frame`,
+Reuses the owners' whole-frame harness (:func:`sim.amaranth_frame.simulate_frame`,
 which checks the AXI4-Stream rules, raster order, ``tuser``/``tlast`` and
 ``m_fb_addr`` of every write) and ``check_frame`` of ``tests/test_hdl_top.py``
 (ray set and frame bit-exact against the golden model, statistics). Only what
@@ -16,7 +16,7 @@ import pytest
 import golden
 from conftest import pack
 from hdl import InterpUnit
-from hdl.frame_sim import simulate_frame
+from sim.amaranth_frame import simulate_frame
 from test_hdl_top import adversarial_frame, check_frame
 
 WHITE, BLACK = 0xFFFFFF, 0x000000

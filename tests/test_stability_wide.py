@@ -50,7 +50,7 @@ def test_unit_elaborates_at_the_largest_frame():
 
 @long_only
 def test_row_of_8192_in_the_amaranth_simulator():
-    from hdl.frame_sim import simulate_frame
+    from sim.amaranth_frame import simulate_frame
     import golden
     W = 8192
     x = np.arange(W)

@@ -1,0 +1,8 @@
+"""Simulation support outside the hardware: the tracer timing model and the Amaranth harness.
+
+- :mod:`sim.tracer_timing`: the one tracer timing model (latency, reordering,
+  rate) in plain Python; :mod:`tb.tracer_model` is its cocotb adapter;
+- :mod:`sim.amaranth_frame`: its Amaranth adapter and the whole-frame harness
+  :func:`~sim.amaranth_frame.simulate_frame`;
+- :mod:`sim.cycle_bench`: cycles per frame (``python -m sim.cycle_bench``).
+"""

@@ -1,0 +1,134 @@
+"""Cycles per frame of the interpolation unit (Amaranth simulation).
+
+Run ``python -m sim.cycle_bench [--scene cornell] [--sizes 64x64,256x16]
+[--latencies 0,16,128]``: for each frame size and fixed tracer latency, at
+``s = 5``, ``eps = 8``, one ray per clock and no frame-buffer back-pressure,
+prints the cycles from ``start`` to ``done``, the ratio to ``W*H`` and the
+ray count, and checks the frame against the golden model. Not a test: the
+numbers are measurements.
+
+``--fit`` also runs each frame stacked twice (``W x 2H``, the same rows again),
+so the two runs differ only in the number of rows, and prints the cost per
+pixel ``a = (cycles(2H) - cycles(H)) / (W*H)`` and the per-frame constant
+``c = cycles(H) - a*W*H``: the unit takes ``a*W*H + c`` cycles.
+"""
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from contract import FILLS
+
+__all__ = ["SYNTHETIC", "scene_names", "scene_frame", "measure", "main"]
+
+
+#: Scene of a frame without the tracer: a smooth frame with hard edges.
+SYNTHETIC = "synthetic"
+
+
+def scene_names():
+    """The scenes ``--scene`` takes: the tracer's, then ``synthetic``."""
+    from tracer.scenes import SCENE_NAMES
+    return (*SCENE_NAMES, SYNTHETIC)
+
+
+def scene_frame(scene, width, height):
+    """A frame of ``scene`` traced by :mod:`tracer` (or ``"synthetic"``: a smooth
+    frame with hard edges, for when the tracer is not available)."""
+    if scene == SYNTHETIC:
+        yy, xx = np.mgrid[0:height, 0:width]
+        r = (xx * 255 // max(1, width - 1)).astype(np.uint32)
+        g = np.where(((xx // 9) + (yy // 7)) % 2 == 0, 60, 190).astype(np.uint32)
+        b = ((yy * 255) // max(1, height - 1)).astype(np.uint32)
+        return (r << 16) | (g << 8) | b
+    import tracer
+    import tracer.scenes
+    return np.asarray(tracer.Tracer(tracer.scenes.build(scene), width, height).render(),
+                      dtype=np.uint32)
+
+
+def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="linear",
+            frame=None, **unit_kw):
+    """Simulate one frame; returns a dict of the measurement."""
+    import golden
+    from hdl.top import InterpUnit
+    from .amaranth_frame import simulate_frame
+    if frame is None:
+        frame = scene_frame(scene, width, height)
+    unit = InterpUnit(width, height, step, eps, fill, **unit_kw)
+    run = simulate_frame(unit, frame, latency=latency, reorder=False)
+    ref = golden.interpolate(frame, golden.Params(width=width, height=height, step=step,
+                                                  eps=eps, fill=fill))
+    return {
+        "W": width, "H": height, "latency": latency, "cycles": run.stats["stat_cycles"],
+        "ratio": run.stats["stat_cycles"] / (width * height), "rays": run.stats["stat_rays"],
+        "exact": bool(np.array_equal(run.frame, ref.frame)
+                      and np.array_equal(run.traced, ref.traced)),
+        "rows": unit.params.rows, "pending": unit.params.pending, "lanes": unit.params.lanes,
+    }
+
+
+def main(argv=None):
+    """Command-line entry point."""
+    ap = argparse.ArgumentParser(prog="python -m sim.cycle_bench", description=__doc__.split("\n")[0])
+    scenes = scene_names()
+    ap.add_argument("--scene", default="cornell", choices=scenes, metavar="SCENE",
+                    help=f"scene to trace: {', '.join(scenes)} (default cornell)")
+    ap.add_argument("--sizes", default="64x64,256x16", help="WxH,... (each 1..8192)")
+    ap.add_argument("--latencies", default="0,16,128",
+                    help="fixed tracer latencies, cycles, each 0..256")
+    ap.add_argument("--fill", default="linear", choices=FILLS)
+    ap.add_argument("--pending", type=int, default=None)
+    ap.add_argument("--lanes", type=int, default=2)
+    ap.add_argument("--fit", action="store_true",
+                    help="also run each frame stacked twice and print cycles = a*W*H + c")
+    a = ap.parse_args(argv)
+    from hdl.params import UnitParams
+    try:
+        sizes = [tuple(int(v) for v in size.split("x")) for size in a.sizes.split(",")]
+        if any(len(wh) != 2 for wh in sizes):
+            raise ValueError
+    except ValueError:
+        ap.error(f"--sizes = {a.sizes!r} is not a list WxH,... (W, H each 1..8192)")
+    try:
+        lats = [int(v) for v in a.latencies.split(",")]
+    except ValueError:
+        ap.error(f"--latencies = {a.latencies!r} is not a list of integers 0..256")
+    for lat in lats:
+        if not 0 <= lat <= 256:
+            ap.error(f"--latencies: {lat} is out of range 0..256")
+    for w, h in sizes:
+        try:
+            UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, pending=a.pending,
+                       lanes=a.lanes)
+        except (ValueError, TypeError) as e:
+            ap.error(str(e))
+    print(f"scene={a.scene} s=5 eps=8 fill={a.fill} one ray/clock, no FB back-pressure")
+    print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} exact")
+    ok = True
+    for w, h in sizes:
+        frame = scene_frame(a.scene, w, h)
+        for lat in lats:
+            t = time.time()
+            r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame,
+                        pending=a.pending, lanes=a.lanes)
+            ok &= r["exact"]
+            print(f"{w:>5} {h:>4} {lat:>4} {r['cycles']:>8} {r['ratio']:>7.3f} {r['rays']:>6} "
+                  f"{r['rows']:>3} {r['pending']:>4} {r['exact']}  ({time.time() - t:.0f} s)",
+                  flush=True)
+            if a.fit:
+                r2 = measure(w, 2 * h, lat, scene=a.scene, fill=a.fill,
+                             frame=np.vstack([frame, frame]), pending=a.pending, lanes=a.lanes)
+                ok &= r2["exact"]
+                slope = (r2["cycles"] - r["cycles"]) / (w * h)
+                const = r["cycles"] - slope * w * h
+                print(f"{w:>5} {2 * h:>4} {lat:>4} {r2['cycles']:>8} {r2['ratio']:>7.3f} "
+                      f"{r2['rays']:>6} {r2['rows']:>3} {r2['pending']:>4} {r2['exact']}  "
+                      f"(stacked) => cycles = {slope:.3f} * W*H + {const:.0f}", flush=True)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
