@@ -7,7 +7,10 @@ clock, or random), and colours are returned by a cocotbext-axi
 cycles on the unit's input). Between the two a coroutine holds every request
 for its latency (fixed, or random in ``0..max_latency`` cycles) and may
 return colours out of order. The colours come from a frame traced in advance
-(SPEC 5).
+(SPEC 5). The timing itself (:class:`~sim.tracer_timing.TracerTiming`, the
+queue of requests in flight, the rate and idle patterns) is
+:mod:`sim.tracer_timing`, shared with the Amaranth harness; this module is its
+cocotb adapter and re-exports those names.
 
 Latency is counted in clock edges: a request accepted at edge ``t`` is handed
 to the source at edge ``t + latency``; the colour is on ``s_pix`` in the
@@ -16,12 +19,9 @@ cycle after that, so latency 0 is the fastest a registered tracer can answer.
 
 from __future__ import annotations
 
-import heapq
-import itertools
 import random
-from dataclasses import dataclass
-from fractions import Fraction
-from typing import Iterator
+
+from sim.tracer_timing import RATES, ReturnQueue, TracerTiming, pause_pattern, rate_pattern
 
 __all__ = [
     "RATES",
@@ -32,100 +32,6 @@ __all__ = [
     "encode_coord",
     "TracerModel",
 ]
-
-RATES = {"1": Fraction(1), "1/2": Fraction(1, 2), "1/8": Fraction(1, 8)}
-"""Tracer acceptance rates (rays per clock) the regression uses."""
-
-
-@dataclass(frozen=True)
-class TracerTiming:
-    """How the tracer model answers.
-
-    Parameters
-    ----------
-    latency : int or str
-        Fixed latency in cycles (0..4096), or ``"random"`` for a uniformly
-        random latency in ``0..max_latency`` per request.
-    rate : str
-        Rays accepted per clock: ``"1"``, ``"1/2"``, ``"1/8"`` or ``"random"``
-        (each cycle ready with probability 1/2).
-    reorder : bool
-        Return colours due in the same cycle, and colours held back up to
-        ``reorder_window`` cycles, in random order (fixed latency alone keeps
-        request order).
-    max_latency : int
-        Upper bound of the random latency (default 256).
-    reorder_window : int
-        How many cycles a due colour may be held back to shuffle it (0..64).
-
-    Raises
-    ------
-    ValueError
-        A parameter is out of range.
-    """
-
-    latency: int | str = 0
-    rate: str = "1"
-    reorder: bool = False
-    max_latency: int = 256
-    reorder_window: int = 8
-
-    def __post_init__(self):
-        if self.latency != "random":
-            if not isinstance(self.latency, int) or not 0 <= self.latency <= 4096:
-                raise ValueError(f"latency = {self.latency!r} must be 'random' or an int in 0..4096")
-        if self.rate not in RATES and self.rate != "random":
-            raise ValueError(f"rate = {self.rate!r} is not one of {sorted(RATES)} or 'random'")
-        if not isinstance(self.max_latency, int) or not 0 <= self.max_latency <= 4096:
-            raise ValueError(f"max_latency = {self.max_latency!r} is out of range 0..4096")
-        if not isinstance(self.reorder_window, int) or not 0 <= self.reorder_window <= 64:
-            raise ValueError(f"reorder_window = {self.reorder_window!r} is out of range 0..64")
-
-    @classmethod
-    def from_dict(cls, d: dict | None) -> "TracerTiming":
-        """Build from a JSON dictionary (missing keys take the defaults)."""
-        return cls(**(d or {}))
-
-    @property
-    def rate_value(self) -> Fraction:
-        """The mean rate in rays per clock."""
-        return RATES.get(self.rate, Fraction(1, 2))
-
-    def draw_latency(self, rng: random.Random) -> int:
-        """The latency of one request."""
-        if self.latency == "random":
-            return rng.randint(0, self.max_latency)
-        return int(self.latency)
-
-
-def rate_pattern(rate: str, rng: random.Random) -> Iterator[int] | None:
-    """A pause pattern for the ray sink (1 = not ready) giving ``rate`` rays per clock.
-
-    Returns ``None`` (always ready) for rate 1.
-    """
-    if rate == "1":
-        return None
-    if rate == "1/2":
-        return itertools.cycle([0, 1])
-    if rate == "1/8":
-        return itertools.cycle([0, 1, 1, 1, 1, 1, 1, 1])
-    if rate == "random":
-        return (rng.getrandbits(1) for _ in itertools.count())
-    raise ValueError(f"rate = {rate!r} is not one of {sorted(RATES)} or 'random'")
-
-
-def pause_pattern(kind: str, rng: random.Random) -> Iterator[int] | None:
-    """An idle/back-pressure pattern as in verilog-axis: ``none``, ``cycle`` (1,1,1,0) or ``random``.
-
-    In the cocotbext-axi convention a 1 pauses the stream for that cycle.
-    """
-    if kind == "none":
-        return None
-    if kind == "cycle":
-        return itertools.cycle([1, 1, 1, 0])
-    if kind == "random":
-        return (int(rng.random() < 0.5) for _ in itertools.count())
-    raise ValueError(f"pause pattern {kind!r} is not one of ('none', 'cycle', 'random')")
 
 
 def decode_coord(value: int, xw: int, yw: int) -> tuple[int, int]:
@@ -196,8 +102,7 @@ class TracerModel:
         self.requests: list[tuple[int, int, int]] = []
         self.errors: list[str] = []
         self.cycle = 0
-        self._pending: list[tuple[int, int, int, int]] = []  # (due, seq, x, y)
-        self._seq = 0
+        self._pending = ReturnQueue(self.rng)      # items (x, y)
         self._task = None
 
     def set_frame(self, frame) -> None:
@@ -222,7 +127,7 @@ class TracerModel:
     def clear(self) -> None:
         """Forget requests and drop every colour not yet returned (used at reset)."""
         self.requests = []
-        self._pending = []
+        self._pending.clear()
         self.pix_source.clear()
         while not self.ray_sink.empty():
             self.ray_sink.recv_nowait()
@@ -272,16 +177,8 @@ class TracerModel:
                     due = accepted + self.timing.draw_latency(self.rng)
                     if self.timing.reorder:
                         due += self.rng.randint(0, self.timing.reorder_window)
-                    heapq.heappush(self._pending, (due, self._seq, x, y))
-                    self._seq += 1
-            if not self._pending or self._pending[0][0] > self.cycle:
-                continue
-            ready = []
-            while self._pending and self._pending[0][0] <= self.cycle:
-                ready.append(heapq.heappop(self._pending))
-            if self.timing.reorder:
-                self.rng.shuffle(ready)
-            for _, _, x, y in ready:
+                    self._pending.push(due, (x, y))
+            for x, y in self._pending.pop_due(self.cycle, self.timing.reorder):
                 colour = int(self.frame[y, x])
                 self.pix_source.send_nowait(
                     AxiStreamFrame([colour], tuser=encode_coord(x, y, self.xw)))
