@@ -18,7 +18,7 @@ from hdl.pe_array import PEArray
 @pytest.mark.parametrize("W,s,lanes,pending,eps,fill", [
     (33, 8, 2, 4, 10, "linear"), (33, 8, 1, 4, 10, "average"),
     (33, 8, 2, 32, 40, "average"), (33, 8, 1, 8, 0, "linear"),
-    (29, 5, 2, 4, 10, "linear"), (31, 7, 1, 6, 6, "average"), (32, 6, 2, 8, 0, "linear"),
+    (29, 5, 2, 4, 10, "linear"), (31, 7, 1, 6, 10, "average"), (32, 6, 2, 8, 0, "linear"),
 ])
 def test_rows_rebuilt_from_fill_jobs_match_golden(W, s, lanes, pending, eps, fill):
     H = 3
@@ -26,6 +26,11 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(W, s, lanes, pending, eps, fil
     rng = np.random.default_rng(lanes * 10 + pending)
     frame = rng.integers(0, 1 << 24, (H, W)).astype(np.uint32)
     frame[1] = 0x808080 + (np.arange(W) // 4)        # a smooth row
+    # a ramp of 3 per pixel and channel: with eps = 10 a segment of length n passes
+    # iff n <= 3, so a failing segment of length 5 or 7 splits into children that
+    # both pass and its traced centre is exactly (x0 + x1) // 2 (a centre rounded
+    # the other way traces another pixel)
+    frame[0] = 0x010101 * (3 * np.arange(W))
     ref = golden.interpolate(frame, golden.Params(width=W, height=H, step=s, eps=eps, fill=fill))
     grid = p.grid
     segs = [(y, grid[k], grid[k + 1]) for y in range(H) for k in range(len(grid) - 1)]

@@ -1,0 +1,66 @@
+"""EntryStore: numbering (fresh, then freed), need queue, return queue with payloads."""
+
+from conftest import run_sim
+from hdl.entry_store import EntryStore
+from hdl.params import UnitParams
+
+
+def _entry(k):
+    return {"y": k % 4, "x0": k, "x1": k + 6, "m": k + 3, "a": 0x100000 * k, "b": 0xABC + k}
+
+
+def test_numbers_queues_and_payloads():
+    p = UnitParams(64, 8, 8, 8, pending=4)
+    dut = EntryStore(p)
+
+    async def bench(ctx):
+        ids = []
+        for k in range(4):                      # allocate and write four entries
+            ctx.set(dut.alloc, 1)
+            ids.append(ctx.get(dut.alloc_id))
+            ctx.set(dut.write.valid, 1)
+            ctx.set(dut.write.payload, {"id": ids[-1], "entry": _entry(k)})
+            await ctx.tick()
+        ctx.set(dut.alloc, 0)
+        ctx.set(dut.write.valid, 0)
+        assert ids == [0, 1, 2, 3]
+        assert not ctx.get(dut.empty)
+        for k in range(4):                      # the need queue in write order
+            assert ctx.get(dut.need.valid)
+            n = dut.need.payload
+            assert (ctx.get(n.id), ctx.get(n.y), ctx.get(n.m)) == (k, k % 4, k + 3)
+            ctx.set(dut.need.ready, 1)
+            await ctx.tick()
+        ctx.set(dut.need.ready, 0)
+        assert not ctx.get(dut.need.valid)
+        for k in (2, 0):                        # centres return out of order
+            ctx.set(dut.centre.valid, 1)
+            ctx.set(dut.centre.payload, {"id": k, "cm": 0x5000 + k})
+            await ctx.tick()
+        ctx.set(dut.centre.valid, 0)
+        for k in (2, 0):                        # fetched with their payloads, then freed
+            f = dut.fetch.payload
+            assert ctx.get(dut.fetch.valid)
+            assert ctx.get(f.id) == k and ctx.get(f.cm) == 0x5000 + k
+            assert {n: ctx.get(getattr(f.entry, n)) for n in _entry(k)} == _entry(k)
+            ctx.set(dut.fetch.ready, 1)
+            ctx.set(dut.free.valid, 1)
+            ctx.set(dut.free.payload, k)
+            await ctx.tick()
+        ctx.set(dut.fetch.ready, 0)
+        ctx.set(dut.free.valid, 0)
+        await ctx.tick()
+        assert ctx.get(dut.alloc_id) == 2       # fresh numbers used up: the freed ones
+        ctx.set(dut.alloc, 1)
+        await ctx.tick()
+        assert ctx.get(dut.alloc_id) == 0
+        ctx.set(dut.alloc, 0)
+        for k in (1, 3, 2):
+            ctx.set(dut.free.valid, 1)
+            ctx.set(dut.free.payload, k)
+            await ctx.tick()
+        ctx.set(dut.free.valid, 0)
+        await ctx.tick()
+        assert ctx.get(dut.empty)
+
+    run_sim(dut, bench)

@@ -1,0 +1,46 @@
+"""StreamQueue: struct payloads in and out in order, level, back-pressure when full."""
+
+import random
+
+from amaranth.lib import data
+
+from conftest import run_sim, stream_get, stream_put
+from hdl.stream_queue import StreamQueue
+
+LAYOUT = data.StructLayout({"a": 5, "b": 11})
+
+
+def test_payloads_come_out_in_order_with_random_pauses():
+    dut = StreamQueue(LAYOUT, 4)
+    sent = [{"a": k % 32, "b": (k * 97) % 2048} for k in range(40)]
+    got = []
+    rng = random.Random(5)
+
+    async def producer(ctx):
+        for v in sent:
+            for _ in range(rng.randrange(3)):
+                await ctx.tick()
+            await stream_put(ctx, dut.w, v)
+
+    async def consumer(ctx):
+        for _ in sent:
+            for _ in range(rng.randrange(3)):
+                await ctx.tick()
+            got.append(await stream_get(ctx, dut.r))
+
+    run_sim(dut, producer, consumer)
+    assert [{"a": g.a, "b": g.b} for g in got] == sent
+
+
+def test_full_queue_refuses_and_level_counts():
+    dut = StreamQueue(LAYOUT, 3)
+
+    async def bench(ctx):
+        for k in range(3):
+            assert ctx.get(dut.level) == k
+            await stream_put(ctx, dut.w, {"a": k, "b": k})
+        assert ctx.get(dut.level) == 3
+        assert not ctx.get(dut.w.ready)
+        assert ctx.get(dut.r.valid) and ctx.get(dut.r.payload.a) == 0
+
+    run_sim(dut, bench)

@@ -1,0 +1,45 @@
+"""TagMatch: requested centres wait; a return matches only a waiting tag in the window."""
+
+from conftest import run_sim
+from hdl.params import UnitParams
+from hdl.tag_match import TagMatch
+
+
+def test_requests_waiting_tags_hits_and_duplicates():
+    p = UnitParams(64, 16, 8, 8, pending=4, rows=4)
+    dut = TagMatch(p)
+    hits = []
+
+    async def offer(ctx, y, x, data):
+        """pre in one cycle, ret in the next; returns whether it was taken."""
+        ctx.set(dut.pre, {"y": y, "x": x})
+        await ctx.tick()
+        ctx.set(dut.ret.valid, 1)
+        ctx.set(dut.ret.payload, {"y": y, "x": x, "data": data})
+        taken = ctx.get(dut.ret.ready)
+        await ctx.tick()
+        ctx.set(dut.ret.valid, 0)
+        if ctx.get(dut.centre.valid):
+            hits.append((ctx.get(dut.centre.payload.id), ctx.get(dut.centre.payload.cm)))
+        return taken
+
+    async def bench(ctx):
+        ctx.set(dut.y_drain, 1)
+        ctx.set(dut.ref.ready, 1)
+        for eid, (y, m) in enumerate([(1, 3), (2, 3), (4, 40)]):
+            ctx.set(dut.need.valid, 1)
+            ctx.set(dut.need.payload, {"id": eid, "y": y, "m": m})
+            assert ctx.get(dut.ref.valid)
+            assert (ctx.get(dut.ref.payload.y), ctx.get(dut.ref.payload.x)) == (y, m)
+            await ctx.tick()
+        ctx.set(dut.need.valid, 0)
+        assert await offer(ctx, 2, 3, 0x222222)        # entry 1
+        assert not await offer(ctx, 2, 3, 0x333333)    # duplicate: no longer waiting
+        assert not await offer(ctx, 5, 3, 0x444444)    # slot of row 1, never requested for row 5
+        assert await offer(ctx, 4, 40, 0x555555)       # entry 2
+        assert not await offer(ctx, 3, 40, 0x666666)   # other row, same x
+        ctx.set(dut.y_drain, 2)                        # row 1 has left the window
+        assert not await offer(ctx, 1, 3, 0x777777)
+
+    run_sim(dut, bench)
+    assert hits == [(1, 0x222222), (2, 0x555555)]
