@@ -277,3 +277,17 @@ def test_stray_return_of_a_tag_still_on_offer_is_an_error():
     sim.run()
     assert out["errors"] == 1
     assert out["pixels"] == ref.frame.ravel().tolist()
+
+
+def test_cycle_bench_names_the_scenes_on_an_unknown_one(capsys):
+    from sim.cycle_bench import main, scene_names
+    with pytest.raises(SystemExit) as exc:
+        main(["--scene", "nope", "--sizes", "8x2", "--latencies", "0"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and "nope" in err
+    assert all(name in err for name in scene_names())
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert all(name in out for name in scene_names())
