@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 from amaranth import Cat, C
 
-from contract import FILLS, MAX_SIDE, MAX_STEP, MAX_EPS, MAX_BASE, check_int, check_choice
+from contract import FILLS, MAX_SIDE, MAX_STEP, MAX_EPS, MAX_BASE, check_int
 
 __all__ = ["UnitParams", "FILLS", "bits_for", "grid_points", "slot_of"]
 
@@ -113,7 +113,8 @@ class UnitParams:
         check_int("step", self.step, 1, MAX_STEP)
         if self.eps is not None:
             check_int("eps (fixed tolerance; None for an eps port)", self.eps, 0, MAX_EPS)
-        check_choice("fill", self.fill, FILLS)
+        if not isinstance(self.fill, str) or self.fill not in FILLS:
+            raise ValueError(f"fill must be one of {', '.join(FILLS)}, got {self.fill!r}")
         check_int("base", self.base, 0, MAX_BASE)
         if self.rows is None:
             object.__setattr__(self, "rows", _default_rows(self.width, self.height))
