@@ -1,6 +1,6 @@
 """Extreme cases and robustness of :class:`hdl.InterpUnit` in the Amaranth simulator (issue 7).
 
-Reuses the owners' whole-frame harness (:func:`hdl.frame_sim.simulate_frame`,
+Reuses the owners' whole-frame harness (:func:`sim.amaranth_frame.simulate_frame`,
 which checks the AXI4-Stream rules, raster order, ``tuser``/``tlast`` and
 ``m_fb_addr`` of every write) and ``check_frame`` of ``tests/test_hdl_top.py``
 (ray set and frame bit-exact against the golden model, statistics). Only what
@@ -14,16 +14,12 @@ import numpy as np
 import pytest
 
 import golden
+from conftest import pack
 from hdl import InterpUnit
-from hdl.frame_sim import simulate_frame
+from sim.amaranth_frame import simulate_frame
 from test_hdl_top import adversarial_frame, check_frame
 
 WHITE, BLACK = 0xFFFFFF, 0x000000
-
-
-def _pack(r, g, b):
-    r, g, b = (np.asarray(v, dtype=np.uint32) for v in (r, g, b))
-    return (r << 16) | (g << 8) | b
 
 
 def _noise(h, w, seed):
@@ -89,9 +85,9 @@ def test_saturated_ramps_linear_fill():
     W, H = 60, 3
     x = np.arange(W)
     up = np.clip(x * 9 - 100, 0, 255)
-    frame = np.stack([_pack(up, 255 - up, np.full(W, 255)),
-                      _pack(np.where(x < 30, 0, 255), np.where(x < 30, 255, 0), up),
-                      _pack(np.full(W, 255), up, np.full(W, 0))]).astype(np.uint32)
+    frame = np.stack([pack(up, 255 - up, np.full(W, 255)),
+                      pack(np.where(x < 30, 0, 255), np.where(x < 30, 255, 0), up),
+                      pack(np.full(W, 255), up, np.full(W, 0))]).astype(np.uint32)
     for eps in (64, 256):
         run = check_frame(InterpUnit(W, H, 16, eps, "linear"), frame, latency=(0, 10), seed=eps)
         out = run.frame
@@ -281,3 +277,17 @@ def test_stray_return_of_a_tag_still_on_offer_is_an_error():
     sim.run()
     assert out["errors"] == 1
     assert out["pixels"] == ref.frame.ravel().tolist()
+
+
+def test_cycle_bench_names_the_scenes_on_an_unknown_one(capsys):
+    from sim.cycle_bench import main, scene_names
+    with pytest.raises(SystemExit) as exc:
+        main(["--scene", "nope", "--sizes", "8x2", "--latencies", "0"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and "nope" in err
+    assert all(name in err for name in scene_names())
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert all(name in out for name in scene_names())
