@@ -1,9 +1,10 @@
-"""Formal property wrapper of :class:`hdl.InterpUnit` (stream, frame-buffer and ray rules).
+"""Formal property wrapper of :class:`hdl.InterpUnit` (stream, frame-buffer, ray and colour rules).
 
 :class:`UnitProperties` instantiates the unit, drives every input from the
 solver (``AnySeq``), models the tracer and the frame-buffer sink with
 assumptions and checks the unit with ``Assert`` / ``Cover`` cells that Yosys'
-``sby`` flow proves (BMC, k-induction) or covers.
+``sby`` flow proves (BMC, k-induction) or covers. It uses only the unit's
+top-level ports (docs/CONTRACT.md, section 4).
 
 Environment (assumptions)
 -------------------------
@@ -16,14 +17,15 @@ Environment (assumptions)
   requested pixel returns once, at least one cycle later, in any order).
 - ``strays=True``: in addition a return may carry a tag that was *never
   requested* in this frame (not transferred, not on offer on ``m_ray`` at
-  the time, nor put on offer in the next cycle), a tag outside the frame or
-  non-zero ``tuser`` padding.
+  the time), a tag outside the frame or non-zero ``tuser`` padding.
   Duplicates of a tag already returned are excluded. ``exclude_known_defects``
   also leaves out a return in the cycle a ``start`` is accepted and a stray
   whose tag goes on offer in the next cycle (defects D1, D2, fixed in d4bb6e4).
+- ``colours`` given: a legal return of pixel ``p`` carries ``colours[p]`` (a
+  fixed traced frame known to the wrapper).
 
-Properties (assertions)
------------------------
+Properties (assertions), by group
+---------------------------------
 ``reset``: in every cycle after a cycle with ``rst`` high, ``m_ray_tvalid``,
 ``m_fb_tvalid``, ``busy``, ``done``, ``error`` and ``stat_errors`` are 0.
 
@@ -34,39 +36,87 @@ Properties (assertions)
 ``fb_order``: every ``m_fb`` transfer happens while ``busy``, is write
 number ``n < W*H`` of the frame with ``m_fb_addr == base + n``,
 ``tuser == (n == 0)`` and ``tlast == (n % W == W - 1)``; ``done`` pulses only
-when ``n == W*H``: so every address is written once per frame, in order,
-none lost or duplicated.
+when ``n == W*H``: so every address is written once per frame, in order.
 
 ``rays``: every ``m_ray`` transfer happens while ``busy``, names a pixel
 inside the frame (zero padding) that was not requested before in this frame;
 when ``done`` pulses no request is still unanswered.
 
-``errors`` (``strays=True``): ``stat_errors`` equals the number of stray
-returns of this frame (three cycles later, as the unit registers the return
-twice, classifies and then counts it; a stray in the cycle before an accepted
-``start`` is cleared with the abandoned frame) and ``error`` is high exactly when a stray has been seen
-since reset; the legal returns' properties above still hold.
+``idle``: no output valid while idle. ``done``: ``busy`` is low with ``done``.
 
-Covers: a whole frame completes (``done``); with ``strays=True`` a frame
-completes after at least one stray return.
+``colour`` (needs ``colours``): write ``n`` of a frame carries the golden
+model's colour of pixel ``n`` (computed in Python by :func:`golden.interpolate`
+when the wrapper is built, never from the hardware).
+
+``errors`` (``strays=True``): ``stat_errors`` equals the number of stray
+returns of this frame (three cycles later) and ``error`` is high exactly
+when a stray has been seen since reset.
+
+Covers
+------
+Every group has covers of its own preconditions (the cycles in which its
+assertions constrain something): a reset of a busy unit, a stall of each
+stream, a ray transfer of the probed pixel, the first and the last
+frame-buffer write, ``done``, a ``start`` in the cycle after ``done``, a
+counted stray. A cover task at the depth of the proof shows that the proof is
+not vacuous at that depth.
+
+Mutants
+-------
+``mutate`` perturbs what the properties see, never the unit: ``"rays"``
+expects no ray transfer; ``"errors"`` expects strays not to be counted;
+``"fb_addr"`` shows the properties ``m_fb_addr + 1``; ``"colour"`` flips the
+lowest bit of ``m_fb_tdata`` on the first interpolated pixel. Each must be
+found false.
 """
 
-from amaranth import Elaboratable, Module, Signal, Cat, C, Mux, ResetSignal, ClockDomain
-from amaranth.hdl import Assume, Cover
-from amaranth.hdl import Assert as _Assert
+from amaranth import Elaboratable, Module, Signal, Cat, C, Mux, Array, ResetSignal, ClockDomain
+from amaranth.hdl import Assume
+from amaranth.hdl import Assert as _Assert, Cover as _Cover
 from amaranth.asserts import AnyConst, AnySeq, Initial
 
 from hdl import InterpUnit
 
-__all__ = ["UnitProperties", "GROUPS", "MUTATIONS"]
+__all__ = ["UnitProperties", "GROUPS", "MUTATIONS", "expected_frame"]
 
-#: Property groups (the prefix of every assertion's message); ``cover`` holds the covers.
-GROUPS = ("reset", "stable", "rays", "fb_order", "idle", "done", "errors", "cover")
+#: Property groups (the prefix of every assertion's and cover's message).
+GROUPS = ("reset", "stable", "rays", "fb_order", "idle", "done", "errors", "colour")
 
-#: Deliberately wrong expectations (vacuity checks: the solver must find them false):
-#: ``"rays"`` asserts that no ray is ever transferred, ``"errors"`` that strays are not
-#: counted. ``None`` (the default) is the real property set.
-MUTATIONS = (None, "rays", "errors")
+#: Deliberate perturbations of what the properties see (each must be found false);
+#: ``None`` (the default) is the real property set.
+MUTATIONS = (None, "rays", "errors", "fb_addr", "colour")
+
+#: Largest frame the wrapper accepts (``W*H`` bits of scoreboard state per table).
+MAX_PIXELS = 256
+
+
+def expected_frame(colours, params):
+    """The golden model's frame for a traced frame ``colours`` (refine mode).
+
+    Parameters
+    ----------
+    colours : sequence of int
+        ``W*H`` packed traced colours in raster order.
+    params : hdl.UnitParams
+        The unit's parameters (``eps`` must be fixed).
+
+    Returns
+    -------
+    (list of int, list of bool)
+        The expected colour and the traced flag of every pixel, raster order.
+    """
+    import numpy as np
+    import golden
+    frame = np.array(colours, dtype=np.uint32).reshape(params.height, params.width)
+    gp = golden.Params(width=params.width, height=params.height, step=params.step,
+                       eps=params.eps, fill=params.fill, mode="refine")
+    result = golden.interpolate(frame, gp)
+    return ([int(v) for v in result.frame.reshape(-1)],
+            [bool(t) for t in result.traced.reshape(-1)])
+
+
+class _Ctx:
+    """Signals shared by the property sections of one elaboration."""
 
 
 class UnitProperties(Elaboratable):
@@ -77,246 +127,302 @@ class UnitProperties(Elaboratable):
     strays : bool
         Let the tracer also return never-requested tags (robustness check).
     groups : tuple of str
-        Property groups to include (:data:`GROUPS`; default all); the
-        assumptions are always included.
+        Property groups to include (:data:`GROUPS`; default all but ``colour``
+        when ``colours`` is not given); the assumptions are always included.
     exclude_known_defects : bool
         With ``strays``, leave out the two stray-return timings the unit used to
-        mishandle before d4bb6e4 (D1, D2 of ``docs/STABILITY.md``); default
-        ``False``: the solver may try them.
+        mishandle before d4bb6e4 (D1, D2 of ``docs/STABILITY.md``).
     mutate : None or str
-        A deliberately wrong expectation (:data:`MUTATIONS`) for vacuity checks.
+        A perturbation of what the properties see (:data:`MUTATIONS`).
     data_mask : int
-        Returned colours only have bits of this mask set (an assumption that
-        shrinks the search; ``0xFFFFFF``, the default, leaves them free).
+        Returned colours only have bits of this mask set (``0xFFFFFF``, the
+        default, leaves them free).
+    colours : None or sequence of int
+        A traced frame (``W*H`` packed colours, raster order) the tracer
+        answers from; needs a fixed ``eps``. Enables the ``colour`` group.
     **unit_kwargs
-        Passed to :class:`hdl.InterpUnit` (``width``, ``height``, ``step``,
-        ``eps``, ``fill``, ``rows``, ``pending``, ...). The frame must be
-        small (``W*H`` bits of scoreboard state are added per table).
+        Passed to :class:`hdl.InterpUnit`.
 
     Raises
     ------
     ValueError
-        If ``width * height`` exceeds 256 (scoreboard too large for a proof).
+        ``width * height`` above 256, an unknown group or mutation, ``colours``
+        of the wrong length or range, or ``colours`` with an ``eps`` port.
     """
 
-    def __init__(self, *, strays=False, data_mask=0xFFFFFF, groups=GROUPS,
-                 exclude_known_defects=False, mutate=None, **unit_kwargs):
+    def __init__(self, *, strays=False, data_mask=0xFFFFFF, groups=None,
+                 exclude_known_defects=False, mutate=None, colours=None, **unit_kwargs):
         self.unit = InterpUnit(**unit_kwargs)
         p = self.unit.params
-        if p.width * p.height > 256:
+        if p.width * p.height > MAX_PIXELS:
             raise ValueError(f"width * height = {p.width * p.height} is too large for the formal "
-                             "wrapper; allowed 1..256")
-        if not isinstance(strays, bool):
-            raise TypeError(f"strays must be a bool, not {strays!r}")
-        self.strays = strays
+                             f"wrapper; allowed 1..{MAX_PIXELS}")
+        for name, value in (("strays", strays), ("exclude_known_defects", exclude_known_defects)):
+            if not isinstance(value, bool):
+                raise TypeError(f"{name} must be a bool, not {value!r}")
+        self.strays, self.exclude_known_defects = strays, exclude_known_defects
         if isinstance(data_mask, bool) or not isinstance(data_mask, int) \
                 or not 0 <= data_mask <= 0xFFFFFF:
             raise ValueError(f"data_mask = {data_mask!r} is out of range; allowed 0..0xFFFFFF")
         self.data_mask = data_mask
+        self.colours = self._check_colours(colours, p)
+        if groups is None:
+            groups = GROUPS if colours is not None else tuple(g for g in GROUPS if g != "colour")
         bad = [g for g in groups if g not in GROUPS]
         if bad or not groups:
             raise ValueError(f"groups = {groups!r} is not allowed; allowed: a non-empty subset of "
                              f"{', '.join(GROUPS)}")
+        if "colour" in groups and colours is None:
+            raise ValueError("the 'colour' group needs colours= (a traced frame)")
         self.groups = tuple(groups)
-        if not isinstance(exclude_known_defects, bool):
-            raise TypeError(f"exclude_known_defects must be a bool, not {exclude_known_defects!r}")
-        self.exclude_known_defects = exclude_known_defects
         if mutate not in MUTATIONS:
             raise ValueError(f"mutate = {mutate!r} is not allowed; allowed: "
                              f"{', '.join(map(repr, MUTATIONS))}")
+        if mutate == "colour" and colours is None:
+            raise ValueError("mutate='colour' needs colours= (a traced frame)")
         self.mutate = mutate
+        self.expected, self.traced = (expected_frame(self.colours, p) if colours is not None
+                                      else (None, None))
         #: The clock domain; its ``clk`` and ``rst`` are the wrapper's only ports.
         self.domain = ClockDomain("sync")
 
+    @staticmethod
+    def _check_colours(colours, p):
+        if colours is None:
+            return None
+        colours = tuple(colours)
+        if len(colours) != p.width * p.height:
+            raise ValueError(f"colours has {len(colours)} entries; the frame has "
+                             f"{p.width * p.height} pixels")
+        if any(isinstance(c, bool) or not isinstance(c, int) or not 0 <= c <= 0xFFFFFF
+               for c in colours):
+            raise ValueError("colours must be packed RGB888 ints in 0..0xFFFFFF")
+        if p.eps is None:
+            raise ValueError("colours needs a fixed eps (the expected frame depends on it)")
+        return colours
+
+    # ---- helpers --------------------------------------------------------------
+    def _assert(self, test, message):
+        group = message.split(":")[0]
+        return [_Assert(test, message, src_loc_at=1)] if group in self.groups else []
+
+    def _cover(self, test, message):
+        group = message.split(":")[0]
+        return [_Cover(test, message, src_loc_at=1)] if group in self.groups else []
+
+    @staticmethod
+    def _past(m, value, name, init=0):
+        reg = Signal(len(value), name=f"past_{name}", reset_less=True, init=init)
+        m.d.sync += reg.eq(value)
+        return reg
+
+    def _pixel(self, m, tag):
+        """(index y*W+x, inside the frame with zero padding) of a packed tag."""
+        p = self.unit.params
+        x, y = tag[:p.xw], tag[p.xw:p.xw + p.yw]
+        inside = (x < p.width) & (y < p.height)
+        if p.coord_bytes_width > p.xw + p.yw:
+            inside = inside & (tag[p.xw + p.yw:] == 0)
+        npix = p.width * p.height
+        idx = Signal(range(npix + 1) if npix > 1 else 1)
+        m.d.comb += idx.eq(Mux(inside, y * p.width + x, 0))
+        return idx, inside
+
+    # ---- sections ---------------------------------------------------------------
     def elaborate(self, platform):
         m = Module()
         m.domains.sync = self.domain
-        groups = self.groups
+        m.submodules.dut = u = self.unit
+        c = _Ctx()
+        self._environment(m, u, c)
+        self._seen_outputs(m, u, c)
+        self._reset_and_stable(m, u, c)
+        self._rays(m, u, c)
+        self._returns(m, u, c)
+        self._frame_buffer(m, u, c)
+        if self.colours is not None:
+            self._colour(m, u, c)
+        self._strays(m, u, c)
+        return m
 
-        def Assert(test, message):  # noqa: N802 -- an Assert of one property group
-            group = message.split(":")[0]
-            return _Assert(test, message, src_loc_at=1) if group in groups else []
-
-        u = m.submodules.dut = self.unit
+    def _environment(self, m, u, c):
         p = u.params
-        W, H, NPIX = p.width, p.height, p.width * p.height
-        xw, yw, cw = p.xw, p.yw, p.coord_bytes_width
-        rst = ResetSignal()
-
-        # ---- free inputs ------------------------------------------------------
         m.d.comb += [
             u.start.eq(AnySeq(1)), u.m_ray_tready.eq(AnySeq(1)), u.m_fb_tready.eq(AnySeq(1)),
             u.s_pix_tvalid.eq(AnySeq(1)), u.s_pix_tdata.eq(AnySeq(24)),
-            u.s_pix_tuser.eq(AnySeq(cw)),
+            u.s_pix_tuser.eq(AnySeq(p.coord_bytes_width)),
         ]
         if p.eps is None:
             m.d.comb += u.eps.eq(AnySeq(9))
-        m.d.comb += Assume(~Initial() | rst)
+        m.d.comb += Assume(~Initial() | ResetSignal())
         if self.data_mask != 0xFFFFFF:
             m.d.comb += Assume((u.s_pix_tdata & ~self.data_mask & 0xFFFFFF) == 0)
+        c.p_rst = self._past(m, ResetSignal(), "rst", init=1)
+        c.accept = Signal(name="accept")
+        m.d.comb += c.accept.eq(u.start & ~u.busy)
+        p_pix_stall = self._past(m, u.s_pix_tvalid & ~u.s_pix_tready, "pix_stall")
+        pix_payload = Cat(u.s_pix_tdata, u.s_pix_tuser)
+        p_pix_payload = self._past(m, pix_payload, "pix_payload")
+        m.d.comb += Assume(~(p_pix_stall & ~c.p_rst)
+                           | (u.s_pix_tvalid & (pix_payload == p_pix_payload)))
 
-        # ---- one-cycle history (never reset) ----------------------------------
-        def past(value, name):
-            reg = Signal(len(value), name=f"past_{name}", reset_less=True)
-            m.d.sync += reg.eq(value)
-            return reg
+    def _seen_outputs(self, m, u, c):
+        """The frame-buffer outputs as the properties see them (mutants perturb them)."""
+        c.fb_addr = Signal(len(u.m_fb_addr) + 1, name="seen_fb_addr")
+        c.fb_data = Signal(24, name="seen_fb_data")
+        m.d.comb += c.fb_addr.eq(u.m_fb_addr + (1 if self.mutate == "fb_addr" else 0))
+        m.d.comb += c.fb_data.eq(u.m_fb_tdata)
+        c.fb_fire = u.m_fb_tvalid & u.m_fb_tready
+        c.ray_fire = u.m_ray_tvalid & u.m_ray_tready
 
-        p_rst = Signal(name="past_rst", reset_less=True, init=1)
-        m.d.sync += p_rst.eq(rst)
-        p_ray_stall = past(u.m_ray_tvalid & ~u.m_ray_tready, "ray_stall")
-        p_ray_data = past(u.m_ray_tdata, "ray_data")
-        fb_payload = Cat(u.m_fb_tdata, u.m_fb_tuser, u.m_fb_tlast, u.m_fb_addr)
-        p_fb_stall = past(u.m_fb_tvalid & ~u.m_fb_tready, "fb_stall")
-        p_fb_payload = past(fb_payload, "fb_payload")
-        p_pix_stall = past(u.s_pix_tvalid & ~u.s_pix_tready, "pix_stall")
-        p_pix_payload = past(Cat(u.s_pix_tdata, u.s_pix_tuser), "pix_payload")
+    def _reset_and_stable(self, m, u, c):
+        A, V = self._assert, self._cover
+        p_busy = self._past(m, u.busy, "busy")
+        p_ray_valid = self._past(m, u.m_ray_tvalid, "ray_valid")
+        p_fb_valid = self._past(m, u.m_fb_tvalid, "fb_valid")
+        with m.If(c.p_rst):
+            m.d.comb += A(~u.m_ray_tvalid, "reset: m_ray_tvalid low after reset")
+            m.d.comb += A(~u.m_fb_tvalid, "reset: m_fb_tvalid low after reset")
+            m.d.comb += A(~u.busy & ~u.done, "reset: idle after reset")
+            m.d.comb += A(~u.error & (u.stat_errors == 0), "reset: no error after reset")
+        m.d.comb += V(c.p_rst & p_busy & p_ray_valid, "reset: a reset while a ray is on offer")
+        m.d.comb += V(c.p_rst & p_busy & p_fb_valid, "reset: a reset while a write is on offer")
+        p_ray_stall = self._past(m, u.m_ray_tvalid & ~u.m_ray_tready, "ray_stall")
+        p_ray_data = self._past(m, u.m_ray_tdata, "ray_data")
+        fb_payload = Cat(u.m_fb_tdata, u.m_fb_tuser, u.m_fb_tlast, c.fb_addr)
+        p_fb_stall = self._past(m, u.m_fb_tvalid & ~u.m_fb_tready, "fb_stall")
+        p_fb_payload = self._past(m, fb_payload, "fb_payload")
+        with m.If(p_ray_stall & ~c.p_rst):
+            m.d.comb += A(u.m_ray_tvalid & (u.m_ray_tdata == p_ray_data),
+                          "stable: m_ray tvalid/tdata hold while stalled")
+        with m.If(p_fb_stall & ~c.p_rst):
+            m.d.comb += A(u.m_fb_tvalid & (fb_payload == p_fb_payload),
+                          "stable: m_fb tvalid/payload hold while stalled")
+        m.d.comb += V(p_ray_stall & ~c.p_rst, "stable: m_ray stalled")
+        m.d.comb += V(p_fb_stall & ~c.p_rst, "stable: m_fb stalled")
+        with m.If(~u.busy & ~c.p_rst):
+            m.d.comb += A(~u.m_ray_tvalid & ~u.m_fb_tvalid, "idle: no output while idle")
+        m.d.comb += V(~u.busy & p_busy & ~c.p_rst, "idle: idle after a busy cycle")
+        c.p_busy = p_busy
 
-        accept = Signal()
-        m.d.comb += accept.eq(u.start & ~u.busy)
-
-        # ---- tracer: the AXI master rule on s_pix ------------------------------
-        m.d.comb += Assume(~(p_pix_stall & ~p_rst)
-                           | (u.s_pix_tvalid & (Cat(u.s_pix_tdata, u.s_pix_tuser) == p_pix_payload)))
-
-        # ---- reset ---------------------------------------------------------------
-        with m.If(p_rst):
-            m.d.comb += [
-                Assert(~u.m_ray_tvalid, "reset: m_ray_tvalid low after reset"),
-                Assert(~u.m_fb_tvalid, "reset: m_fb_tvalid low after reset"),
-                Assert(~u.busy & ~u.done, "reset: idle after reset"),
-                Assert(~u.error & (u.stat_errors == 0), "reset: no error after reset"),
-            ]
-
-        # ---- stability while stalled --------------------------------------------
-        with m.If(p_ray_stall & ~p_rst):
-            m.d.comb += Assert(u.m_ray_tvalid & (u.m_ray_tdata == p_ray_data),
-                               "stable: m_ray tvalid/tdata hold while stalled")
-        with m.If(p_fb_stall & ~p_rst):
-            m.d.comb += Assert(u.m_fb_tvalid & (fb_payload == p_fb_payload),
-                               "stable: m_fb tvalid/payload hold while stalled")
-
-        # ---- ray requests: inside the frame, once per frame --------------------
-        def pixel(tag):
-            """(index y*W+x, inside the frame with zero padding) of a packed tag."""
-            x, y = tag[:xw], tag[xw:xw + yw]
-            inside = (x < W) & (y < H)
-            if cw > xw + yw:
-                inside = inside & (tag[xw + yw:] == 0)
-            idx = Signal(range(NPIX + 1) if NPIX > 1 else 1)
-            m.d.comb += idx.eq(Mux(inside, y * W + x, 0))
-            return idx, inside
-
-        seen = Signal(NPIX, name="seen")       # transferred this frame
-        req = Signal(NPIX, name="outstanding")  # transferred, not yet returned
-        ray_fire = u.m_ray_tvalid & u.m_ray_tready
-        r_idx, r_inside = pixel(u.m_ray_tdata)
+    def _rays(self, m, u, c):
+        A, V = self._assert, self._cover
+        p = u.params
+        npix = p.width * p.height
+        r_idx, r_inside = self._pixel(m, u.m_ray_tdata)
         # the repeat check watches one pixel the solver picks (AnyConst): proving it for
         # an arbitrary pixel proves it for all, with one bit of state instead of W*H
-        probe = Signal(range(NPIX) if NPIX > 1 else 1, name="probe")
+        probe = Signal(range(npix) if npix > 1 else 1, name="probe")
         probe_seen = Signal(name="probe_seen")
         m.d.comb += probe.eq(AnyConst(len(probe)))
-        m.d.comb += Assume(probe < NPIX)
-        with m.If(accept):
+        m.d.comb += Assume(probe < npix)
+        with m.If(c.accept):
             m.d.sync += probe_seen.eq(0)
-        with m.Elif(ray_fire & r_inside & (r_idx == probe)):
+        with m.Elif(c.ray_fire & r_inside & (r_idx == probe)):
             m.d.sync += probe_seen.eq(1)
-        with m.If(ray_fire):
-            m.d.comb += [
-                Assert(u.busy & (self.mutate != "rays"), "rays: request only while busy"),
-                Assert(r_inside, "rays: request inside the frame"),
-                Assert(~((r_idx == probe) & probe_seen),
-                       "rays: no pixel requested twice in a frame"),
-            ]
+        with m.If(c.ray_fire):
+            m.d.comb += A(u.busy & (self.mutate != "rays"), "rays: request only while busy")
+            m.d.comb += A(r_inside, "rays: request inside the frame")
+            m.d.comb += A(~((r_idx == probe) & probe_seen),
+                          "rays: no pixel requested twice in a frame")
+        m.d.comb += V(c.ray_fire & (r_idx == probe), "rays: the probed pixel is requested")
+        c.r_idx, c.r_inside = r_idx, r_inside
 
-        pix_fire = u.s_pix_tvalid & u.s_pix_tready
-        q_idx, q_inside = pixel(u.s_pix_tuser)
-        legit = Signal()
+    def _returns(self, m, u, c):
+        """Scoreboards of the tracer: requested (``seen``) and outstanding (``req``) pixels."""
+        p = u.params
+        npix = p.width * p.height
+        c.seen = seen = Signal(npix, name="seen")       # transferred this frame
+        c.req = req = Signal(npix, name="outstanding")  # transferred, not yet returned
+        c.pix_fire = u.s_pix_tvalid & u.s_pix_tready
+        q_idx, q_inside = self._pixel(m, u.s_pix_tuser)
+        c.legit = legit = Signal(name="legit")
         m.d.comb += legit.eq(q_inside & req.bit_select(q_idx, 1))
         offered = u.m_ray_tvalid & (u.m_ray_tdata == u.s_pix_tuser)
-        never = Signal()
+        never = Signal(name="never_requested")
         m.d.comb += never.eq(~q_inside | (~seen.bit_select(q_idx, 1) & ~offered))
-        if not self.strays:
-            m.d.comb += Assume(~u.s_pix_tvalid | legit)
-        else:
-            m.d.comb += Assume(~u.s_pix_tvalid | legit | never)
+        m.d.comb += Assume(~u.s_pix_tvalid | legit | (never if self.strays else 0))
+        if self.colours is not None:
+            table = Array(C(v, 24) for v in self.colours)
+            m.d.comb += Assume(~(u.s_pix_tvalid & legit) | (u.s_pix_tdata == table[q_idx]))
         if self.strays and self.exclude_known_defects:
-            # D1 (docs/STABILITY.md, fixed in d4bb6e4): a return in the very cycle a start
-            # was accepted was lost by the unit's ResetInserter, neither counted nor flagged.
-            m.d.comb += Assume(~(accept & u.s_pix_tvalid))
-            # D2 (fixed in d4bb6e4): the unit classified a return one cycle after it
-            # arrived, against request state that advanced when a tag was *loaded* into
-            # m_ray; so a stray whose tag went on offer in the next cycle was taken as
-            # the real return.
-            p_stray = past(pix_fire & ~legit & q_inside, "stray_inside")
-            p_stray_tag = past(u.s_pix_tuser, "stray_tag")
-            m.d.comb += Assume(~(p_stray & ~p_rst & u.m_ray_tvalid
+            m.d.comb += Assume(~(c.accept & u.s_pix_tvalid))                       # D1
+            p_stray = self._past(m, c.pix_fire & ~legit & q_inside, "stray_inside")
+            p_stray_tag = self._past(m, u.s_pix_tuser, "stray_tag")
+            m.d.comb += Assume(~(p_stray & ~c.p_rst & u.m_ray_tvalid              # D2
                                  & (u.m_ray_tdata == p_stray_tag)))
-
-        ray_hot = Signal(NPIX)
-        pix_hot = Signal(NPIX)
+        ray_hot, pix_hot = Signal(npix), Signal(npix)
         m.d.comb += [
-            ray_hot.eq(Mux(ray_fire & r_inside, C(1, NPIX) << r_idx, 0)),
-            pix_hot.eq(Mux(pix_fire & legit, C(1, NPIX) << q_idx, 0)),
+            ray_hot.eq(Mux(c.ray_fire & c.r_inside, C(1, npix) << c.r_idx, 0)),
+            pix_hot.eq(Mux(c.pix_fire & legit, C(1, npix) << q_idx, 0)),
         ]
-        with m.If(accept):
+        with m.If(c.accept):
             m.d.sync += [seen.eq(0), req.eq(0)]
         with m.Else():
             m.d.sync += [seen.eq(seen | ray_hot), req.eq((req | ray_hot) & ~pix_hot)]
 
-        # ---- frame-buffer writes: each address once, in order ------------------
-        fbn = Signal(range(NPIX + 1), name="fb_written")
-        fb_fire = u.m_fb_tvalid & u.m_fb_tready
+    def _frame_buffer(self, m, u, c):
+        A, V = self._assert, self._cover
+        p = u.params
+        W, npix = p.width, p.width * p.height
+        c.fbn = fbn = Signal(range(npix + 1), name="fb_written")
         col = Signal(range(W), name="fb_col")
-        with m.If(fb_fire):
-            m.d.comb += [
-                Assert(u.busy, "fb_order: write only while busy"),
-                Assert(fbn < NPIX, "fb_order: no write beyond the frame"),
-                Assert(u.m_fb_addr == p.base + fbn, "fb_order: address base + n"),
-                Assert(u.m_fb_tuser == (fbn == 0), "fb_order: tuser on the first pixel"),
-                Assert(u.m_fb_tlast == (col == W - 1), "fb_order: tlast on the last pixel of a row"),
-            ]
-        with m.If(accept):
+        with m.If(c.fb_fire):
+            m.d.comb += A(u.busy, "fb_order: write only while busy")
+            m.d.comb += A(fbn < npix, "fb_order: no write beyond the frame")
+            m.d.comb += A(c.fb_addr == p.base + fbn, "fb_order: address base + n")
+            m.d.comb += A(u.m_fb_tuser == (fbn == 0), "fb_order: tuser on the first pixel")
+            m.d.comb += A(u.m_fb_tlast == (col == W - 1),
+                          "fb_order: tlast on the last pixel of a row")
+        m.d.comb += V(c.fb_fire & (fbn == 0), "fb_order: the first write")
+        m.d.comb += V(c.fb_fire & (fbn == npix - 1), "fb_order: the last write")
+        m.d.comb += V(u.done, "fb_order: done")
+        with m.If(c.accept):
             m.d.sync += [fbn.eq(0), col.eq(0)]
-        with m.Elif(fb_fire):
+        with m.Elif(c.fb_fire):
             m.d.sync += [fbn.eq(fbn + 1), col.eq(Mux(col == W - 1, 0, col + 1))]
         with m.If(u.done):
-            m.d.comb += [
-                Assert(fbn == NPIX, "fb_order: done only after every pixel was written"),
-                Assert(req == 0, "rays: every request answered at done"),
-                Assert(~u.busy, "done: busy low with done"),
-            ]
-        with m.If(~u.busy & ~p_rst):
-            m.d.comb += Assert(~u.m_ray_tvalid & ~u.m_fb_tvalid, "idle: no output while idle")
+            m.d.comb += A(fbn == npix, "fb_order: done only after every pixel was written")
+            m.d.comb += A(c.req == 0, "rays: every request answered at done")
+            m.d.comb += A(~u.busy, "done: busy low with done")
+        p_done = self._past(m, u.done, "done")
+        m.d.comb += V(u.done, "rays: done")
+        m.d.comb += V(u.done, "done: done")
+        m.d.comb += V(c.accept & p_done, "done: a start in the cycle after done")
 
-        # ---- stray returns: counted and flagged ----------------------------------
+    def _colour(self, m, u, c):
+        A, V = self._assert, self._cover
+        npix = len(self.expected)
+        data = c.fb_data
+        if self.mutate == "colour":
+            first_fill = self.traced.index(False) if False in self.traced else 0
+            data = Signal(24, name="mutant_fb_data")
+            m.d.comb += data.eq(c.fb_data ^ Mux(c.fbn == first_fill, 1, 0))
+        table = Array(C(v, 24) for v in self.expected)
+        with m.If(c.fb_fire & (c.fbn < npix)):
+            m.d.comb += A(data == table[c.fbn], "colour: write n carries the golden colour of n")
+        m.d.comb += V(c.fb_fire & (c.fbn == npix - 1), "colour: the last pixel is written")
+
+    def _strays(self, m, u, c):
+        A, V = self._assert, self._cover
         stray_d1 = Signal(name="stray_d1")
         stray_d2 = Signal(name="stray_d2")
         exp_errors = Signal(len(u.stat_errors), name="exp_errors")
         exp_flag = Signal(name="exp_error_flag")
-        stray_now = pix_fire & ~legit
+        stray_now = c.pix_fire & ~c.legit
         # a stray is counted three cycles after it arrives (the unit registers it
         # twice, classifies it, then counts it); one in the cycle a start is accepted
-        # counts for the new frame, from the next cycle on (the unit cannot register
-        # it: its reset clears that); one in the cycle before an accepted start is
-        # still in the return registers, which the start clears: it belongs to the
-        # abandoned frame and is neither flagged nor counted
-        m.d.sync += [stray_d1.eq(stray_now & ~accept), stray_d2.eq(stray_d1 & ~accept)]
-        with m.If(stray_d2 | (accept & stray_now)):
+        # counts for the new frame, from the next cycle on; one in the cycle before an
+        # accepted start is cleared with the abandoned frame: neither flagged nor counted
+        m.d.sync += [stray_d1.eq(stray_now & ~c.accept), stray_d2.eq(stray_d1 & ~c.accept)]
+        with m.If(stray_d2 | (c.accept & stray_now)):
             m.d.sync += exp_flag.eq(1)
-        with m.If(accept):
+        with m.If(c.accept):
             m.d.sync += exp_errors.eq(Mux(self.mutate != "errors", stray_now, 0))
         with m.Elif(stray_d2 & (self.mutate != "errors")):
             m.d.sync += exp_errors.eq(exp_errors + 1)
-        m.d.comb += [
-            Assert(u.stat_errors == exp_errors, "errors: stat_errors counts the stray returns"),
-            Assert(u.error == exp_flag, "errors: error is high exactly after a stray return"),
-        ]
-
-        # ---- covers ----------------------------------------------------------------
-        if "cover" in groups:
-            m.d.comb += Cover(u.done, "cover: a whole frame completes")
-            if self.strays:
-                m.d.comb += Cover(u.done & (exp_errors != 0),
-                                  "cover: a frame completes after a stray")
-        return m
-
+        m.d.comb += A(u.stat_errors == exp_errors, "errors: stat_errors counts the stray returns")
+        m.d.comb += A(u.error == exp_flag, "errors: error is high exactly after a stray return")
+        if self.strays:
+            m.d.comb += V(stray_d2, "errors: a stray is counted")
+            m.d.comb += V(u.done & (exp_errors != 0), "errors: a frame completes after a stray")

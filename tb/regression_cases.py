@@ -8,17 +8,51 @@ minutes on 2 cores); :data:`LONG_CASES` are added with ``SIM_LONG=1``.
 
 from __future__ import annotations
 
+import ast
+import importlib.util
 import os
 from dataclasses import dataclass, field
 
 from tb.runner import SIMULATORS, UnitConfig
 
-__all__ = ["Case", "ALL_TESTS", "DEFAULT_CASES", "LONG_CASES", "selected_cases", "selected_sim",
+__all__ = ["Case", "cocotb_tests", "ALL_TESTS", "DEFAULT_CASES", "LONG_CASES", "selected_cases", "selected_sim",
            "long_enabled"]
 
-ALL_TESTS = ("test_outputs_defined", "test_frames", "test_back_to_back", "test_start_while_busy",
-             "test_reset_mid_frame", "test_stress", "test_tracer_timing")
-"""Every cocotb test of :mod:`tb.cocotb_unit`."""
+TEST_MODULE = "tb.cocotb_unit"
+"""The module holding the cocotb tests."""
+
+
+def _is_cocotb_test(decorator) -> bool:
+    target = decorator.func if isinstance(decorator, ast.Call) else decorator
+    return (isinstance(target, ast.Attribute) and target.attr == "test"
+            and isinstance(target.value, ast.Name) and target.value.id == "cocotb")
+
+
+def cocotb_tests(module: str = TEST_MODULE) -> tuple[str, ...]:
+    """Names of the functions decorated with ``cocotb.test`` in ``module``, in source order.
+
+    The module's source is parsed, not imported (it needs the simulator to run).
+
+    Raises
+    ------
+    ValueError
+        The module cannot be found or holds no cocotb test.
+    """
+    spec = importlib.util.find_spec(module)
+    if spec is None or not spec.origin:
+        raise ValueError(f"no module {module!r}")
+    with open(spec.origin, encoding="utf-8") as f:
+        tree = ast.parse(f.read(), filename=spec.origin)
+    names = tuple(node.name for node in tree.body
+                  if isinstance(node, (ast.AsyncFunctionDef, ast.FunctionDef))
+                  and any(_is_cocotb_test(d) for d in node.decorator_list))
+    if not names:
+        raise ValueError(f"{module} holds no function decorated with cocotb.test")
+    return names
+
+
+ALL_TESTS = cocotb_tests()
+"""Every cocotb test of :mod:`tb.cocotb_unit` (derived from the module)."""
 
 BASIC = ("test_outputs_defined", "test_frames", "test_back_to_back")
 

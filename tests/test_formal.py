@@ -1,63 +1,110 @@
-"""The formal flow (``python -m formal``, ``make formal``) at a small depth.
+"""The formal flow (``python -m formal``, ``make formal``): wrapper, runner, mutants, interrupts.
 
-The full checks (BMC to depth 20-24, covers of a whole frame) take minutes and
-run in ``make formal``; here every property group is model-checked to a
-shallow depth so a broken wrapper, runner or tool set-up fails CI, and two
-deliberately wrong expectations are shown to fail (the assertions are live).
+The full checks (BMC past ``done`` with covers of every precondition) run in
+``make formal``; here every property group is model-checked to a shallow depth
+so a broken wrapper, runner or tool set-up fails CI, each mutant of the
+wrapper is shown to be caught, an unreached cover is shown to fail its task,
+and an interrupted run is shown to leave no process behind.
 """
 
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
 
+from formal import GROUPS, UnitProperties, expected_frame
+from formal.checks import (BMC, CHECKS, COLOUR, COLOUR_FRAME, LONG_CHECKS, TINY, Check)
+from formal.processes import session_members
+from formal.runner import cover_steps, run_check, write_check
+from hdl import UnitParams
+
 REPO = Path(__file__).resolve().parent.parent
-if str(REPO) not in sys.path:               # formal/ is not an installed package
-    sys.path.insert(0, str(REPO))
-
-from formal.runner import CHECKS, SMALL, Check, run_check, write_check  # noqa: E402
-from formal.unit_properties import GROUPS  # noqa: E402
-
-PROPS = tuple(g for g in GROUPS if g != "cover")
 
 
-def _bmc(tmp_path, name, depth, **kw):
-    check = Check(name, SMALL, tasks=(("bmc", "bmc", depth, "smtbmc yices"),), **kw)
+def _run(tmp_path, name, unit, depth, mode="bmc", **kw):
+    check = Check(name, unit, tasks=((mode, mode, depth, BMC),), **kw)
     job = write_check(check, str(tmp_path))
-    return run_check(job, "bmc", timeout=300)
+    return run_check(job, mode, timeout=600)
 
 
 def test_every_property_holds_to_a_shallow_depth(tmp_path):
-    status, _, log = _bmc(tmp_path, "shallow", 10, groups=PROPS)
+    groups = tuple(g for g in GROUPS if g not in ("colour", "errors"))
+    status, _, log = _run(tmp_path, "shallow", TINY, 10, groups=groups)
     assert status == "PASS", log
 
 
 def test_stray_properties_hold_to_a_shallow_depth(tmp_path):
-    status, _, log = _bmc(tmp_path, "shallow_strays", 10, strays=True,
+    status, _, log = _run(tmp_path, "shallow_strays", TINY, 10, strays=True,
                           groups=("errors", "fb_order", "reset"))
     assert status == "PASS", log
 
 
-@pytest.mark.parametrize("mutate, strays, group", [("rays", False, "rays"),
-                                                   ("errors", True, "errors")])
-def test_wrong_expectations_are_found(tmp_path, mutate, strays, group):
-    """Vacuity checks: with a deliberately wrong expectation (no ray is ever requested;
-    strays are not counted) the solver must find a counterexample, so the environment
-    does drive the unit and the assertions are live."""
-    status, _, log = _bmc(tmp_path, f"mutant_{mutate}", 8, strays=strays, groups=(group,),
-                          mutate=mutate)
-    assert status == "FAIL"
+@pytest.mark.parametrize("mutate, strays, group, unit, depth, colours", [
+    ("rays", False, "rays", TINY, 8, None),
+    ("errors", True, "errors", TINY, 8, None),
+    ("fb_addr", False, "fb_order", TINY, 28, None),
+    ("colour", False, "colour", COLOUR, 30, COLOUR_FRAME),
+])
+def test_mutants_are_caught(tmp_path, mutate, strays, group, unit, depth, colours):
+    """Each perturbation of what the properties see (no ray ever; strays not counted;
+    ``m_fb_addr + 1``; one wrong colour bit on an interpolated pixel) must make the
+    check fail, with the failing assertion in the wrapper."""
+    status, _, log = _run(tmp_path, f"mutant_{mutate}", unit, depth, strays=strays,
+                          groups=(group,), mutate=mutate, colours=colours)
+    assert status == "FAIL", log
     assert "Assert failed" in log and "unit_properties.py" in log
 
 
-def test_checks_cover_every_group_and_a_whole_frame():
+def test_an_unreached_cover_fails_its_task(tmp_path):
+    """The first frame-buffer write needs more than 10 steps: the cover task must FAIL."""
+    status, _, log = _run(tmp_path, "short_cover", TINY, 10, mode="cover", groups=("fb_order",))
+    assert status == "FAIL", log
+    assert "Unreached cover" in log or "unreached cover" in log
+
+
+def test_a_reached_cover_reports_its_step(tmp_path):
+    status, _, log = _run(tmp_path, "ray_cover", TINY, 12, mode="cover", groups=("stable",),
+                          )
+    # m_ray stalls early; m_fb stalls only after the first write, beyond step 12
+    assert status == "FAIL"
+    steps = cover_steps(log)
+    assert steps and all(1 <= s <= 12 for s in steps)
+
+
+def test_colour_expectation_comes_from_the_golden_model():
+    import golden
+    import numpy as np
+    p = UnitParams(**COLOUR)
+    expected, traced = expected_frame(COLOUR_FRAME, p)
+    ref = golden.interpolate(np.array(COLOUR_FRAME, dtype=np.uint32).reshape(1, -1),
+                             golden.Params(width=5, height=1, step=4, eps=16, fill="linear"))
+    assert expected == [int(v) for v in ref.frame.reshape(-1)]
+    assert traced == [True, False, False, False, True]  # the check exercises a linear fill
+    assert expected[1:4] != list(COLOUR_FRAME[1:4])
+
+
+def test_wrapper_refuses_colours_it_cannot_check():
+    with pytest.raises(ValueError, match="fixed eps"):
+        UnitProperties(colours=(0,) * 4, **TINY)
+    with pytest.raises(ValueError, match="5 pixels"):
+        UnitProperties(colours=(0,) * 4, **COLOUR)
+    with pytest.raises(ValueError, match="needs colours"):
+        UnitProperties(mutate="colour", **COLOUR)
+
+
+def test_every_proof_has_covers_of_its_groups_at_its_depth():
+    for c in CHECKS + LONG_CHECKS:
+        proofs = [t for t in c.tasks if t[1] in ("bmc", "prove")]
+        covers = [t for t in c.tasks if t[1] == "cover"]
+        if any(t[1] == "bmc" for t in proofs):
+            assert covers, f"{c.name}: a BMC without a cover of its preconditions"
+            assert all(cv[2] == pr[2] for cv in covers for pr in proofs)
     groups = {g for c in CHECKS for g in c.groups}
     assert groups == set(GROUPS)
-    covers = [c for c in CHECKS if c.tasks[0][1] == "cover"]
-    assert covers and all(c.tasks[0][2] >= 40 for c in covers)  # a frame needs >= 36 cycles
-    assert all(t[2] >= 20 for c in CHECKS for t in c.tasks if c.name != "stray_errors")
-    assert all(t[2] >= 16 for c in CHECKS for t in c.tasks)
 
 
 def test_cli_lists_the_checks():
@@ -67,9 +114,18 @@ def test_cli_lists_the_checks():
     assert [line.split()[0] for line in r.stdout.splitlines()] == [c.name for c in CHECKS]
 
 
+def test_cli_only_without_names_is_an_error_naming_the_checks():
+    r = subprocess.run([sys.executable, "-m", "formal", "--only"], cwd=REPO,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert "--only needs at least one check name" in r.stderr
+    assert all(c.name in r.stderr for c in CHECKS + LONG_CHECKS)
+
+
 @pytest.mark.parametrize("strays", [False, True])
 def test_wrapper_elaborates_to_rtlil_with_its_properties(tmp_path, strays):
-    check = Check("il", SMALL, strays=strays, tasks=(("bmc", "bmc", 20, "smtbmc yices"),))
+    check = Check("il", TINY, strays=strays, groups=GROUPS[:-1],
+                  tasks=(("bmc", "bmc", 20, BMC),))
     job = Path(write_check(check, str(tmp_path)))
     il = (job / "props.il").read_text()
     assert il.count("cell $check") >= 20
@@ -77,23 +133,61 @@ def test_wrapper_elaborates_to_rtlil_with_its_properties(tmp_path, strays):
     assert "mode bmc" in sby and "depth 20" in sby and "smtbmc yices" in sby
 
 
+def _procs_in(folder):
+    left = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            if os.readlink(f"/proc/{pid}/cwd").startswith(str(folder)):
+                with open(f"/proc/{pid}/stat") as f:
+                    if f.read().rsplit(")", 1)[1].split()[0] != "Z":
+                        left.append(pid)
+        except OSError:
+            pass
+    return left
+
+
+def _wait_until_gone(folder, seconds=20):
+    deadline = time.monotonic() + seconds
+    while _procs_in(folder) and time.monotonic() < deadline:
+        time.sleep(0.3)
+    return _procs_in(folder)
+
+
 def test_a_timeout_ends_sby_and_its_solver(tmp_path):
-    import os
-    check = Check("slow", SMALL, groups=("rays",), tasks=(("bmc", "bmc", 40, "smtbmc yices"),))
+    check = Check("slow", TINY, groups=("rays",), tasks=(("bmc", "bmc", 60, BMC),))
     job = write_check(check, str(tmp_path))
     status, _, _ = run_check(job, "bmc", timeout=5)
     assert status == "TIMEOUT"
-    import time
-    deadline = time.monotonic() + 20        # SIGTERMed solvers may take a moment to exit
-    while True:
-        left = []
-        for pid in filter(str.isdigit, os.listdir("/proc")):
-            try:
-                if os.readlink(f"/proc/{pid}/cwd").startswith(str(tmp_path)):
-                    left.append(pid)
-            except OSError:
-                pass
-        if not left or time.monotonic() > deadline:
-            break
-        time.sleep(0.5)
+    left = _wait_until_gone(tmp_path)
     assert not left, f"processes left running in the job folder: {left}"
+
+
+def _solver_running(folder):
+    for pid in _procs_in(folder):
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                if b"smtbmc" in f.read():
+                    return True
+        except OSError:
+            pass
+    return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_an_interrupted_run_leaves_no_process(tmp_path, sig):
+    """``python -m formal`` interrupted while its solvers run: every child session ends."""
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "formal", "--only", "tiny", "--out", str(out),
+                             "--depth", "60"], cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 240
+    while not _solver_running(out) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.3)
+    assert _solver_running(out), "the run never started its solver"
+    proc.send_signal(sig)
+    stdout, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + sig, stdout
+    assert "ending every sby run" in stdout
+    left = _wait_until_gone(out, 5)
+    assert not left, f"processes left running after {sig.name}: {left}"
+    assert not session_members(proc.pid)

@@ -18,14 +18,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parent.parent
-if str(REPO) not in sys.path:           # formal/ and tb/ are not installed packages
-    sys.path.insert(0, str(REPO))
+from hdl import InterpUnit
+from hdl.colour_compare import ColourCompare
+from hdl.interp_datapath import InterpDatapath
+from tracer import Camera, Checkerboard, Material, PointLight, Tracer, scenes
 
-from hdl import InterpUnit                      # noqa: E402
-from hdl.colour_compare import ColourCompare    # noqa: E402
-from hdl.interp_datapath import InterpDatapath  # noqa: E402
-from tracer import Camera, Checkerboard, Material, PointLight, Tracer, scenes  # noqa: E402
+REPO = Path(__file__).resolve().parent.parent
 
 
 def _unit(**kw):
@@ -168,7 +166,7 @@ CLIS = [
     (("hdl.cycle_bench", "--latencies", "-1", "--sizes", "8x2"), "0..256"),
     (("formal", "--depth", "0", "--list"), "1..1000"),
     (("formal", "--jobs", "0", "--list"), "1..16"),
-    (("formal", "--only", "nonsense"), "reset"),
+    (("formal", "--only", "nonsense"), "known checks: tiny"),
 ]
 
 

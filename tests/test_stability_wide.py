@@ -9,7 +9,6 @@ row in the Amaranth simulator and a W = 8192 frame co-simulated in Verilator
 
 import os
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -66,8 +65,6 @@ def test_row_of_8192_in_the_amaranth_simulator():
 
 @long_only
 def test_frame_of_8192_cosimulated_in_verilator():
-    if str(REPO) not in sys.path:
-        sys.path.insert(0, str(REPO))
     from tb.runner import UnitConfig, build_unit, run_tests
     build = build_unit(UnitConfig(8192, 2, 64, 8, "linear"), "verilator")
     out = run_tests(build, {"frames": [{"source": "random", "seed": 5}], "eps_values": [8],

@@ -1,0 +1,115 @@
+"""The formal checks of the interpolation unit: configurations, jobs and their depths.
+
+A :class:`Check` is one wrapper configuration (:class:`formal.UnitProperties`)
+with its ``sby`` tasks. Every property check comes with a ``cover`` task at the
+same depth over the covers of the same groups: the covers of each property's
+own preconditions must all be reached within the depth of the proof, so that
+no property holds only because its precondition never happened.
+"""
+
+from dataclasses import dataclass, field
+
+__all__ = ["Check", "SMALL", "TINY", "COLOUR", "COLOUR_FRAME", "CHECKS", "LONG_CHECKS",
+           "BMC", "PROVE", "checks_named"]
+
+BMC = "smtbmc yices"
+PROVE = "smtbmc yices"
+
+
+@dataclass(frozen=True)
+class Check:
+    """One formal job: a wrapper configuration and its ``sby`` tasks.
+
+    Attributes
+    ----------
+    name : str
+        Job name (directory under the output folder).
+    unit : dict
+        Keyword arguments of :class:`hdl.InterpUnit`.
+    strays : bool
+        Never-requested returns allowed (see :class:`formal.UnitProperties`).
+    data_mask, groups, exclude_known_defects, mutate, colours
+        Passed to :class:`formal.UnitProperties`.
+    tasks : tuple of (str, str, int, str)
+        ``(task, mode, depth, engine)`` with mode ``bmc``, ``prove`` or ``cover``.
+    """
+
+    name: str
+    unit: dict
+    strays: bool = False
+    data_mask: int = 0xFFFFFF
+    groups: tuple = ("reset",)
+    exclude_known_defects: bool = False
+    mutate: object = None
+    colours: object = None
+    tasks: tuple = field(default_factory=tuple)
+
+    def wrapper_kwargs(self):
+        """Keyword arguments of :class:`formal.UnitProperties` for this check."""
+        return dict(strays=self.strays, data_mask=self.data_mask, groups=self.groups,
+                    exclude_known_defects=self.exclude_known_defects, mutate=self.mutate,
+                    colours=self.colours, **self.unit)
+
+
+#: The small configuration of issue 7: W=8, H=2, s=3, the tolerance a free input (so
+#: every eps 0..511 is covered), two rows in flight, a 2-entry PE array.
+SMALL = dict(width=8, height=2, step=3, eps=None, fill="average", rows=2, pending=2,
+             lanes=2, fill_fifo=2)
+
+#: The tiny configuration whose frame is done early: W=4, H=1, s=2 (grid 0, 2, 3), eps a
+#: free input. The proofs run past ``done`` into the next frame.
+TINY = dict(width=4, height=1, step=2, eps=None, fill="average", rows=2, pending=2,
+            lanes=2, fill_fifo=2)
+
+#: The colour configuration: W=5, H=1, s=4 (grid 0, 4), linear fill, eps fixed at 16.
+COLOUR = dict(width=5, height=1, step=4, eps=16, fill="linear", rows=2, pending=2,
+              lanes=2, fill_fifo=2)
+
+#: The traced frame the tracer answers from in the colour check. With eps = 16 the
+#: segment (0, 4) passes (the channels differ by 15, 1 and 10), so pixels 1..3 are filled
+#: linearly over n = 4 with weights 3/4, 1/2 and 1/4 and the rounding of a half (red of
+#: pixel 2: (0x10 + 0x1F) / 2 = 23.5 -> 24). Pixels 1..3 are never traced; their values
+#: here are never returned.
+COLOUR_FRAME = (0x10F000, 0x000000, 0x000000, 0x000000, 0x1FEF0A)
+
+
+def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **kw):
+    """A property task and the cover task of the same groups at the same depth."""
+    return Check(name, unit, strays=strays, groups=groups,
+                 tasks=((mode, mode, depth, engine), ("cover", "cover", depth, BMC)), **kw)
+
+
+#: Default checks run by ``make formal`` (within about 4 minutes on 2 cores): the tiny
+#: configuration to a depth past ``done`` (reached at step 26) and the next ``start``.
+CHECKS = (
+    _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
+    _pair("tiny_strays", TINY, ("errors", "fb_order", "done"), 28, strays=True),
+    _pair("colour", COLOUR, ("colour", "fb_order", "done"), 30, colours=COLOUR_FRAME),
+)
+
+#: Longer checks behind ``python -m formal --long``: the small configuration (W=8, H=2,
+#: s=3, two rows in flight) to a depth past its first frame, and k-induction.
+LONG_CHECKS = (
+    _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
+    _pair("small_strays", SMALL, ("errors", "fb_order", "done"), 44, strays=True),
+    Check("tiny_prove_stable", TINY, groups=("stable", "idle"),
+          tasks=(("prove", "prove", 12, PROVE),)),
+)
+
+
+def checks_named(names, long=False):
+    """The checks of ``names`` (all of :data:`CHECKS`, plus :data:`LONG_CHECKS` with ``long``).
+
+    Raises
+    ------
+    ValueError
+        A name is not a known check; the message lists the known ones.
+    """
+    pool = CHECKS + LONG_CHECKS
+    known = {c.name: c for c in pool}
+    if names is None:
+        return list(CHECKS + (LONG_CHECKS if long else ()))
+    bad = [n for n in names if n not in known]
+    if bad:
+        raise ValueError(f"unknown check {bad[0]!r}; known checks: {', '.join(known)}")
+    return [known[n] for n in names]
