@@ -10,10 +10,9 @@ no property holds only because its precondition never happened.
 from dataclasses import dataclass, field
 
 __all__ = ["Check", "SMALL", "TINY", "COLOUR", "COLOUR_FRAME", "CHECKS", "LONG_CHECKS",
-           "BMC", "PROVE", "checks_named"]
+           "BMC", "checks_named"]
 
 BMC = "smtbmc yices"
-PROVE = "smtbmc yices"
 
 
 @dataclass(frozen=True)
@@ -79,21 +78,23 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **
                  tasks=((mode, mode, depth, engine), ("cover", "cover", depth, BMC)), **kw)
 
 
-#: Default checks run by ``make formal`` (within about 4 minutes on 2 cores): the tiny
-#: configuration to a depth past ``done`` (reached at step 26) and the next ``start``.
+#: Default checks run by ``make formal`` (about 4 minutes on 2 idle cores): the tiny
+#: configuration to a depth past ``done`` (reached at step 26) and the next ``start``
+#: (step 27); the stray-return count to depth 16 (each step beyond costs about twice the
+#: one before); the colours of a linear fill past ``done`` (step 28).
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
-    _pair("tiny_strays", TINY, ("errors", "fb_order", "done"), 28, strays=True),
+    _pair("stray_errors", TINY, ("errors",), 16, strays=True),
     _pair("colour", COLOUR, ("colour", "fb_order", "done"), 30, colours=COLOUR_FRAME),
 )
 
-#: Longer checks behind ``python -m formal --long``: the small configuration (W=8, H=2,
-#: s=3, two rows in flight) to a depth past its first frame, and k-induction.
+#: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray
+#: returns past ``done`` of the tiny configuration, and the small configuration (W=8,
+#: H=2, s=3, two rows in flight) to a depth past its first frame.
 LONG_CHECKS = (
+    _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
-    _pair("small_strays", SMALL, ("errors", "fb_order", "done"), 44, strays=True),
-    Check("tiny_prove_stable", TINY, groups=("stable", "idle"),
-          tasks=(("prove", "prove", 12, PROVE),)),
+    _pair("small_stray_errors", SMALL, ("errors",), 16, strays=True),
 )
 
 

@@ -87,18 +87,18 @@ def _tool_env():
     return env
 
 
-_REACHED = re.compile(r"summary:\s+reached cover statement \S+ at \S+?:(\d+) step (\d+)")
+_REACHED = re.compile(r"Reached cover statement in step (\d+) at top: \S+?:(\d+) ")
 
 
 def cover_steps(log):
-    """Steps at which the cover statements of a cover task were reached (its summary lines).
+    """Steps at which the cover statements of a cover task were reached (the engine's lines).
 
     Returns
     -------
     list of int
-        One per reached cover statement, in the order the summary lists them.
+        One per reached cover statement, in the order they were reached.
     """
-    return [int(m.group(2)) for m in _REACHED.finditer(log)]
+    return [int(m.group(1)) for m in _REACHED.finditer(log)]
 
 
 def cover_names(log):
@@ -108,9 +108,9 @@ def cover_names(log):
     lines = inspect.getsource(unit_properties).splitlines()
     out = []
     for m in _REACHED.finditer(log):
-        line = lines[int(m.group(1)) - 1] if int(m.group(1)) <= len(lines) else ""
-        msg = re.search(r'"([a-z_]+: [^"]*)"', line)
-        out.append((msg.group(1) if msg else f"line {m.group(1)}", int(m.group(2))))
+        n = int(m.group(2))
+        msg = re.search(r'"([a-z_]+: [^"]*)"', lines[n - 1] if n <= len(lines) else "")
+        out.append((msg.group(1) if msg else f"line {n}", int(m.group(1))))
     return out
 
 
@@ -166,10 +166,14 @@ def run_check(job, task, timeout=600, processes=None):
         status = words[0] if words else "ERROR"
     elif proc.returncode == 0:
         status = "PASS"
+    log_file = os.path.join(job, f"props_{task}", "logfile.txt")
+    if os.path.exists(log_file):
+        with open(log_file, errors="replace") as f:
+            stdout = f.read()
     tail = "\n".join(line for line in stdout.splitlines()
-                     if any(k in line for k in ("failed", "Assert", "Cover", "Unreached",
-                                                "summary", "DONE", "ERROR", "reached")))
-    return status, dt, tail[-20000:]
+                      if any(k in line for k in ("failed", "Assert", "Reached", "Unreached",
+                                                 "unreached", "summary", "DONE", "ERROR")))
+    return status, dt, tail
 
 
 def _parse(argv):

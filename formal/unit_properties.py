@@ -425,4 +425,4 @@ class UnitProperties(Elaboratable):
         m.d.comb += A(u.error == exp_flag, "errors: error is high exactly after a stray return")
         if self.strays:
             m.d.comb += V(stray_d2, "errors: a stray is counted")
-            m.d.comb += V(u.done & (exp_errors != 0), "errors: a frame completes after a stray")
+            m.d.comb += V(u.done & (exp_errors != 0), "done: a frame completes after a stray")

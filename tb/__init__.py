@@ -1,25 +1,27 @@
 """cocotb co-simulation regression of the interpolation unit.
 
-The package holds the pieces of the regression:
+The package is arranged like the verilog-axis testbenches, in three layers:
 
-- :mod:`tb.runner`: emits the Verilog for a parameter set, builds it in Icarus
-  Verilog or Verilator through :mod:`cocotb_tools.runner` and runs the cocotb
-  tests, failing loudly when one fails;
-- :mod:`tb.frames`: frames traced in advance by the Embree tracer (SPEC 5),
-  cached on disk per scene and size, plus random rows;
-- :mod:`tb.tracer_model`: the tracer model that answers ray requests;
-- :mod:`tb.scoreboard`: checks of the frame-buffer writes, the ray set and the
-  statistics against the golden model;
-- :mod:`tb.coverage`: functional coverage (cocotb-coverage) and its merge;
-- :mod:`tb.cocotb_unit`: the cocotb tests themselves (run inside the simulator);
-- :mod:`tb.cocotb_selftest`: two cocotb tests (one fails on purpose) that
-  check the runner's failure reporting;
-- :mod:`tb.generator_adapter`: the one place that knows how
-  :func:`gen.verilog.generate` takes parameters and names its info;
-- :mod:`tb.regression_cases`: the parameter sets of ``make sim``;
-- ``tb/test_regression.py`` and ``tb/conftest.py``: the pytest side
-  (``python -m pytest -n 2 tb``) and the merged coverage report;
-- :mod:`tb.demo` and :mod:`tb.bench`: the demo and the throughput benchmark.
+- the environment, :mod:`tb.env`: the ``TB`` class holding the clock, the reset,
+  the bus-functional models (the tracer model of :mod:`tb.tracer_model` on
+  ``m_ray``/``s_pix``, a ``cocotbext-axi`` sink on ``m_fb``), the per-cycle
+  protocol monitor and the scoreboard (:mod:`tb.scoreboard`: frame-buffer writes,
+  ray set and statistics against the golden model);
+- the cocotb tests, :mod:`tb.cocotb_unit` (run inside the simulator);
+- the pytest driver, ``tb/test_regression.py`` with ``tb/conftest.py`` (the merged
+  coverage report): one pytest test per parameter set of :mod:`tb.regression_cases`,
+  which takes the list of cocotb tests from :mod:`tb.cocotb_unit` itself (every
+  function decorated with ``cocotb.test``).
+
+Beside them: :mod:`tb.runner` emits the Verilog for a parameter set, builds it in
+Icarus Verilog or Verilator through :mod:`cocotb_tools.runner` and runs the cocotb
+tests, failing loudly when one fails; :mod:`tb.frames` holds frames traced in advance
+by the Embree tracer (docs/CONTRACT.md section 5), cached on disk, plus random rows;
+:mod:`tb.coverage` the functional coverage (cocotb-coverage) and its merge;
+:mod:`tb.generator_adapter` the one place that knows how :func:`gen.verilog.generate`
+takes parameters; :mod:`tb.cocotb_selftest` two cocotb tests (one fails on purpose)
+that check the runner's failure reporting; :mod:`tb.demo` and :mod:`tb.bench` the
+demo and the throughput benchmark.
 
 Environment: ``SIM`` (``icarus`` by default, or ``verilator``), ``SIM_LONG=1``
 (adds 320x240 frames), ``WAVES=1`` (FST from Icarus, VCD from Verilator, in

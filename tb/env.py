@@ -40,7 +40,7 @@ _DROP_01 = str.maketrans("", "", "01")
 OUTPUTS = ("busy", "done", "m_ray_tvalid", "m_ray_tdata", "s_pix_tready", "m_fb_tvalid",
            "m_fb_tdata", "m_fb_tuser", "m_fb_tlast", "m_fb_addr")
 EXTRA_OUTPUTS = ("error",)
-"""Outputs beyond SPEC 4 that are checked when present (``error``: a return was dropped)."""
+"""Outputs beyond docs/CONTRACT.md section 4, checked when present (``error``: a return was dropped)."""
 
 
 def now_cycle() -> int:
@@ -87,7 +87,7 @@ class TB:
         self.outputs = [n for n in OUTPUTS + EXTRA_OUTPUTS if hasattr(dut, n)] + self.stat_ports
         missing = [n for n in OUTPUTS if not hasattr(dut, n)]
         if missing:
-            raise AssertionError(f"the unit lacks SPEC 4 ports {missing}")
+            raise AssertionError(f"the unit lacks the ports of docs/CONTRACT.md section 4: {missing}")
         if self.eps_fixed is None and not hasattr(dut, "eps"):
             raise AssertionError("the unit was generated with an eps port but has no 'eps' input")
         if self.eps_fixed is not None and hasattr(dut, "eps"):
@@ -373,7 +373,7 @@ class TB:
 
         ``when="done"``: ``start`` is held high from the cycle after the previous
         frame's start up to and including its ``done`` cycle: ignored while busy, and
-        accepted in the ``done`` cycle, where ``busy`` is already low (SPEC 4).
+        accepted in the ``done`` cycle, where ``busy`` is already low (docs/CONTRACT.md section 4).
         ``when="after_done"``: ``start`` is a one-cycle pulse in the cycle right after
         ``done``. Each such start must be accepted at once (``busy`` high in the next
         cycle) and every frame must be exact.

@@ -1,6 +1,6 @@
 """Frames the tracer model answers from: traced in advance, cached on disk.
 
-SPEC 5 makes a pixel's colour depend only on the scene and the pixel, so a
+CONTRACT.md section 5 makes a pixel's colour depend only on the scene and the pixel, so a
 testbench may answer ray requests from a frame traced once in advance. The
 frames of the Embree tracer are rendered once per (scene, W, H) and kept as
 ``.npy`` files below ``build/tb/frames/``; every later test (and every

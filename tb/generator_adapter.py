@@ -19,7 +19,7 @@ def make_params(config) -> dict:
 
 
 def normalise_info(config, info: dict) -> dict:
-    """The generator's info plus the keys the testbench reads, checked against SPEC 4.
+    """The generator's info plus the keys the testbench reads, checked against CONTRACT.md section 4.
 
     Adds ``XW``, ``YW`` (coordinate fields) and ``top`` (module name) at the
     top level.
@@ -27,7 +27,7 @@ def normalise_info(config, info: dict) -> dict:
     Raises
     ------
     ValueError
-        The generator's widths disagree with SPEC 4 for this frame size.
+        The generator's widths disagree with CONTRACT.md section 4 for this frame size.
     """
     xw = max(1, math.ceil(math.log2(config.width))) if config.width > 1 else 1
     yw = max(1, math.ceil(math.log2(config.height))) if config.height > 1 else 1
@@ -37,7 +37,7 @@ def normalise_info(config, info: dict) -> dict:
     out["YW"] = int(derived.get("yw", info.get("yw", yw)))
     if (out["XW"], out["YW"]) != (xw, yw):
         raise ValueError(f"generator reports XW={out['XW']}, YW={out['YW']} for "
-                         f"{config.width}x{config.height}; SPEC 4 gives XW={xw}, YW={yw}")
+                         f"{config.width}x{config.height}; CONTRACT.md section 4 gives XW={xw}, YW={yw}")
     return out
 
 

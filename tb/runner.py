@@ -68,7 +68,7 @@ class UnitConfig:
     Parameters
     ----------
     width, height : int
-        Frame size ``W, H`` (1..8192 each, SPEC 1).
+        Frame size ``W, H`` (1..8192 each, CONTRACT.md section 1).
     step : int
         Grid step ``s`` (1..64).
     eps : int or None

@@ -173,7 +173,7 @@ def check_stats(stats: dict[str, int], accounting, measured_cycles: int | None =
 
 
 def grid_of_row(width: int, step: int) -> list[int]:
-    """The grid pixels of a row (SPEC 3, refine): ``0, s, 2s, ...`` plus ``W-1``."""
+    """The grid pixels of a row (CONTRACT.md section 3, refine): ``0, s, 2s, ...`` plus ``W-1``."""
     grid = list(range(0, width, step))
     if grid[-1] != width - 1:
         grid.append(width - 1)
