@@ -114,28 +114,26 @@ async def test_frames(dut):
 
 @cocotb.test()
 async def test_back_to_back(dut):
-    """Frames started at the previous ``done``: a start held through the ``done`` cycle
-    (accepted there, busy being already low) and a pulse in the cycle right after it,
-    changing scene and eps each time; every frame exact, every start accepted at once."""
+    """Frames started at the previous ``done``, alternately by a start held through the
+    ``done`` cycle (accepted there, busy being already low) and by a pulse in the cycle
+    right after it, changing scene and eps each time; every frame exact, every start
+    accepted at once."""
     cfg = _cfg()
     env = await _env(dut)
     frames = _frames(cfg)
     eps_values = _eps_values(cfg)
-    results = []
-    n = max(2, (max(3, len(frames)) + 1) // 2)  # frames per chain: as many in all as before
-    for k, when in enumerate(("done", "after_done")):
-        chain = []
-        for i in range(k, k + n):
-            source, frame = frames[i % len(frames)]
-            eps = eps_values[(i + len(results)) % len(eps_values)]
-            chain.append((frame, eps, f"b2b start at {when} {i} {source} eps={eps}"))
-        done_before = len(env.done_cycles)
-        out = await env.run_chained(chain, when=when)
-        dones = env.done_cycles[done_before:]
-        starts = [r["start_cycle"] for r in out[1:]]
-        lag = 0 if when == "done" else 1
-        assert starts == [d + lag for d in dones[:-1]], (when, dones, starts)
-        results += out
+    n = max(3, len(frames))
+    chain = []
+    for i in range(n):
+        source, frame = frames[i % len(frames)]
+        eps = eps_values[i % len(eps_values)]
+        chain.append((frame, eps, f"b2b {i} {source} eps={eps}"))
+    whens = [("done", "after_done")[i % 2] for i in range(n - 1)]
+    results = await env.run_chained(chain, when=whens)
+    starts = [r["start_cycle"] for r in results[1:]]
+    dones = [r["done_cycle"] for r in results[:-1]]
+    lags = [0 if w == "done" else 1 for w in whens]
+    assert starts == [d + lag for d, lag in zip(dones, lags)], (whens, dones, starts)
     _record(cfg, "back_to_back", results)
 
 

@@ -368,7 +368,7 @@ class TB:
                                f"at {ctx['done_cycle']}")
         return self._check(ctx, self._beats(), label)
 
-    async def run_chained(self, frames: list, *, when: str) -> list[dict]:
+    async def run_chained(self, frames: list, *, when) -> list[dict]:
         """Frames whose ``start`` comes at the previous frame's ``done``, checked like :meth:`run_frame`.
 
         ``when="done"``: ``start`` is held high from the cycle after the previous
@@ -382,10 +382,14 @@ class TB:
         ----------
         frames : list of (numpy.ndarray, int, str)
             Frame, eps and label of each frame.
-        when : {"done", "after_done"}
+        when : {"done", "after_done"} or sequence of them
+            When each frame after the first starts (one entry per frame after the first,
+            or one for all).
         """
-        if when not in ("done", "after_done"):
-            raise ValueError(f"when = {when!r}; allowed: 'done', 'after_done'")
+        whens = [when] * (len(frames) - 1) if isinstance(when, str) else list(when)
+        if len(whens) != len(frames) - 1 or any(w not in ("done", "after_done") for w in whens):
+            raise ValueError(f"when = {when!r}; allowed: 'done', 'after_done', or one of them "
+                             "per frame after the first")
         dut = self.dut
         while int(dut.busy.value):
             await RisingEdge(dut.clk)
@@ -396,6 +400,7 @@ class TB:
         ctx["start_cycle"] = now_cycle()
         for i, (_, _, label) in enumerate(frames):
             last = i + 1 == len(frames)
+            when = None if last else whens[i]
             if not last:
                 self._set_eps(frames[i + 1][1])  # sampled only when a start is accepted
                 if when == "done":
@@ -414,7 +419,7 @@ class TB:
             await RisingEdge(dut.clk)
             if nxt is not None:
                 assert int(dut.busy.value) == 1, \
-                    f"{frames[i + 1][2]}: the start {when.replace('_', ' ')} was not accepted"
+                    f"{frames[i + 1][2]}: the start at {when.replace('_', ' ')} was not accepted"
             results.append(self._check(ctx, self._beats(), label))
             ctx = nxt
         return results
