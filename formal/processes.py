@@ -58,7 +58,8 @@ def end_session(proc, grace=5.0):
 
     Sends ``SIGTERM`` to the leader's process group, waits up to ``grace``
     seconds for the session to empty, then sends ``SIGKILL`` to every process
-    left in it and reaps the leader.
+    left in it (again, until none is left or another ``2 * grace`` seconds have
+    passed) and reaps the leader.
 
     Parameters
     ----------
@@ -78,11 +79,19 @@ def end_session(proc, grace=5.0):
         if not session_members(sid):
             break
         time.sleep(0.1)
-    for pid in session_members(sid):
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            pass
+    # a tool may still be forking while the first SIGKILLs land: repeat until none is left
+    deadline = time.monotonic() + 2 * grace
+    while True:
+        left = session_members(sid)
+        if not left or time.monotonic() > deadline:
+            break
+        for pid in left:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+        proc.poll()
+        time.sleep(0.05)
     try:
         proc.wait(timeout=grace)
     except subprocess.TimeoutExpired:  # pragma: no cover - a process that ignores SIGKILL
