@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from gen import fusesoc_generator as fg
 from gen import verilog as genv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -111,14 +112,28 @@ def test_fusesoc_core():
     core = yaml.safe_load(text)
     assert re.fullmatch(r"[\w.-]+:[\w.-]+:[\w.-]+:\d+\.\d+\.\d+", core["name"])
     files = {f for fs in core["filesets"].values() for f in fs["files"]}
-    assert "build/interp_unit.v" in files
-    for f in files - {"build/interp_unit.v"}:
+    for f in files:
         assert (ROOT / f).is_file(), f
     assert {"constraints/" + UCF.name, "constraints/" + XDC.name} <= files
+    # the RTL is generated during the build (tests/test_fusesoc.py runs it), never listed
+    assert not any(f.endswith(".v") for f in files)
+    gen = core["generators"]["interp_unit_gen"]
+    assert (ROOT / gen["command"]).is_file() and gen["interpreter"] == "python3"
+    for name, inst in core["generate"].items():
+        assert inst["generator"] in core["generators"], name
+        fg.unit_params(inst["parameters"])            # valid generator parameters
+    assert core["generate"]["default_unit"]["parameters"] == {**DEFAULT, "eps": "port"}
+    # a dependent core takes the default target: it must not generate a unit of its own
+    assert not core["targets"]["default"].get("generate")
+    assert not core["targets"]["default"].get("filesets")
     for name, target in core["targets"].items():
         assert target["toplevel"] == genv.TOP_NAME, name
-        for fs in target["filesets"]:
+        for fs in target.get("filesets", []):
             assert fs in core["filesets"], (name, fs)
+        for g in target.get("generate", []):
+            assert g in core["generate"], (name, g)
+        if name != "default":
+            assert target.get("generate") == ["default_unit"], name
     ise = core["targets"]["synth_xc2v6000"]["tools"]["ise"]
     assert (ise["family"], ise["device"]) == ("Virtex2", "xc2v6000")
     assert core["targets"]["synth_xc7vx485t"]["tools"]["vivado"]["part"].startswith("xc7vx485t")
