@@ -89,17 +89,27 @@ def tool_command(name):
                    f"(pip install -e .), which depends on it")
 
 
-def _run_tool(argv, workdir, log_name, what):
-    """Run a tool in ``workdir``; its stdout and stderr go to ``log_name`` (appended)."""
+def _run_tool(argv, workdir, log_name, what, retries=1):
+    """Run a tool in ``workdir``; its stdout and stderr go to ``<log_name minus suffix>.out``.
+
+    A tool killed by SIGBUS is run again (``retries`` times): YoWASP tools map their compiled
+    code from a cache shared by every process of the user, and a concurrent rewrite of that
+    cache kills the reader with SIGBUS.
+    """
     log = Path(workdir) / log_name
-    with open(log.with_suffix(".out"), "w") as out:
-        proc = subprocess.Popen(argv, cwd=workdir, stdout=out, stderr=subprocess.STDOUT)
-        try:
-            rc = proc.wait()
-        except BaseException:
-            proc.kill()          # never leave a tool running behind an interrupted flow
-            proc.wait()
-            raise
+    for _ in range(retries + 1):
+        with open(log.with_suffix(".out"), "w") as out:
+            proc = subprocess.Popen(argv, cwd=workdir, stdout=out, stderr=subprocess.STDOUT)
+            try:
+                rc = proc.wait()
+            except BaseException:
+                proc.kill()          # never leave a tool running behind an interrupted flow
+                proc.wait()
+                raise
+        if rc != -7:
+            break
+        print(f"{what}: killed by SIGBUS (shared YoWASP cache rewritten?), running it again",
+              file=sys.stderr)
     if rc != 0:
         shown = log if log.exists() else log.with_suffix(".out")
         tail = "\n".join(shown.read_text(errors="replace").strip().splitlines()[-15:])

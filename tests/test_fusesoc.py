@@ -196,8 +196,7 @@ def test_lint_of_generated_unit(project):
 def test_yosys_synthesis_of_generated_unit(project):
     run = _fusesoc(project, "synth")
     assert run.returncode == 0, run.stdout + run.stderr
-    nets = list((project / "build").rglob("unit_user*.json"))
-    nets = [n for n in nets if n.parent.name.startswith("synth")]
+    nets = list((project / "build").glob("*/synth-yosys/user_demo_unit_user_0.1.0.json"))
     assert nets, "the Yosys target wrote no JSON netlist"
     design = json.loads(nets[0].read_text())
     top = design["modules"]["interp_unit"]
