@@ -12,7 +12,20 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["Calibration", "calibrate", "estimate_from_resources"]
+__all__ = ["Calibration", "calibrate", "estimate_from_resources", "MEASURED_FACTOR",
+           "calibrated_ns"]
+
+#: ECP5 post-route period over the Virtex-II estimate, default configuration (1024x768, s=5,
+#: eps port, linear; nextpnr seed 1): 12.02 ns / 10.71 ns. The same flow gives 1.028 with
+#: ``--pending 32`` (11.01 / 10.71 ns) and 0.960 with ``--width 256`` (11.37 / 11.85 ns): one
+#: factor does not hold to better than about 8 %, because the estimate and the router find
+#: different critical paths. The default's (the largest) is the conservative choice.
+MEASURED_FACTOR = 1.123
+
+
+def calibrated_ns(raw_ns, factor=MEASURED_FACTOR):
+    """Calibrated critical path (ns) of a Virtex-II estimate: ``factor * raw_ns``."""
+    return factor * raw_ns
 
 
 

@@ -27,13 +27,14 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from gen.ecp5_calibration import Calibration, calibrate, estimate_from_resources
+from gen.ecp5_calibration import (MEASURED_FACTOR, Calibration, calibrate, calibrated_ns,
+                                  estimate_from_resources)
 from gen.ecp5_pnr_format import format_markdown, format_table, result_json
 
 __all__ = [
     "DEVICE", "PnrError", "tool_command", "PathStep", "CriticalPath", "PnrResult",
     "parse_report", "synth_cell_counts", "synthesize", "place_and_route", "run_flow", "Calibration", "calibrate",
-    "estimate_from_resources", "format_table", "format_markdown", "result_json",
+    "estimate_from_resources", "MEASURED_FACTOR", "calibrated_ns", "format_table", "format_markdown", "result_json",
     "build_parser", "main",
 ]
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+from gen.ecp5_calibration import MEASURED_FACTOR
+
 __all__ = ["format_table", "format_markdown", "result_json"]
 
 
@@ -55,6 +57,9 @@ def _summary_rows(result, calibration=None):
         rows += [
             ("Virtex-II estimate (raw)", f"{c.raw_ns:.2f} ns, {c.raw_mhz:.1f} MHz, "
                                          f"{c.raw_lut_levels} LUT levels"),
+            ("Virtex-II estimate, calibrated", f"{c.apply(c.raw_ns, MEASURED_FACTOR):.2f} ns, "
+                                               f"{1000 / c.apply(c.raw_ns, MEASURED_FACTOR):.1f}"
+                                               f" MHz (x{MEASURED_FACTOR}, gen.ecp5_calibration)"),
             ("calibration factor (ECP5 / estimate)", f"{c.factor:.3f}; LUT4 levels "
                                                      f"x{c.depth_ratio:.2f}, routing "
                                                      f"{c.routing_per_level_ns:.2f} ns per level "
