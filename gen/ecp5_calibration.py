@@ -19,7 +19,9 @@ __all__ = ["Calibration", "calibrate", "estimate_from_resources", "MEASURED_FACT
 #: eps port, linear; nextpnr seed 1): 12.02 ns / 10.71 ns. The same flow gives 1.028 with
 #: ``--pending 32`` (11.01 / 10.71 ns) and 0.960 with ``--width 256`` (11.37 / 11.85 ns): one
 #: factor does not hold to better than about 8 %, because the estimate and the router find
-#: different critical paths. The default's (the largest) is the conservative choice.
+#: different critical paths (and 64x16 gives 0.942). nextpnr's seed alone moves the Fmax as
+#: much: 64x16 gives 96.75 MHz with seed 1 and 84.56 MHz with seed 3. The default's factor
+#: (the largest measured) is the conservative choice.
 MEASURED_FACTOR = 1.123
 
 
