@@ -62,7 +62,7 @@ resources: $(STAMP)
 # PNR_ARGS="--width 64 --height 16 --step 4 --eps 8 --fill average --pending 8" for a small one.
 PNR_ARGS ?=
 pnr: $(STAMP)
-	$(PY) -m gen.ecp5_pnr --out build/pnr $(PNR_ARGS)
+	$(PY) -m gen.resources --family ecp5 --out build/pnr $(PNR_ARGS)
 
 # Formal checks (SymbiYosys + Yices via PyPI) of the stream properties on W=8, H=2, s=3:
 # BMC to depth 16..24 and whole-frame covers; about 2 minutes on this 2-core machine when idle.

@@ -1,4 +1,11 @@
-"""Command line of the resource report: ``python -m gen.resources``."""
+"""Command line of the resource report: ``python -m gen.resources``.
+
+``--family xc2v``, ``xc7`` or ``both`` synthesise with Yosys ``synth_xilinx`` and estimate the
+logic depth; ``--family ecp5`` places and routes on an LFE5UM-85F with nextpnr instead and
+reports the post-route Fmax (:mod:`gen.resources.ecp5_pnr`, which takes the options
+``--freq``, ``--seed``, ``--threads``, ``--estimate`` and ``--check`` besides the
+configuration flags; see ``python -m gen.resources --family ecp5 --help``).
+"""
 
 from __future__ import annotations
 
@@ -31,8 +38,10 @@ def build_parser():
                           "resources against the XC2V6000 (SaarCOR) and a Virtex-7. Takes the "
                           "configuration flags of python -m gen.verilog.")
     _relax(parser)
-    parser.add_argument("--family", choices=[*FAMILIES, "both"], default="both",
-                        help="Yosys synth_xilinx family (default both)")
+    parser.add_argument("--family", choices=[*FAMILIES, "both", "ecp5"], default="both",
+                        help="Yosys synth_xilinx family (default both); ecp5: place and route "
+                             "on an LFE5UM-85F with nextpnr and report the post-route Fmax "
+                             "(see --family ecp5 --help for its options)")
     parser.add_argument("--out", default="build/resources",
                         help="directory for resources.md, resources.json, the Verilog and the "
                              "Yosys logs (default build/resources)")
@@ -129,6 +138,25 @@ def _synthesise_all(config, families, args, work, verilog_copy):
     return build_report(config, info, results, breakdown, gen_seconds)
 
 
+def _ecp5_requested(argv):
+    """Whether ``argv`` asks for ``--family ecp5`` (either spelling of the option)."""
+    return any(a == "--family=ecp5" or (a == "--family" and nxt == "ecp5")
+               for a, nxt in zip(argv, [*argv[1:], None]))
+
+
+def _without_family(argv):
+    """``argv`` without its ``--family ecp5`` (the place-and-route flow has no such option)."""
+    out, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+        elif a == "--family":
+            skip = True
+        elif not a.startswith("--family="):
+            out.append(a)
+    return out
+
+
 @guarded
 def main(argv=None):
     """Run the report; return the exit status (0, or 1 when a requested check fails).
@@ -147,6 +175,10 @@ def main(argv=None):
     -------
     int
     """
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if _ecp5_requested(argv):
+        from . import ecp5_pnr
+        return ecp5_pnr.main(_without_family(argv))
     parser = build_parser()
     args = parser.parse_args(argv)
     families = list(FAMILIES) if args.family == "both" else [args.family]

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .devices import DEVICES, SAARCOR
 from .fit import GOAL_BRAMS, GOAL_LUT_FRACTION, HostFit, device_share, host_fit
+from .ecp5_calibration import MEASURED_FACTOR, calibrated_ns
 
 __all__ = ["DEFAULT_CONFIG", "ResourceReport", "build_report", "paper_n_pe", "source_revision", "format_table",
            "format_markdown", "report_json"]
@@ -206,6 +207,11 @@ def _depth_lines(report):
             target = SAARCOR.clock_mhz
             lines.append(f"  SaarCOR clock {target:g} MHz: "
                          f"{'reached' if d.fmax_mhz >= target else 'NOT reached'} by the estimate")
+            cal = calibrated_ns(d.critical_ns)
+            lines.append(f"  calibrated against ECP5 place and route (x{MEASURED_FACTOR}, measured "
+                         f"on the default configuration; see gen/resources/ecp5_calibration.py): "
+                         f"{cal:.2f} ns => Fmax ~ {1000 / cal:.0f} MHz, "
+                         f"{'reached' if 1000 / cal >= target else 'NOT reached'}")
     return lines
 
 

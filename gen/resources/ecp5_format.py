@@ -1,10 +1,10 @@
-"""Text, Markdown and JSON output of :mod:`gen.ecp5_pnr` (the ECP5 place-and-route report)."""
+"""Text, Markdown and JSON output of :mod:`gen.resources.ecp5_pnr` (the ECP5 place-and-route report)."""
 
 from __future__ import annotations
 
 import json
 
-from gen.ecp5_calibration import MEASURED_FACTOR
+from .ecp5_calibration import MEASURED_FACTOR
 
 __all__ = ["format_table", "format_markdown", "result_json"]
 
@@ -21,7 +21,7 @@ def _config_line(config):
 
 
 def _summary_rows(result, calibration=None):
-    from gen.ecp5_pnr import DEVICE
+    from .ecp5_pnr import DEVICE
     crit = result.critical
     res = result.resources()
     verdict = "meets" if result.meets_target else "FAILS"
@@ -59,7 +59,7 @@ def _summary_rows(result, calibration=None):
                                          f"{c.raw_lut_levels} LUT levels"),
             ("Virtex-II estimate, calibrated", f"{c.apply(c.raw_ns, MEASURED_FACTOR):.2f} ns, "
                                                f"{1000 / c.apply(c.raw_ns, MEASURED_FACTOR):.1f}"
-                                               f" MHz (x{MEASURED_FACTOR}, gen.ecp5_calibration)"),
+                                               f" MHz (x{MEASURED_FACTOR}, gen.resources.ecp5_calibration)"),
             ("calibration factor (ECP5 / estimate)", f"{c.factor:.3f}; LUT4 levels "
                                                      f"x{c.depth_ratio:.2f}, routing "
                                                      f"{c.routing_per_level_ns:.2f} ns per level "
@@ -79,7 +79,7 @@ def format_markdown(result, calibration=None):
     """Markdown report: the summary table and the critical path's nets."""
     lines = ["# ECP5 place and route of the interpolation unit", "",
              "Post-route figures from nextpnr's timing analysis (not an estimate): "
-             "`python -m gen.ecp5_pnr`.", "", "| | |", "|---|---|"]
+             "`python -m gen.resources --family ecp5`.", "", "| | |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in _summary_rows(result, calibration)]
     crit = result.critical
     if crit is not None:

@@ -1,7 +1,7 @@
 """Calibration of the Virtex-II Fmax estimate of ``gen.resources`` against ECP5 place and route.
 
 The estimate (``python -m gen.resources --family xc2v``) adds assumed Virtex-II delays along
-the deepest path of the synthesised netlist; ``python -m gen.ecp5_pnr`` measures the routed
+the deepest path of the synthesised netlist; ``python -m gen.resources --family ecp5`` measures the routed
 critical path on an LFE5UM-85F with nextpnr. :func:`calibrate` sets the two side by side for
 one configuration and gives the factor to apply to the estimate of others.
 """
