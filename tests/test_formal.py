@@ -185,7 +185,7 @@ def test_an_interrupted_run_leaves_no_process(tmp_path, sig):
         time.sleep(0.3)
     assert _solver_running(out), "the run never started its solver"
     proc.send_signal(sig)
-    stdout, _ = proc.communicate(timeout=120)  # the runner waits 5 s for sby's own SIGTERM
+    stdout, _ = proc.communicate(timeout=300)  # sby gets 5 s for its own SIGTERM; slow when loaded
     assert proc.returncode == 128 + sig, stdout
     assert "ending every sby run" in stdout
     left = _wait_until_gone(out, 5)

@@ -216,7 +216,7 @@ def test_generator_rejects_bad_parameters(tmp_path):
     run = subprocess.run([sys.executable, str(ROOT / "gen" / "fusesoc_generator.py"),
                           str(tmp_path / "in.yml")], cwd=tmp_path, capture_output=True, text=True)
     assert run.returncode == 2
-    assert "width = 0 is out of range; allowed 1..8192" in run.stderr
+    assert "width must be an integer in 1..8192, got 0" in run.stderr
     assert not list(tmp_path.glob("*.core"))
     with pytest.raises(ValueError, match="unknown generator parameter.*colour.*allowed: width"):
         fg.unit_params({"colour": 1})
