@@ -101,3 +101,68 @@ def test_render_checks_its_folder_first_and_creates_it_only_at_the_end(tmp_path,
     assert main(["render", "--scene", "gradient", "--size", "8x4",
                  "-o", str(tmp_path / "file")]) == 2
     assert len(calls) == 1          # refused before any tracing
+
+
+def _packed_png(path):
+    img = np.asarray(Image.open(path)).astype(np.uint32)
+    return (img[..., 0] << 16) | (img[..., 1] << 8) | img[..., 2]
+
+
+@pytest.mark.parametrize("scene, extra, options", [
+    ("gradient", ["--mode", "refine2d", "--step-y", "3"], {"mode": "refine2d", "step_y": 3}),
+    ("thin", ["--coherence", "--stagger"], {"coherence": 1, "stagger": 1}),
+    ("cornell", ["--id-bits", "8"], {"id_bits": 8}),
+    ("duck", ["--mode", "variable"], {"mode": "variable"}),
+    ("soccerball", ["--mode", "fixed", "--id-bits", "11"], {"mode": "fixed", "id_bits": 11}),
+])
+def test_render_methods_beyond_the_paper_match_the_model(tmp_path, scene, extra, options):
+    out = tmp_path / "o"
+    rc = main(["render", "--scene", scene, "--size", "36x20", "--step", "6", "--eps", "8",
+               "--fill", "linear", *extra, "-o", str(out)])
+    assert rc == 0
+    frame, ids = Tracer(scenes.build(scene), 36, 20).render_ids()
+    params = golden.Params(width=36, height=20, step=6, eps=8, fill="linear", **options)
+    res = golden.interpolate(frame, params, ids=ids if params.id_bits else None)
+    assert np.array_equal(_packed_png(out / "reference.png"), frame)
+    assert np.array_equal(_packed_png(out / "interpolated.png"), res.frame)
+    assert np.array_equal(np.asarray(Image.open(out / "traced.png")) == 255, res.traced)
+
+
+def test_render_id_test_changes_the_ray_set(tmp_path):
+    """The ID test is really applied: with 11 bits cornell traces more rays than without."""
+    rays = []
+    for bits in ("0", "11"):
+        out = tmp_path / bits
+        assert main(["render", "--scene", "cornell", "--size", "40x30", "--step", "8", "--eps",
+                     "64", "--id-bits", bits, "-o", str(out)]) == 0
+        rays.append(int((np.asarray(Image.open(out / "traced.png")) == 255).sum()))
+    assert rays[1] > rays[0]
+
+
+def test_render_help_lists_every_scene_and_mode():
+    from contract import MODES
+    from tracer.scenes import ALL_SCENE_NAMES
+
+    r = run_cli("render", "--help")
+    assert r.returncode == 0
+    text = " ".join(r.stdout.split())
+    for name in ALL_SCENE_NAMES + MODES:
+        assert name in text
+    for flag in ("--step-y", "--coherence", "--stagger", "--id-bits"):
+        assert flag in text
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--step-y", "4"], "--step-y applies to mode 'refine2d' only"),
+    (["--mode", "fixed", "--coherence"], "applies to mode 'refine' only"),
+    (["--mode", "refine2d", "--step-y", "17"], "1..16"),
+    (["--id-bits", "17"], "0..16"),
+])
+def test_render_refuses_bad_method_options(tmp_path, capsys, extra, needle):
+    try:
+        rc = main(["render", "--scene", "gradient", "--size", "16x8", *extra, "-o", str(tmp_path / "x")])
+    except SystemExit as exc:  # argparse refuses a value out of its range
+        rc = exc.code
+    assert rc == 2
+    assert needle in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()

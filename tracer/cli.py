@@ -22,6 +22,7 @@ import numpy as np
 
 from cmdline import ArgumentParser, CommandError, Outputs, guarded, int_in, size, write_png
 from contract import ENCODINGS, FILLS, MAX_EPS, MAX_STEP, MODES
+from contract.limits import MAX_ID_BITS, MAX_STEP_Y
 
 __all__ = ["main", "build_parser"]
 
@@ -31,7 +32,7 @@ RENDER_FILES = ("reference.png", "interpolated.png", "error.png", "traced.png")
 
 def build_parser() -> ArgumentParser:
     """The argument parser of ``python -m tracer``."""
-    from tracer.scenes import SCENE_NAMES
+    from tracer.scenes import ALL_SCENE_NAMES, MESH_SCENE_NAMES
 
     p = ArgumentParser(prog="python -m tracer",
                        description="Embree tracer with interpixel interpolation")
@@ -39,8 +40,9 @@ def build_parser() -> ArgumentParser:
 
     r = sub.add_parser("render", help="render fully and interpolated; write PNGs and figures")
     src = r.add_mutually_exclusive_group()
-    src.add_argument("--scene", choices=SCENE_NAMES, default="cornell",
-                     help=f"built-in scene: {', '.join(SCENE_NAMES)} (default cornell)")
+    src.add_argument("--scene", choices=ALL_SCENE_NAMES, default="cornell",
+                     help=f"scene: {', '.join(ALL_SCENE_NAMES)} ({', '.join(MESH_SCENE_NAMES)}: "
+                          f"real meshes of pybullet_data; default cornell)")
     src.add_argument("--mesh", type=Path, help="any mesh file trimesh reads")
     r.add_argument("--size", type=size, default=(512, 512), help="WxH, each 1..8192 (default 512x512)")
     r.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=5,
@@ -48,7 +50,17 @@ def build_parser() -> ArgumentParser:
     r.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8,
                    help=f"tolerance, 0..{MAX_EPS} (default 8)")
     r.add_argument("--fill", choices=FILLS, default="linear")
-    r.add_argument("--mode", choices=MODES, default="refine")
+    r.add_argument("--mode", choices=MODES, default="refine",
+                   help=f"{', '.join(MODES)} (default refine; refine2d and the options below: "
+                        f"docs/METHODS.md)")
+    r.add_argument("--step-y", type=int_in(1, MAX_STEP_Y, "--step-y"), default=None,
+                   help=f"refine2d only: cell height s_y, 1..{MAX_STEP_Y} (default min(step, 16))")
+    r.add_argument("--coherence", action="store_true",
+                   help="refine only: inherit the failed tests of the row above")
+    r.add_argument("--stagger", action="store_true", help="refine only: shift each row's grid")
+    r.add_argument("--id-bits", type=int_in(0, MAX_ID_BITS, "--id-bits"), default=0,
+                   help=f"geometry-aware test on this many low bits of the per-pixel ID word, "
+                        f"0..{MAX_ID_BITS} (default 0: the paper's test; 8: material, 11: and normal)")
     r.add_argument("--encoding", choices=ENCODINGS, default="srgb")
     r.add_argument("-o", "--out", default="out",
                    help=f"output folder (default out/): {', '.join(RENDER_FILES)}, written "
@@ -82,23 +94,33 @@ def _render(args) -> int:
         out = outputs.folder(args.out, "-o", RENDER_FILES)
         try:
             params = golden.Params(width=w, height=h, step=args.step, eps=args.eps,
-                                   fill=args.fill, mode=args.mode)
+                                   fill=args.fill, mode=args.mode, step_y=args.step_y,
+                                   coherence=int(args.coherence), stagger=int(args.stagger),
+                                   id_bits=args.id_bits)
             scene, label = _load_scene(args)
         except (ValueError, OSError) as exc:
-            raise CommandError(str(exc)) from None
+            raise CommandError(str(exc).replace("step_y", "--step-y").replace("id_bits", "--id-bits")
+                               .replace("coherence=", "--coherence=").replace("stagger=", "--stagger=")) from None
 
         tracer = Tracer(scene, w, h, encoding=args.encoding)
         t0 = time.perf_counter()
-        reference = tracer.render()
+        reference, ids = tracer.render_ids() if params.id_bits else (tracer.render(), None)
         t_full = time.perf_counter() - t0
         full_counters = _counters_text(tracer)
 
         tracer.counters.reset()
-        timed = TimedTrace(tracer.trace)
         t0 = time.perf_counter()
-        result = golden.run(timed, params)
+        if params.mode == "refine" and params.is_paper:
+            # tracing on demand: the ray set of the interpolated render is traced again
+            timed = TimedTrace(tracer.trace)
+            result = golden.run(timed, params)
+            traced_s = timed.seconds
+        else:
+            # the other modes run on the known frame (the model's fast path, docs/METHODS.md 5)
+            result = golden.interpolate(reference, params, ids=ids)
+            traced_s = None
         t_interp = time.perf_counter() - t0
-        interp_counters = _counters_text(tracer)
+        interp_counters = _counters_text(tracer) if traced_s is not None else "rays from the reference"
 
         images = (reference, result.frame, error_map_rgb(reference, result.frame), result.traced)
         for name, image in zip(RENDER_FILES, images):
@@ -106,16 +128,23 @@ def _render(args) -> int:
         outputs.commit()
 
     m = image_errors(reference, result.frame, perceptual=False)
+    extra = "".join(f", {k}={v}" for k, v in params.as_dict().items()
+                    if k in ("step_y", "coherence", "stagger", "id_bits"))
     print(f"scene {label}, {w}x{h}, s={args.step}, eps={args.eps}, fill={args.fill}, "
-          f"mode={args.mode}, encoding={args.encoding}")
+          f"mode={args.mode}{extra}, encoding={args.encoding}")
     print(result.accounting.summary())
     print(f"PSNR {m['psnr_db']:.2f} dB, largest channel error {m['max_channel_error']}, "
           f"mean abs error {m['mean_abs_error']:.3f}, pixels off > 1%: {100 * m['share_over_1pct']:.3f}%, "
           f"> 25%: {100 * m['share_over_25pct']:.4f}%")
-    print(f"tracing wall time: full {t_full * 1e3:.1f} ms ({full_counters}); interpolated "
-          f"{t_interp * 1e3:.1f} ms of which tracing {timed.seconds * 1e3:.1f} ms, model "
-          f"{(t_interp - timed.seconds) * 1e3:.1f} ms ({interp_counters}); ratio "
-          f"{t_interp / t_full:.3f} at ray fraction {result.accounting.ray_fraction:.3f}")
+    if traced_s is not None:
+        print(f"tracing wall time: full {t_full * 1e3:.1f} ms ({full_counters}); interpolated "
+              f"{t_interp * 1e3:.1f} ms of which tracing {traced_s * 1e3:.1f} ms, model "
+              f"{(t_interp - traced_s) * 1e3:.1f} ms ({interp_counters}); ratio "
+              f"{t_interp / t_full:.3f} at ray fraction {result.accounting.ray_fraction:.3f}")
+    else:
+        print(f"tracing wall time: full {t_full * 1e3:.1f} ms ({full_counters}); model on the "
+              f"traced frame {t_interp * 1e3:.1f} ms ({interp_counters}) at ray fraction "
+              f"{result.accounting.ray_fraction:.3f}")
     print(f"wrote {', '.join(RENDER_FILES)} to {out}/ (error.png: black = exact, "
           f"brightest = {ERROR_FULL_SCALE:.0f}+ levels off)")
     return 0

@@ -15,15 +15,19 @@ def build_parser():
     """The argument parser of ``python -m gen.report``."""
     from cmdline import ArgumentParser, int_in, int_list, name_list, real_in, size
     from contract import ENCODINGS, MAX_EPS, MAX_STEP
-    from tracer.scenes import SCENE_NAMES
+    from tracer.scenes import ALL_SCENE_NAMES, SCENE_NAMES
+
+    from .recommend import DEFAULT_SHARE_OVER_1PCT, DEFAULT_SHARE_OVER_25PCT
 
     from .study_points import DEFAULT_EPS, DEFAULT_FILLS, DEFAULT_MODES, DEFAULT_STEPS, MODEL_METHODS
 
     p = ArgumentParser(prog="python -m gen.report",
                        description="Image error against run time: sweep, tables, plots, "
                                    "recommendation (build/report/).")
-    p.add_argument("--scenes", type=name_list(SCENE_NAMES, "--scenes"), default=list(SCENE_NAMES),
-                   help=f"built-in scenes (default: {','.join(SCENE_NAMES)})")
+    default_scenes = list(SCENE_NAMES) + ["duck", "soccerball"]
+    p.add_argument("--scenes", type=name_list(ALL_SCENE_NAMES, "--scenes"), default=default_scenes,
+                   help=f"scenes, from {','.join(ALL_SCENE_NAMES)} (the last three are real meshes "
+                        f"of pybullet_data; default: {','.join(default_scenes)})")
     p.add_argument("--mesh", type=Path, action="append", default=[],
                    help="a mesh file to add as a scene (repeatable)")
     sizes = p.add_mutually_exclusive_group()
@@ -37,6 +41,9 @@ def build_parser():
     p.add_argument("--eps", type=int_list(0, MAX_EPS, "--eps"), default=list(DEFAULT_EPS),
                    help="default 1,2,4,8,16,32,64")
     p.add_argument("--no-baselines", action="store_true", help="leave out naive and Fig. 1 literal")
+    p.add_argument("--no-beyond", action="store_true",
+                   help="leave out the variants beyond the paper (coherence, stagger, id_bits, "
+                        "refine2d step_y; docs/METHODS.md)")
     p.add_argument("--literal-eps", type=int_list(0, MAX_EPS, "--literal-eps"), default=None,
                    help="tolerances of the Fig. 1 literal baseline (default: the middle --eps)")
     p.add_argument("--repeats", type=int_in(1, 50, "--repeats"), default=3,
@@ -45,13 +52,22 @@ def build_parser():
                    help="measure only the full render per scene (model the rest from it)")
     p.add_argument("--jobs", type=int_in(0, 16, "--jobs"), default=2,
                    help="metric worker processes (default 2; 0 = in this process)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a Dask scheduler (e.g. tcp://host:8786): the point evaluations run on "
+                        "its cluster instead of --jobs local processes")
     p.add_argument("--tracer-rate", type=real_in(0.0, 1.0, "--tracer-rate", open_lo=True), default=None,
                    help="rays per clock of the tracer for the hardware estimate (default 0.05)")
     p.add_argument("--no-hw-sim", action="store_true", help="skip the Amaranth cycle check")
-    p.add_argument("--target-flip", type=real_in(0.0, 1.0, "--target-flip"), default=0.005,
-                   help="largest mean FLIP (default 0.005)")
-    p.add_argument("--target-share25", type=real_in(0.0, 100.0, "--target-share25"), default=0.01,
-                   help="largest percentage of pixels off by more than 25%% (default 0.01)")
+    p.add_argument("--target-share1", type=real_in(0.0, 100.0, "--target-share1"),
+                   default=100 * DEFAULT_SHARE_OVER_1PCT,
+                   help="largest percentage of pixels off by more than 1%% (largest channel error "
+                        f"> 2.55; default {100 * DEFAULT_SHARE_OVER_1PCT:g})")
+    p.add_argument("--target-share25", type=real_in(0.0, 100.0, "--target-share25"),
+                   default=100 * DEFAULT_SHARE_OVER_25PCT,
+                   help="largest percentage of pixels off by more than 25%% (> 63.75; default "
+                        f"{100 * DEFAULT_SHARE_OVER_25PCT:g})")
+    p.add_argument("--target-flip", type=real_in(0.0, 1.0, "--target-flip"), default=None,
+                   help="largest mean FLIP (default: no bound; FLIP is reported beside the target)")
     p.add_argument("--target-psnr", type=real_in(0.0, 200.0, "--target-psnr"), default=None,
                    help="smallest PSNR in dB (default: no bound)")
     p.add_argument("--target-ssim", type=real_in(-1.0, 1.0, "--target-ssim"), default=None,
@@ -79,15 +95,17 @@ def _config(args, out, cache, cache_also):
         if s.mesh is not None:
             s.build()  # a bad mesh file fails here, with the tracer's message
     grid = SweepGrid(args.modes, args.fills, args.steps, args.eps, not args.no_baselines,
-                     args.literal_eps)
+                     args.literal_eps, not args.no_beyond)
     target = QualityTarget(flip_max=args.target_flip,
                            share_over_25pct_max=args.target_share25 / 100.0,
+                           share_over_1pct_max=args.target_share1 / 100.0,
                            psnr_min=args.target_psnr, ssim_min=args.target_ssim)
     w, h = args.size
     cfg = ReportConfig(specs, grid, w, h, out, cache, target, args.repeats,
                        not args.no_timing, args.jobs, args.tracer_rate, not args.no_hw_sim,
                        not args.no_progress, args.encoding)
     cfg.cache_also = tuple(cache_also)
+    cfg.scheduler = args.scheduler
     return cfg
 
 

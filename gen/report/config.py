@@ -8,7 +8,8 @@ __all__ = ["CSV_COLUMNS", "ReportConfig"]
 
 #: Columns of ``points.csv``, in order.
 CSV_COLUMNS = (
-    "key", "scene", "method", "fill", "step", "eps", "width", "height", "rays", "ray_fraction",
+    "key", "scene", "method", "variant", "fill", "step", "eps", "step_y", "coherence",
+    "stagger", "id_bits", "width", "height", "rays", "ray_fraction",
     "ok_segments", "failed_tests", "trace_calls", "off_grid_rays", "psnr_db", "ssim", "flip_mean",
     "max_channel_error", "mean_abs_error", "share_over_1pct", "share_over_25pct",
     "trace_seconds", "model_seconds", "wall_seconds", "time_source", "hw_cycles",
@@ -52,6 +53,10 @@ class ReportConfig:
         The output folder as messages name it (``out`` unless staged).
     argv : list
         The command line, for the report's *Reproduce* section.
+    scheduler : str or None
+        Address of a Dask scheduler (``--scheduler``): the sweep's point
+        evaluations run on its cluster; ``None`` (default): ``jobs`` local
+        processes.
     """
 
     def __init__(self, scenes, grid, width=512, height=512, out=Path("build/report"),
@@ -85,5 +90,6 @@ class ReportConfig:
         self.progress = bool(progress)
         self.encoding = encoding
         self.argv: list = []
+        self.scheduler: str | None = None
         self.cache_also: tuple = ()
         self.shown_out = self.out

@@ -106,13 +106,16 @@ def _recommendations(cfg, recs) -> list:
             else:
                 m = e["metrics"]
                 body.append([spec.name, kind, e["key"].split("/", 1)[1], pct(e["ray_fraction"], 1),
-                             fmt(m["flip_mean"], ".4f"), pct(m["share_over_25pct"], 3),
-                             fmt(m["psnr_db"], ".2f")])
-    L += _table(["scene", "kind", "setting", "rays", "FLIP", "> 25%", "PSNR dB"], body)
-    L += ["", "`hardware`: fewest rays among `refine` settings (what `gen.verilog` builds; naive = refine "
-          "at eps 256); `overall`: fewest rays among all modes. `recommendation.json` holds both; "
+                             pct(m["share_over_1pct"], 3), pct(m["share_over_25pct"], 4),
+                             fmt(m["flip_mean"], ".4f"), fmt(m["psnr_db"], ".2f")])
+    L += _table(["scene", "kind", "setting", "rays", "> 1%", "> 25%", "FLIP", "PSNR dB"], body)
+    L += ["", "`overall` is the recommendation: the fewest rays among every method, the paper's and "
+          "those beyond it (`recommendation.json` has all its parameters). `hardware` is the best "
+          "setting the hardware can build today: the fewest rays among `refine` settings with the "
+          "paper's test (`contract.HW_MODES`; naive = refine at eps 256). "
           "`python -m gen.verilog --from-report build/report/recommendation.json --scene NAME` "
-          "builds the hardware one.", ""]
+          "builds the recommendation and refuses, naming the method, one the hardware does not "
+          "have yet; `--scene NAME/hardware` builds the hardware entry.", ""]
 
     return L
 
@@ -161,11 +164,12 @@ def _pareto_front(mine) -> list:
     from .pareto import pareto_mask
 
     L: list = []
-    model = [r for r in mine if r["method"] in MODES]
+    model = [r for r in mine if r["method"] in MODES and (r.get("variant") or r["method"]) in MODES]
     flips = np.array([np.nan if r["flip_mean"] is None else r["flip_mean"] for r in model])
     front = pareto_mask(np.array([r["ray_fraction"] for r in model]), flips)
     fr = sorted((r for r, f in zip(model, front) if f), key=lambda r: r["ray_fraction"])
-    L += ["", "### Pareto front: fewest rays for the mean FLIP (model points)", ""]
+    L += ["", "### Pareto front: fewest rays for the mean FLIP (model points of the paper's "
+          "options and refine2d)", ""]
     L += _table(_HEAD, [_row_cells(r) for r in fr])
     return L
 
@@ -192,7 +196,8 @@ def _scene(cfg, name, mine) -> list:
     """The section of one scene: plots, strip, the paper's figures, rays saved, front, baselines."""
     L: list = []
     by = {r["key"]: r for r in mine}
-    L += [f"## Scene `{name}`", "", f"![plots](plots/{name}.png)", "",
+    L += [f"## Scene `{name}`", "", f"![Pareto fronts](plots/{name}_fronts.png)", "",
+          f"![plots](plots/{name}.png)", "",
           f"![strip](strips/{name}.png)", ""]
     full = next(r for r in mine if r["method"] == "full")
     return (L + _paper_figures(name, by, full) + _rays_saved(cfg, name, by) + _pareto_front(mine)
@@ -258,7 +263,10 @@ def _hardware(cfg, hw) -> list:
 def write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, path: Path) -> None:
     """Write ``REPORT.md``: the introduction, the recommendation, one section per scene, the
     timing measurements and fits, and the hardware cycle model."""
+    from .goal_tables import goal_sections
+
     L = _intro(cfg, rows, hw, elapsed, sweep_stats) + _recommendations(cfg, recs)
+    L += goal_sections(cfg, rows)
     for spec in cfg.scenes:
         L += _scene(cfg, spec.name, [r for r in rows if r["scene"] == spec.name])
     L += _timing(cfg, rows, timing, checks) + _hardware(cfg, hw)

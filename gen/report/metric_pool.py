@@ -1,4 +1,11 @@
-"""Image errors of the study's frames, in worker processes, once per distinct frame."""
+"""Image errors of the study's frames, in worker processes or on a Dask cluster, once per frame.
+
+The errors (FLIP, SSIM, channel errors) are the cost of a sweep point: the
+golden model runs in milliseconds per frame, the metrics in a large fraction
+of a second. Local runs use ``jobs`` spawned processes; with a Dask scheduler
+address (``python -m gen.report --scheduler ADDRESS``) the same function runs
+on the cluster's workers, the reference frames scattered to them once.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +16,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
 
-__all__ = ["MetricPool"]
+__all__ = ["MetricPool", "connect"]
 
 _WORKER_REFS: dict = {}
 _WORKER_SRGB = True
@@ -46,6 +53,30 @@ def _worker_errors(scene: str, frame: np.ndarray, flip_rows=None, ssim_rows=None
     return _frame_errors(_WORKER_REFS[scene], frame, _WORKER_SRGB, flip_rows, ssim_rows)
 
 
+def _dask_errors(ref: np.ndarray, frame: np.ndarray, srgb: bool, flip_rows=None,
+                 ssim_rows=None) -> dict:
+    """The task a Dask worker runs (``ref`` arrives as the scattered reference)."""
+    return _frame_errors(ref, frame, srgb, flip_rows, ssim_rows)
+
+
+def connect(scheduler):
+    """A ``distributed.Client`` of a scheduler address (or an existing client or cluster).
+
+    Raises
+    ------
+    ValueError
+        If no scheduler answers at the address (the message names it).
+    """
+    from distributed import Client
+
+    if isinstance(scheduler, Client):
+        return scheduler
+    try:
+        return Client(scheduler, timeout="20s")
+    except (OSError, TimeoutError) as exc:
+        raise ValueError(f"--scheduler {scheduler!r}: no Dask scheduler answers there ({exc})") from None
+
+
 class MetricPool:
     """Computes image errors in worker processes (or inline), once per distinct frame.
 
@@ -56,12 +87,22 @@ class MetricPool:
     :mod:`gen.metrics`).
     """
 
-    def __init__(self, refs: dict, jobs: int, srgb: bool) -> None:
+    def __init__(self, refs: dict, jobs: int, srgb: bool, scheduler=None) -> None:
         self._refs = refs
         self._srgb = srgb
         self._jobs = jobs
         self._pool = None
-        if jobs > 0:
+        self._client = None
+        self._own_client = False
+        if scheduler is not None:
+            from distributed import Client
+
+            self._own_client = not isinstance(scheduler, Client)
+            self._client = connect(scheduler)
+            workers = len(self._client.scheduler_info().get("workers", {})) or 1
+            self._jobs = workers
+            self._dask_refs = {k: self._client.scatter(v, broadcast=True) for k, v in refs.items()}
+        elif jobs > 0:
             import multiprocessing
 
             threads = max(1, (os.cpu_count() or 1) // jobs)
@@ -95,12 +136,16 @@ class MetricPool:
             self._base[digest] = base
             rows = (base[1], base[2])
             self.deltas += 1
-        if self._pool is None:
+        if self._pool is None and self._client is None:
             self._store(digest, _frame_errors(self._refs[scene], frame, self._srgb, *rows))
             return
         while len(self._pending) >= 2 * self._jobs + 2:
             self._collect(block=True)
-        self._pending[digest] = self._pool.submit(_worker_errors, scene, frame, *rows)
+        if self._client is not None:
+            self._pending[digest] = self._client.submit(
+                _dask_errors, self._dask_refs[scene], frame, self._srgb, *rows, pure=False)
+        else:
+            self._pending[digest] = self._pool.submit(_worker_errors, scene, frame, *rows)
 
     def _store(self, digest: str, result: dict) -> None:
         self._raw[digest] = result
@@ -119,7 +164,15 @@ class MetricPool:
         if not self._pending:
             return
         futs = {f: d for d, f in self._pending.items()}
-        finished, _ = wait(list(futs), timeout=None if block else 0, return_when=FIRST_COMPLETED)
+        if self._client is not None:
+            if block:
+                from distributed import wait as dask_wait
+
+                dask_wait(list(futs), return_when="FIRST_COMPLETED")
+            finished = [f for f in futs if f.done()]
+        else:
+            finished, _ = wait(list(futs), timeout=None if block else 0,
+                               return_when=FIRST_COMPLETED)
         for f in finished:
             d = futs[f]
             del self._pending[d]
@@ -159,3 +212,8 @@ class MetricPool:
         """Stop the workers."""
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
+        if self._client is not None:
+            for f in self._pending.values():
+                f.cancel()
+            if self._own_client:
+                self._client.close()

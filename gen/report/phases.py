@@ -24,13 +24,16 @@ def middle(values):
 
 
 # --------------------------------------------------------------------- phases
-def run_sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
-    """Evaluate every point; returns rows and golden.run check times."""
+def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None) -> tuple[list, dict]:
+    """Evaluate every point; returns rows and golden.run check times.
+
+    ``ids`` maps a scene to its per-pixel ID words (points with ``id_bits``).
+    """
     from .metrics import rows_to_update
     from .point_eval import SceneEvaluator
     from .trace_timing import off_grid_rays
 
-    pool = MetricPool(refs, cfg.jobs, cfg.encoding == "srgb")
+    pool = MetricPool(refs, cfg.jobs, cfg.encoding == "srgb", getattr(cfg, "scheduler", None))
     rows: list = []
     checks: dict = {}
     total = sum(cfg.grid.size() for _ in cfg.scenes)
@@ -43,12 +46,12 @@ def run_sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
     s_mid, e_mid = middle(cfg.grid.steps), middle(cfg.grid.eps)
     try:
         for spec in cfg.scenes:
-            ev = SceneEvaluator(refs[spec.name])
+            ev = SceneEvaluator(refs[spec.name], (ids or {}).get(spec.name))
             first_of: dict = {}
             last: dict = {}  # (method, fill) -> (frame, hash) of the last frame submitted
             for out in ev.evaluate(cfg.grid.points(spec.name)):
                 p = out.point
-                if (p.method in ("fixed", "variable") and p.fill == cfg.grid.fills[-1]
+                if (p.method in ("fixed", "variable") and not p.options and p.fill == cfg.grid.fills[-1]
                         and p.step == s_mid and p.eps == e_mid):
                     checks[p.key] = ev.check_against_golden(out)
                 digest = frame_digest(out.frame)
@@ -64,13 +67,13 @@ def run_sweep(cfg: ReportConfig, refs: dict, log) -> tuple[list, dict]:
                 first_of.setdefault(digest, p.key)
                 rows.append(row)
                 base = None
-                prev = last.get((p.method, p.fill))
+                prev = last.get((p.variant, p.fill))
                 if prev is not None and not pool.known(digest):
                     fr, sr = rows_to_update(prev[0], out.frame)
                     if fr.size <= cfg.height // 2:
                         base = (prev[1], fr, sr)
                 pool.submit(digest, spec.name, out.frame, base)
-                last[(p.method, p.fill)] = (out.frame, digest)
+                last[(p.variant, p.fill)] = (out.frame, digest)
                 pool.poll()
                 if bar is not None:
                     bar.set_postfix_str(spec.name, refresh=False)

@@ -21,6 +21,10 @@ How each method is computed (all rays and fills come from :mod:`golden`):
   ``run_variable`` assembles. :meth:`SceneEvaluator.check_against_golden`
   compares this with :func:`golden.run` bit for bit (the report runs it on
   one point per mode and scene and stops if anything differs).
+* ``refine2d`` and every point with options beyond the paper (``step_y``,
+  ``coherence``, ``stagger``, ``id_bits``) -- :func:`golden.interpolate` on
+  the reference (and its ID words when ``id_bits > 0``); the golden model's
+  own fast path for frames known in advance (``docs/METHODS.md`` section 5).
 * ``full`` -- :func:`golden.run` with ``s = 1`` (every pixel traced; its
   accounting gives the paper's statistic over all neighbouring pixels).
 * ``naive`` and ``fig1_literal`` -- :mod:`gen.report.baselines`.
@@ -133,12 +137,17 @@ class SceneEvaluator:
     ----------
     reference : numpy.ndarray of uint32, shape (H, W)
         The fully traced frame.
+    ids : numpy.ndarray of uint16, shape (H, W), optional
+        Its per-pixel ID words (needed by points with ``id_bits > 0``).
     """
 
-    def __init__(self, reference: np.ndarray) -> None:
+    def __init__(self, reference: np.ndarray, ids: np.ndarray | None = None) -> None:
         ref = np.asarray(reference)
         if ref.ndim != 2:
             raise ValueError(f"reference must be a 2-D (H, W) frame, got shape {ref.shape}")
+        if ids is not None and np.shape(ids) != ref.shape:
+            raise ValueError(f"ids must have the frame's shape {ref.shape}, got {np.shape(ids)}")
+        self.ids = ids
         self.reference = np.ascontiguousarray(ref, dtype=np.uint32)
         self.height, self.width = self.reference.shape
         self._ok_counts: dict[tuple[int, int], np.ndarray] = {}
@@ -158,6 +167,18 @@ class SceneEvaluator:
         res = golden.run(src, params)
         t = time.perf_counter() - t0 - src.seconds
         return PointOutcome(point, res.frame, res.traced, res.accounting.as_dict(), t, src.calls)
+
+    def _interpolate(self, point: SweepPoint) -> PointOutcome:
+        """A point beyond the paper, through :func:`golden.interpolate`."""
+        import golden
+
+        params = point.params(self.width, self.height)
+        if params.id_bits and self.ids is None:
+            raise ValueError(f"{point.key}: id_bits = {params.id_bits} needs the scene's ID words")
+        t0 = time.perf_counter()
+        res = golden.interpolate(self.reference, params, ids=self.ids if params.id_bits else None)
+        t = time.perf_counter() - t0
+        return PointOutcome(point, res.frame, res.traced, res.accounting.as_dict(), t, 1)
 
     def _walk(self, steps: np.ndarray, eps: int):
         """Walk every row with its step; returns (state, walk, seconds, calls)."""
@@ -252,7 +273,9 @@ class SceneEvaluator:
         fixed: dict[tuple[int, int], list[SweepPoint]] = {}
         variable: dict[tuple[int, int], list[SweepPoint]] = {}
         for p in points:
-            if p.method in ("fixed", "fig1_literal"):
+            if p.method == "refine2d" or p.options:
+                yield self._interpolate(p)
+            elif p.method in ("fixed", "fig1_literal"):
                 fixed.setdefault((p.step, p.eps), []).append(p)
             elif p.method == "variable":
                 variable.setdefault((p.eps, p.step), []).append(p)

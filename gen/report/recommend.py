@@ -1,19 +1,23 @@
 """The recommended setting per scene: fewest rays that meet a quality target.
 
-:class:`QualityTarget` is the user's target (default: mean FLIP at most
-0.005 and at most 0.01% of pixels off by more than 25% of full scale).
+:class:`QualityTarget` is the user's target. The default measures **visible**
+error: at most 0.1% of the pixels off by more than 1% of full scale (largest
+channel error above 2.55) and at most 0.01% off by more than 25% (above
+63.75); mean FLIP is reported beside it, not bounded (REPORT.md says why).
 :func:`recommend` picks, per scene, among the swept points that meet it
 
-* ``hardware`` -- the one with the fewest rays among the settings the
-  generated unit implements: ``refine`` mode (the naive-subsampling
-  baseline is ``refine`` at ``eps = 256`` and counts too);
-* ``overall`` -- the one with the fewest rays among all golden-model modes
-  (``refine``, ``fixed``, ``variable``).
+* ``overall`` -- *the recommendation*: the fewest rays among every
+  golden-model method, the paper's and those beyond it, with all its
+  parameters;
+* ``hardware`` -- the best setting the hardware can build today: the fewest
+  rays among the settings the generated unit implements (:data:`contract.HW_MODES`
+  = ``refine`` with the paper's test, no option beyond the paper; the naive
+  baseline is ``refine`` at ``eps = 256`` and counts too).
 
-Ties go to the lower mean FLIP, then the lower share of pixels off by more
-than 25%, then the point key. :func:`write_recommendation` writes the JSON
+Ties go to the lower share of pixels off by more than 1%, then 25%, then the
+lower mean FLIP, then the point key. :func:`write_recommendation` writes the JSON
 that ``python -m gen.verilog --from-report FILE --scene NAME`` reads through
-:func:`load_recommendation`.
+:func:`load_recommendation` (``--scene NAME/hardware`` for the hardware entry).
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
-from contract import FILLS, MODES, MAX_EPS, MAX_SIDE, MAX_STEP
+from contract import FILLS, HW_MODES, MODES, MAX_EPS, MAX_SIDE, MAX_STEP
 
 __all__ = [
     "FORMAT",
@@ -33,10 +37,17 @@ __all__ = [
     "recommend",
     "write_recommendation",
     "load_recommendation",
+    "hardware_builds",
+    "variant_of",
 ]
 
 #: Value of the ``format`` field of the recommendation JSON.
-FORMAT = "interpix-recommendation/1"
+FORMAT = "interpix-recommendation/2"
+#: Formats :func:`load_recommendation` reads (``/1``: hardware entries only, refine mode).
+READ_FORMATS = ("interpix-recommendation/1", FORMAT)
+#: Default bounds of :class:`QualityTarget` (fractions of the pixels).
+DEFAULT_SHARE_OVER_1PCT = 0.001
+DEFAULT_SHARE_OVER_25PCT = 0.0001
 
 
 class RecommendationError(ValueError):
@@ -60,7 +71,7 @@ class QualityTarget:
     Parameters
     ----------
     flip_max : float or None
-        Largest mean FLIP, ``[0, 1]`` (default 0.005).
+        Largest mean FLIP, ``[0, 1]`` (default None: reported, not bounded).
     share_over_25pct_max : float or None
         Largest share of pixels whose largest channel error is above 25% of
         full scale, as a fraction ``[0, 1]`` (default 0.0001 = 0.01%).
@@ -69,7 +80,8 @@ class QualityTarget:
     ssim_min : float or None
         Smallest SSIM, ``[-1, 1]``.
     share_over_1pct_max : float or None
-        Largest share of pixels off by more than 1%, ``[0, 1]``.
+        Largest share of pixels off by more than 1% (largest channel error
+        above 2.55), ``[0, 1]`` (default 0.001 = 0.1%).
 
     Raises
     ------
@@ -77,11 +89,11 @@ class QualityTarget:
         On a bound out of range, or when no bound is given.
     """
 
-    flip_max: float | None = 0.005
-    share_over_25pct_max: float | None = 0.0001
+    flip_max: float | None = None
+    share_over_25pct_max: float | None = DEFAULT_SHARE_OVER_25PCT
     psnr_min: float | None = None
     ssim_min: float | None = None
-    share_over_1pct_max: float | None = None
+    share_over_1pct_max: float | None = DEFAULT_SHARE_OVER_1PCT
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -104,12 +116,12 @@ class QualityTarget:
     def describe(self) -> str:
         """The target in words."""
         parts = []
-        if self.flip_max is not None:
-            parts.append(f"mean FLIP <= {self.flip_max:g}")
-        if self.share_over_25pct_max is not None:
-            parts.append(f"pixels off by > 25% <= {100 * self.share_over_25pct_max:g}%")
         if self.share_over_1pct_max is not None:
             parts.append(f"pixels off by > 1% <= {100 * self.share_over_1pct_max:g}%")
+        if self.share_over_25pct_max is not None:
+            parts.append(f"pixels off by > 25% <= {100 * self.share_over_25pct_max:g}%")
+        if self.flip_max is not None:
+            parts.append(f"mean FLIP <= {self.flip_max:g}")
         if self.psnr_min is not None:
             parts.append(f"PSNR >= {self.psnr_min:g} dB")
         if self.ssim_min is not None:
@@ -140,8 +152,26 @@ class QualityTarget:
 
 def _sort_key(row: dict):
     flip = row.get("flip_mean")
-    return (int(row["rays"]), math.inf if flip is None else float(flip),
-            float(row.get("share_over_25pct") or 0.0), row["key"])
+    return (int(row["rays"]), float(row.get("share_over_1pct") or 0.0),
+            float(row.get("share_over_25pct") or 0.0), math.inf if flip is None else float(flip),
+            row["key"])
+
+
+#: Options beyond the paper a row may carry, with the paper's values.
+_OPTIONS = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0}
+
+
+def variant_of(row: dict) -> str:
+    """A row's method with its options (``refine``, ``refine+coh+stag``, ...)."""
+    return row.get("variant") or row["method"]
+
+
+def hardware_builds(row: dict) -> bool:
+    """Whether the generated unit implements a row's method (refine, paper test, or naive)."""
+    if row["method"] == "naive":
+        return True
+    return (row["method"] in HW_MODES
+            and all((row.get(k) or d) == d for k, d in _OPTIONS.items()))
 
 
 def _hardware_params(row: dict) -> dict:
@@ -177,21 +207,22 @@ def recommend(rows: list, target: QualityTarget) -> dict:
     scenes = sorted({r["scene"] for r in rows})
     for scene in scenes:
         mine = [r for r in rows if r["scene"] == scene]
-        hw = sorted((r for r in mine if r["method"] in ("refine", "naive") and target.met_by(r)),
-                    key=_sort_key)
+        hw = sorted((r for r in mine if hardware_builds(r) and target.met_by(r)), key=_sort_key)
         allm = sorted((r for r in mine if r["method"] in MODES
                        and target.met_by(r)), key=_sort_key)
 
         def entry(r):
             if r is None:
                 return None
-            if r["method"] in ("refine", "naive"):
+            if hardware_builds(r):
                 params = _hardware_params(r)
             else:
                 params = {"width": int(r["width"]), "height": int(r["height"]),
                           "step": int(r["step"]), "eps": int(r["eps"]), "fill": r["fill"],
                           "mode": r["method"]}
-            return {"key": r["key"], "method": r["method"], "params": params,
+                params.update({k: r[k] for k, d in _OPTIONS.items() if r.get(k, d) not in (d, None)})
+            return {"key": r["key"], "method": variant_of(r), "mode": params["mode"],
+                    "hardware_builds": hardware_builds(r), "params": params,
                     "rays": int(r["rays"]), "ray_fraction": float(r["ray_fraction"]),
                     "metrics": {k: r.get(k) for k in ERROR_KEYS}}
 
@@ -234,15 +265,19 @@ def write_recommendation(path: str | Path, recommendations: dict, target: Qualit
     p.parent.mkdir(parents=True, exist_ok=True)
     doc = {"format": FORMAT, "target": target.as_dict(), "target_text": target.describe(),
            "size": [int(size[0]), int(size[1])],
-           "note": "'hardware' is the refine-mode setting the generated unit implements "
-                   "(python -m gen.verilog --from-report reads it); 'overall' may be any mode.",
+           "hardware_modes": list(HW_MODES),
+           "note": "'overall' is the recommendation: the fewest rays among every method, with all "
+                   "its parameters (python -m gen.verilog --from-report FILE --scene NAME reads it "
+                   "and refuses a method the hardware does not have yet); 'hardware' is the best "
+                   "setting the hardware can build today (refine mode, the paper's test; "
+                   "--scene NAME/hardware).",
            "scenes": recommendations}
     p.write_text(json.dumps(_json_safe(doc), indent=1, sort_keys=False) + "\n")
     return p
 
 
 def load_recommendation(path: str | Path, scene: str) -> dict:
-    """Generator parameters of a scene's hardware recommendation.
+    """Generator parameters of a scene's recommendation.
 
     Parameters
     ----------
@@ -251,24 +286,31 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
         gen.report`` writes ``build/report/recommendation.json``), or the
         folder holding it.
     scene : str
-        A scene of that report.
+        A scene of that report: ``NAME`` reads the scene's recommendation
+        (``overall``: the fewest rays among every method), ``NAME/hardware``
+        the best setting the hardware builds today.
 
     Returns
     -------
     dict
         ``width``, ``height``, ``step``, ``eps`` (0..256) and ``fill``
-        (``'average'`` or ``'linear'``): the ``refine``-mode setting with the
-        fewest rays that met the report's target.
+        (``'average'`` or ``'linear'``) of a ``refine``-mode setting with the
+        paper's test.
 
     Raises
     ------
     RecommendationError
         (a ``ValueError``) if the file does not exist (or the folder holds
-        none), is not JSON, is not a
-        recommendation file, has no such scene (the message lists those it
-        has), no setting of the scene met the target, or the parameters are
-        out of range.
+        none), is not JSON, is not a recommendation file, has no such scene
+        (the message lists those it has), no setting of the scene met the
+        target, the recommended method is one the hardware does not have
+        (the message names it and the hardware's), or the parameters are out
+        of range.
     """
+    scene, _, kind = str(scene).partition("/")
+    if kind not in ("", "hardware", "overall"):
+        raise RecommendationError(f"--scene must be NAME or NAME/hardware, got {scene}/{kind}")
+    kind = kind or "overall"
     p = Path(path)
     if p.is_dir():
         if not (p / "recommendation.json").is_file():
@@ -286,7 +328,7 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
         doc = json.loads(p.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise RecommendationError(f"recommendation file {str(p)!r} is not valid JSON: {exc}") from None
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+    if not isinstance(doc, dict) or doc.get("format") not in READ_FORMATS:
         got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
         raise RecommendationError(
             f"{str(p)!r} is not an interpix recommendation file (format {got!r}, expected {FORMAT!r})"
@@ -298,13 +340,19 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
         raise RecommendationError(
             f"scene {scene!r} is not in {str(p)!r}; it has: {', '.join(sorted(scenes)) or 'none'}"
         )
-    hw = scenes[scene].get("hardware") if isinstance(scenes[scene], dict) else None
+    if doc.get("format") != FORMAT:
+        kind = "hardware"  # the first format's entries were hardware ones only
+    entries = scenes[scene] if isinstance(scenes[scene], dict) else {}
+    hw = entries.get(kind)
     if hw is None:
+        what = "refine-mode setting" if kind == "hardware" else "setting of any method"
         raise RecommendationError(
-            f"no refine-mode setting of scene {scene!r} met the target "
+            f"no {what} of scene {scene!r} met the target "
             f"({doc.get('target_text', 'see the file')}) in {str(p)!r}: nothing to generate; "
-            f"relax the target (python -m gen.report --target-flip ...) or widen the sweep"
+            f"relax the target (python -m gen.report --target-share1 ... --target-share25 ...) "
+            f"or widen the sweep"
         )
+    _refuse_unbuilt(hw, scene, entries.get("hardware"), p)
     params = hw.get("params") if isinstance(hw, dict) else None
     if not isinstance(params, dict):
         raise RecommendationError(f"scene {scene!r} in {str(p)!r} has no 'params' object")
@@ -323,10 +371,30 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
             f"scene {scene!r} in {str(p)!r}: fill must be one of {', '.join(map(repr, FILLS))}, "
             f"got {fill!r}"
         )
-    if params.get("mode", "refine") != "refine":
-        raise RecommendationError(
-            f"scene {scene!r} in {str(p)!r}: the hardware recommendation must be refine mode, "
-            f"got {params.get('mode')!r}"
-        )
     out["fill"] = fill
     return out
+
+
+def _refuse_unbuilt(entry: dict, scene: str, hardware: dict | None, p: Path) -> None:
+    """Raise when an entry's method is not one the generated unit implements."""
+    params = entry.get("params") if isinstance(entry, dict) else None
+    params = params if isinstance(params, dict) else {}
+    mode = params.get("mode", "refine")
+    extra = {k: params[k] for k, d in _OPTIONS.items() if params.get(k, d) not in (d, None)}
+    if mode in HW_MODES and not extra:
+        return
+    method = entry.get("method") or mode
+    opts = "".join(f", {k}={v}" for k, v in extra.items())
+    if hardware is None:
+        alt = "no setting the hardware builds met the target for this scene"
+    else:
+        alt = (f"the best setting it builds today is {hardware.get('method', 'refine')} "
+               f"s={hardware['params']['step']} eps={hardware['params']['eps']} "
+               f"{hardware['params']['fill']} at {100 * hardware['ray_fraction']:.1f}% of the rays "
+               f"(--scene {scene}/hardware)")
+    raise RecommendationError(
+        f"scene {scene!r} in {str(p)!r}: the recommended method is {method} (mode {mode!r}{opts}), "
+        f"which the hardware does not have yet: the generated unit implements only "
+        f"{', '.join(HW_MODES)} with the paper's test (no step_y, coherence, stagger or id_bits); "
+        f"{alt}"
+    )

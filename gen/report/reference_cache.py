@@ -4,8 +4,9 @@ A reference is keyed by the scene (built-in name, or a mesh file's path and
 content hash), the frame size, the colour encoding and a fingerprint of the
 tracer's source files, so editing the tracer or the mesh renders afresh.
 Files: ``<folder>/<scene>_<W>x<H>_<key>.npy`` (the packed ``(H, W)``
-``uint32`` frame) and a ``.json`` beside it (what the key was made of and the
-render's wall time).
+``uint32`` frame), ``..._ids.npy`` (its ``uint16`` per-pixel ID words, from the
+same camera rays: ``tracer.Tracer.render_ids``) and a ``.json`` beside it (what
+the key was made of and the render's wall time).
 """
 
 from __future__ import annotations
@@ -58,11 +59,12 @@ class SceneSpec:
     mesh: Path | None = None
 
     def __post_init__(self) -> None:
-        from tracer.scenes import SCENE_NAMES
+        from tracer.scenes import ALL_SCENE_NAMES
 
         if self.mesh is None:
-            if self.name not in SCENE_NAMES:
-                raise ValueError(f"scene must be one of {SCENE_NAMES} or a mesh file, got {self.name!r}")
+            if self.name not in ALL_SCENE_NAMES:
+                raise ValueError(f"scene must be one of {ALL_SCENE_NAMES} or a mesh file, "
+                                 f"got {self.name!r}")
         else:
             object.__setattr__(self, "mesh", Path(self.mesh))
             if not self.mesh.is_file():
@@ -124,6 +126,7 @@ class ReferenceCache:
         self.hits = 0
         self.misses = 0
         self._fingerprint: str | None = None
+        self._ids: dict = {}
 
     def _key(self, spec: SceneSpec) -> tuple[str, dict]:
         if self._fingerprint is None:
@@ -151,7 +154,22 @@ class ReferenceCache:
         if frame.shape != (self.height, self.width) or frame.dtype != np.uint32:
             return None
         meta["cached"] = True
+        ids_path = path.with_name(path.stem + "_ids.npy")
+        try:
+            ids = np.load(ids_path) if ids_path.is_file() else None
+        except (OSError, ValueError):
+            ids = None
+        if ids is None or ids.shape != frame.shape:
+            return None
+        self._ids[path.name] = ids
         return frame, meta
+
+    def ids(self, spec: SceneSpec) -> np.ndarray:
+        """The per-pixel ID words of the scene's reference (after :meth:`get`)."""
+        name = self.path(spec).name
+        if name not in self._ids:
+            self.get(spec)
+        return self._ids[name]
 
     def get(self, spec: SceneSpec) -> tuple[np.ndarray, dict]:
         """The scene's reference frame, rendered now or read from the cache.
@@ -174,16 +192,22 @@ class ReferenceCache:
         _, meta = self._key(spec)
         tracer = Tracer(spec.build(), self.width, self.height, encoding=self.encoding)
         t0 = time.perf_counter()
-        frame = np.asarray(tracer.render(), dtype=np.uint32)
+        frame, ids = tracer.render_ids()
+        frame = np.asarray(frame, dtype=np.uint32)
+        ids = np.asarray(ids, dtype=np.uint16)
         meta["render_seconds"] = time.perf_counter() - t0
         meta["nan_pixels"] = int(tracer.counters.nan_pixels)
         self.folder.mkdir(parents=True, exist_ok=True)
         # under temporary names first: an interrupted run leaves no half-written entry
         tmp = path.with_name(f".{path.stem}.tmp.npy")
         np.save(tmp, frame)
+        tmp_ids = path.with_name(f".{path.stem}.tmp_ids.npy")
+        np.save(tmp_ids, ids)
         tmp_side = path.with_name(f".{path.stem}.tmp.json")
         tmp_side.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
         os.replace(tmp, path)
+        os.replace(tmp_ids, path.with_name(path.stem + "_ids.npy"))
+        self._ids[path.name] = ids
         os.replace(tmp_side, path.with_suffix(".json"))
         self.misses += 1
         meta["cached"] = False

@@ -55,20 +55,22 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
     from .point_eval import SceneEvaluator
     from .recommend import recommend, write_recommendation
     from .reference_cache import ReferenceCache
+    from .pareto_plots import plot_fronts
     from .plots import image_strip, plot_scene
-    from .study_points import SweepPoint
+    from .study_points import point_of_row
 
     t_start = time.perf_counter()
     cfg.out.mkdir(parents=True, exist_ok=True)
     cache = ReferenceCache(cfg.cache, cfg.width, cfg.height, cfg.encoding, also=cfg.cache_also)
-    refs = {}
+    refs, ids = {}, {}
     for spec in cfg.scenes:
         frame, meta = cache.get(spec)
         refs[spec.name] = frame
+        ids[spec.name] = cache.ids(spec)
         log(f"reference {spec.name}: {'cached' if meta['cached'] else 'rendered'} "
             f"({meta.get('render_seconds', 0):.1f} s to render)")
     t0 = time.perf_counter()
-    rows, checks, sweep_stats = run_sweep(cfg, refs, log)
+    rows, checks, sweep_stats = run_sweep(cfg, refs, log, ids)
     elapsed = {"sweep": time.perf_counter() - t0}
     t0 = time.perf_counter()
     timing = run_timing(cfg, rows, log)
@@ -84,20 +86,22 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
         rec = recs[spec.name]["overall"] or recs[spec.name]["hardware"]
         plot_scene(rows, spec.name, cfg.out / "plots" / f"{spec.name}.png",
                    recommended=rec["key"] if rec else None, target_flip=cfg.target.flip_max)
-        if rec is None:  # no setting met the target: show the lowest-FLIP model point
+        plot_fronts(rows, spec.name, cfg.out / "plots" / f"{spec.name}_fronts.png",
+                    target=cfg.target, recommended=rec["key"] if rec else None)
+        if rec is None:  # no setting met the target: show the model point closest to it
             model = [r for r in rows if r["scene"] == spec.name
                      and r["method"] in MODES]
-            best = min(model, key=lambda r: (r["flip_mean"] if r["flip_mean"] is not None else 1.0,
-                                             r["rays"]))
-            key, note = best["key"], "target NOT met; lowest-FLIP setting shown"
+            best = min(model, key=lambda r: (r["share_over_25pct"], r["share_over_1pct"], r["rays"]))
+            key, note = best["key"], "target NOT met; setting closest to it shown"
         else:
             key, note = rec["key"], "recommended"
         r = next(x for x in rows if x["key"] == key)
-        p = SweepPoint(r["scene"], r["method"], r["fill"], r["step"], r["eps"])
-        out = next(iter(SceneEvaluator(refs[spec.name]).evaluate([p])))
+        p = point_of_row(r)
+        out = next(iter(SceneEvaluator(refs[spec.name], ids[spec.name]).evaluate([p])))
         image_strip(refs[spec.name], out.frame, out.traced, cfg.out / "strips" / f"{spec.name}.png",
                     title=f"{spec.name}: {p.label} ({note}); rays {100 * r['ray_fraction']:.1f}%, "
-                          f"FLIP {fmt(r['flip_mean'], '.4f')}, PSNR {fmt(r['psnr_db'], '.2f')} dB")
+                          f"> 1% {100 * r['share_over_1pct']:.3f}%, > 25% {100 * r['share_over_25pct']:.4f}%, "
+                          f"FLIP {fmt(r['flip_mean'], '.4f')}")
     elapsed["plots"] = time.perf_counter() - t0
     elapsed["total"] = time.perf_counter() - t_start
     _write_tables(rows, cfg.out)
@@ -114,9 +118,9 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
                 log(f"  {spec.name:10s} {kind:8s}: no setting meets the target")
             else:
                 m = e["metrics"]
-                log(f"  {spec.name:10s} {kind:8s}: {e['key'].split('/', 1)[1]:32s} rays "
-                    f"{100 * e['ray_fraction']:5.1f}%  FLIP {m['flip_mean']:.4f}  "
-                    f"> 25%: {100 * m['share_over_25pct']:.4f}%")
+                log(f"  {spec.name:10s} {kind:8s}: {e['key'].split('/', 1)[1]:40s} rays "
+                    f"{100 * e['ray_fraction']:5.1f}%  > 1%: {100 * m['share_over_1pct']:.3f}%  "
+                    f"> 25%: {100 * m['share_over_25pct']:.4f}%  FLIP {m['flip_mean']:.4f}")
     log(f"wrote {cfg.shown_out}/REPORT.md, points.csv, points.json, recommendation.json, plots/, strips/ "
         f"in {elapsed['total']:.0f} s")
     return recs

@@ -11,9 +11,15 @@ or a baseline:
   walk, but ``ColAvrg`` is written over the ``s + 1`` pixels of an OK
   segment, its traced end pixels (and traced pixels inside it) included.
 
+A model point may carry the options of the methods beyond the paper
+(``docs/METHODS.md``): ``step_y`` (``refine2d``), ``coherence`` and ``stagger``
+(``refine``) and ``id_bits`` (any mode); at their defaults it is the paper's.
+
 A :class:`SweepGrid` is the cross product the issue asks for (modes x fills
 x steps x tolerances) plus the baselines at every step (``fig1_literal`` at
-the tolerances of ``literal_eps``).
+the tolerances of ``literal_eps``), plus, with ``beyond``, the variants of
+:data:`BEYOND_VARIANTS` (linear fill, at :data:`BEYOND_STEPS` x
+:data:`BEYOND_EPS`).
 """
 
 from __future__ import annotations
@@ -31,8 +37,13 @@ __all__ = [
     "DEFAULT_EPS",
     "DEFAULT_MODES",
     "DEFAULT_FILLS",
+    "BEYOND_VARIANTS",
+    "BEYOND_STEPS",
+    "BEYOND_EPS",
+    "OPTION_DEFAULTS",
     "SweepPoint",
     "SweepGrid",
+    "point_of_row",
 ]
 
 #: Golden-model modes.
@@ -49,6 +60,27 @@ DEFAULT_EPS: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64)
 DEFAULT_MODES: tuple[str, ...] = MODEL_METHODS
 #: Fills of the default sweep.
 DEFAULT_FILLS: tuple[str, ...] = FILLS
+
+#: Variants beyond the paper swept with ``beyond``: (mode, options); every
+#: option the model has, alone and in the combinations worth having.
+BEYOND_VARIANTS: tuple[tuple[str, tuple], ...] = (
+    ("refine", (("stagger", 1),)),
+    ("refine", (("coherence", 1),)),
+    ("refine", (("coherence", 1), ("stagger", 1))),
+    ("refine", (("id_bits", 8),)),
+    ("refine", (("id_bits", 11),)),
+    ("refine", (("coherence", 1), ("stagger", 1), ("id_bits", 11))),
+    ("refine2d", (("step_y", 4),)),
+    ("refine2d", (("step_y", 8),)),
+    ("refine2d", (("step_y", 8), ("id_bits", 11))),
+)
+#: Steps of the variants beyond the paper (their point is to reach larger steps).
+BEYOND_STEPS: tuple[int, ...] = (4, 6, 8, 12, 16)
+#: Tolerances of the variants beyond the paper.
+BEYOND_EPS: tuple[int, ...] = (4, 8, 16, 32)
+#: Options of a model point beyond the paper, and their defaults (the paper's).
+OPTION_DEFAULTS: dict = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0}
+_SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids"}
 
 #: The fill each baseline uses (fixed by its definition).
 _BASELINE_FILL = {"full": "none", "naive": "linear", "fig1_literal": "colavrg"}
@@ -71,6 +103,9 @@ class SweepPoint:
         ``s``, 1..64 (``1`` for ``full``).
     eps : int or None
         Tolerance 0..256; ``None`` for ``full`` and ``naive`` (no test).
+    step_y, coherence, stagger, id_bits
+        Options beyond the paper (``golden.Params``; model points only);
+        the defaults are the paper's.
 
     Raises
     ------
@@ -85,6 +120,10 @@ class SweepPoint:
     fill: str
     step: int
     eps: int | None
+    step_y: int | None = None
+    coherence: int = 0
+    stagger: int = 0
+    id_bits: int = 0
 
     def __post_init__(self) -> None:
         if not isinstance(self.scene, str) or not self.scene:
@@ -116,6 +155,35 @@ class SweepPoint:
             raise ValueError(f"eps of a {self.method} point must be None (no test), got {self.eps!r}")
         if self.method == "full" and self.step != 1:
             raise ValueError(f"step of a full point must be 1, got {self.step}")
+        if self.options and self.method not in MODEL_METHODS:
+            raise ValueError(f"a {self.method} point takes no option beyond the paper, got {self.options}")
+        if self.method in MODEL_METHODS:
+            self.params(1, 1)  # golden.Params validates the options against the mode
+
+    @property
+    def options(self) -> dict:
+        """The options beyond the paper that are not at their defaults."""
+        return {k: getattr(self, k) for k, d in OPTION_DEFAULTS.items() if getattr(self, k) != d}
+
+    @property
+    def is_paper(self) -> bool:
+        """Whether the point is one of the paper's methods (or a baseline)."""
+        return not self.options and self.method != "refine2d"
+
+    @property
+    def variant(self) -> str:
+        """The method with its options, e.g. ``refine+coh+stag+ids11``, ``refine2d+sy8``."""
+        parts = [self.method]
+        for k, v in self.options.items():
+            parts.append(_SHORT[k] + ("" if k in ("coherence", "stagger") else str(v)))
+        return "+".join(parts)
+
+    def params(self, width: int, height: int):
+        """The :class:`golden.Params` of a model point on a ``width x height`` frame."""
+        import golden
+
+        return golden.Params(width=width, height=height, step=self.step, eps=self.eps,
+                             fill=self.fill, mode=self.method, **self.options)
 
     @property
     def is_baseline(self) -> bool:
@@ -126,7 +194,7 @@ class SweepPoint:
     def key(self) -> str:
         """A unique, readable identifier, e.g. ``cornell/refine/linear/s5/e8``."""
         eps = "-" if self.eps is None else str(self.eps)
-        return f"{self.scene}/{self.method}/{self.fill}/s{self.step}/e{eps}"
+        return f"{self.scene}/{self.variant}/{self.fill}/s{self.step}/e{eps}"
 
     @property
     def label(self) -> str:
@@ -134,12 +202,15 @@ class SweepPoint:
         if self.method == "full":
             return "full tracing"
         eps = "" if self.eps is None else f" eps={self.eps}"
-        return f"{self.method} {self.fill} s={self.step}{eps}"
+        return f"{self.variant} {self.fill} s={self.step}{eps}"
 
     def as_dict(self) -> dict:
-        """The fields as a JSON-able ``dict``."""
-        return {"scene": self.scene, "method": self.method, "fill": self.fill,
-                "step": int(self.step), "eps": None if self.eps is None else int(self.eps)}
+        """The fields as a JSON-able ``dict`` (``variant`` and every option included)."""
+        return {"scene": self.scene, "method": self.method, "variant": self.variant,
+                "fill": self.fill, "step": int(self.step),
+                "eps": None if self.eps is None else int(self.eps),
+                "step_y": self.step_y, "coherence": int(self.coherence),
+                "stagger": int(self.stagger), "id_bits": int(self.id_bits)}
 
 
 def _int_tuple(name: str, values: object, lo: int, hi: int) -> tuple[int, ...]:
@@ -196,6 +267,9 @@ class SweepGrid:
         Tolerances of the ``fig1_literal`` baseline (at every step); ``None``
         (default): the middle tolerance of ``eps`` only, which keeps the
         default report within its time budget.
+    beyond : bool
+        Add the variants of :data:`BEYOND_VARIANTS` (linear fill,
+        :data:`BEYOND_STEPS` x :data:`BEYOND_EPS`), default True.
 
     Raises
     ------
@@ -210,6 +284,7 @@ class SweepGrid:
     eps: tuple[int, ...] = DEFAULT_EPS
     baselines: bool = True
     literal_eps: tuple[int, ...] | None = None
+    beyond: bool = True
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -218,6 +293,7 @@ class SweepGrid:
         put(self, "steps", _int_tuple("steps", self.steps, 2, 64))
         put(self, "eps", _int_tuple("eps", self.eps, 0, 256))
         put(self, "baselines", bool(self.baselines))
+        put(self, "beyond", bool(self.beyond))
         if self.literal_eps is None:
             put(self, "literal_eps", (self.eps[len(self.eps) // 2],))
         else:
@@ -243,6 +319,9 @@ class SweepGrid:
             out += [SweepPoint(scene, "naive", "linear", s, None) for s in self.steps]
             out += [SweepPoint(scene, "fig1_literal", "colavrg", s, e)
                     for s in self.steps for e in self.literal_eps]
+        if self.beyond:
+            out += [SweepPoint(scene, mode, "linear", s, e, **dict(opts))
+                    for mode, opts in BEYOND_VARIANTS for s in BEYOND_STEPS for e in BEYOND_EPS]
         return out
 
     def size(self) -> int:
@@ -250,4 +329,14 @@ class SweepGrid:
         n = 1 + len(self.modes) * len(self.fills) * len(self.steps) * len(self.eps)
         if self.baselines:
             n += len(self.steps) * (1 + len(self.literal_eps))
+        if self.beyond:
+            n += len(BEYOND_VARIANTS) * len(BEYOND_STEPS) * len(BEYOND_EPS)
         return n
+
+
+def point_of_row(row: dict) -> SweepPoint:
+    """The :class:`SweepPoint` of a row of ``points.json`` (or of the sweep)."""
+    return SweepPoint(row["scene"], row["method"], row["fill"], int(row["step"]),
+                      None if row.get("eps") is None else int(row["eps"]),
+                      step_y=row.get("step_y"), coherence=int(row.get("coherence") or 0),
+                      stagger=int(row.get("stagger") or 0), id_bits=int(row.get("id_bits") or 0))
