@@ -151,7 +151,7 @@ def _recommendation_file(path):
             row("cornell", "c3", "refine", 16, 40, "linear", 90, 0.5),       # misses target
             row("thin", "t1", "refine", 3, 4, "average", 400, 0.004),
             row("bad", "b1", "refine", 4, 4, "average", 100, 0.9)]           # nothing meets it
-    target = QualityTarget()
+    target = QualityTarget(flip_max=0.005, share_over_1pct_max=None)  # these rows have FLIP only
     write_recommendation(path, recommend(rows, target), target, (48, 12))
     return path
 

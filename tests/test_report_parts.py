@@ -56,9 +56,19 @@ def test_default_grid_is_the_issue_sweep():
     pts = g.points("x")
     assert len(pts) == g.size() == len({p.key for p in pts})
     model = [p for p in pts if not p.is_baseline]
-    assert len(model) == 3 * 2 * 7 * 7
-    assert {p.step for p in model} == set(range(2, 9))
-    assert {p.eps for p in model} == {1, 2, 4, 8, 16, 32, 64}
+    paper = [p for p in model if not p.options]
+    beyond = [p for p in model if p.options]
+    # the four modes (refine2d at its default s_y) x fills x steps x tolerances
+    assert len(paper) == 4 * 2 * 7 * 7
+    assert {p.step for p in paper} == set(range(2, 9))
+    assert {p.eps for p in paper} == {1, 2, 4, 8, 16, 32, 64}
+    # nine variants beyond the paper, linear fill, s in 4..16, eps 4..32
+    assert len(beyond) == 9 * 5 * 4
+    assert {p.variant for p in beyond} == {
+        "refine+stag", "refine+coh", "refine+coh+stag", "refine+ids8", "refine+ids11",
+        "refine+coh+stag+ids11", "refine2d+sy4", "refine2d+sy8", "refine2d+sy8+ids11"}
+    assert {p.fill for p in beyond} == {"linear"}
+    assert len(SweepGrid(beyond=False).points("x")) == g.size() - 9 * 5 * 4
     assert sum(p.method == "naive" for p in pts) == 7
     assert sum(p.method == "full" for p in pts) == 1
     assert {p.eps for p in pts if p.method == "fig1_literal"} == {8}
@@ -183,34 +193,77 @@ def test_pareto_mask_known_case():
 
 
 # ---------------------------------------------------------- recommendation
-def _row(key, method, rays, flip, share25, step=3, eps=8, fill="linear", scene="sc"):
-    return {"key": f"{scene}/{key}", "scene": scene, "method": method, "fill": fill, "step": step,
-            "eps": eps, "width": 64, "height": 32, "rays": rays, "ray_fraction": rays / 2048,
-            "psnr_db": 40.0, "ssim": 0.99, "flip_mean": flip, "max_channel_error": 9,
-            "mean_abs_error": 0.1, "share_over_1pct": 0.01, "share_over_25pct": share25}
+def _row(key, method, rays, flip, share25, step=3, eps=8, fill="linear", scene="sc",
+         share1=0.0, **options):
+    variant = "+".join([method] + [{"coherence": "coh", "stagger": "stag"}.get(k, k)
+                                   for k in options])
+    return {"key": f"{scene}/{key}", "scene": scene, "method": method, "variant": variant,
+            "fill": fill, "step": step, "eps": eps, "width": 64, "height": 32, "rays": rays,
+            "ray_fraction": rays / 2048, "psnr_db": 40.0, "ssim": 0.99, "flip_mean": flip,
+            "max_channel_error": 9, "mean_abs_error": 0.1, "share_over_1pct": share1,
+            "share_over_25pct": share25, **options}
+
+
+def test_default_target_bounds_visible_error_not_flip():
+    t = QualityTarget()
+    assert (t.share_over_1pct_max, t.share_over_25pct_max, t.flip_max) == (0.001, 0.0001, None)
+    # a high FLIP alone (every pixel off by one level) passes; visible error does not
+    assert t.met_by({"share_over_1pct": 0.0, "share_over_25pct": 0.0, "flip_mean": 0.0155})
+    assert t.met_by({"share_over_1pct": 0.001, "share_over_25pct": 0.0001})
+    assert not t.met_by({"share_over_1pct": 0.0011, "share_over_25pct": 0.0})
+    assert not t.met_by({"share_over_1pct": 0.0, "share_over_25pct": 0.00011})
+    assert "0.1%" in t.describe() and "0.01%" in t.describe() and "FLIP" not in t.describe()
 
 
 def test_recommend_picks_fewest_rays_meeting_the_target(tmp_path):
     rows = [
         _row("a", "refine", 900, 0.004, 0.0),
-        _row("b", "refine", 800, 0.006, 0.0),            # FLIP too high
-        _row("c", "refine", 700, 0.001, 0.001),          # too many pixels off by > 25%
-        _row("d", "naive", 850, 0.003, 0.0, eps=None),   # naive = refine at eps 256
-        _row("e", "variable", 500, 0.002, 0.0),          # best overall, not hardware
+        _row("b", "refine", 800, 0.001, 0.0, share1=0.002),   # too many pixels off by > 1%
+        _row("c", "refine", 700, 0.001, 0.001),               # too many pixels off by > 25%
+        _row("d", "naive", 850, 0.03, 0.0, eps=None),         # naive = refine at eps 256
+        _row("e", "variable", 600, 0.002, 0.0),
+        _row("h", "refine", 500, 0.002, 0.0, coherence=1, stagger=1),  # best overall, not hardware
         _row("f", "fig1_literal", 100, 0.0, 0.0, fill="colavrg"),  # baselines never recommended
-        _row("g", "refine", 900, 0.001, 0.0, step=4),    # same rays as a, lower FLIP: wins the tie
+        _row("g", "refine", 900, 0.001, 0.0, step=4, share1=0.0),  # ties a; FLIP decides
     ]
     recs = recommend(rows, QualityTarget())
     assert recs["sc"]["hardware"]["key"] == "sc/d"
     assert recs["sc"]["hardware"]["params"] == {"width": 64, "height": 32, "step": 3, "eps": 256,
                                                 "fill": "linear", "mode": "refine"}
-    assert recs["sc"]["overall"]["key"] == "sc/e"
+    assert recs["sc"]["overall"]["key"] == "sc/h"
+    assert recs["sc"]["overall"]["params"] == {"width": 64, "height": 32, "step": 3, "eps": 8,
+                                               "fill": "linear", "mode": "refine",
+                                               "coherence": 1, "stagger": 1}
+    assert recs["sc"]["overall"]["hardware_builds"] is False
     path = write_recommendation(tmp_path / "rec.json", recs, QualityTarget(), (64, 32))
-    assert load_recommendation(path, "sc") == {"width": 64, "height": 32, "step": 3, "eps": 256,
-                                               "fill": "linear"}
-    rows2 = [r for r in rows if r["key"] != "sc/d"]
+    assert load_recommendation(path, "sc/hardware") == {"width": 64, "height": 32, "step": 3,
+                                                        "eps": 256, "fill": "linear"}
+    with pytest.raises(RecommendationError) as exc:
+        load_recommendation(path, "sc")
+    msg = str(exc.value)
+    assert "refine+coh+stag" in msg and "does not have yet" in msg and "refine" in msg
+    assert "--scene sc/hardware" in msg
+    rows2 = [r for r in rows if r["key"] not in ("sc/d", "sc/h", "sc/e")]
     recs2 = recommend(rows2, QualityTarget())
-    assert recs2["sc"]["hardware"]["key"] == "sc/g"
+    assert recs2["sc"]["hardware"]["key"] == "sc/g" == recs2["sc"]["overall"]["key"]
+    path2 = write_recommendation(tmp_path / "rec2.json", recs2, QualityTarget(), (64, 32))
+    assert load_recommendation(path2, "sc")["step"] == 4   # a refine recommendation is built
+
+
+@pytest.mark.parametrize("mode, options, needle", [
+    ("refine2d", {"step_y": 8}, "mode 'refine2d', step_y=8"),
+    ("fixed", {}, "mode 'fixed'"),
+    ("refine", {"id_bits": 11}, "mode 'refine', id_bits=11"),
+])
+def test_load_recommendation_refuses_what_the_hardware_lacks(tmp_path, mode, options, needle):
+    rows = [_row("x", mode, 100, 0.001, 0.0, **options)]
+    recs = recommend(rows, QualityTarget())
+    path = write_recommendation(tmp_path / "rec.json", recs, QualityTarget(), (64, 32))
+    with pytest.raises(RecommendationError) as exc:
+        load_recommendation(path, "sc")
+    msg = str(exc.value)
+    assert needle in msg and "implements only refine" in msg
+    assert "no setting the hardware builds met the target" in msg
 
 
 def test_load_recommendation_errors_are_clear(tmp_path):
@@ -224,15 +277,17 @@ def test_load_recommendation_errors_are_clear(tmp_path):
     other.write_text(json.dumps({"format": "something-else"}))
     with pytest.raises(RecommendationError, match="not an interpix recommendation"):
         load_recommendation(other, "sc")
-    recs = recommend([_row("a", "refine", 900, 0.5, 0.0)], QualityTarget())
+    recs = recommend([_row("a", "refine", 900, 0.5, 0.0, share1=0.5)], QualityTarget())
     path = write_recommendation(tmp_path / "rec.json", recs, QualityTarget(), (64, 32))
     with pytest.raises(RecommendationError, match="it has: sc"):
         load_recommendation(path, "cornell")
     with pytest.raises(RecommendationError, match="met the target"):
         load_recommendation(path, "sc")
+    with pytest.raises(RecommendationError, match="NAME or NAME/hardware"):
+        load_recommendation(path, "sc/other")
     doc = json.loads(path.read_text())
-    doc["scenes"]["sc"]["hardware"] = {"params": {"width": 64, "height": 32, "step": 99, "eps": 8,
-                                                  "fill": "linear"}}
+    doc["scenes"]["sc"]["overall"] = {"params": {"width": 64, "height": 32, "step": 99, "eps": 8,
+                                                 "fill": "linear", "mode": "refine"}}
     path.write_text(json.dumps(doc))
     with pytest.raises(RecommendationError, match="step must be an integer in 1..64"):
         load_recommendation(path, "sc")
@@ -242,10 +297,13 @@ def test_quality_target_validation_and_bounds():
     with pytest.raises(ValueError, match="flip_max"):
         QualityTarget(flip_max=2.0)
     with pytest.raises(ValueError, match="at least one bound"):
-        QualityTarget(flip_max=None, share_over_25pct_max=None)
-    t = QualityTarget(flip_max=None, share_over_25pct_max=None, psnr_min=30.0)
+        QualityTarget(flip_max=None, share_over_25pct_max=None, share_over_1pct_max=None)
+    t = QualityTarget(flip_max=None, share_over_25pct_max=None, share_over_1pct_max=None,
+                      psnr_min=30.0)
     assert t.met_by({"psnr_db": math.inf}) and not t.met_by({"psnr_db": 29.9})
-    assert not QualityTarget().met_by({"flip_mean": None, "share_over_25pct": 0.0})
+    assert not QualityTarget().met_by({"share_over_1pct": None, "share_over_25pct": 0.0})
+    assert not QualityTarget(flip_max=0.01).met_by({"share_over_1pct": 0.0,
+                                                     "share_over_25pct": 0.0, "flip_mean": None})
 
 
 # ------------------------------------------------------------- cycle model

@@ -195,7 +195,8 @@ class SceneEvaluator:
         from golden.assemble import assemble_result
 
         t0 = time.perf_counter()
-        res = assemble_result(self._params(point, fill=fill), state, walk.ok_row_offset,
+        mode = "fixed" if point.method == "fig1_literal" else None  # the literal fill walks as fixed
+        res = assemble_result(self._params(point, fill=fill, mode=mode), state, walk.ok_row_offset,
                               walk.ok_x0, walk.ok_x1, ok_segments=int(walk.ok_per_row.sum()),
                               failed_tests=int(walk.failed_per_row.sum()),
                               steps_per_row=steps_per_row)
