@@ -12,9 +12,9 @@ from gen import report
 from gen.report import cli as report_cli
 from gen.report.hw_cycles import CycleModel
 from gen.report.metrics import image_errors
-from gen.report.recommend import QualityTarget, load_recommendation
+from gen.report.recommend import QualityTarget, hardware_builds, load_recommendation
 from gen.report.reference_cache import ReferenceCache, SceneSpec
-from gen.report.study_points import SweepGrid
+from gen.report.study_points import SweepGrid, point_of_row
 
 W, H = 48, 32
 
@@ -47,13 +47,14 @@ def test_writes_every_output(tiny):
     for name in ("REPORT.md", "points.csv", "points.json", "recommendation.json", "run.json"):
         assert (out / name).is_file(), name
     for scene in ("thin", "box"):
-        for sub in ("plots", "strips"):
-            png = out / sub / f"{scene}.png"
+        for png in (out / "plots" / f"{scene}.png", out / "strips" / f"{scene}.png",
+                    out / "plots" / f"{scene}_fronts.png"):
             assert png.is_file() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     md = (out / "REPORT.md").read_text()
     for needle in ("## What is measured and what is modelled", "## Scene `thin`", "## Scene `box`",
                    "### The paper's figures", "### Pareto front", "### Baselines", "## Timing",
-                   "## Hardware cycle model"):
+                   "## Hardware cycle model", "## The default quality target", "## The goal, measured",
+                   "## Fewest rays meeting the target, per scene and method", "FLIP 0.0155"):
         assert needle in md, needle
 
 
@@ -66,7 +67,9 @@ def test_one_row_per_point_with_all_columns(tiny):
     assert [r["key"] for r in table] == [r["key"] for r in rows]
     assert set(table[0]) == set(report.CSV_COLUMNS)
     methods = {r["method"] for r in rows}
-    assert methods == {"full", "refine", "fixed", "variable", "naive", "fig1_literal"}
+    assert methods == {"full", "refine", "fixed", "variable", "refine2d", "naive", "fig1_literal"}
+    variants = {r["variant"] for r in rows}
+    assert {"refine+coh+stag", "refine+ids11", "refine2d+sy8", "refine2d+sy8+ids11"} <= variants
 
 
 def test_full_reference_row(tiny):
@@ -81,11 +84,15 @@ def test_metrics_and_rays_match_golden_on_the_cached_reference(tiny):
     cache = ReferenceCache(cfg.cache, W, H)
     ref, meta = cache.get(SceneSpec("thin"))
     assert meta["cached"]  # the report cached it
+    ids = cache.ids(SceneSpec("thin"))
     for r in tiny["rows"]:
-        if r["scene"] != "thin" or r["method"] not in ("refine", "fixed", "variable"):
+        if r["scene"] != "thin" or r["method"] not in golden.MODES:
             continue
-        res = golden.interpolate(ref, golden.Params(width=W, height=H, step=r["step"], eps=r["eps"],
-                                                    fill=r["fill"], mode=r["method"]))
+        params = golden.Params(width=W, height=H, step=r["step"], eps=r["eps"], fill=r["fill"],
+                               mode=r["method"], step_y=r["step_y"], coherence=r["coherence"],
+                               stagger=r["stagger"], id_bits=r["id_bits"])
+        assert point_of_row(r).key == r["key"]
+        res = golden.interpolate(ref, params, ids=ids if params.id_bits else None)
         assert r["rays"] == res.accounting.rays, r["key"]
         want = image_errors(ref, res.frame)
         for k, v in want.items():
@@ -114,15 +121,22 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
     path = tiny["out"] / "recommendation.json"
     for scene in ("thin", "box"):
         mine = [r for r in rows if r["scene"] == scene]
-        hw_ok = [r for r in mine if r["method"] in ("refine", "naive") and target.met_by(
-            {k: _num(v) for k, v in r.items()})]
+        ok = [r for r in mine if r["method"] in golden.MODES
+              and target.met_by({k: _num(v) for k, v in r.items()})]
+        overall = tiny["recs"][scene]["overall"]
+        assert (overall is None) == (not ok)
+        if ok:
+            assert overall["rays"] == min(r["rays"] for r in ok)
+        hw_ok = [r for r in mine if (r["method"] == "naive" or r in ok) and hardware_builds(r)
+                 and target.met_by({k: _num(v) for k, v in r.items()})]
+        assert all(r["variant"] in ("refine", "naive") for r in hw_ok)
         entry = tiny["recs"][scene]["hardware"]
         if not hw_ok:
             assert entry is None
             continue
         best = min(r["rays"] for r in hw_ok)
         assert entry["rays"] == best
-        params = load_recommendation(path, scene)
+        params = load_recommendation(path, scene + "/hardware")
         chosen = next(r for r in mine if r["key"] == entry["key"])
         assert params["step"] == chosen["step"] and params["fill"] == chosen["fill"]
         assert params["eps"] == (256 if chosen["method"] == "naive" else chosen["eps"])

@@ -345,3 +345,26 @@ def test_off_grid_rays_counts_pixels_off_the_column_grid():
     assert off_grid_rays(traced, 5) == traced.sum() - traced[:, [0, 5, 9]].sum()
     with pytest.raises(ValueError, match="at least one"):
         TraceTimeModel([])
+
+
+# ----------------------------------------------------------------- goal tables
+def test_goal_check_compares_the_best_method_with_the_paper_refine():
+    from gen.report.goal_tables import fewest_rays, goal_check
+
+    t = QualityTarget()
+    rows = [_row("p1", "refine", 1200, 0.01, 0.0, scene="spheres"),
+            _row("p2", "refine", 1000, 0.01, 0.0002, scene="spheres"),          # misses > 25%
+            _row("c1", "refine", 900, 0.01, 0.0, scene="spheres", coherence=1),
+            _row("c2", "refine", 600, 0.01, 0.0, scene="spheres", coherence=1, share1=0.01),
+            _row("n1", "naive", 300, 0.2, 0.1, scene="spheres", eps=None),
+            _row("q1", "refine", 900, 0.01, 0.01, scene="thin"),                # never met
+            _row("q2", "refine2d", 400, 0.01, 0.0, scene="thin", step_y=8)]
+    table = fewest_rays(rows, "spheres", t)
+    assert table["refine"] == (True, rows[0])
+    assert table["refine+coh"] == (True, rows[2])
+    assert table["naive"] == (False, rows[4])
+    g = {x["scene"]: x for x in goal_check(rows, t, ["spheres", "thin"])}
+    assert g["spheres"]["ratio"] == pytest.approx(900 / 1200) and g["spheres"]["half"] is False
+    assert g["spheres"]["under_40"] is False          # 900 / 2048 = 44% of the rays
+    assert g["thin"]["paper"] is None and g["thin"]["half"] is None
+    assert g["thin"]["best"] is rows[6] and g["thin"]["under_40"] is True   # 400 / 2048
