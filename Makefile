@@ -43,11 +43,16 @@ bench: $(STAMP)
 	taskset -c 0 $(PY) -m tracer bench
 	$(PY) -m tb.bench --out $(OUT)/bench
 
-# Error against run time: build/report/ (REPORT.md, points.csv/json, recommendation.json,
-# plots/, strips/). REPORT_ARGS="--hires" for 1024x1024, "--mesh FILE" adds a mesh scene.
+# Error against rays and run time, every method (the paper's and those beyond it), the
+# built-in scenes and the pybullet_data meshes duck and soccerball: build/report/ (REPORT.md,
+# points.csv/json, recommendation.json, plots/ with the Pareto fronts, strips/). Default target:
+# <= 0.1% of pixels off by > 1% and <= 0.01% off by > 25% (--target-share1/--target-share25).
+# REPORT_ARGS="--size 256x256" for a quicker run, "--hires" for 1024x1024, "--mesh FILE" adds
+# a mesh scene; SCHEDULER=tcp://host:8786 runs the point evaluations on a Dask cluster.
 REPORT_ARGS ?=
+SCHEDULER ?=
 report: $(STAMP)
-	$(PY) -m gen.report -o build/report $(REPORT_ARGS)
+	$(PY) -m gen.report -o build/report $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(REPORT_ARGS)
 
 # SaarCOR headroom check of the default configuration (1024x768, s=5, eps port, linear) on the
 # XC2V6000: build/resources/{resources.md,resources.json}; fails above 44% LUTs / 22% block RAM.
