@@ -1,4 +1,4 @@
-"""cocotb tests that check the runner itself (used by ``tests/test_tb_runner.py``).
+"""cocotb tests that check the runner itself (used by ``tests/tb/test_tb_runner.py``).
 
 ``test_passes`` passes on any unit; ``test_fails`` always fails. Running both
 through :func:`tb.runner.run_tests` must raise :class:`tb.runner.CocotbFailure`

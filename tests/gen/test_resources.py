@@ -3,7 +3,7 @@
 The arithmetic (classification, shares, SaarCOR line, timing model) is checked
 on hand-built inputs whose answers are worked out in the test; the synthesis
 path is checked on a small configuration of the real unit in
-``tests/test_resources_synth.py``.
+``tests/gen/test_resources_synth.py``.
 """
 
 import json

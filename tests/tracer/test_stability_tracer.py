@@ -3,8 +3,8 @@ through the command line (issue 7).
 
 The owners already test scale and offset invariance of the built-in scenes,
 shadow acne on a lit plane seen at a slant, one outlier vertex, a camera far
-away (``tests/test_tracer_robustness.py``), bad files and vertices through the
-API (``tests/test_tracer_errors.py``) and NaN radiance (``tests/test_tracer_colour.py``).
+away (``tests/tracer/test_tracer_robustness.py``), bad files and vertices through the
+API (``tests/tracer/test_tracer_errors.py``) and NaN radiance (``tests/tracer/test_tracer_colour.py``).
 This file adds the grazing cases (camera and light almost in the plane), a
 quad cut into slivers, and each kind of bad input through ``python -m tracer
 render`` writing nothing.
@@ -20,7 +20,7 @@ import pytest
 from tracer import Camera, Checkerboard, Material, PointLight, Tracer, unpack_rgb
 from tracer.scenes.assembly import SceneBuilder
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 SIZE = 48
 
 

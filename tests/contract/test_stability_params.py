@@ -2,10 +2,10 @@
 naming the range (issue 7).
 
 One case per parameter and side (below / above its range). Already tested by
-the owners and not repeated: ``golden.Params`` (``tests/test_golden_params.py``),
-``python -m tracer render`` (``tests/test_cli_render.py``), ``python -m
-gen.verilog`` (``tests/test_gen_verilog.py``), the tracer's size and the trace
-coordinates (``tests/test_tracer_errors.py``).
+the owners and not repeated: ``golden.Params`` (``tests/golden/test_golden_params.py``),
+``python -m tracer render`` (``tests/tracer/test_cli_render.py``), ``python -m
+gen.verilog`` (``tests/gen/test_gen_verilog.py``), the tracer's size and the trace
+coordinates (``tests/tracer/test_tracer_errors.py``).
 """
 
 import os
@@ -23,7 +23,7 @@ from hdl.colour_compare import ColourCompare
 from hdl.interp_datapath import InterpDatapath
 from tracer import Camera, Checkerboard, Material, PointLight, Tracer, scenes
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _unit(**kw):

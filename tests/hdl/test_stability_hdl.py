@@ -2,7 +2,7 @@
 
 Reuses the owners' whole-frame harness (:func:`sim.amaranth_frame.simulate_frame`,
 which checks the AXI4-Stream rules, raster order, ``tuser``/``tlast`` and
-``m_fb_addr`` of every write) and ``check_frame`` of ``tests/test_hdl_top.py``
+``m_fb_addr`` of every write) and ``check_frame`` of ``tests/hdl/test_hdl_top.py``
 (ray set and frame bit-exact against the golden model, statistics). Only what
 those tests do not already cover is here: the step at and beyond ``W``,
 ``eps = 0`` / ``256`` stated as their own properties, the alternating-pixel

@@ -17,7 +17,7 @@ import pytest
 from hdl import InterpUnit
 from hdl.params import UnitParams
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 LONG = os.environ.get("STABILITY_LONG") == "1"
 long_only = pytest.mark.skipif(not LONG, reason="minutes long: set STABILITY_LONG=1")
 

@@ -12,7 +12,7 @@ import pytest
 from gen.verilog import generate, port_list, lint_waivers
 from hdl.params import UnitParams
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def _cli(*args, cwd=None):

@@ -24,7 +24,7 @@ import yaml
 from gen import fusesoc_generator as fg
 from gen import verilog as genv
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
 
 SMALL = {"width": 64, "height": 16, "step": 4, "eps": 8, "fill": "average", "pending": 8}

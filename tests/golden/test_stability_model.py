@@ -2,7 +2,7 @@
 
 What the owners' tests already cover is not repeated here (eps = 0 and 256 on
 random small frames, s = 1, W or H = 1..2, alternating rows: see
-``tests/test_golden_modes.py``). This file adds the largest frame width, the
+``tests/golden/test_golden_modes.py``). This file adds the largest frame width, the
 step at and beyond the width, the alternating-pixel worst case, saturated
 ramps with linear fill, one-pixel spikes and one-pixel lines, with the
 expected values derived from SPEC 3, never read off the output.

@@ -22,7 +22,7 @@ from formal.processes import session_members
 from formal.runner import cover_steps, run_check, write_check
 from hdl import UnitParams
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _run(tmp_path, name, unit, depth, mode="bmc", **kw):

@@ -9,7 +9,7 @@ import yaml
 from gen import fusesoc_generator as fg
 from gen import verilog as genv
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 UCF = ROOT / "constraints" / "interp_unit_xc2v6000.ucf"
 XDC = ROOT / "constraints" / "interp_unit_xc7vx485t.xdc"
 CORE = ROOT / "interpix.core"
@@ -115,7 +115,7 @@ def test_fusesoc_core():
     for f in files:
         assert (ROOT / f).is_file(), f
     assert {"constraints/" + UCF.name, "constraints/" + XDC.name} <= files
-    # the RTL is generated during the build (tests/test_fusesoc.py runs it), never listed
+    # the RTL is generated during the build (tests/gen/test_fusesoc.py runs it), never listed
     assert not any(f.endswith(".v") for f in files)
     gen = core["generators"]["interp_unit_gen"]
     assert (ROOT / gen["command"]).is_file() and gen["interpreter"] == "python3"
