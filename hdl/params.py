@@ -58,10 +58,24 @@ def slot_of(y, sw):
     return Cat(y, C(0, pad))[:sw] if pad else y[:sw]
 
 
+#: Line-buffer pixels the default ``rows`` may spend: 4096 x 24 bits is 6 RAMB16
+#: (4k x 4 each), so with the grid store the default 1024-wide unit takes 8.
+LINE_BUFFER_BUDGET = 4096
+
+
 def _default_rows(width, height):
+    """Default rows in flight (see :class:`UnitParams`).
+
+    Little's law: a row holds its slot from its first grid ray until it is
+    drained, about ``W + d * L`` cycles at one pixel per clock for tracer latency
+    ``L`` and ``d`` refinement round trips (``d <= log2(s)``, 3 at ``s = 5``); so
+    one pixel per clock needs ``rows >= 2 + d * L / W`` slots: 4 covers ``L <= 256``
+    at ``W = 1024`` (measured table in ARCHITECTURE.md). The budget caps it at
+    :data:`LINE_BUFFER_BUDGET` pixels of line buffer, and 16.
+    """
     xw = max(1, (width - 1).bit_length())
     yw = max(1, (height - 1).bit_length())
-    r = max(2, min(16, 2048 // (1 << xw), 1 << yw))
+    r = max(2, min(16, LINE_BUFFER_BUDGET // (1 << xw), 1 << yw))
     return 1 << (r.bit_length() - 1)
 
 
@@ -83,7 +97,8 @@ class UnitParams:
         Frame-buffer base address, 0..2**32 - 1.
     rows : int or None
         Rows in flight (line-buffer slots), a power of two 2..64.
-        Default ``clamp(min(2048 // 2**XW, 2**YW), 2, 16)`` rounded down to a power of two.
+        Default ``clamp(min(4096 // 2**XW, 2**YW), 2, 16)`` rounded down to a power of two
+        (4 at ``W = 1024``: 8 RAMB16 with the grid store).
     pending : int or None
         Pending-segment entries of the PE array, ``max(1, s // 2)``..256.
         Default ``max(64, s // 2)``: enough to hide a 128-cycle tracer latency at one ray per clock on the measured scenes (entries sit in LUT-RAM; see ARCHITECTURE.md).

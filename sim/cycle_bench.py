@@ -80,6 +80,8 @@ def main(argv=None):
     ap.add_argument("--latencies", default="0,16,128",
                     help="fixed tracer latencies, cycles, each 0..256")
     ap.add_argument("--fill", default="linear", choices=FILLS)
+    ap.add_argument("--rows", type=int, default=None,
+                    help="rows in flight, a power of two 2..64 (default: UnitParams' default)")
     ap.add_argument("--pending", type=int, default=None)
     ap.add_argument("--lanes", type=int, default=2)
     ap.add_argument("--fit", action="store_true",
@@ -101,8 +103,8 @@ def main(argv=None):
             ap.error(f"--latencies: {lat} is out of range 0..256")
     for w, h in sizes:
         try:
-            UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, pending=a.pending,
-                       lanes=a.lanes)
+            UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, rows=a.rows,
+                       pending=a.pending, lanes=a.lanes)
         except (ValueError, TypeError) as e:
             ap.error(str(e))
     print(f"scene={a.scene} s=5 eps=8 fill={a.fill} one ray/clock, no FB back-pressure")
@@ -113,14 +115,15 @@ def main(argv=None):
         for lat in lats:
             t = time.time()
             r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame,
-                        pending=a.pending, lanes=a.lanes)
+                        rows=a.rows, pending=a.pending, lanes=a.lanes)
             ok &= r["exact"]
             print(f"{w:>5} {h:>4} {lat:>4} {r['cycles']:>8} {r['ratio']:>7.3f} {r['rays']:>6} "
                   f"{r['rows']:>3} {r['pending']:>4} {r['exact']}  ({time.time() - t:.0f} s)",
                   flush=True)
             if a.fit:
                 r2 = measure(w, 2 * h, lat, scene=a.scene, fill=a.fill,
-                             frame=np.vstack([frame, frame]), pending=a.pending, lanes=a.lanes)
+                             frame=np.vstack([frame, frame]), rows=a.rows,
+                             pending=a.pending, lanes=a.lanes)
                 ok &= r2["exact"]
                 slope = (r2["cycles"] - r["cycles"]) / (w * h)
                 const = r["cycles"] - slope * w * h

@@ -1,0 +1,27 @@
+"""Default rows in flight of :class:`hdl.params.UnitParams` (the line-buffer budget)."""
+
+import pytest
+
+from hdl.params import LINE_BUFFER_BUDGET, UnitParams
+
+
+@pytest.mark.parametrize("width", [64, 256, 512, 1024, 2048, 4096, 8192])
+def test_default_rows_fill_the_line_buffer_budget(width):
+    p = UnitParams(width, 768, 5)
+    assert p.rows & (p.rows - 1) == 0 and 2 <= p.rows <= 16
+    # within the budget unless the floor of 2 rows forces more
+    assert p.lb_depth <= max(LINE_BUFFER_BUDGET, 2 << p.xw)
+    # the largest power of two that fits (or the cap of 16)
+    assert p.rows == 16 or p.rows == 2 or (2 * p.rows) << p.xw > LINE_BUFFER_BUDGET
+
+
+def test_default_rows_at_1024_wide_keep_four_rows_in_flight():
+    # one pixel per clock at W = 1024 needs 4 rows for tracer latency up to 256
+    assert UnitParams(1024, 768, 5).rows == 4
+
+
+@pytest.mark.parametrize("height", [1, 2, 3, 5, 9, 17])
+def test_default_rows_never_exceed_the_row_numbers(height):
+    # no more slots than 2**YW row numbers (at least 2)
+    p = UnitParams(64, height, 5)
+    assert p.rows == max(2, min(16, 1 << p.yw))
