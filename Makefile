@@ -42,6 +42,7 @@ demo: $(STAMP)
 bench: $(STAMP)
 	taskset -c 0 $(PY) -m tracer bench
 	$(PY) -m tb.bench --out $(OUT)/bench
+	$(PY) -m tb.bench_frame --scene cornell --size 1024x64 --latency 128 --out $(OUT)/bench
 
 # Error against rays and run time, every method (the paper's and those beyond it), the
 # built-in scenes and the pybullet_data meshes duck and soccerball: build/report/ (REPORT.md,
@@ -69,8 +70,9 @@ PNR_ARGS ?=
 pnr: $(STAMP)
 	$(PY) -m gen.resources --family ecp5 --out build/pnr $(PNR_ARGS)
 
-# Formal checks (SymbiYosys + Yices via PyPI) of the stream properties on W=8, H=2, s=3:
-# BMC to depth 16..24 and whole-frame covers; about 2 minutes on this 2-core machine when idle.
+# Formal checks (SymbiYosys + Yices via PyPI): W=4,H=1,s=2 past done, a W=5 s=4 linear-fill colour
+# check against golden, the stray count to depth 16; `python -m formal --long` for W=8,H=2,s=3.
+# Every property with covers of its preconditions at its depth; about 4 minutes on 2 idle cores.
 formal: $(STAMP)
 	$(PY) -m formal
 

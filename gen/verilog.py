@@ -253,7 +253,7 @@ def _build_parser():
     ap.add_argument("--base", type=address("--base"), default=0,
                     help="frame-buffer base address, 0..2**32-1, decimal or 0x hex (default 0)")
     ap.add_argument("--rows", type=int, default=None,
-                    help="rows in flight, a power of two 2..64 (default clamp(2048 // 2**XW, 2, 16))")
+                    help="rows in flight, a power of two 2..64 (default clamp(min(4096 // 2**XW, 2**YW), 2, 16) rounded down to a power of two: 4 at W=1024)")
     ap.add_argument("--pending", type=int, default=None,
                     help="PE-array entries, max(1, s//2)..256 (default max(64, s//2))")
     ap.add_argument("--lanes", type=int, default=2, help="segments compared in parallel, 1..2 (default 2)")

@@ -1,4 +1,4 @@
-"""The bit-exact golden model of interpixel interpolation (SPEC section 3).
+"""The bit-exact golden model of interpixel interpolation (CONTRACT section 3).
 
 This package is the single definition of the algorithm; the hardware and
 its testbenches are checked against it.

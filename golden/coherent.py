@@ -7,7 +7,7 @@ starts from the positions::
 
 where ``F_{y-1}`` holds both end pixels of every failed test of row ``y-1``
 (at every depth). Every pixel of ``P_y`` is traced, and ``process(x0, x1)``
-of SPEC section 3 runs on each pair of neighbours of ``P_y``. So a segment
+of CONTRACT section 3 runs on each pair of neighbours of ``P_y``. So a segment
 whose neighbour in the row above failed is cut where that failure was, even
 when its own ends agree: thin features and edges that run across rows are
 followed down. Row ``y`` depends on row ``y - 1``, so rows are run one after

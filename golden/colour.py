@@ -1,4 +1,4 @@
-"""Packed RGB888 colours, the OK test and the two fills (SPEC sections 2-3).
+"""Packed RGB888 colours, the OK test and the two fills (CONTRACT sections 2-3).
 
 A colour is an unsigned integer ``0xRRGGBB``: R in bits 23:16, G in 15:8,
 B in 7:0. Every function here is vectorised over numpy arrays (scalars work
@@ -241,7 +241,7 @@ def _fill_linear(
     -----
     Computed in float32, which numpy vectorises best, and exact. Per channel
     the value ``t = (a*(n-i) + b*i + n//2 + 0.5) / n`` has ``floor(t)`` equal
-    to the SPEC's ``(a*(n-i) + b*i + n//2) // n``. Every operand and partial
+    to the contract's ``(a*(n-i) + b*i + n//2) // n``. Every operand and partial
     sum is an integer or half-integer below ``2**22`` (``255 * 8192 + 4097``),
     so it is exact in float32's 24-bit significand; only ``fl(1/n)`` and the
     final product round, each by a relative ``2**-24``, so the computed ``t``

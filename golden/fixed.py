@@ -1,6 +1,6 @@
 """The ``fixed`` algorithm (the paper's Fig. 1).
 
-Per row (SPEC section 3)::
+Per row (CONTRACT section 3)::
 
     x = 0; trace x
     while x < W-1:

@@ -1,6 +1,6 @@
 """Compiled (numba) scalar walks over a frame known in advance.
 
-These are the pseudo-code of SPEC section 3 and ``docs/METHODS.md`` written
+These are the pseudo-code of CONTRACT section 3 and ``docs/METHODS.md`` written
 as plain loops, compiled with numba, for the modes whose rows depend on each
 other or whose walk depends on every test (``fixed``, ``variable``, the
 coherent ``refine``). They read colours (and ID words) from the whole frame,

@@ -1,4 +1,4 @@
-"""The paper's statistic over neighbouring traced pairs (SPEC section 3).
+"""The paper's statistic over neighbouring traced pairs (CONTRACT section 3).
 
 A *pair* is two traced pixels of one row with no traced pixel between them
 (consecutive in the row's traced mask), whatever their distance. Its

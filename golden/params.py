@@ -1,8 +1,8 @@
-"""Parameters of one interpolation run (SPEC section 1, ``docs/METHODS.md``).
+"""Parameters of one interpolation run (CONTRACT section 1, ``docs/METHODS.md``).
 
 The :class:`Params` dataclass is the single, validated description of a run:
 frame size, grid step, colour tolerance, fill rule, algorithm, the parameters
-of the variable-step update rule (SPEC section 3, ``variable``) and those of
+of the variable-step update rule (CONTRACT section 3, ``variable``) and those of
 the methods beyond the paper (``docs/METHODS.md``). Limits, choices and
 validation messages come from the :mod:`contract` package.
 """
@@ -41,7 +41,7 @@ class Params:
         differs by strictly less than ``eps``; ``0`` makes nothing OK
         (full tracing), ``256`` makes everything OK.
     fill : {'average', 'linear'}
-        How the interior of an OK segment is filled (SPEC section 3; in
+        How the interior of an OK segment is filled (CONTRACT section 3; in
         ``refine2d`` ``linear`` is bilinear, ``docs/METHODS.md`` section 2).
     mode : {'refine', 'fixed', 'variable', 'refine2d'}
         The algorithm: the paper's hardware algorithm (Fig. 3-4), the fixed

@@ -1,6 +1,6 @@
 """The ``refine`` algorithm: the paper's hardware algorithm (Fig. 3-4).
 
-Per row (SPEC section 3)::
+Per row (CONTRACT section 3)::
 
     grid = [0, s, 2s, ..., k*s] (all k*s <= W-1), plus W-1 if not already there
     trace every grid pixel

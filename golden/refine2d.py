@@ -10,7 +10,7 @@ most ``1 + max(levels(s_x), levels(s_y))`` trace calls.
 
 Every pixel that is not traced takes the fill of the deepest OK cell that
 contains it (cells are closed): on a cell's edge the 1D fill of the edge's two
-end pixels (SPEC section 3), inside the cell the 2D fill of its four corners
+end pixels (CONTRACT section 3), inside the cell the 2D fill of its four corners
 (bilinear for ``linear``, the floor of the mean for ``average``). Two cells of
 the same depth sharing an edge share its end pixels, so they give it the same
 fill.
@@ -140,7 +140,7 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
 
 
 def _fill1d(a, b, n, i, fill):
-    """SPEC section 3 fill, per channel arrays (int32), ``n >= 1``."""
+    """CONTRACT section 3 fill, per channel arrays (int32), ``n >= 1``."""
     if fill == "average":
         return (a + b) >> 1
     return (a * (n - i) + b * i + n // 2) // n

@@ -13,7 +13,7 @@ __all__ = ["Accounting", "Result"]
 
 @dataclass(frozen=True)
 class Accounting:
-    """Statistics of one run (SPEC section 3, "Accounting").
+    """Statistics of one run (CONTRACT section 3, "Accounting").
 
     These definitions are the contract for the hardware's statistics ports.
 

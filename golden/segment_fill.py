@@ -16,7 +16,7 @@ def segment_interiors(
     x1: np.ndarray,
     fill: str,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Interior pixels of segments and their fill colours (SPEC section 3).
+    """Interior pixels of segments and their fill colours (CONTRACT section 3).
 
     Segment ``k`` spans pixels ``x0[k]..x1[k]`` of the row whose first pixel
     has flat index ``row_offset[k]``; its interior is ``x0 < x < x1`` with

@@ -7,7 +7,7 @@ The model never traces by itself: it asks a *trace callback* for colours.
     1-D arrays) holding pixel coordinates, ``0 <= x < W``, ``0 <= y < H``;
     the callback returns an integer array of the same shape with the packed
     ``0xRRGGBB`` colour of each pixel. A pixel's colour depends only on the
-    scene and the pixel (SPEC section 5), so the model may ask in any order
+    scene and the pixel (CONTRACT section 5), so the model may ask in any order
     and in batches of any size. The model asks for each pixel at most once,
     never calls with an empty batch, and the union of all the pixels it asks
     for is exactly the ray set of the algorithm.

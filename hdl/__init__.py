@@ -1,4 +1,4 @@
-"""Amaranth hardware of the interpolation unit (SPEC section 4)."""
+"""Amaranth hardware of the interpolation unit (CONTRACT section 4)."""
 
 from .params import UnitParams
 from .top import InterpUnit

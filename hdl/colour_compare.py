@@ -1,7 +1,7 @@
 """Colour comparator: two RGB888 colours -> InterpolOK (Fig. 3's CMP block).
 
 ``ok`` is high when every channel of ``a`` and ``b`` differs by strictly less
-than ``eps`` (SPEC section 3). The tolerance is either fixed at generation
+than ``eps`` (CONTRACT section 3). The tolerance is either fixed at generation
 (no ``eps`` port; a constant compare) or a 9-bit ``eps`` input.
 """
 

@@ -1,7 +1,7 @@
 """Grid issuer: the grid pixels of every row, in raster order, as a request stream.
 
 For rows ``y = 0..H-1`` it offers the grid pixels ``x = 0, s, 2s, ..., W-1`` of
-SPEC 3, starting a row only when its line-buffer slot ``y mod R`` is free (the
+CONTRACT 3, starting a row only when its line-buffer slot ``y mod R`` is free (the
 frame-buffer writer has drained row ``y - R``: ``y < y_drain + R``). Whether the
 next row may start is kept in a register (``room``), computed for the next
 cycle's row with this cycle's ``y_drain``; since ``y_drain`` only grows, it is

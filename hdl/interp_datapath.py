@@ -1,6 +1,6 @@
 """Interpolation datapath: end colours, segment length and position -> fill colour.
 
-Exact to SPEC section 3, per channel:
+Exact to CONTRACT section 3, per channel:
 
 - ``average``: ``(a + b) >> 1``;
 - ``linear``: ``(a*(n-i) + b*i + n//2) // n``.

@@ -1,7 +1,7 @@
 """Generation parameters of the interpolation unit and every width derived from them.
 
 One frozen object, :class:`UnitParams`, is shared by all components of ``hdl/`` and
-by ``gen/verilog.py``; it validates every parameter once (SPEC sections 1 and 4)
+by ``gen/verilog.py``; it validates every parameter once (CONTRACT sections 1 and 4)
 and derives the coordinate, address, counter and memory geometry.
 """
 
@@ -20,7 +20,7 @@ def bits_for(value):
 
 
 def grid_points(width, step):
-    """Grid of SPEC section 3: ``0, s, 2s, ... <= W-1`` plus ``W-1``.
+    """Grid of CONTRACT section 3: ``0, s, 2s, ... <= W-1`` plus ``W-1``.
 
     Parameters
     ----------

@@ -3,7 +3,7 @@
 Every stream between the unit's components carries one of these layouts, built
 from the :class:`~hdl.params.UnitParams` widths (``xw``, ``yw``, ``sw``, ``nw``,
 ``addr_width``). Fields are listed low bits first, so a ray request's raw value
-is the SPEC 4 coordinate word ``{y, x}`` (x in the low ``xw`` bits).
+is the CONTRACT 4 coordinate word ``{y, x}`` (x in the low ``xw`` bits).
 
 | layout | from -> to | stream kind |
 |---|---|---|
@@ -70,7 +70,7 @@ def lb_write_layout(p):
 
 
 def fb_beat_layout(p):
-    """Frame-buffer beat: colour, ``first`` (SPEC ``tuser``), ``last`` (``tlast``), address."""
+    """Frame-buffer beat: colour, ``first`` (contract ``tuser``), ``last`` (``tlast``), address."""
     return data.StructLayout({"data": 24, "first": 1, "last": 1, "addr": p.addr_width})
 
 

@@ -3,7 +3,7 @@
 Four parts, each its own component, connected here:
 
 - :class:`~hdl.grid_issuer.GridIssuer`: for rows ``y = 0..H-1`` requests the
-  grid pixels of SPEC 3, starting a row only when its line-buffer slot
+  grid pixels of CONTRACT 3, starting a row only when its line-buffer slot
   ``y mod R`` is free (the frame-buffer writer has drained row ``y - R``);
 - :class:`~hdl.ray_arbiter.RayArbiter`: one registered ``m_ray`` output;
   centre-pixel refinements from the PE array have priority over grid requests;

@@ -1,11 +1,11 @@
-"""The interpolation unit: top level with exactly the ports of SPEC section 4.
+"""The interpolation unit: top level with exactly the ports of CONTRACT section 4.
 
 ``InterpUnit(width, height, step, eps=None|int, fill="average"|"linear", ...)``
 connects the streams (:mod:`hdl.payloads`) of
 :class:`~hdl.row_control.RowControl`, :class:`~hdl.pe_array.PEArray`,
 :class:`~hdl.fill_engine.FillEngine` and
 :class:`~hdl.fb_writer.FrameBufferWriter` (one ``wiring.connect`` per stream),
-adapts the flat SPEC ports to them, and adds the frame control
+adapts the flat contract ports to them, and adds the frame control
 (``start``/``busy``/``done``), the latched tolerance and the statistics.
 An accepted ``start`` also synchronously clears every datapath register, so
 a frame never sees state left over from the one before.
@@ -25,7 +25,7 @@ __all__ = ["InterpUnit"]
 
 
 class InterpUnit(wiring.Component):
-    """Row interpixel interpolation unit (SPEC section 4).
+    """Row interpixel interpolation unit (CONTRACT section 4).
 
     Parameters
     ----------
@@ -103,7 +103,7 @@ class InterpUnit(wiring.Component):
                 m.d.sync += eps_r.eq(self.eps)
             m.d.comb += pe.eps.eq(eps_r)
 
-        # the flat SPEC ports <-> the internal streams
+        # the flat contract ports <-> the internal streams
         ray, pix, beat = rc.ray.payload, rc.pix.payload, fb.fb.payload
         m.d.comb += [
             self.m_ray_tvalid.eq(rc.ray.valid), rc.ray.ready.eq(self.m_ray_tready),

@@ -1,7 +1,7 @@
 """Whole-frame simulation of :class:`~hdl.top.InterpUnit` in the Amaranth simulator.
 
 :func:`simulate_frame` plays a tracer that answers every ray request from a
-frame traced in advance (SPEC 5 allows this), after a random latency and in
+frame traced in advance (CONTRACT 5 allows this), after a random latency and in
 random order (:mod:`sim.tracer_timing`), while a frame-buffer sink applies
 random back-pressure. It checks the AXI4-Stream rules on ``m_ray`` and
 ``m_fb`` (payload holds while ``tvalid & ~tready``), the raster order,

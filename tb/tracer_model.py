@@ -7,7 +7,7 @@ clock, or random), and colours are returned by a cocotbext-axi
 cycles on the unit's input). Between the two a coroutine holds every request
 for its latency (fixed, or random in ``0..max_latency`` cycles) and may
 return colours out of order. The colours come from a frame traced in advance
-(SPEC 5). The timing itself (:class:`~sim.tracer_timing.TracerTiming`, the
+(CONTRACT 5). The timing itself (:class:`~sim.tracer_timing.TracerTiming`, the
 queue of requests in flight, the rate and idle patterns) is
 :mod:`sim.tracer_timing`, shared with the Amaranth harness; this module is its
 cocotb adapter and re-exports those names.
@@ -35,7 +35,7 @@ __all__ = [
 
 
 def decode_coord(value: int, xw: int, yw: int) -> tuple[int, int]:
-    """``(x, y)`` from a packed ``{y, x}`` (x in the low ``xw`` bits, SPEC 4).
+    """``(x, y)`` from a packed ``{y, x}`` (x in the low ``xw`` bits, CONTRACT 4).
 
     Raises
     ------
@@ -62,7 +62,7 @@ class TracerModel:
     frame : numpy.ndarray
         (H, W) colours ``0xRRGGBB``.
     xw, yw : int
-        Coordinate field widths (SPEC 4).
+        Coordinate field widths (CONTRACT 4).
     timing : TracerTiming
         Latency, rate and reordering.
     idle : str

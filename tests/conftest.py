@@ -5,11 +5,19 @@ Import them in a test module with ``from conftest import pack, run_sim, ...``
 """
 
 import numpy as np
+import pytest
 from amaranth.sim import Simulator
 
 from contract import pack_rgb, unpack_rgb
 
 __all__ = ["pack", "unpack", "run_sim", "stream_put", "stream_get"]
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every test of a ``test_stability_*.py`` file ``stability`` (``-m stability``)."""
+    for item in items:
+        if item.path.name.startswith("test_stability_"):
+            item.add_marker(pytest.mark.stability)
 
 
 def pack(r, g, b):

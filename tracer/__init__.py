@@ -1,4 +1,4 @@
-"""Embree ray tracer for the interpix project (SPEC sections 2 and 5).
+"""Embree ray tracer for the interpix project (CONTRACT sections 2 and 5).
 
 Public API::
 

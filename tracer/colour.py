@@ -1,4 +1,4 @@
-"""Radiance to RGB888 (SPEC section 2).
+"""Radiance to RGB888 (CONTRACT section 2).
 
 Linear float radiance is clamped to [0, 1], encoded with the sRGB transfer
 curve (or left linear), rounded half up to 8 bits per channel and packed

@@ -16,7 +16,7 @@ __all__ = ["Scene", "MAX_LIGHTS", "DEGENERATE_SINE", "FLOAT32_MAX"]
 #: Largest float32 magnitude; a vertex coordinate beyond it cannot reach Embree.
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
-#: Most point lights a scene may hold (SaarCOR's figure, SPEC section 5).
+#: Most point lights a scene may hold (SaarCOR's figure, CONTRACT section 5).
 MAX_LIGHTS = 256
 
 #: A triangle whose edge vectors ``e1, e2`` satisfy ``|e1 x e2| <= DEGENERATE_SINE * |e1| |e2|``

@@ -31,7 +31,7 @@ __all__ = [
     "MAX_SHADOW_RAYS_PER_CALL",
 ]
 
-#: Largest frame width or height (SPEC section 1).
+#: Largest frame width or height (CONTRACT section 1).
 MAX_SIZE = 8192
 
 #: Largest mirror recursion depth accepted.
@@ -69,7 +69,7 @@ class Tracer:
     width, height : int
         Frame size in pixels, each in 1..8192.
     encoding : {'srgb', 'linear'}
-        Transfer curve from linear radiance to 8-bit codes (SPEC section 2).
+        Transfer curve from linear radiance to 8-bit codes (CONTRACT section 2).
     reflection_depth : int
         Most mirror bounces followed, 0..16 (0: mirrors show only their
         local shading).

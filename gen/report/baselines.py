@@ -6,7 +6,7 @@ ray sets from the golden model:
 
 * **naive subsampling** traces every ``s``-th pixel of a row (and the last
   one) and fills every segment linearly, without any test. That is exactly
-  the golden ``refine`` mode at ``eps = 256`` (SPEC 1: "256: everything is
+  the golden ``refine`` mode at ``eps = 256`` (CONTRACT 1: "256: everything is
   OK", so every grid segment is filled and no centre pixel is traced), with
   ``fill='linear'``; :func:`naive_params` returns those parameters.
 * **Fig. 1 literal** is the fixed-step walk of the golden ``fixed`` mode
@@ -18,7 +18,7 @@ ray sets from the golden model:
   (traced ones too) end with the segment's ``ColAvrg``; the right end pixel
   is rewritten by the next segment, or as traced when the walk's next test
   fails or the row ends; every other pixel is a cursor of a failed test
-  and is written as traced. SPEC 3 keeps the traced pixels instead, which
+  and is written as traced. CONTRACT 3 keeps the traced pixels instead, which
   costs no ray and is strictly better; this baseline shows by how much.
 """
 

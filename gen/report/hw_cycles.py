@@ -1,4 +1,4 @@
-"""Estimated hardware frame time of the interpolation unit (SPEC 4).
+"""Estimated hardware frame time of the interpolation unit (CONTRACT 4).
 
 The unit writes one frame-buffer pixel per clock and issues at most one ray
 request per clock; with a tracer that accepts ``r`` rays per clock it takes
@@ -8,7 +8,7 @@ request per clock; with a tracer that accepts ``r`` rays per clock it takes
 where ``startup(W) = c0 + c1 * W`` covers filling the pipeline and the
 rows in flight before the first frame-buffer write and draining after the
 last ray. :class:`CycleModel` holds ``c0``, ``c1``; the defaults were fitted
-to Amaranth simulations of :class:`hdl.top.InterpUnit` (``hdl.frame_sim``,
+to Amaranth simulations of :class:`hdl.top.InterpUnit` (``sim.amaranth_frame``,
 cornell, ``s = 5``, ``eps = 8``, linear, tracer latency 16 cycles, no
 frame-buffer back-pressure) by :meth:`CycleModel.fit`:
 
@@ -152,7 +152,7 @@ def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: flo
         the golden model's) and ``seconds`` (wall time of the simulation).
     """
     import golden
-    from hdl.frame_sim import simulate_frame
+    from sim.amaranth_frame import simulate_frame
     from hdl.top import InterpUnit
 
     r = _check_rate(rate)

@@ -68,7 +68,7 @@ def _intro(cfg, rows, hw, elapsed, sweep_stats) -> list:
           "`flip-evaluator`, 67 pixels per degree; largest channel error; shares of pixels whose "
           "largest channel error is above 1% and 25% of full scale). The golden model (`golden/`) "
           "runs on the cached reference frame: a pixel's colour does not depend on which other "
-          "pixels are traced (SPEC 5), so this gives the same rays and frame as tracing on demand.",
+          "pixels are traced (CONTRACT 5), so this gives the same rays and frame as tracing on demand.",
           "* **Measured** (`M` in the wall-ms column): the tracing wall time (Embree plus shading, "
           f"median of {cfg.repeats} runs of `golden.run(tracer.trace, params)`, the tracer answering "
           "on demand) and the model's own overhead (the rest of that run), on a subset per scene: the "

@@ -1,6 +1,6 @@
 """Evaluate sweep points on a frame traced in advance, through the golden model.
 
-A pixel's colour depends only on the scene and the pixel (SPEC 5), so the
+A pixel's colour depends only on the scene and the pixel (CONTRACT 5), so the
 rays, frame and error of every point follow from one cached reference
 frame: the golden model asks a :class:`CountingSource` (answers from the
 reference, counts calls and pixels) instead of the tracer.

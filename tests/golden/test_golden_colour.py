@@ -1,4 +1,4 @@
-"""golden.colour against the scalar formulas of SPEC sections 2-3."""
+"""golden.colour against the scalar formulas of CONTRACT sections 2-3."""
 
 from __future__ import annotations
 
@@ -179,7 +179,7 @@ def test_fill_linear_is_rounded_half_up_interpolation(a, b, n, data):
     got = int(fill_linear(a, b, n, i))
     assert got == scalar_linear(a, b, n, i)
     # independent statement: round half up of the exact value (for odd n the
-    # SPEC's n // 2 = (n - 1) / 2 changes nothing: V + (n-1)/2 is an integer
+    # the contract's n // 2 = (n - 1) / 2 changes nothing: V + (n-1)/2 is an integer
     # and no multiple of n lies in (V + (n-1)/2, V + n/2])
     for k, (x, y) in zip(chans(got), zip(chans(a), chans(b))):
         exact = Fraction(x * (n - i) + y * i, n)

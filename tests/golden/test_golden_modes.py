@@ -1,4 +1,4 @@
-"""Properties and edge cases of the three algorithms (SPEC section 3)."""
+"""Properties and edge cases of the three algorithms (CONTRACT section 3)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""The vectorised golden model against a slow scalar reference of SPEC 3.
+"""The vectorised golden model against a slow scalar reference of CONTRACT 3.
 
-The reference below is written straight from SPEC section 3's pseudo-code in
+The reference below is written straight from CONTRACT section 3's pseudo-code in
 plain Python (recursion, loops, ints, sets), shares no code with the
 ``golden`` package, and reads a pixel's colour only once it has been traced.
 Hypothesis draws small frames (smooth walks, hard palettes, saturated and
@@ -22,7 +22,7 @@ SHIFTS = (16, 8, 0)
 
 
 # --------------------------------------------------------------------------
-# The scalar reference (SPEC section 3), one row at a time.
+# The scalar reference (CONTRACT section 3), one row at a time.
 # --------------------------------------------------------------------------
 
 
@@ -36,7 +36,7 @@ def ref_ok(a: int, b: int, eps: int) -> bool:
 
 
 def ref_fill(a: int, b: int, n: int, i: int, fill: str) -> int:
-    """SPEC fill of interior pixel i of a segment of length n."""
+    """Contract fill of interior pixel i of a segment of length n."""
     out = 0
     for sh, ka, kb in zip(SHIFTS, ref_channels(a), ref_channels(b)):
         if fill == "average":

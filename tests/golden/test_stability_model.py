@@ -5,7 +5,7 @@ random small frames, s = 1, W or H = 1..2, alternating rows: see
 ``tests/golden/test_golden_modes.py``). This file adds the largest frame width, the
 step at and beyond the width, the alternating-pixel worst case, saturated
 ramps with linear fill, one-pixel spikes and one-pixel lines, with the
-expected values derived from SPEC 3, never read off the output.
+expected values derived from CONTRACT 3, never read off the output.
 """
 
 import numpy as np
@@ -179,7 +179,7 @@ def test_one_pixel_spike_survives_only_on_the_grid(s):
 
 
 def line_survival(width, step):
-    """Share of the positions of a one-pixel vertical line that survive (SPEC 3:
+    """Share of the positions of a one-pixel vertical line that survive (CONTRACT 3:
     exactly the grid positions), the figure documented in ``docs/STABILITY.md``."""
     return grid_positions(width, step).size / width
 

@@ -1,4 +1,4 @@
-"""GridIssuer: the grid of SPEC 3 row by row, a row only when its slot is free."""
+"""GridIssuer: the grid of CONTRACT 3 row by row, a row only when its slot is free."""
 
 import random
 

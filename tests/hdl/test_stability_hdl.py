@@ -223,7 +223,7 @@ def test_never_requested_returns_at_any_time_are_counted_and_dropped():
 
 def test_stray_return_of_a_tag_still_on_offer_is_an_error():
     """A return carrying the tag of a request that is on offer on m_ray but not yet
-    transferred (m_ray_tready low) was never requested: SPEC 4 wants it counted and
+    transferred (m_ray_tready low) was never requested: CONTRACT 4 wants it counted and
     dropped, and the frame to complete exactly once the real request is answered."""
     W, H, s = 8, 2, 3
     frame = adversarial_frame(W, H, seed=4)

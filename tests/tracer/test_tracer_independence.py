@@ -1,4 +1,4 @@
-"""A pixel's colour depends only on the scene and the pixel (SPEC section 5)."""
+"""A pixel's colour depends only on the scene and the pixel (CONTRACT section 5)."""
 
 import numpy as np
 import pytest
