@@ -453,22 +453,7 @@ def run_tests(build: Build, scenario: dict, *, testcases: list[str] | None = Non
 
     if build.sim == "verilator":
         setup_verilator_env()
-    test_dir = build.build_dir / run_name
-    test_dir.mkdir(parents=True, exist_ok=True)
-    config = dict(scenario)
-    config["unit"] = build.config.to_dict()
-    config["info"] = build.info
-    config["seed"] = seed
-    config["sim"] = build.sim
-    config["out_dir"] = str(test_dir)
-    config_path = test_dir / "tb_config.json"
-    config_path.write_text(json.dumps(config, indent=1, sort_keys=True, default=str))
-    results_xml = test_dir / "results.xml"
-    log_file = test_dir / "sim.log"
-    for stale in (results_xml, log_file):
-        if stale.exists():
-            stale.unlink()
-
+    test_dir, config_path, results_xml, log_file = _prepare_run(build, scenario, seed, run_name)
     test_filter = None
     if testcases:
         test_filter = r"\.(" + "|".join(re.escape(t) + r"(/.*)?" for t in testcases) + r")$"
@@ -493,7 +478,31 @@ def run_tests(build: Build, scenario: dict, *, testcases: list[str] | None = Non
         exit_status = exc.code
     except RuntimeError as exc:  # the simulator command failed
         exit_status = str(exc)
+    return _verdict(build, testcases, results_xml, log_file, exit_status)
 
+
+def _prepare_run(build, scenario, seed, run_name):
+    """Write the run's ``tb_config.json`` and clear stale results; return the run's paths."""
+    test_dir = build.build_dir / run_name
+    test_dir.mkdir(parents=True, exist_ok=True)
+    config = dict(scenario)
+    config["unit"] = build.config.to_dict()
+    config["info"] = build.info
+    config["seed"] = seed
+    config["sim"] = build.sim
+    config["out_dir"] = str(test_dir)
+    config_path = test_dir / "tb_config.json"
+    config_path.write_text(json.dumps(config, indent=1, sort_keys=True, default=str))
+    results_xml = test_dir / "results.xml"
+    log_file = test_dir / "sim.log"
+    for stale in (results_xml, log_file):
+        if stale.exists():
+            stale.unlink()
+    return test_dir, config_path, results_xml, log_file
+
+
+def _verdict(build, testcases, results_xml, log_file, exit_status):
+    """The outcomes of a run, or :class:`CocotbFailure` naming what went wrong."""
     log = log_file.read_text(errors="replace") if log_file.exists() else ""
     tail = "\n".join(log.splitlines()[-60:])
     if not results_xml.exists():
