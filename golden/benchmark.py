@@ -14,6 +14,8 @@ import time
 
 import numpy as np
 
+from contract import FILLS
+
 from . import Params, interpolate
 
 __all__ = ["synthetic_frame", "measure", "main", "METHODS"]
@@ -103,7 +105,7 @@ def main(argv: list[str] | None = None) -> None:
     cases = [("smooth", 4, 8), ("smooth", 8, 8), ("smooth", 16, 16), ("noise", 8, 0), ("smooth", 8, 256)]
     for mode in modes:
         for kind, step, eps in cases:
-            for fill in ("average", "linear"):
+            for fill in FILLS:
                 p = Params(width=n, height=n, step=step, eps=eps, fill=fill, **METHODS[mode])
                 mpix, frac = measure(frames[kind], p, args.repeat, ids[kind] if p.id_bits else None)
                 print(f"{mode:8s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "

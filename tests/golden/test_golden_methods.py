@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from golden import FrameSource, Params, interpolate, run
+from contract import FILLS
 
 SHIFTS = (16, 8, 0)
 
@@ -252,7 +253,7 @@ def check(frame, ids, p):
 
 SETTINGS = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 EPS = st.sampled_from([0, 1, 2, 3, 8, 64, 255, 256])
-FILL = st.sampled_from(["average", "linear"])
+FILL = st.sampled_from(FILLS)
 
 
 @SETTINGS

@@ -15,6 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from golden import FrameSource, Params, interpolate, refine_row, run
+from contract import FILLS
 
 __all__: list[str] = []
 
@@ -224,7 +225,7 @@ def params_for(draw, frame: np.ndarray, mode: str) -> Params:
         height=H,
         step=draw(st.integers(1, 12)),
         eps=draw(st.sampled_from([0, 1, 2, 3, 8, 17, 64, 128, 255, 256])),
-        fill=draw(st.sampled_from(["average", "linear"])),
+        fill=draw(st.sampled_from(FILLS)),
         mode=mode,
         **extra,
     )
@@ -291,7 +292,7 @@ def test_refine_row_matches_reference(data):
     row = frame[0]
     step = data.draw(st.integers(1, 64))
     eps = data.draw(st.integers(0, 256))
-    fill = data.draw(st.sampled_from(["average", "linear"]))
+    fill = data.draw(st.sampled_from(FILLS))
     out, traced, stats = refine_row(row, step, eps, fill)
     ref = ref_refine_row(row.tolist(), step, eps, fill)
     assert out.tolist() == ref.finish()
@@ -315,7 +316,7 @@ def test_reference_agrees_on_a_larger_frame():
     rgb = np.clip(rgb, 0, 255).astype(np.uint32)
     frame = (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
     for mode in ("refine", "fixed", "variable"):
-        for fill in ("average", "linear"):
+        for fill in FILLS:
             for step, eps in ((5, 4), (16, 12), (64, 3)):
                 assert_matches_reference(frame, Params(W, H, step, eps, fill, mode))
 

@@ -12,13 +12,10 @@ import numpy as np
 import pytest
 
 from golden import FrameSource, Params, grid_positions, interpolate, run
+from conftest import pack
+from contract import FILLS
 
 BLACK, WHITE = 0x000000, 0xFFFFFF
-
-
-def _pack(r, g, b):
-    r, g, b = (np.asarray(v, dtype=np.uint32) for v in (r, g, b))
-    return (r << 16) | (g << 8) | b
 
 
 def _chans(frame):
@@ -29,13 +26,13 @@ def _chans(frame):
 # ------------------------------------------------------------- W = 8192
 
 
-@pytest.mark.parametrize("fill", ["average", "linear"])
+@pytest.mark.parametrize("fill", FILLS)
 def test_widest_rows_8192(fill):
     """W = 8192 (the maximum): ray and segment counts stay consistent, no overflow."""
     W, H, s = 8192, 2, 64
     rng = np.random.default_rng(8192)
     x = np.arange(W)
-    smooth = _pack((x * 255) // (W - 1), 255 - (x * 255) // (W - 1), np.full(W, 128))
+    smooth = pack((x * 255) // (W - 1), 255 - (x * 255) // (W - 1), np.full(W, 128))
     noise = rng.integers(0, 1 << 24, W).astype(np.uint32)
     frame = np.stack([smooth, noise])
     grid = grid_positions(W, s)
@@ -69,7 +66,7 @@ def test_largest_frame_parameters_accepted_and_one_more_refused():
 # ------------------------------------------------------------- s >= W
 
 
-@pytest.mark.parametrize("fill", ["average", "linear"])
+@pytest.mark.parametrize("fill", FILLS)
 @pytest.mark.parametrize("W", [3, 9, 40])
 def test_step_at_and_beyond_the_width_is_the_same_run(W, fill):
     """For every s >= W - 1 the grid is {0, W-1}: the run cannot depend on s."""
@@ -88,7 +85,7 @@ def test_step_at_and_beyond_the_width_is_the_same_run(W, fill):
 # ------------------------------------------------------------- alternating pixels
 
 
-@pytest.mark.parametrize("fill", ["average", "linear"])
+@pytest.mark.parametrize("fill", FILLS)
 @pytest.mark.parametrize("s", [1, 2, 3, 4, 5, 7, 8, 16, 63, 64])
 def test_alternating_pixels_worst_case(s, fill):
     """Black/white every pixel, eps < 256: at most W rays a row; aliasing is exact.
@@ -134,10 +131,10 @@ def test_saturated_ramps_linear_fill_never_wraps(s, eps):
     up = np.clip(x * 3 - 100, 0, 255)            # 0 ... ramp ... 255, saturated both ends
     down = 255 - up
     frame = np.stack([
-        _pack(up, down, np.full(W, 255)),
-        _pack(np.full(W, 255), up, down),
-        _pack(np.where(x < W // 2, 0, 255), np.where(x < W // 2, 255, 0), up),
-        _pack((x * 255) // (W - 1), 255 - (x * 255) // (W - 1), np.full(W, 0)),
+        pack(up, down, np.full(W, 255)),
+        pack(np.full(W, 255), up, down),
+        pack(np.where(x < W // 2, 0, 255), np.where(x < W // 2, 255, 0), up),
+        pack((x * 255) // (W - 1), 255 - (x * 255) // (W - 1), np.full(W, 0)),
     ]).astype(np.uint32)
     res = interpolate(frame, Params(W, H, s, eps, "linear"))
     out, ref = _chans(res.frame), _chans(frame)
