@@ -16,13 +16,14 @@ __all__ = ["Calibration", "calibrate", "estimate_from_resources", "MEASURED_FACT
            "calibrated_ns"]
 
 #: ECP5 post-route period over the Virtex-II estimate, default configuration (1024x768, s=5,
-#: eps port, linear; nextpnr seed 1): 12.02 ns / 10.71 ns. The same flow gives 1.028 with
-#: ``--pending 32`` (11.01 / 10.71 ns) and 0.960 with ``--width 256`` (11.37 / 11.85 ns): one
-#: factor does not hold to better than about 8 %, because the estimate and the router find
+#: eps port, linear, 4 rows, 64 PE entries; nextpnr seed 1): 12.96 ns / 10.71 ns = 1.210.
+#: At the previous default of 2 rows the same flow gave 12.02 / 10.71 ns = 1.123, with
+#: ``--pending 32`` 1.028 (11.01 / 10.71 ns) and with ``--width 256`` 0.960 (11.37 / 11.85 ns):
+#: one factor does not hold to better than about 10 %, because the estimate and the router find
 #: different critical paths (and 64x16 gives 0.942). nextpnr's seed alone moves the Fmax as
 #: much: 64x16 gives 96.75 MHz with seed 1 and 84.56 MHz with seed 3. The default's factor
 #: (the largest measured) is the conservative choice.
-MEASURED_FACTOR = 1.123
+MEASURED_FACTOR = 1.210
 
 
 def calibrated_ns(raw_ns, factor=MEASURED_FACTOR):
