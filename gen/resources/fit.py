@@ -10,10 +10,11 @@ from .devices import SAARCOR, HostUsage
 __all__ = ["GOAL_LUT_FRACTION", "GOAL_BRAMS", "slice_bound", "DeviceShare", "device_share",
            "HostFit", "host_fit"]
 
-#: Goal of issue 5: the unit takes at most this share of the XC2V6000's LUTs ...
+#: Goal (issue 13): the unit takes at most this share of the XC2V6000's LUTs ...
 GOAL_LUT_FRACTION = 0.03
-#: ... and at most this many RAMB16.
-GOAL_BRAMS = 4
+#: ... and at most this many RAMB16 (of the 31 SaarCOR leaves; 4 before issue 13, which
+#: spends block RAM on rows in flight).
+GOAL_BRAMS = 8
 
 
 def slice_bound(counts, device):
@@ -96,7 +97,7 @@ class HostFit:
         Both totals at most 1, i.e. the unit needs at most the 44% of LUTs and
         22% of block RAM that SaarCOR leaves.
     goal_met : bool
-        The issue's goal: at most 3% of the LUTs and at most 4 RAMB16.
+        The goal: at most 3% of the LUTs and at most 8 RAMB16.
     """
 
     host: HostUsage

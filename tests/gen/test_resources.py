@@ -106,13 +106,13 @@ def _counts(luts=0, brams=0, ffs=0, mults=0):
 
 def test_share_and_host_line():
     v2 = DEVICES["xc2v"]
-    fit = R.host_fit(_counts(luts=2000, brams=4), v2)
+    fit = R.host_fit(_counts(luts=2000, brams=8), v2)
     assert fit.logic_total == pytest.approx(0.56 + 2000 / 67_584)
-    assert fit.memory_total == pytest.approx(0.78 + 4 / 144)
+    assert fit.memory_total == pytest.approx(0.78 + 8 / 144)
     assert fit.logic_margin == pytest.approx(0.44 - 2000 / 67_584)
-    assert fit.fits and fit.goal_met                 # 2.96% LUTs, 4 RAMB16: the goal's edge
-    assert not R.host_fit(_counts(luts=2100, brams=4), v2).goal_met      # 3.11% LUTs
-    assert not R.host_fit(_counts(luts=100, brams=5), v2).goal_met
+    assert fit.fits and fit.goal_met                 # 2.96% LUTs, 8 RAMB16: the goal's edge
+    assert not R.host_fit(_counts(luts=2100, brams=8), v2).goal_met      # 3.11% LUTs
+    assert not R.host_fit(_counts(luts=100, brams=9), v2).goal_met
 
 
 def test_headroom_boundaries():
