@@ -176,8 +176,8 @@ def test_sigterm_unwinds_a_guarded_command_and_removes_what_it_staged(tmp_path):
 
     from cmdline import errors
 
-    if threading.current_thread() is not threading.main_thread():
-        pytest.skip("signal handlers are installed from the main thread only")
+    # signal handlers can only be installed from the main thread; pytest runs tests there
+    assert threading.current_thread() is threading.main_thread()
     before = signal.getsignal(signal.SIGTERM)
 
     @guarded
