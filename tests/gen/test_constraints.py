@@ -25,15 +25,20 @@ def ports():
     return found
 
 
-def ucf_nets(text):
-    """Port names of every NET statement, placeholder pin lines included, buses stripped."""
-    names = set()
+def _constraint_lines(text):
+    """Lines of a constraint file, placeholder ``#PIN`` lines uncommented, comments dropped."""
     for line in text.splitlines():
         line = line.strip()
         if line.startswith("#PIN "):
-            line = line[len("#PIN "):]
-        elif line.startswith("#"):
-            continue
+            yield line[len("#PIN "):]
+        elif not line.startswith("#"):
+            yield line
+
+
+def ucf_nets(text):
+    """Port names of every NET statement, placeholder pin lines included, buses stripped."""
+    names = set()
+    for line in _constraint_lines(text):
         for name in re.findall(r'\bNET\s+"([^"]+)"', line):
             if name != "*":                   # a wildcard over all nets names no port
                 names.add(re.sub(r"<[^>]*>$", "", name))
@@ -43,12 +48,7 @@ def ucf_nets(text):
 def xdc_ports(text):
     """Port names inside every ``get_ports``, placeholder lines included, buses stripped."""
     names = set()
-    for line in text.splitlines():
-        line = line.strip()
-        if line.startswith("#PIN "):
-            line = line[len("#PIN "):]
-        elif line.startswith("#"):
-            continue
+    for line in _constraint_lines(text):
         for arg in re.findall(r"\[get_ports\s+(\{[^}]*\}|[^\]\s]+)", line):
             if arg.startswith("-filter") or arg == "*":
                 continue
