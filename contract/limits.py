@@ -7,7 +7,8 @@ and the limits of their parameters (``step_y``, ``id_bits``, ``coherence``,
 
 __all__ = ["MAX_SIDE", "MAX_STEP", "MAX_EPS", "EPS_BITS", "FILLS", "MODES", "PAPER_MODES",
            "HW_MODES", "ENCODINGS", "MAX_BASE", "MAX_STEP_Y", "MAX_ID_BITS", "ID_WORD_BITS",
-           "COHERENCE_MODES"]
+           "COHERENCE_MODES", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
+           "CONTRAST_FLOOR"]
 
 #: Largest frame width or height ``W``, ``H``.
 MAX_SIDE: int = 8192
@@ -38,3 +39,15 @@ MAX_STEP_Y: int = 16
 ID_WORD_BITS: int = 16
 #: Largest ``id_bits`` (the low bits of the ID word that the geometry-aware test compares).
 MAX_ID_BITS: int = ID_WORD_BITS
+#: The segment tests: the paper's absolute test, Mitchell's (1987) contrast test
+#: (``docs/METHODS.md`` section 5).
+TESTS: tuple[str, ...] = ("abs", "contrast")
+#: Modes that take ``test = "contrast"``.
+CONTRAST_MODES: tuple[str, ...] = ("refine", "refine2d")
+#: Mitchell's per-channel contrast thresholds R 0.4, G 0.3, B 0.6, times 10.
+CONTRAST_WEIGHTS: tuple[int, int, int] = (4, 3, 6)
+#: ``T_k = CONTRAST_WEIGHTS[k] * eps / CONTRAST_SCALE``: ``eps = 32`` gives Mitchell's thresholds.
+CONTRAST_SCALE: int = 320
+#: Dark floor of the contrast test: ``M + m + CONTRAST_FLOOR`` in place of Mitchell's
+#: ``M + m`` (defines the test at black, where ``(M - m) / (M + m)`` is ``0 / 0``).
+CONTRAST_FLOOR: int = 1

@@ -45,7 +45,7 @@ def run_coherent(trace: Trace, params: Params) -> Result:
         With ``depth_histogram`` and ``failed_depth_histogram`` set.
     """
     W, H, s, eps = params.width, params.height, params.step, params.eps
-    state = TraceState(trace, W, H, params.id_bits)
+    state = TraceState(trace, W, H, params.id_bits, params.test)
     if state.oracle is not None:
         from .oracle_runs import oracle_coherent
 

@@ -71,7 +71,8 @@ def oracle_coherent(state: TraceState, params: Params):
     ok_hist = np.zeros(levels + 1, dtype=np.int64)
     fail_hist = np.zeros(levels + 1, dtype=np.int64)
     coherent_kernel(c, ids, mask, np.int64(params.eps), np.int64(params.step),
-                    bool(params.stagger), traced, seg_x0, seg_x1, seg_n, ok_hist, fail_hist)
+                    bool(params.stagger), traced, seg_x0, seg_x1, seg_n, ok_hist, fail_hist,
+                    params.test == "contrast")
     if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - segments are at most s long
         raise RuntimeError(f"internal error: a segment was tested at depth {levels}")
     ty, tx = np.nonzero(traced)

@@ -11,16 +11,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from contract.limits import (COHERENCE_MODES, FILLS, MAX_EPS, MAX_ID_BITS, MAX_SIDE, MAX_STEP,
-                             MAX_STEP_Y, MODES)
+from contract.limits import (COHERENCE_MODES, CONTRAST_MODES, FILLS, MAX_EPS, MAX_ID_BITS,
+                             MAX_SIDE, MAX_STEP, MAX_STEP_Y, MODES, TESTS)
 from contract.validate import check_choice, check_fraction, check_int
 
 __all__ = ["Params", "FILLS", "MODES", "MAX_SIDE", "MAX_STEP", "MAX_EPS", "MAX_STEP_Y",
-           "MAX_ID_BITS"]
+           "MAX_ID_BITS", "TESTS"]
 
 
 #: Fields of the methods beyond the paper (left out of :meth:`Params.as_dict` at their defaults).
-_BEYOND_PAPER = ("step_y", "id_bits", "coherence", "stagger")
+_BEYOND_PAPER = ("step_y", "id_bits", "coherence", "stagger", "test")
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,11 @@ class Params:
     stagger : int
         ``refine`` only: ``1`` shifts row ``y``'s grid by ``((s // 2 + 1) *
         y) mod s``; ``0`` (default) is the paper's grid.
+    test : {'abs', 'contrast'}
+        The segment (or cell) test: ``'abs'`` (default) the paper's, every
+        channel differs by less than ``eps``; ``'contrast'`` Mitchell's
+        (1987) contrast test with thresholds scaled by ``eps``
+        (``docs/METHODS.md`` section 5), modes ``refine`` and ``refine2d``.
 
     Raises
     ------
@@ -96,6 +101,7 @@ class Params:
     id_bits: int = 0
     coherence: int = 0
     stagger: int = 0
+    test: str = "abs"
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -141,6 +147,11 @@ class Params:
                 raise ValueError(f"{name} applies to mode {allowed} only, got mode "
                                  f"{self.mode!r} with {name}={value}")
             put(self, name, value)
+        put(self, "test", check_choice("test", self.test, TESTS))
+        if self.test != "abs" and self.mode not in CONTRAST_MODES:
+            allowed = ", ".join(repr(m) for m in CONTRAST_MODES)
+            raise ValueError(f"test={self.test!r} applies to mode {allowed} only, got mode "
+                             f"{self.mode!r}")
 
     @property
     def pixels(self) -> int:
@@ -156,13 +167,13 @@ class Params:
     def is_paper(self) -> bool:
         """Whether the run is exactly one of the paper's (no option beyond it given)."""
         return (self.mode != "refine2d" and self.id_bits == 0 and self.coherence == 0
-                and self.stagger == 0)
+                and self.stagger == 0 and self.test == "abs")
 
     def as_dict(self) -> dict:
         """Return the parameters as a JSON-able ``dict``.
 
         The options beyond the paper (``step_y``, ``id_bits``, ``coherence``,
-        ``stagger``) appear only when given (not at their defaults), so the
+        ``stagger``, ``test``) appear only when given (not at their defaults), so the
         dict of a paper run is the paper's.
         """
         out = {}

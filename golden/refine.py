@@ -176,7 +176,7 @@ def run_refine(trace: Trace, params: Params) -> Result:
 
         return run_coherent(trace, params)
     W, H, s, eps = params.width, params.height, params.step, params.eps
-    state = TraceState(trace, W, H, params.id_bits)
+    state = TraceState(trace, W, H, params.id_bits, params.test)
     if params.stagger:
         grids = [row_grid(W, s, y, 1) for y in range(H)]
         sizes = np.array([g.size for g in grids], dtype=np.int64)

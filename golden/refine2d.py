@@ -22,6 +22,7 @@ import numpy as np
 
 from .assemble import assemble_result
 from .colour import _channels, _join
+from .contrast import contrast_ok_bytes
 from .params import Params
 from .refine import depth_levels, grid_positions
 from .result import Result
@@ -42,15 +43,21 @@ def _test_cells(state: TraceState, x0, x1, y0, y1, eps) -> np.ndarray:
     """Corner test: the six pairs of the four corners all pass.
 
     Computed as: for every channel, the largest minus the smallest of the
-    four corners is below ``eps`` (on the bytes of the packed colours), and
-    the four ID words agree in their low ``id_bits`` bits.
+    four corners is below ``eps`` (on the bytes of the packed colours), or
+    with ``test = 'contrast'`` the contrast test of those extremes (which is
+    the same as all six pairs passing it, ``docs/METHODS.md`` section 5),
+    and the four ID words agree in their low ``id_bits`` bits.
     """
     W = state.width
     corners = np.stack([y0 * W + x0, y0 * W + x1, y1 * W + x0, y1 * W + x1])
     if eps <= 0:
         return np.zeros(x0.size, dtype=bool)
     good = np.ones(x0.size, dtype=bool)
-    if eps <= 255:
+    if state.contrast:
+        col = np.ascontiguousarray(state.colours[corners], dtype="<u4")
+        b = col.view(np.uint8).reshape(4, x0.size, 4)
+        good = contrast_ok_bytes(b.max(axis=0), b.min(axis=0), eps)
+    elif eps <= 255:
         col = np.ascontiguousarray(state.colours[corners], dtype="<u4")
         b = col.view(np.uint8).reshape(4, x0.size, 4)
         spread = b.max(axis=0) - b.min(axis=0)
@@ -88,25 +95,15 @@ def _children(x0, x1, y0, y1):
             np.concatenate(new_x), np.concatenate(new_y))
 
 
-def run_refine2d(trace: Trace, params: Params) -> Result:
-    """Run the 2D adaptive step on a whole frame.
-
-    Returns
-    -------
-    Result
-        ``ok_segments`` / ``failed_tests`` count OK / failed cells; the depth
-        histograms count them by depth.
-    """
+def _levels_numpy(state: TraceState, params: Params, levels: int):
+    """The level-by-level walk (any trace callback): OK cells per depth, histograms."""
     W, H, eps = params.width, params.height, params.eps
-    sx, sy = params.step, params.cell_height
-    state = TraceState(trace, W, H, params.id_bits)
-    gx, gy = grid_positions(W, sx), grid_positions(H, sy)
+    gx, gy = grid_positions(W, params.step), grid_positions(H, params.cell_height)
     state.request(np.repeat(gy, gx.size), np.tile(gx, gy.size))
     ax0, ax1 = _pairs(gx)
     ay0, ay1 = _pairs(gy)
     x0, x1 = np.tile(ax0, ay0.size), np.tile(ax1, ay0.size)
     y0, y1 = np.repeat(ay0, ax0.size), np.repeat(ay1, ax0.size)
-    levels = max(depth_levels(sx), depth_levels(sy))
     ok_hist, fail_hist, ok_cells = [0] * levels, [0] * levels, []
     depth = 0
     while True:
@@ -126,11 +123,60 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
         flat = np.flatnonzero(mark)
         state.request(flat // W, flat % W)
         depth += 1
+    return ok_cells, ok_hist, fail_hist
+
+
+def _levels_oracle(state: TraceState, params: Params, levels: int):
+    """:func:`_levels_numpy` from a frame known in advance (:func:`golden.kernels.refine2d_kernel`)."""
+    from .kernels import refine2d_kernel
+
+    W, H = params.width, params.height
+    c = state.oracle_colours().reshape(H, W)
+    ids = state.oracle_ids()
+    ids = np.zeros((1, 1), dtype=np.uint16) if ids is None else ids.reshape(H, W)
+    traced = np.zeros((H, W), dtype=np.bool_)
+    cells = np.empty((5, W * H + 8), dtype=np.int64)   # OK cells are leaves of area >= 1
+    ok_hist = np.zeros(levels + 1, dtype=np.int64)
+    fail_hist = np.zeros(levels + 1, dtype=np.int64)
+    n = refine2d_kernel(c, ids, np.int64(state.id_mask), np.int64(params.eps),
+                        params.test == "contrast", grid_positions(W, params.step),
+                        grid_positions(H, params.cell_height), traced, cells, ok_hist, fail_hist)
+    if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - cells are at most s long
+        raise RuntimeError(f"internal error: a cell was tested at depth {levels}")
+    state.request_flat(np.flatnonzero(traced))
+    cells = cells[:, :n]
+    order = np.argsort(cells[4], kind="stable")
+    cells = cells[:, order]
+    cuts = np.searchsorted(cells[4], np.arange(levels + 1))
+    ok_cells = [tuple(cells[k, cuts[d]:cuts[d + 1]] for k in range(4)) for d in range(levels)]
+    return ok_cells, ok_hist[:levels].tolist(), fail_hist[:levels].tolist()
+
+
+def run_refine2d(trace: Trace, params: Params) -> Result:
+    """Run the 2D adaptive step on a whole frame.
+
+    From a :class:`~golden.trace_source.FrameSource` the walk is the compiled
+    :func:`golden.kernels.refine2d_kernel`; otherwise the level-by-level
+    numpy walk (one trace call per depth). Both give the same ray set, OK
+    cells and accounting (tested).
+
+    Returns
+    -------
+    Result
+        ``ok_segments`` / ``failed_tests`` count OK / failed cells; the depth
+        histograms count them by depth.
+    """
+    W, H = params.width, params.height
+    state = TraceState(trace, W, H, params.id_bits, params.test)
+    levels = max(depth_levels(params.step), depth_levels(params.cell_height))
+    walk = _levels_oracle if state.oracle is not None else _levels_numpy
+    ok_cells, ok_hist, fail_hist = walk(state, params, levels)
     state.flush()
     frame = np.zeros(W * H, dtype=np.uint32)
     for cells in ok_cells:              # deeper cells overwrite shallower ones
-        index, values = cell_fill(state.colours, W, *cells, params.fill)
-        frame[index] = values
+        if cells[0].size:
+            index, values = cell_fill(state.colours, W, *cells, params.fill)
+            frame[index] = values
     return assemble_result(
         params, state, None, None, None,
         ok_segments=sum(ok_hist), failed_tests=sum(fail_hist),

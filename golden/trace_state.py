@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .colour import _ok
+from .colour import _bytes, _ok
+from .contrast import contrast_ok_bytes
 from .trace_source import FrameSource, Trace, call_trace, call_trace_ids
 
 __all__ = ["TraceState"]
@@ -26,6 +27,9 @@ class TraceState:
     id_bits : int
         Low bits of the ID words the test compares (``docs/METHODS.md``
         section 4); ``0``: colours only, the paper's test.
+    test : {'abs', 'contrast'}
+        The colour test: the paper's, or Mitchell's contrast test
+        (``docs/METHODS.md`` section 5).
 
     Attributes
     ----------
@@ -37,8 +41,10 @@ class TraceState:
         The result is the same as tracing on demand (tested).
     """
 
-    def __init__(self, trace: Trace, width: int, height: int, id_bits: int = 0) -> None:
+    def __init__(self, trace: Trace, width: int, height: int, id_bits: int = 0,
+                 test: str = "abs") -> None:
         self.trace = trace
+        self.contrast = test == "contrast"
         self.width = width
         self.height = height
         self.id_bits = int(id_bits)
@@ -85,10 +91,14 @@ class TraceState:
     def test(self, fa: np.ndarray, fb: np.ndarray, eps: int) -> np.ndarray:
         """The test of pixel pairs ``(fa[k], fb[k])`` (flat indices, both traced).
 
-        ``ok`` of their colours and, with ``id_bits > 0``, equal low
-        ``id_bits`` bits of their ID words.
+        ``ok`` of their colours (or the contrast test) and, with ``id_bits >
+        0``, equal low ``id_bits`` bits of their ID words.
         """
-        good = _ok(self.colours[fa], self.colours[fb], eps)
+        if self.contrast:
+            ab, bb = _bytes(self.colours[fa]), _bytes(self.colours[fb])
+            good = contrast_ok_bytes(np.maximum(ab, bb), np.minimum(ab, bb), eps)
+        else:
+            good = _ok(self.colours[fa], self.colours[fb], eps)
         if self.id_bits:
             good &= ((self.ids[fa] ^ self.ids[fb]) & self.id_mask) == 0
         return good

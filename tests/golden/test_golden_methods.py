@@ -16,6 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from golden import FrameSource, Params, interpolate, run
+from golden.colour import ok
+from golden.contrast import contrast_ok
 from contract import FILLS
 
 SHIFTS = (16, 8, 0)
@@ -25,12 +27,27 @@ def chans(c):
     return [(c >> s) & 0xFF for s in SHIFTS]
 
 
+#: Mitchell's thresholds R 0.4, G 0.3, B 0.6 as weights, and the test's scale and floor
+#: (docs/METHODS.md section 5).
+CONTRAST_W, CONTRAST_D, CONTRAST_F = (4, 3, 6), 320, 1
+
+
+def contrast_pair_ok(a, b, eps):
+    """docs/METHODS.md section 5 on one pair: 320 (M - m) < w eps (M + m + 1) per channel."""
+    for w, u, v in zip(CONTRAST_W, chans(a), chans(b)):
+        hi, lo = max(u, v), min(u, v)
+        if not CONTRAST_D * (hi - lo) < w * eps * (hi + lo + CONTRAST_F):
+            return False
+    return True
+
+
 class Pix:
     """Traced colours and IDs of a frame, read only after tracing."""
 
-    def __init__(self, frame, ids, id_bits, eps):
+    def __init__(self, frame, ids, id_bits, eps, test="abs"):
         self.frame, self.ids, self.eps = frame, ids, eps
         self.mask = (1 << id_bits) - 1
+        self.contrast = test == "contrast"
         self.cache = {}
 
     def trace(self, x, y):
@@ -43,7 +60,10 @@ class Pix:
 
     def ok(self, p, q):
         a, b = self.c(*p), self.c(*q)
-        if not all(abs(u - v) < self.eps for u, v in zip(chans(a), chans(b))):
+        if self.contrast:
+            if not contrast_pair_ok(a, b, self.eps):
+                return False
+        elif not all(abs(u - v) < self.eps for u, v in zip(chans(a), chans(b))):
             return False
         return self.mask == 0 or (self.ids[p[1]][p[0]] ^ self.ids[q[1]][q[0]]) & self.mask == 0
 
@@ -79,7 +99,7 @@ def grid(n, s, offset=0):
 def ref_rows(frame, ids, p):
     """refine / fixed / variable (with the ID test), coherence and stagger."""
     H, W = len(frame), len(frame[0])
-    px = Pix(frame, ids, p.id_bits, p.eps)
+    px = Pix(frame, ids, p.id_bits, p.eps, p.test)
     out = {}
     acc = {"ok": 0, "failed": 0, "steps": [], "okd": {}, "fd": {}}
 
@@ -142,7 +162,7 @@ def ref_rows(frame, ids, p):
 
 def ref_2d(frame, ids, p):
     H, W = len(frame), len(frame[0])
-    px = Pix(frame, ids, p.id_bits, p.eps)
+    px = Pix(frame, ids, p.id_bits, p.eps, p.test)
     best = {}
     acc = {"ok": 0, "failed": 0, "okd": {}, "fd": {}}
     gx, gy = grid(W, p.step), grid(H, p.cell_height)
@@ -284,6 +304,61 @@ def test_walks_with_ids_match_reference(scene, s, eps, fill, mode, id_bits, s_mi
                              s_max=s_min + 5, p_lo=0.3, p_hi=0.6))
 
 
+@SETTINGS
+@given(scenes(), st.integers(1, 12), st.integers(1, 9), EPS, FILL, st.sampled_from([0, 0, 8]))
+def test_refine2d_contrast_matches_reference(scene, sx, sy, eps, fill, id_bits):
+    """The corner test on the four corners' extremes equals all six pairs passing (section 5)."""
+    frame, ids = scene
+    H, W = frame.shape
+    check(frame, ids, Params(W, H, sx, eps, fill, "refine2d", step_y=sy, id_bits=id_bits,
+                             test="contrast"))
+
+
+@SETTINGS
+@given(scenes(max_w=40), st.integers(1, 12), EPS, FILL, st.integers(0, 1), st.integers(0, 1),
+       st.sampled_from([0, 0, 16]))
+def test_contrast_refine_matches_reference(scene, s, eps, fill, coherence, stagger, id_bits):
+    frame, ids = scene
+    H, W = frame.shape
+    check(frame, ids, Params(W, H, s, eps, fill, "refine", coherence=coherence, stagger=stagger,
+                             id_bits=id_bits, test="contrast"))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 0xFFFFFF), st.integers(0, 0xFFFFFF)), min_size=1,
+                max_size=20), st.integers(0, 256))
+def test_contrast_test_matches_its_formula(pairs, eps):
+    a = np.array([p[0] for p in pairs], dtype=np.uint32)
+    b = np.array([p[1] for p in pairs], dtype=np.uint32)
+    got = contrast_ok(a, b, eps).tolist()
+    assert got == [contrast_pair_ok(int(u), int(v), eps) for u, v in pairs]
+    assert got == contrast_ok(b, a, eps).tolist()
+    if eps == 0:
+        assert not any(got)
+    if eps == 256:
+        assert all(got)
+
+
+def test_contrast_test_is_mitchells_at_eps_32():
+    """eps = 32 gives Mitchell's thresholds: contrast 0.29 passes, 0.31 fails, per channel."""
+    def pair(chan, hi, lo):
+        sh = SHIFTS[chan]
+        return np.uint32(0x808080 & ~(0xFF << sh) | hi << sh), np.uint32(0x808080 & ~(0xFF << sh) | lo << sh)
+
+    for chan, t in enumerate((0.4, 0.3, 0.6)):
+        for c, want in ((t - 0.01, True), (t + 0.01, False)):
+            lo = 60
+            hi = round(lo * (1 + c) / (1 - c))   # (hi - lo) / (hi + lo) = c
+            assert abs((hi - lo) / (hi + lo) - c) < 0.006
+            assert bool(contrast_ok(*pair(chan, hi, lo), 32)) is want, (chan, c)
+    # Black and equal colours have no contrast; one level above black is a contrast of 1.
+    assert contrast_ok(0, 0, 1) and contrast_ok(0x101010, 0x101010, 1)
+    assert not contrast_ok(0x000000, 0x000100, 53) and contrast_ok(0x000000, 0x000100, 54)
+    # Bright pairs pass where the paper's test fails, dark ones fail where it passes.
+    assert contrast_ok(0xC8C8C8, 0xB4B4B4, 32) and not ok(0xC8C8C8, 0xB4B4B4, 16)
+    assert not contrast_ok(0x0A0A0A, 0x050505, 16) and ok(0x0A0A0A, 0x050505, 16)
+
+
 def test_refine2d_gradient_needs_few_rays_and_is_exact_on_a_plane():
     """A bilinear ramp is reproduced to within one level by a single cell per 8 x 8."""
     yy, xx = np.mgrid[0:33, 0:65]
@@ -320,6 +395,9 @@ def test_defaults_are_the_papers_run():
         assert base.accounting == again.accounting
         assert base.params.as_dict() == again.params.as_dict()
         assert "id_bits" not in base.params.as_dict()
+        assert "test" not in base.params.as_dict() and base.params.is_paper
+    assert not Params(30, 6, 5, 9, test="contrast").is_paper
+    assert Params(30, 6, 5, 9, test="contrast").as_dict()["test"] == "contrast"
 
 
 @pytest.mark.parametrize("kwargs, text", [
@@ -329,6 +407,9 @@ def test_defaults_are_the_papers_run():
     (dict(step_y=4), "step_y applies to mode 'refine2d' only"),
     (dict(mode="refine2d", step_y=17), "step_y must be an integer in 1..16"),
     (dict(id_bits=17), "id_bits must be an integer in 0..16"),
+    (dict(test="mitchell"), "test must be one of 'abs', 'contrast'"),
+    (dict(mode="fixed", test="contrast"), "test='contrast' applies to mode 'refine', 'refine2d' only"),
+    (dict(mode="variable", test="contrast"), "test='contrast' applies to mode"),
 ])
 def test_method_options_are_validated(kwargs, text):
     with pytest.raises(ValueError, match=text):
