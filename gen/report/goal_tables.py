@@ -159,7 +159,8 @@ def goal_sections(cfg, rows) -> list:
         ]) + " |")
     L += ["", "## Fewest rays meeting the target, per scene and method", "",
           "For each method (a mode with its options beyond the paper: `coh` coherence across rows, "
-          "`stag` staggered grid, `idsN` the ID test on N bits, `syN` the 2D cell height; "
+          "`stag` staggered grid, `idsN` the ID test on N bits, `syN` the 2D cell height, "
+          "`ctr` Mitchell's contrast test; "
           "`docs/METHODS.md`), the swept point with the fewest rays that meets the target, or "
           "`not met` and the point closest to it (largest ratio of a share to its bound).", ""]
     for spec in cfg.scenes:

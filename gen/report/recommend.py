@@ -158,7 +158,7 @@ def _sort_key(row: dict):
 
 
 #: Options beyond the paper a row may carry, with the paper's values.
-_OPTIONS = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0}
+_OPTIONS = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0, "test": "abs"}
 
 
 def variant_of(row: dict) -> str:
@@ -395,6 +395,6 @@ def _refuse_unbuilt(entry: dict, scene: str, hardware: dict | None, p: Path) -> 
     raise RecommendationError(
         f"scene {scene!r} in {str(p)!r}: the recommended method is {method} (mode {mode!r}{opts}), "
         f"which the hardware does not have yet: the generated unit implements only "
-        f"{', '.join(HW_MODES)} with the paper's test (no step_y, coherence, stagger or id_bits); "
+        f"{', '.join(HW_MODES)} with the paper's test (no step_y, coherence, stagger, id_bits or test); "
         f"{alt}"
     )

@@ -13,13 +13,15 @@ or a baseline:
 
 A model point may carry the options of the methods beyond the paper
 (``docs/METHODS.md``): ``step_y`` (``refine2d``), ``coherence`` and ``stagger``
-(``refine``) and ``id_bits`` (any mode); at their defaults it is the paper's.
+(``refine``), ``id_bits`` (any mode) and ``test`` (``'contrast'``, Mitchell's
+contrast test, ``refine`` and ``refine2d``); at their defaults it is the paper's.
 
 A :class:`SweepGrid` is the cross product the issue asks for (modes x fills
 x steps x tolerances) plus the baselines at every step (``fig1_literal`` at
 the tolerances of ``literal_eps``), plus, with ``beyond``, the variants of
 :data:`BEYOND_VARIANTS` (linear fill, at :data:`BEYOND_STEPS` x
-:data:`BEYOND_EPS`).
+:data:`BEYOND_EPS`) and those of :data:`CONTRAST_VARIANTS` (linear fill, at
+:data:`CONTRAST_STEPS` x :data:`CONTRAST_EPS`).
 """
 
 from __future__ import annotations
@@ -40,6 +42,9 @@ __all__ = [
     "BEYOND_VARIANTS",
     "BEYOND_STEPS",
     "BEYOND_EPS",
+    "CONTRAST_VARIANTS",
+    "CONTRAST_STEPS",
+    "CONTRAST_EPS",
     "OPTION_DEFAULTS",
     "SweepPoint",
     "SweepGrid",
@@ -78,9 +83,24 @@ BEYOND_VARIANTS: tuple[tuple[str, tuple], ...] = (
 BEYOND_STEPS: tuple[int, ...] = (4, 6, 8, 12, 16)
 #: Tolerances of the variants beyond the paper.
 BEYOND_EPS: tuple[int, ...] = (4, 8, 16, 32)
+#: Variants with Mitchell's contrast test (``docs/METHODS.md`` section 5), swept with
+#: ``beyond`` on their own grid: the paper's refine, the best row method and the 2D step.
+CONTRAST_VARIANTS: tuple[tuple[str, tuple], ...] = (
+    ("refine", (("test", "contrast"),)),
+    ("refine", (("coherence", 1), ("stagger", 1), ("test", "contrast"))),
+    ("refine2d", (("step_y", 8), ("test", "contrast"))),
+)
+#: Steps of the contrast variants (``s = 2`` too: the contrast test's best refine settings
+#: on cornell use it).
+CONTRAST_STEPS: tuple[int, ...] = (2, 4, 8, 16)
+#: Tolerances of the contrast variants; ``eps = 32`` is Mitchell's thresholds, ``64`` twice them.
+CONTRAST_EPS: tuple[int, ...] = (4, 8, 16, 32, 64)
 #: Options of a model point beyond the paper, and their defaults (the paper's).
-OPTION_DEFAULTS: dict = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0}
-_SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids"}
+OPTION_DEFAULTS: dict = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0,
+                         "test": "abs"}
+_SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": ""}
+#: How a non-default ``test`` is named in a variant (``refine+ctr``).
+_TEST_SHORT = {"contrast": "ctr"}
 
 #: The fill each baseline uses (fixed by its definition).
 _BASELINE_FILL = {"full": "none", "naive": "linear", "fig1_literal": "colavrg"}
@@ -103,7 +123,7 @@ class SweepPoint:
         ``s``, 1..64 (``1`` for ``full``).
     eps : int or None
         Tolerance 0..256; ``None`` for ``full`` and ``naive`` (no test).
-    step_y, coherence, stagger, id_bits
+    step_y, coherence, stagger, id_bits, test
         Options beyond the paper (``golden.Params``; model points only);
         the defaults are the paper's.
 
@@ -124,6 +144,7 @@ class SweepPoint:
     coherence: int = 0
     stagger: int = 0
     id_bits: int = 0
+    test: str = "abs"
 
     def __post_init__(self) -> None:
         if not isinstance(self.scene, str) or not self.scene:
@@ -172,9 +193,12 @@ class SweepPoint:
 
     @property
     def variant(self) -> str:
-        """The method with its options, e.g. ``refine+coh+stag+ids11``, ``refine2d+sy8``."""
+        """The method with its options, e.g. ``refine+coh+stag+ids11``, ``refine2d+sy8+ctr``."""
         parts = [self.method]
         for k, v in self.options.items():
+            if k == "test":
+                parts.append(_TEST_SHORT[v])
+                continue
             parts.append(_SHORT[k] + ("" if k in ("coherence", "stagger") else str(v)))
         return "+".join(parts)
 
@@ -210,7 +234,7 @@ class SweepPoint:
                 "fill": self.fill, "step": int(self.step),
                 "eps": None if self.eps is None else int(self.eps),
                 "step_y": self.step_y, "coherence": int(self.coherence),
-                "stagger": int(self.stagger), "id_bits": int(self.id_bits)}
+                "stagger": int(self.stagger), "id_bits": int(self.id_bits), "test": self.test}
 
 
 def _int_tuple(name: str, values: object, lo: int, hi: int) -> tuple[int, ...]:
@@ -269,7 +293,9 @@ class SweepGrid:
         default report within its time budget.
     beyond : bool
         Add the variants of :data:`BEYOND_VARIANTS` (linear fill,
-        :data:`BEYOND_STEPS` x :data:`BEYOND_EPS`), default True.
+        :data:`BEYOND_STEPS` x :data:`BEYOND_EPS`) and of
+        :data:`CONTRAST_VARIANTS` (:data:`CONTRAST_STEPS` x
+        :data:`CONTRAST_EPS`), default True.
 
     Raises
     ------
@@ -322,6 +348,9 @@ class SweepGrid:
         if self.beyond:
             out += [SweepPoint(scene, mode, "linear", s, e, **dict(opts))
                     for mode, opts in BEYOND_VARIANTS for s in BEYOND_STEPS for e in BEYOND_EPS]
+            out += [SweepPoint(scene, mode, "linear", s, e, **dict(opts))
+                    for mode, opts in CONTRAST_VARIANTS for s in CONTRAST_STEPS
+                    for e in CONTRAST_EPS]
         return out
 
     def size(self) -> int:
@@ -331,6 +360,7 @@ class SweepGrid:
             n += len(self.steps) * (1 + len(self.literal_eps))
         if self.beyond:
             n += len(BEYOND_VARIANTS) * len(BEYOND_STEPS) * len(BEYOND_EPS)
+            n += len(CONTRAST_VARIANTS) * len(CONTRAST_STEPS) * len(CONTRAST_EPS)
         return n
 
 
@@ -339,4 +369,5 @@ def point_of_row(row: dict) -> SweepPoint:
     return SweepPoint(row["scene"], row["method"], row["fill"], int(row["step"]),
                       None if row.get("eps") is None else int(row["eps"]),
                       step_y=row.get("step_y"), coherence=int(row.get("coherence") or 0),
-                      stagger=int(row.get("stagger") or 0), id_bits=int(row.get("id_bits") or 0))
+                      stagger=int(row.get("stagger") or 0), id_bits=int(row.get("id_bits") or 0),
+                      test=row.get("test") or "abs")

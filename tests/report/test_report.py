@@ -69,7 +69,8 @@ def test_one_row_per_point_with_all_columns(tiny):
     methods = {r["method"] for r in rows}
     assert methods == {"full", "refine", "fixed", "variable", "refine2d", "naive", "fig1_literal"}
     variants = {r["variant"] for r in rows}
-    assert {"refine+coh+stag", "refine+ids11", "refine2d+sy8", "refine2d+sy8+ids11"} <= variants
+    assert {"refine+coh+stag", "refine+ids11", "refine2d+sy8", "refine2d+sy8+ids11",
+            "refine+ctr", "refine2d+sy8+ctr"} <= variants
 
 
 def test_full_reference_row(tiny):
@@ -90,7 +91,7 @@ def test_metrics_and_rays_match_golden_on_the_cached_reference(tiny):
             continue
         params = golden.Params(width=W, height=H, step=r["step"], eps=r["eps"], fill=r["fill"],
                                mode=r["method"], step_y=r["step_y"], coherence=r["coherence"],
-                               stagger=r["stagger"], id_bits=r["id_bits"])
+                               stagger=r["stagger"], id_bits=r["id_bits"], test=r["test"])
         assert point_of_row(r).key == r["key"]
         res = golden.interpolate(ref, params, ids=ids if params.id_bits else None)
         assert r["rays"] == res.accounting.rays, r["key"]

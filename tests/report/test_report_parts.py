@@ -15,7 +15,7 @@ from gen.report.pareto import pareto_mask
 from gen.report.point_eval import SceneEvaluator
 from gen.report.recommend import (QualityTarget, RecommendationError, load_recommendation, recommend,
                            write_recommendation)
-from gen.report.study_points import SweepGrid, SweepPoint
+from gen.report.study_points import SweepGrid, SweepPoint, point_of_row
 from gen.report.trace_timing import Measurement, TraceTimeModel, off_grid_rays
 from golden.colour import pack, unpack
 
@@ -62,13 +62,19 @@ def test_default_grid_is_the_issue_sweep():
     assert len(paper) == 4 * 2 * 7 * 7
     assert {p.step for p in paper} == set(range(2, 9))
     assert {p.eps for p in paper} == {1, 2, 4, 8, 16, 32, 64}
-    # nine variants beyond the paper, linear fill, s in 4..16, eps 4..32
-    assert len(beyond) == 9 * 5 * 4
+    # nine variants beyond the paper, linear fill, s in 4..16, eps 4..32, and three with
+    # Mitchell's contrast test at s in 2..16, eps 4..64
+    contrast = [p for p in beyond if p.test == "contrast"]
+    assert len(beyond) == 9 * 5 * 4 + 3 * 4 * 5 and len(contrast) == 3 * 4 * 5
     assert {p.variant for p in beyond} == {
         "refine+stag", "refine+coh", "refine+coh+stag", "refine+ids8", "refine+ids11",
-        "refine+coh+stag+ids11", "refine2d+sy4", "refine2d+sy8", "refine2d+sy8+ids11"}
+        "refine+coh+stag+ids11", "refine2d+sy4", "refine2d+sy8", "refine2d+sy8+ids11",
+        "refine+ctr", "refine+coh+stag+ctr", "refine2d+sy8+ctr"}
+    assert {p.step for p in contrast} == {2, 4, 8, 16} and {p.eps for p in contrast} == {4, 8, 16, 32, 64}
+    # the contrast variants grow the default sweep by at most 15%
+    assert len(contrast) <= 0.15 * (g.size() - len(contrast))
     assert {p.fill for p in beyond} == {"linear"}
-    assert len(SweepGrid(beyond=False).points("x")) == g.size() - 9 * 5 * 4
+    assert len(SweepGrid(beyond=False).points("x")) == g.size() - 9 * 5 * 4 - 3 * 4 * 5
     assert sum(p.method == "naive" for p in pts) == 7
     assert sum(p.method == "full" for p in pts) == 1
     assert {p.eps for p in pts if p.method == "fig1_literal"} == {8}
@@ -254,6 +260,7 @@ def test_recommend_picks_fewest_rays_meeting_the_target(tmp_path):
     ("refine2d", {"step_y": 8}, "mode 'refine2d', step_y=8"),
     ("fixed", {}, "mode 'fixed'"),
     ("refine", {"id_bits": 11}, "mode 'refine', id_bits=11"),
+    ("refine", {"test": "contrast"}, "mode 'refine', test=contrast"),
 ])
 def test_load_recommendation_refuses_what_the_hardware_lacks(tmp_path, mode, options, needle):
     rows = [_row("x", mode, 100, 0.001, 0.0, **options)]
@@ -368,3 +375,16 @@ def test_goal_check_compares_the_best_method_with_the_paper_refine():
     assert g["spheres"]["under_40"] is False          # 900 / 2048 = 44% of the rays
     assert g["thin"]["paper"] is None and g["thin"]["half"] is None
     assert g["thin"]["best"] is rows[6] and g["thin"]["under_40"] is True   # 400 / 2048
+
+
+def test_contrast_points_are_named_and_round_trip():
+    p = SweepPoint("x", "refine2d", "linear", 8, 16, step_y=8, test="contrast")
+    assert p.variant == "refine2d+sy8+ctr" and not p.is_paper and p.options["test"] == "contrast"
+    assert p.params(32, 16).test == "contrast"
+    assert point_of_row(dict(p.as_dict(), key=p.key)) == p
+    assert point_of_row({k: v for k, v in SweepPoint("x", "refine", "linear", 4, 8).as_dict().items()
+                         if k != "test"}).test == "abs"
+    with pytest.raises(ValueError, match="test='contrast' applies to mode"):
+        SweepPoint("x", "fixed", "linear", 4, 8, test="contrast")
+    with pytest.raises(ValueError, match="takes no option beyond the paper"):
+        SweepPoint("x", "naive", "linear", 4, None, test="contrast")
