@@ -28,6 +28,8 @@ METHODS: dict[str, dict] = {
     "refine2d": {"mode": "refine2d"},
     "coherent": {"coherence": 1, "stagger": 1},
     "ids": {"id_bits": 8},
+    "contrast": {"test": "contrast"},
+    "ctr2d": {"mode": "refine2d", "test": "contrast"},
 }
 
 

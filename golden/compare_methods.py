@@ -40,6 +40,12 @@ METHODS: dict[str, tuple[dict, list]] = {
                  [(s, e, {"step_y": sy}) for s in (8, 16) for sy in (4, 8, 16) for e in (4, 8, 16, 32)]),
     "refine2d+ids11": ({"mode": "refine2d", "id_bits": 11},
                        [(s, e, {"step_y": sy}) for s in (8, 16) for sy in (4, 8, 16) for e in (4, 8, 16)]),
+    "refine+contrast": ({"test": "contrast"},
+                        [(s, e, {}) for s in (2, 4, 6, 8, 12, 16) for e in (4, 8, 16, 32, 64)]),
+    "coherent+stagger+contrast": ({"coherence": 1, "stagger": 1, "test": "contrast"},
+                                  [(s, e, {}) for s in (6, 8, 12, 16) for e in (4, 8, 16, 32, 64)]),
+    "refine2d+contrast": ({"mode": "refine2d", "test": "contrast"},
+                          [(s, e, {"step_y": 8}) for s in (8, 16) for e in (8, 16, 32, 64)]),
 }
 
 

@@ -424,3 +424,21 @@ def test_id_runs_need_ids():
         run(lambda xs, ys: frame[ys, xs], Params(5, 2, 2, 4, id_bits=1))
     with pytest.raises(ValueError, match="ids must be in 0..65535"):
         FrameSource(frame, np.full((2, 5), 70000))
+
+
+@pytest.mark.parametrize("kind", ["smooth", "noise"])
+@pytest.mark.parametrize("sx, sy, eps, test, id_bits", [
+    (8, 8, 8, "abs", 0), (16, 4, 16, "abs", 8), (5, 16, 3, "abs", 0), (8, 8, 32, "contrast", 0),
+    (12, 6, 8, "contrast", 8), (4, 4, 0, "abs", 0), (7, 3, 256, "contrast", 0),
+])
+def test_refine2d_compiled_walk_equals_level_walk_on_large_frames(kind, sx, sy, eps, test, id_bits):
+    """From a FrameSource refine2d walks each cell depth first (numba); on demand, by levels."""
+    from golden.benchmark import synthetic_frame
+
+    frame = synthetic_frame(kind, 203, 150, seed=3)
+    ids = (frame >> 21).astype(np.uint16)
+    p = Params(203, 150, sx, eps, "linear", "refine2d", step_y=sy, id_bits=id_bits, test=test)
+    fast, plain = interpolate(frame, p, ids=ids), run(Plain(frame, ids), p)
+    assert np.array_equal(fast.frame, plain.frame) and np.array_equal(fast.traced, plain.traced)
+    assert fast.accounting == plain.accounting
+    assert 0 < fast.accounting.rays <= frame.size
