@@ -25,7 +25,10 @@ CONTRAST_W = CONTRAST_WEIGHTS  # R, G, B (a global tuple: a compile-time constan
 
 @njit(cache=True, inline="always")
 def _test(c, ids, mask, y, a, b, eps, contrast=False):
-    """ok(c[y, a], c[y, b]) (or the contrast test) and equal low ID bits (``mask = 0``: colours only)."""
+    """ok(c[y, a], c[y, b]) (``contrast``: the contrast test) and equal low ID bits.
+
+    ``mask = 0``: colours only.
+    """
     p = np.int64(c[y, a])
     q = np.int64(c[y, b])
     for k in range(3):
@@ -187,7 +190,8 @@ def _cell_ok(c, ids, mask, eps, contrast, x0, x1, y0, y1):
             return False
     if mask != 0:
         i0 = np.int64(ids[y0, x0])
-        diff = (i0 ^ np.int64(ids[y0, x1])) | (i0 ^ np.int64(ids[y1, x0])) | (i0 ^ np.int64(ids[y1, x1]))
+        diff = ((i0 ^ np.int64(ids[y0, x1])) | (i0 ^ np.int64(ids[y1, x0]))
+                | (i0 ^ np.int64(ids[y1, x1])))
         if (diff & mask) != 0:
             return False
     return True

@@ -6,7 +6,11 @@ tested on its four corners; a cell that fails is cut through its centre and
 its edge midpoints (quadtree-like; only along an axis longer than 1), the new
 pixels are traced and the four (or two) children are processed. The cells of
 one depth are processed together for the whole frame, so a frame costs at
-most ``1 + max(levels(s_x), levels(s_y))`` trace calls.
+most ``1 + max(levels(s_x), levels(s_y))`` trace calls. From a
+:class:`~golden.trace_source.FrameSource` the walk is compiled
+(:func:`golden.kernels.refine2d_kernel`, each grid cell's quadtree depth first)
+and the source is asked for the ray set in one call; the OK cells and rays are
+the same (a cell's fate depends only on its corners).
 
 Every pixel that is not traced takes the fill of the deepest OK cell that
 contains it (cells are closed): on a cell's edge the 1D fill of the edge's two
@@ -127,7 +131,7 @@ def _levels_numpy(state: TraceState, params: Params, levels: int):
 
 
 def _levels_oracle(state: TraceState, params: Params, levels: int):
-    """:func:`_levels_numpy` from a frame known in advance (:func:`golden.kernels.refine2d_kernel`)."""
+    """:func:`_levels_numpy` from a frame known in advance (``kernels.refine2d_kernel``)."""
     from .kernels import refine2d_kernel
 
     W, H = params.width, params.height
