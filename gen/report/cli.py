@@ -43,7 +43,7 @@ def build_parser():
     p.add_argument("--no-baselines", action="store_true", help="leave out naive and Fig. 1 literal")
     p.add_argument("--no-beyond", action="store_true",
                    help="leave out the variants beyond the paper (coherence, stagger, id_bits, "
-                        "refine2d step_y; docs/METHODS.md)")
+                        "refine2d step_y, the contrast test; docs/METHODS.md)")
     p.add_argument("--literal-eps", type=int_list(0, MAX_EPS, "--literal-eps"), default=None,
                    help="tolerances of the Fig. 1 literal baseline (default: the middle --eps)")
     p.add_argument("--repeats", type=int_in(1, 50, "--repeats"), default=3,

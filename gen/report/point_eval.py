@@ -24,7 +24,7 @@ How each method is computed (all rays and fills come from :mod:`golden`):
 * ``refine2d`` and every point with options beyond the paper (``step_y``,
   ``coherence``, ``stagger``, ``id_bits``) -- :func:`golden.interpolate` on
   the reference (and its ID words when ``id_bits > 0``); the golden model's
-  own fast path for frames known in advance (``docs/METHODS.md`` section 5).
+  own fast path for frames known in advance (``docs/METHODS.md`` section 6).
 * ``full`` -- :func:`golden.run` with ``s = 1`` (every pixel traced; its
   accounting gives the paper's statistic over all neighbouring pixels).
 * ``naive`` and ``fig1_literal`` -- :mod:`gen.report.baselines`.
