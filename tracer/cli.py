@@ -22,7 +22,7 @@ import numpy as np
 
 from cmdline import ArgumentParser, CommandError, Outputs, guarded, int_in, size, write_png
 from contract import ENCODINGS, FILLS, MAX_EPS, MAX_STEP, MODES
-from contract.limits import MAX_ID_BITS, MAX_STEP_Y
+from contract.limits import MAX_ID_BITS, MAX_STEP_Y, TESTS
 
 __all__ = ["main", "build_parser"]
 
@@ -61,6 +61,9 @@ def build_parser() -> ArgumentParser:
     r.add_argument("--id-bits", type=int_in(0, MAX_ID_BITS, "--id-bits"), default=0,
                    help=f"geometry-aware test on this many low bits of the per-pixel ID word, "
                         f"0..{MAX_ID_BITS} (default 0: the paper's test; 8: material, 11: and normal)")
+    r.add_argument("--test", choices=TESTS, default="abs",
+                   help="segment test: abs (the paper's, default) or contrast (Mitchell's, "
+                        "refine and refine2d only; docs/METHODS.md section 5)")
     r.add_argument("--encoding", choices=ENCODINGS, default="srgb")
     r.add_argument("-o", "--out", default="out",
                    help=f"output folder (default out/): {', '.join(RENDER_FILES)}, written "
@@ -96,11 +99,12 @@ def _render(args) -> int:
             params = golden.Params(width=w, height=h, step=args.step, eps=args.eps,
                                    fill=args.fill, mode=args.mode, step_y=args.step_y,
                                    coherence=int(args.coherence), stagger=int(args.stagger),
-                                   id_bits=args.id_bits)
+                                   id_bits=args.id_bits, test=args.test)
             scene, label = _load_scene(args)
         except (ValueError, OSError) as exc:
             raise CommandError(str(exc).replace("step_y", "--step-y").replace("id_bits", "--id-bits")
-                               .replace("coherence=", "--coherence=").replace("stagger=", "--stagger=")) from None
+                               .replace("coherence=", "--coherence=").replace("stagger=", "--stagger=")
+                               .replace("test=", "--test=")) from None
 
         tracer = Tracer(scene, w, h, encoding=args.encoding)
         t0 = time.perf_counter()
@@ -116,7 +120,7 @@ def _render(args) -> int:
             result = golden.run(timed, params)
             traced_s = timed.seconds
         else:
-            # the other modes run on the known frame (the model's fast path, docs/METHODS.md 5)
+            # the other modes run on the known frame (the model's fast path, docs/METHODS.md 6)
             result = golden.interpolate(reference, params, ids=ids)
             traced_s = None
         t_interp = time.perf_counter() - t0
@@ -129,7 +133,7 @@ def _render(args) -> int:
 
     m = image_errors(reference, result.frame, perceptual=False)
     extra = "".join(f", {k}={v}" for k, v in params.as_dict().items()
-                    if k in ("step_y", "coherence", "stagger", "id_bits"))
+                    if k in ("step_y", "coherence", "stagger", "id_bits", "test"))
     print(f"scene {label}, {w}x{h}, s={args.step}, eps={args.eps}, fill={args.fill}, "
           f"mode={args.mode}{extra}, encoding={args.encoding}")
     print(result.accounting.summary())

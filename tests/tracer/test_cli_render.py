@@ -114,6 +114,8 @@ def _packed_png(path):
     ("cornell", ["--id-bits", "8"], {"id_bits": 8}),
     ("duck", ["--mode", "variable"], {"mode": "variable"}),
     ("soccerball", ["--mode", "fixed", "--id-bits", "11"], {"mode": "fixed", "id_bits": 11}),
+    ("cornell", ["--test", "contrast"], {"test": "contrast"}),
+    ("duck", ["--mode", "refine2d", "--test", "contrast"], {"mode": "refine2d", "test": "contrast"}),
 ])
 def test_render_methods_beyond_the_paper_match_the_model(tmp_path, scene, extra, options):
     out = tmp_path / "o"
@@ -148,7 +150,7 @@ def test_render_help_lists_every_scene_and_mode():
     text = " ".join(r.stdout.split())
     for name in ALL_SCENE_NAMES + MODES:
         assert name in text
-    for flag in ("--step-y", "--coherence", "--stagger", "--id-bits"):
+    for flag in ("--step-y", "--coherence", "--stagger", "--id-bits", "--test"):
         assert flag in text
 
 
@@ -157,6 +159,8 @@ def test_render_help_lists_every_scene_and_mode():
     (["--mode", "fixed", "--coherence"], "applies to mode 'refine' only"),
     (["--mode", "refine2d", "--step-y", "17"], "1..16"),
     (["--id-bits", "17"], "0..16"),
+    (["--mode", "fixed", "--test", "contrast"], "--test='contrast' applies to mode 'refine', 'refine2d' only"),
+    (["--test", "mitchell"], "invalid choice: 'mitchell'"),
 ])
 def test_render_refuses_bad_method_options(tmp_path, capsys, extra, needle):
     try:
