@@ -21,7 +21,8 @@ x steps x tolerances) plus the baselines at every step (``fig1_literal`` at
 the tolerances of ``literal_eps``), plus, with ``beyond``, the variants of
 :data:`BEYOND_VARIANTS` (linear fill, at :data:`BEYOND_STEPS` x
 :data:`BEYOND_EPS`) and those of :data:`CONTRAST_VARIANTS` (linear fill, at
-:data:`CONTRAST_STEPS` x :data:`CONTRAST_EPS`).
+:data:`CONTRAST_STEPS` x :data:`CONTRAST_EPS`), and the leading variants of
+:data:`LOW_EPS_VARIANTS` again at the low tolerances :data:`LOW_EPS` with both fills.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ __all__ = [
     "BEYOND_STEPS",
     "BEYOND_EPS",
     "CONTRAST_VARIANTS",
+    "LOW_EPS_VARIANTS",
     "CONTRAST_STEPS",
     "CONTRAST_EPS",
     "OPTION_DEFAULTS",
@@ -95,6 +97,18 @@ CONTRAST_VARIANTS: tuple[tuple[str, tuple], ...] = (
 CONTRAST_STEPS: tuple[int, ...] = (2, 4, 8, 16)
 #: Tolerances of the contrast variants; ``eps = 32`` is Mitchell's thresholds, ``64`` twice them.
 CONTRAST_EPS: tuple[int, ...] = (4, 8, 16, 32, 64)
+#: The leading variants swept again at low tolerances with both fills: the paper's refine
+#: meets the target on the meshes at eps 1 with average fill, where the grids above never go.
+LOW_EPS_VARIANTS: tuple[tuple[str, tuple], ...] = (
+    ("refine", (("coherence", 1),)),
+    ("refine", (("coherence", 1), ("stagger", 1))),
+    ("refine2d", (("step_y", 4),)),
+    ("refine2d", (("step_y", 8),)),
+) + CONTRAST_VARIANTS
+#: Steps, tolerances and fills of :data:`LOW_EPS_VARIANTS`.
+LOW_EPS_STEPS: tuple[int, ...] = (2, 4, 8, 12, 16)
+LOW_EPS: tuple[int, ...] = (1, 2)
+LOW_EPS_FILLS: tuple[str, ...] = ("average", "linear")
 #: Options of a model point beyond the paper, and their defaults (the paper's).
 OPTION_DEFAULTS: dict = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0,
                          "test": "abs"}
@@ -351,6 +365,9 @@ class SweepGrid:
             out += [SweepPoint(scene, mode, "linear", s, e, **dict(opts))
                     for mode, opts in CONTRAST_VARIANTS for s in CONTRAST_STEPS
                     for e in CONTRAST_EPS]
+            out += [SweepPoint(scene, mode, fill, s, e, **dict(opts))
+                    for mode, opts in LOW_EPS_VARIANTS for fill in LOW_EPS_FILLS
+                    for s in LOW_EPS_STEPS for e in LOW_EPS]
         return out
 
     def size(self) -> int:
@@ -361,6 +378,7 @@ class SweepGrid:
         if self.beyond:
             n += len(BEYOND_VARIANTS) * len(BEYOND_STEPS) * len(BEYOND_EPS)
             n += len(CONTRAST_VARIANTS) * len(CONTRAST_STEPS) * len(CONTRAST_EPS)
+            n += len(LOW_EPS_VARIANTS) * len(LOW_EPS_FILLS) * len(LOW_EPS_STEPS) * len(LOW_EPS)
         return n
 
 

@@ -64,8 +64,9 @@ def test_default_grid_is_the_issue_sweep():
     assert {p.eps for p in paper} == {1, 2, 4, 8, 16, 32, 64}
     # nine variants beyond the paper, linear fill, s in 4..16, eps 4..32, and three with
     # Mitchell's contrast test at s in 2..16, eps 4..64
-    contrast = [p for p in beyond if p.test == "contrast"]
-    assert len(beyond) == 9 * 5 * 4 + 3 * 4 * 5 and len(contrast) == 3 * 4 * 5
+    low = [p for p in beyond if p.eps in (1, 2)]
+    contrast = [p for p in beyond if p.test == "contrast" and p not in low]
+    assert len(beyond) == 9 * 5 * 4 + 3 * 4 * 5 + 7 * 2 * 5 * 2 and len(contrast) == 3 * 4 * 5
     assert {p.variant for p in beyond} == {
         "refine+stag", "refine+coh", "refine+coh+stag", "refine+ids8", "refine+ids11",
         "refine+coh+stag+ids11", "refine2d+sy4", "refine2d+sy8", "refine2d+sy8+ids11",
@@ -73,8 +74,15 @@ def test_default_grid_is_the_issue_sweep():
     assert {p.step for p in contrast} == {2, 4, 8, 16} and {p.eps for p in contrast} == {4, 8, 16, 32, 64}
     # the contrast variants grow the default sweep by at most 15%
     assert len(contrast) <= 0.15 * (g.size() - len(contrast))
-    assert {p.fill for p in beyond} == {"linear"}
-    assert len(SweepGrid(beyond=False).points("x")) == g.size() - 9 * 5 * 4 - 3 * 4 * 5
+    assert {p.fill for p in beyond if p not in low} == {"linear"}
+    # the leading variants again at eps 1 and 2 with both fills, where the paper's refine
+    # meets the target on the meshes
+    assert {p.variant for p in low} == {
+        "refine+coh", "refine+coh+stag", "refine2d+sy4", "refine2d+sy8",
+        "refine+ctr", "refine+coh+stag+ctr", "refine2d+sy8+ctr"}
+    assert {p.fill for p in low} == {"average", "linear"} and {p.eps for p in low} == {1, 2}
+    assert {p.step for p in low} == {2, 4, 8, 12, 16}
+    assert len(SweepGrid(beyond=False).points("x")) == g.size() - 9 * 5 * 4 - 3 * 4 * 5 - 140
     assert sum(p.method == "naive" for p in pts) == 7
     assert sum(p.method == "full" for p in pts) == 1
     assert {p.eps for p in pts if p.method == "fig1_literal"} == {8}
