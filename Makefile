@@ -8,7 +8,7 @@ PY     := $(BIN)/python
 OUT    ?= out
 JOBS   ?= 2
 
-.PHONY: all venv test unit sim demo bench report resources formal clean pnr
+.PHONY: all venv test unit sim demo bench bench-frame report resources formal clean pnr
 
 all: test
 
@@ -42,7 +42,15 @@ demo: $(STAMP)
 bench: $(STAMP)
 	taskset -c 0 $(PY) -m tracer bench
 	$(PY) -m tb.bench --out $(OUT)/bench
-	$(PY) -m tb.bench_frame --scene cornell --size 1024x64 --latency 128 --out $(OUT)/bench
+	$(MAKE) bench-frame
+
+# One whole frame at the paper's resolution, co-simulated in Verilator (cocotb), bit-exact
+# against golden; prints cycles per pixel. 5 to 15 min. SCENE=spheres LATENCY=256 FRAME=1024x64 ...
+SCENE   ?= cornell
+LATENCY ?= 128
+FRAME   ?= 1024x768
+bench-frame: $(STAMP)
+	$(PY) -m tb.bench_frame --scene $(SCENE) --size $(FRAME) --latency $(LATENCY) --sim verilator --out $(OUT)/bench
 
 # Error against rays and run time, every method (the paper's and those beyond it), the
 # built-in scenes and the pybullet_data meshes duck and soccerball: build/report/ (REPORT.md,
