@@ -21,13 +21,21 @@ checked against the ``m_ray`` register (``offer``), and such a return is a stray
 Traced colours of both good kinds go to the line buffer one cycle later
 (``traced``, registered).
 
-Returned-grid bitmap, without any clearing: two 1-bit LUT-RAMs of
-``rows * 2**KW`` entries. Issuing grid pixel ``a`` writes ``iss[a] = ~rtn[a]``;
-its first return writes ``rtn[a] = iss[a]``; so ``a`` has returned iff
-``iss[a] == rtn[a]`` (whatever both held before the issue).
+Returned-grid bitmap, without any clearing: two 1-bit LUT-RAMs, ``iss`` and
+``rtn``. Issuing grid pixel ``a`` writes ``iss[a] = ~rtn[a]``; its first return
+writes ``rtn[a] = iss[a]``; so ``a`` has returned iff ``iss[a] == rtn[a]``
+(whatever both held before the issue). The bitmap is addressed by
+``{slot, x >> t}`` with ``2**t <= s`` (grid pixels other than ``W-1`` are ``s``
+apart, so no two share an address); ``W-1`` has a flag pair per slot in
+registers. The address is then known on stage A (no grid map needed), so the
+bitmap is read there and the result registered with the classification's other
+terms (``r_pre``); a grid return written on stage B in the same cycle is
+forwarded (same tag). Whether a return on stage B is requested is then one
+AND of two registers, off the PE array's hit: a grid pixel is never the centre
+of a waiting entry (centres lie strictly inside a grid segment).
 """
 
-from amaranth import Module, Signal, Cat
+from amaranth import Module, Signal, Cat, Mux
 from amaranth.lib import wiring, memory, stream
 from amaranth.lib.wiring import In, Out
 
@@ -93,6 +101,7 @@ class ReturnRouter(wiring.Component):
         pix, pre, ret, offer, pos = self.pix.payload, self.pre, self.ret.payload, self.offer, self.pos
         # stage A: the return as it arrived
         a_any, a_pad_ok, a_stalled, a_data = Signal(), Signal(), Signal(), Signal(24)
+        self._a_any, self._a_pad_ok = a_any, a_pad_ok
         m.d.sync += [
             a_any.eq(self.pix.valid), a_pad_ok.eq(self.pix_pad_ok),
             a_stalled.eq(self.stalled & (offer.y == pix.y) & (offer.x == pix.x)),
@@ -100,49 +109,89 @@ class ReturnRouter(wiring.Component):
         ]
         # stage B: classified from what was computed on stage A
         r_any, r_pad_ok, r_stalled = Signal(), Signal(), Signal()
-        r_req_cnt = Signal()         # row / column already issued (for a grid x)
         r_is_grid, r_k = Signal(), Signal(p.kw)
         m.submodules.gmap = gmap = GridMap(p.width, p.step, p.xw, p.kw, stages=1)
         m.d.comb += gmap.x.eq(pix.x)     # answers for stage A
+        r_stalled_next = a_stalled | (self.offered & (offer.y == pre.y) & (offer.x == pre.x))
+        # issued: row below pos.y, or row pos.y and x below pos.x (grid x of index k < pos.k)
+        r_req_cnt_next = ((pre.y >= self.y_drain)
+                          & ((pre.y < pos.y) | ((pre.y == pos.y) & (pre.x < pos.x))))
         m.d.sync += [
-            r_any.eq(a_any), r_pad_ok.eq(a_pad_ok),
-            r_stalled.eq(a_stalled | (self.offered & (offer.y == pre.y) & (offer.x == pre.x))),
+            r_any.eq(a_any), r_pad_ok.eq(a_pad_ok), r_stalled.eq(r_stalled_next),
             ret.y.eq(pre.y), ret.x.eq(pre.x), ret.data.eq(a_data),
             r_is_grid.eq(gmap.is_grid), r_k.eq(gmap.k),
-            # grid x of index k of row pos.y is below pos.x exactly when k < pos.k
-            r_req_cnt.eq((pre.y >= self.y_drain)
-                         & ((pre.y < pos.y) | ((pre.y == pos.y) & (pre.x < pos.x)))),
         ]
         m.d.comb += self.ret.valid.eq(r_any & r_pad_ok & ~r_stalled)
         rslot = slot_of(ret.y, p.sw)
-        ret_addr = Cat(r_k, rslot)
-        iss_addr = Cat(pos.k[:p.kw], slot_of(pos.y, p.sw))
-
-        m.submodules.g_iss = g_iss = memory.Memory(shape=1, depth=p.grid_store_depth, init=[])
-        m.submodules.g_rtn = g_rtn = memory.Memory(shape=1, depth=p.grid_store_depth, init=[])
-        iss_w = g_iss.write_port()
-        iss_r = g_iss.read_port(domain="comb")
-        rtn_w = g_rtn.write_port()
-        rtn_r = g_rtn.read_port(domain="comb")      # at the return's address
-        rtn_ri = g_rtn.read_port(domain="comb")     # at the issue address
-        m.d.comb += [
-            iss_r.addr.eq(ret_addr), rtn_r.addr.eq(ret_addr), rtn_ri.addr.eq(iss_addr),
-            iss_w.addr.eq(iss_addr), iss_w.data.eq(~rtn_ri.data), iss_w.en.eq(self.issue),
-        ]
-        returned = iss_r.data == rtn_r.data
+        requested = self._bitmap(m, r_stalled_next, r_req_cnt_next, rslot)
         hit = self.ret.ready
-        requested = self.ret.valid & r_is_grid & r_req_cnt & ~returned
         grid_ret = self.grid.valid
         m.d.comb += [
-            grid_ret.eq(self.ret.valid & ~hit & requested),
+            grid_ret.eq(r_is_grid & requested),
             self.grid.payload.k.eq(r_k), self.grid.payload.slot.eq(rslot),
             self.grid.payload.data.eq(ret.data),
-            rtn_w.addr.eq(ret_addr), rtn_w.data.eq(iss_r.data), rtn_w.en.eq(grid_ret),
-            self.err.eq(r_any & ~hit & ~requested),
+            self.err.eq(r_any & ~hit & ~(r_is_grid & requested)),
         ]
         tr = self.traced.payload
         m.d.sync += [
-            self.traced.valid.eq(self.ret.valid & (hit | requested)),
+            self.traced.valid.eq((self.ret.valid & hit) | grid_ret),
             tr.slot.eq(rslot), tr.x.eq(ret.x), tr.data.eq(ret.data),
         ]
         return m
+
+    def _bitmap(self, m, stalled_next, req_cnt_next, rslot):
+        """Returned-grid bitmap; returns ``requested`` of stage B (a register).
+
+        ``requested``: stage B is a valid return, already issued, not yet returned
+        (whether it is a grid pixel at all is ANDed by the caller). Read on stage A
+        at ``{slot, x >> t}``, or the last column's flags, and registered.
+        """
+        p = self.p
+        W, R = p.width, p.rows
+        pre, ret, pos = self.pre, self.ret.payload, self.pos
+        t = min(p.step.bit_length() - 1, p.xw)
+        depth = R << (p.xw - t)
+        a_slot = slot_of(pre.y, p.sw)
+        a_addr = Cat(pre.x[t:], a_slot)
+        r_addr = Cat(ret.x[t:], rslot)
+        i_addr = Cat(pos.x[t:], slot_of(pos.y, p.sw))
+        m.submodules.g_iss = g_iss = memory.Memory(shape=1, depth=depth, init=[])
+        m.submodules.g_rtn = g_rtn = memory.Memory(shape=1, depth=depth, init=[])
+        iss_w = g_iss.write_port()
+        iss_r = g_iss.read_port(domain="comb")      # at stage A's address
+        rtn_w = g_rtn.write_port()
+        rtn_r = g_rtn.read_port(domain="comb")      # at stage A's address
+        rtn_ri = g_rtn.read_port(domain="comb")     # at the issue address
+        # the last column W-1 (not s from its neighbour): flag pairs per slot
+        iss_l, rtn_l = Signal(R), Signal(R)
+        a_last, i_last = pre.x == W - 1, pos.x == W - 1
+        r_last = Signal()
+        r_iss = Signal()             # iss at stage B's address, read on stage A
+        grid_ret = self.grid.valid
+        m.d.comb += [
+            iss_r.addr.eq(a_addr), rtn_r.addr.eq(a_addr), rtn_ri.addr.eq(i_addr),
+            iss_w.addr.eq(i_addr), iss_w.data.eq(~rtn_ri.data),
+            iss_w.en.eq(self.issue & ~i_last),
+            rtn_w.addr.eq(r_addr), rtn_w.data.eq(r_iss), rtn_w.en.eq(grid_ret & ~r_last),
+        ]
+        i_slot = slot_of(pos.y, p.sw)
+        for j in range(R):
+            with m.If(self.issue & i_last & (i_slot == j)):
+                m.d.sync += iss_l[j].eq(~rtn_l[j])
+            with m.If(grid_ret & r_last & (rslot == j)):
+                m.d.sync += rtn_l[j].eq(r_iss)
+        a_iss = Mux(a_last, iss_l.bit_select(a_slot, 1), iss_r.data)
+        a_rtn = Mux(a_last, rtn_l.bit_select(a_slot, 1), rtn_r.data)
+        # stage B's grid return this cycle writes the same address: forwarded
+        fwd = grid_ret & (pre.x == ret.x) & (a_slot == rslot)
+        requested = Signal()
+        m.d.sync += [
+            r_last.eq(a_last), r_iss.eq(a_iss),
+            requested.eq(self._a_valid_next(stalled_next) & req_cnt_next
+                         & ~fwd & (a_iss != a_rtn)),
+        ]
+        return requested
+
+    def _a_valid_next(self, stalled_next):
+        """Stage A becomes a valid return on stage B (``ret.valid`` one cycle early)."""
+        return self._a_any & self._a_pad_ok & ~stalled_next
