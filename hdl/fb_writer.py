@@ -87,23 +87,29 @@ class FrameBufferWriter(wiring.Component):
         m.submodules.ob = ob = StreamQueue(24, self._out_depth)
         pend = Signal()
         space = (ob.level + pend) < self._out_depth
-        row_done = (yd < H) & (wcount[dslot] == W)
+        # per-slot "row complete" flags and "yd < H", kept in registers (the
+        # same values as wcount[dslot] == W and yd < H) so that the drain's read
+        # enable, the slot clear and the y_drain step do not wait on compares
+        full = Signal(R)
+        yd_ok = Signal(init=H > 0)
+        row_done = yd_ok & full.bit_select(dslot, 1)
         rd = Signal()
         m.d.comb += rd.eq(row_done & space)
         m.d.comb += [rp.addr.eq(Cat(rx, dslot)), rp.en.eq(rd)]
         m.d.sync += pend.eq(rd)
         free_slot = Signal()
+        rx_last = Signal(init=W == 1)     # rx == W - 1
         with m.If(rd):
-            with m.If(rx == W - 1):
-                m.d.sync += [rx.eq(0), yd.eq(yd + 1)]
+            with m.If(rx_last):
+                m.d.sync += [rx.eq(0), rx_last.eq(W == 1), yd.eq(yd + 1), yd_ok.eq(yd + 1 < H)]
                 m.d.comb += free_slot.eq(1)
             with m.Else():
-                m.d.sync += rx.eq(rx + 1)
+                m.d.sync += [rx.eq(rx + 1), rx_last.eq(rx + 1 == W - 1)]
         for j in range(R):
             with m.If(free_slot & (dslot == j)):
-                m.d.sync += wcount[j].eq(0)
+                m.d.sync += [wcount[j].eq(0), full[j].eq(0)]
             with m.Elif(w_en & (w_slot == j)):
-                m.d.sync += wcount[j].eq(wcount[j] + 1)
+                m.d.sync += [wcount[j].eq(wcount[j] + 1), full[j].eq(wcount[j] == W - 1)]
         m.d.comb += [ob.w.payload.eq(rp.data), ob.w.valid.eq(pend)]
 
         # ---- output stream -----------------------------------------------------

@@ -60,7 +60,9 @@ class RowLauncher(wiring.Component):
         pc = Signal(24)              # previous grid colour
         running = Signal()
         ready_row = (ly < H) & (gcount[lslot] == NG)
-        m.d.comb += grp.en.eq(0)
+        # the read address depends on registers only (not on the PE array's ready):
+        # k = 0 to start a row, else the next k; it matters only when grp.en
+        m.d.comb += [grp.en.eq(0), grp.addr.eq(Cat(Mux(running, lrd[:kw], C(0, kw)), lslot))]
         clear_slot = Signal()
         with m.If(~running):
             with m.If(ready_row):
@@ -68,7 +70,7 @@ class RowLauncher(wiring.Component):
                 if NG == 1:
                     m.d.sync += ly.eq(ly + 1)
                 else:
-                    m.d.comb += [grp.addr.eq(Cat(C(0, kw), lslot)), grp.en.eq(1)]
+                    m.d.comb += grp.en.eq(1)
                     m.d.sync += [running.eq(1), lk.eq(0), lx.eq(0), lrd.eq(1)]
         with m.Else():
             advance = Signal()
@@ -82,7 +84,7 @@ class RowLauncher(wiring.Component):
                     with m.Else():
                         m.d.comb += advance.eq(1)
             with m.If(advance):
-                m.d.comb += [grp.addr.eq(Cat(lrd[:kw], lslot)), grp.en.eq(1)]
+                m.d.comb += grp.en.eq(1)
                 m.d.sync += [
                     pc.eq(grp.data), px.eq(lx), lk.eq(lrd), lrd.eq(lrd + 1),
                     lx.eq(Mux(lrd == NG - 1, W - 1, lx + s)),

@@ -56,6 +56,8 @@ def tested_layout(p):
         "ok0": 1, "ok1": 1,          # colour test passed
         "i0": 1, "i1": 1,            # segment has interior pixels (n >= 2)
         "f0": 1, "f1": 1,            # segment has interior pixels and failed
+        "wf": 1,                     # a fill job (some segment OK with interior pixels)
+        "n2": 1,                     # both segments fail (two entry writes)
     })
 
 
@@ -133,8 +135,8 @@ class SegmentPipeline(wiring.Component):
         i0, i1 = B.i0, B.i1 & it.two
         ok0, ok1 = B.ok0, B.ok1
         f0, f1 = B.f0, B.f1 & it.two
-        want_fill = (i0 & ok0) | (i1 & ok1)
-        need2 = f0 & f1                                 # two entry writes
+        want_fill = B.wf             # (i0 & ok0) | (i1 & ok1), registered
+        need2 = B.n2                 # f0 & f1: two entry writes, registered
         b_done = Signal()
         m.d.comb += b_done.eq(it.valid & (ph | ~want_fill | self.job.ready) & (ph | ~need2))
         with m.If(it.valid & need2 & ~ph & (~want_fill | self.job.ready)):
@@ -199,6 +201,9 @@ class SegmentPipeline(wiring.Component):
                 B.i0.eq(n0 >= 2), B.i1.eq(n1 >= 2),
                 B.ok0.eq(cmps[0].ok), B.ok1.eq(ok1_now),
                 B.f0.eq((n0 >= 2) & ~cmps[0].ok), B.f1.eq((n1 >= 2) & ~ok1_now),
+                # the act stage's hand-shake terms, precomputed here
+                B.wf.eq(((n0 >= 2) & cmps[0].ok) | ((n1 >= 2) & A.two & ok1_now)),
+                B.n2.eq((n0 >= 2) & ~cmps[0].ok & (n1 >= 2) & A.two & ~ok1_now),
             ]
 
     def _fetch(self, m, A, a_take, reserved):
