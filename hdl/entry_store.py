@@ -6,7 +6,10 @@ memory depth:
 - entry payloads ``(y, x0, x1, m, a, b)``: one LUT-RAM of ``P`` words (one
   write port, one asynchronous read port, read at the return queue's head);
 - *need* queue: entries written and waiting for their centre ray request;
-- *return* queue: entries whose centre colour has returned;
+- *return* queue: entries whose centre colour has returned; the entry number
+  at its head is kept in a register (a copy of the queue's head, loaded from
+  the number pushed or from the queue's next slot), so the payload read at the
+  head does not wait on a LUT-RAM read of the queue;
 - *free* queue: entry numbers given back; before them a counter hands out the
   numbers ``0..P-1`` once after a start.
 
@@ -71,7 +74,7 @@ class EntryStore(wiring.Component):
         pay_w = pay.write_port()
         pay_r = pay.read_port(domain="comb")
         m.submodules.need_q = need_q = StreamQueue(need_layout(p), P)
-        m.submodules.ret_q = ret_q = StreamQueue(centre_layout(p), P)
+        m.submodules.ret_q = ret_q = StreamQueue(24, P)     # centre colours
         m.submodules.free_q = free_q = StreamQueue(entry_id_bits(p), P)
 
         wr = self.write.payload
@@ -81,11 +84,12 @@ class EntryStore(wiring.Component):
             need_q.w.payload.m.eq(wr.entry.m), need_q.w.valid.eq(self.write.valid),
         ]
         wiring.connect(m, need_q.r, wiring.flipped(self.need))
-        m.d.comb += [ret_q.w.payload.eq(self.centre.payload), ret_q.w.valid.eq(self.centre.valid)]
+        m.d.comb += [ret_q.w.payload.eq(self.centre.payload.cm), ret_q.w.valid.eq(self.centre.valid)]
+        head_id = self._return_ids(m, ret_q)
         fe = self.fetch.payload
         m.d.comb += [
-            pay_r.addr.eq(ret_q.r.payload.id),
-            fe.id.eq(ret_q.r.payload.id), fe.cm.eq(ret_q.r.payload.cm), fe.entry.eq(pay_r.data),
+            pay_r.addr.eq(head_id),
+            fe.id.eq(head_id), fe.cm.eq(ret_q.r.payload), fe.entry.eq(pay_r.data),
             self.fetch.valid.eq(ret_q.r.valid), ret_q.r.ready.eq(self.fetch.ready),
         ]
 
@@ -102,3 +106,32 @@ class EntryStore(wiring.Component):
             m.d.sync += fresh.eq(fresh + 1)
         m.d.sync += live.eq(live + self.alloc - self.free.valid)
         return m
+
+    def _return_ids(self, m, ret_q):
+        """Entry numbers of the return queue (beside ``ret_q``); returns the head's, a register.
+
+        The numbers are kept in their own LUT-RAM with the queue's order; the head is
+        a register equal to the RAM's word at the read pointer whenever the queue is
+        not empty: loaded with the pushed number when the queue is empty (or holds one
+        that leaves), else with the next slot's word when the head leaves.
+        """
+        P, iw = self.p.pending, entry_id_bits(self.p)
+        m.submodules.ret_ids = ids = memory.Memory(shape=iw, depth=P, init=[])
+        ids_w = ids.write_port()
+        ids_r = ids.read_port(domain="comb")
+        wptr, rptr1 = Signal(range(P)), Signal(range(P), init=1 % P)   # rptr1 = read pointer + 1
+        push = self.centre.valid
+        pop = ret_q.r.valid & ret_q.r.ready
+        step = lambda v: Mux(v == P - 1, 0, v + 1)     # noqa: E731
+        m.d.comb += [ids_w.addr.eq(wptr), ids_w.data.eq(self.centre.payload.id),
+                     ids_w.en.eq(push), ids_r.addr.eq(rptr1)]
+        head = Signal(iw)
+        with m.If(push):
+            m.d.sync += wptr.eq(step(wptr))
+        with m.If(pop):
+            m.d.sync += rptr1.eq(step(rptr1))
+        with m.If(push & (~ret_q.r.valid | (pop & (ret_q.level == 1)))):
+            m.d.sync += head.eq(self.centre.payload.id)
+        with m.Elif(pop):
+            m.d.sync += head.eq(ids_r.data)
+        return head

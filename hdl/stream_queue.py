@@ -3,12 +3,13 @@
 :class:`StreamQueue` is ``amaranth.lib.fifo.SyncFIFO`` seen as a stream sink
 ``w`` and a stream source ``r`` carrying a shape (usually a
 ``data.StructLayout`` of :mod:`hdl.payloads`), so nobody has to view the
-FIFO's raw bits as a struct by hand. It adds no logic to the FIFO: ``r.valid``
-is the FIFO's ``r_rdy``, ``w.ready`` its ``w_rdy`` (which a producer that
-knows there is room may ignore, as the PE array's queues do).
+FIFO's raw bits as a struct by hand. ``r.valid`` equals the FIFO's ``r_rdy`` and
+``w.ready`` its ``w_rdy`` (which a producer that knows there is room may ignore,
+as the PE array's queues do), each kept in a register of its own (a copy,
+updated with the level) so that a hand-shake never waits on the level compare.
 """
 
-from amaranth import Module, Shape
+from amaranth import Module, Shape, Signal
 from amaranth.lib import wiring, fifo, stream
 from amaranth.lib.wiring import In, Out
 
@@ -47,9 +48,18 @@ class StreamQueue(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         m.submodules.fifo = q = fifo.SyncFIFO(width=Shape.cast(self.shape).width, depth=self.depth)
+        # "not empty" and "not full" kept in registers, equal to the FIFO's r_rdy
+        # (level != 0) and w_rdy (level != depth), so that readers and writers
+        # hand-shaking on them do not wait on a compare of the level
+        nonempty, notfull = Signal(), Signal(init=1)
+        push, pop = self.w.valid & notfull, self.r.ready & nonempty
+        m.d.sync += [
+            nonempty.eq(push | (nonempty & ~(pop & (q.level == 1)))),
+            notfull.eq(pop | (notfull & ~(push & (q.level == self.depth - 1)))),
+        ]
         m.d.comb += [
-            q.w_data.eq(self.w.payload), q.w_en.eq(self.w.valid), self.w.ready.eq(q.w_rdy),
-            self.r.payload.eq(q.r_data), self.r.valid.eq(q.r_rdy), q.r_en.eq(self.r.ready),
+            q.w_data.eq(self.w.payload), q.w_en.eq(self.w.valid), self.w.ready.eq(notfull),
+            self.r.payload.eq(q.r_data), self.r.valid.eq(nonempty), q.r_en.eq(self.r.ready),
             self.level.eq(q.level),
         ]
         return m

@@ -11,7 +11,9 @@ The tags are compared with the return as it arrived (``pre``, one cycle
 before it is offered on ``ret``) and the match is registered, so an entry that
 starts waiting in between does not match (its tag was not transferred before
 the return arrived); the registered match is ANDed with the current wait bits,
-so one whose wait bit was cleared in between (a duplicate) no longer matches.
+so one whose wait bit was cleared in between (a duplicate) no longer matches
+(the AND is taken as a registered "same tag as the return hit in the cycle
+before", see ``elaborate``).
 A hit is taken (``ret.ready``) and its centre colour pushed, one cycle later
 (registered), into the return queue (``centre``).
 """
@@ -86,10 +88,18 @@ class TagMatch(wiring.Component):
         m.d.sync += [hits_r.eq(hits_pre),
                      in_window.eq((self.pre.y >= self.y_drain)
                                   & (self.pre.y < self.y_drain + p.rows))]
-        hits = Signal(P)
+        # hits_r & waiting, without the AND per entry: at most one waiting entry has a
+        # given tag (live segments of a row are disjoint, the rows in flight have
+        # distinct slots), and a bit of hits_r is cleared from waiting between the
+        # compare and now only by a hit, in the cycle before, of a return with the
+        # same tag (dup_r): the entry of that hit is the only one hits_r can hold
+        hits = hits_r
         hit = self.ret.ready
-        m.d.comb += [hits.eq(hits_r & waiting),
-                     hit.eq(self.ret.valid & in_window & hits.any())]
+        dup_r, hit_r = Signal(), Signal()
+        ret_slot = slot_of(self.ret.payload.y, sw)
+        m.d.sync += [dup_r.eq((self.pre.x == self.ret.payload.x) & (pre_slot == ret_slot)),
+                     hit_r.eq(hit)]
+        m.d.comb += hit.eq(self.ret.valid & in_window & hits.any() & ~(dup_r & hit_r))
         hit_id = Signal(iw)
         for b in range(iw):
             m.d.comb += hit_id[b].eq(Cat(*[hits[j] for j in range(P) if (j >> b) & 1]).any()

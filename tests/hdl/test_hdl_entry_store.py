@@ -64,3 +64,49 @@ def test_numbers_queues_and_payloads():
         assert ctx.get(dut.empty)
 
     run_sim(dut, bench)
+
+
+def test_return_queue_head_under_simultaneous_push_and_pop():
+    """The return queue's head number is a register: it must follow pushes and pops in every
+    combination (empty, one left and leaving while another arrives, several queued),
+    with the payload read at it, for a depth that is not a power of two."""
+    import random
+    P = 5
+    p = UnitParams(64, 8, 8, 8, pending=P)
+    dut = EntryStore(p)
+    rng = random.Random(9)
+    fetched, pushed = [], []
+
+    async def bench(ctx):
+        for k in range(P):                      # entries 0..P-1 with known payloads
+            ctx.set(dut.alloc, 1)
+            ctx.set(dut.write.valid, 1)
+            ctx.set(dut.write.payload, {"id": k, "entry": _entry(k)})
+            await ctx.tick()
+        ctx.set(dut.alloc, 0)
+        ctx.set(dut.write.valid, 0)
+        queued = []
+        for cyc in range(400):
+            push = rng.random() < 0.5 and len(queued) < P
+            pop = rng.random() < 0.5
+            if ctx.get(dut.fetch.valid):
+                f = dut.fetch.payload
+                k = ctx.get(f.id)
+                assert queued and k == queued[0][0], (cyc, k, queued)
+                assert ctx.get(f.cm) == queued[0][1]
+                assert ctx.get(f.entry.x0) == k and ctx.get(f.entry.m) == k + 3
+            else:
+                assert not queued
+            ctx.set(dut.fetch.ready, pop)
+            if pop and queued:
+                fetched.append(queued.pop(0))
+            ident = rng.randrange(P)
+            ctx.set(dut.centre.valid, push)
+            ctx.set(dut.centre.payload, {"id": ident, "cm": cyc})
+            if push:
+                queued.append((ident, cyc))
+                pushed.append(ident)
+            await ctx.tick()
+
+    run_sim(dut, bench)
+    assert len(fetched) > 150

@@ -51,3 +51,53 @@ def test_grid_returns_taken_centres_and_strays():
     assert log["grid"] == [(0, 2, col(0, 10)), (0, 0, col(0, 0)), (0, 5, col(0, 22))]
     assert log["traced"] == [(0, 10), (0, 0), (0, 3), (0, 22)]
     assert log["err"] == [22, 23, 25]
+
+
+def _route(p, rets, cycles=40):
+    """Issue row 0's grid in cycles 0..NG-1; offer ``rets`` {cycle: (y, x, taken)}; log outputs."""
+    grid = p.grid
+    frame = np.random.default_rng(3).integers(0, 1 << 24, (p.height, p.width))
+    dut = ReturnRouter(p)
+    log = {"grid": [], "traced": [], "err": []}
+
+    async def bench(ctx):
+        ctx.set(dut.pix_pad_ok, 1)
+        for cyc in range(cycles):
+            k = min(cyc, len(grid))
+            ctx.set(dut.pos, {"y": 0 if k < len(grid) else 1, "x": grid[k] if k < len(grid) else 0,
+                              "k": k % len(grid)})
+            ctx.set(dut.issue, cyc < len(grid))
+            r = rets.get(cyc)
+            ctx.set(dut.pix.valid, r is not None)
+            if r:
+                ctx.set(dut.pix.payload, {"y": r[0], "x": r[1], "data": int(frame[r[0], r[1]])})
+            b = rets.get(cyc - 2)
+            ctx.set(dut.ret.ready, bool(b and b[2]) and ctx.get(dut.ret.valid))
+            if ctx.get(dut.grid.valid):
+                g = dut.grid.payload
+                log["grid"].append((ctx.get(g.slot), ctx.get(g.k), ctx.get(g.data)))
+            if ctx.get(dut.traced.valid):
+                t = dut.traced.payload
+                log["traced"].append((ctx.get(t.slot), ctx.get(t.x)))
+            if ctx.get(dut.err):
+                log["err"].append(cyc - 2)
+            await ctx.tick()
+
+    run_sim(dut, bench)
+    return log, (lambda y, x: int(frame[y, x]))
+
+
+def test_back_to_back_duplicates_and_the_last_column():
+    """A duplicate in the very next cycle is caught (the bitmap is read a cycle before the
+    first return's write lands: forwarded); so is one of the last column W-1, whose
+    returned-flags are kept apart from the bitmap (W-1 is closer than s to its neighbour)."""
+    p = UnitParams(23, 4, 5, 8, rows=2)       # grid 0 5 10 15 20 22: 20 >> 2 == 22 >> 2
+    rets = {20: (0, 10, 0), 21: (0, 10, 0),   # duplicate right behind
+            22: (0, 22, 0), 23: (0, 22, 0),   # last column, duplicate right behind
+            24: (0, 20, 0), 26: (0, 20, 0),   # x >> 2 == 22 >> 2; duplicate a cycle later
+            27: (0, 15, 0), 28: (0, 22, 0)}   # last column once more: a duplicate
+    log, col = _route(p, rets)
+    assert log["grid"] == [(0, 2, col(0, 10)), (0, 5, col(0, 22)), (0, 4, col(0, 20)),
+                           (0, 3, col(0, 15))]
+    assert log["traced"] == [(0, 10), (0, 22), (0, 20), (0, 15)]
+    assert log["err"] == [21, 23, 26, 28]

@@ -44,3 +44,26 @@ def test_full_queue_refuses_and_level_counts():
         assert ctx.get(dut.r.valid) and ctx.get(dut.r.payload.a) == 0
 
     run_sim(dut, bench)
+
+
+def test_registered_valid_and_ready_follow_the_level_under_random_traffic():
+    """r.valid and w.ready are registers: they must equal level != 0 and level != depth."""
+    depth = 3
+    dut = StreamQueue(LAYOUT, depth)
+    rng = random.Random(11)
+    seen = set()
+
+    async def bench(ctx):
+        for k in range(300):
+            level = ctx.get(dut.level)
+            assert ctx.get(dut.r.valid) == (level != 0), (k, level)
+            assert ctx.get(dut.w.ready) == (level != depth), (k, level)
+            # a writer that ignores ready (as the PE array's queues may) and a reader
+            ctx.set(dut.w.valid, rng.random() < 0.55)
+            ctx.set(dut.w.payload, {"a": k % 32, "b": k})
+            ctx.set(dut.r.ready, rng.random() < 0.45)
+            seen.add(level)
+            await ctx.tick()
+
+    run_sim(dut, bench)
+    assert seen == set(range(depth + 1))
