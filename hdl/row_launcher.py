@@ -53,7 +53,8 @@ class RowLauncher(wiring.Component):
 
         ly = Signal(p.yw + 1)        # next row to launch
         lslot = slot_of(ly, p.sw)
-        lk = Signal(kw + 1)          # k of the colour on grp.data
+        lk0 = Signal()               # the colour on grp.data is k = 0 (a row's first)
+        lk_last = Signal()           # ... is k = NG - 1 (the row's last)
         lrd = Signal(kw + 1)         # next k to read
         lx = Signal(p.xw)            # x of the colour on grp.data
         px = Signal(p.xw)            # previous grid x
@@ -71,22 +72,23 @@ class RowLauncher(wiring.Component):
                     m.d.sync += ly.eq(ly + 1)
                 else:
                     m.d.comb += grp.en.eq(1)
-                    m.d.sync += [running.eq(1), lk.eq(0), lx.eq(0), lrd.eq(1)]
+                    m.d.sync += [running.eq(1), lk0.eq(1), lk_last.eq(0), lx.eq(0), lrd.eq(1)]
         with m.Else():
             advance = Signal()
-            with m.If(lk == 0):
+            with m.If(lk0):
                 m.d.comb += advance.eq(1)
             with m.Else():
                 m.d.comb += self.seg.valid.eq(1)
                 with m.If(self.seg.ready):
-                    with m.If(lk == NG - 1):
+                    with m.If(lk_last):
                         m.d.sync += [running.eq(0), ly.eq(ly + 1)]
                     with m.Else():
                         m.d.comb += advance.eq(1)
             with m.If(advance):
                 m.d.comb += grp.en.eq(1)
                 m.d.sync += [
-                    pc.eq(grp.data), px.eq(lx), lk.eq(lrd), lrd.eq(lrd + 1),
+                    pc.eq(grp.data), px.eq(lx), lk0.eq(0), lk_last.eq(lrd == NG - 1),
+                    lrd.eq(lrd + 1),
                     lx.eq(Mux(lrd == NG - 1, W - 1, lx + s)),
                 ]
         sg = self.seg.payload

@@ -25,12 +25,12 @@ fails). Hence live entries ``<= reserved <= P``: a child that needs an entry
 always finds one. Requires ``P >= s // 2``.
 """
 
-from amaranth import Module, Signal, Mux, C
+from amaranth import Module, Signal, Mux, C, signed
 from amaranth.lib import wiring, stream, data
 from amaranth.lib.wiring import In, Out
 
 from .colour_compare import ColourCompare
-from .params import slot_of
+from .params import slot_of, bits_for
 from .payloads import (entry_id_bits, segment_layout, returned_entry_layout, fill_job_layout,
                        entry_write_layout)
 
@@ -118,16 +118,36 @@ class SegmentPipeline(wiring.Component):
             if p.eps is None:
                 m.d.comb += cmp.eps.eq(self.eps)
             cmps.append(cmp)
-        b_done, r_inc, r_dec = self._act(m, B)
-        b_take = ~B.item.valid | b_done
+        ph, first_fire, r_delta = self._act(m, B)
+        # ~B.valid | b_done, written flat (b_done = valid & (ph | ~n2 & (~wf | job.ready)))
+        b_take, a_take = Signal(), Signal()
+        m.d.comb += [b_take.eq(~B.item.valid | ph | (~B.n2 & (~B.wf | self.job.ready))),
+                     a_take.eq(~A.valid | b_take)]
         self._test(m, A, B, b_take, cmps)
-        g_inc = self._fetch(m, A, ~A.valid | b_take, reserved)
-        m.d.sync += reserved.eq(reserved + g_inc + r_inc - r_dec)
+        admit = Signal(init=1)
+        take_grid = self._fetch(m, A, a_take, admit)
+        self._reserve(m, reserved, admit, take_grid, first_fire, r_delta)
         m.d.comb += self.busy.eq(A.valid | B.item.valid)
         return m
 
+    def _reserve(self, m, reserved, admit, take_grid, first_fire, r_delta):
+        """``reserved`` += ``s >> 1`` per fetched grid segment and ``r_delta`` per acted item.
+
+        ``admit`` (``reserved <= P - (s >> 1)``: room for a grid segment) is a register,
+        computed for the next ``reserved`` from its four candidates, so the fetch stage's
+        ready does not wait on the compare.
+        """
+        p = self.p
+        half_s, lim = p.step >> 1, p.pending - (p.step >> 1)
+        grow = Mux(take_grid, half_s, 0) + Mux(first_fire, r_delta, 0)
+        m.d.sync += reserved.eq(reserved + grow)
+        with_d = reserved + r_delta
+        m.d.sync += admit.eq(Mux(take_grid,
+                                 Mux(first_fire, with_d + half_s <= lim, reserved + half_s <= lim),
+                                 Mux(first_fire, with_d <= lim, reserved <= lim)))
+
     def _act(self, m, B):
-        """Act stage on ``B``; returns (``b_done``, reservation taken, released)."""
+        """Act stage on ``B``; returns (``ph``, ``first_fire``, reservation change at it)."""
         p = self.p
         it = B.item
         ph = Signal()                # second cycle of a both-children-fail item
@@ -139,6 +159,7 @@ class SegmentPipeline(wiring.Component):
         need2 = B.n2                 # f0 & f1: two entry writes, registered
         b_done = Signal()
         m.d.comb += b_done.eq(it.valid & (ph | ~want_fill | self.job.ready) & (ph | ~need2))
+        first_fire = Signal()
         with m.If(it.valid & need2 & ~ph & (~want_fill | self.job.ready)):
             m.d.sync += ph.eq(1)
         with m.If(b_done):
@@ -151,7 +172,7 @@ class SegmentPipeline(wiring.Component):
             jb.c0.eq(it.c0), jb.c1.eq(it.c1), jb.c2.eq(it.c2),
             jb.en0.eq(i0 & ok0), jb.en1.eq(i1 & ok1),
         ]
-        first_fire = it.valid & ~ph & (~want_fill | self.job.ready)
+        m.d.comb += first_fire.eq(it.valid & ~ph & (~want_fill | self.job.ready))
         m.d.comb += [
             self.ok_inc.eq(Mux(first_fire, (i0 & ok0) + (i1 & ok1), 0)),
             self.fail_inc.eq(Mux(first_fire, f0 + f1, 0)),
@@ -177,12 +198,10 @@ class SegmentPipeline(wiring.Component):
         # the entry is freed when its last item leaves without a failing child in it
         m.d.comb += [self.free.payload.eq(it.id),
                      self.free.valid.eq(b_done & it.ret & it.last & ~reused & ~w_any & ~ph)]
-        r_dec = Signal(range(2 * p.step + 2))
-        r_inc = Signal(range(2 * p.step + 2))
-        with m.If(first_fire):
-            m.d.comb += [r_dec.eq(it.hn),
-                         r_inc.eq(Mux(f0, B.n0 >> 1, 0) + Mux(f1, B.n1 >> 1, 0))]
-        return b_done, r_inc, r_dec
+        # at first_fire: the item's reservation is released, its failing segments' taken
+        r_delta = Signal(signed(bits_for(2 * p.step + 2) + 1))
+        m.d.comb += r_delta.eq(Mux(f0, B.n0 >> 1, 0) + Mux(f1, B.n1 >> 1, 0) - it.hn)
+        return ph, first_fire, r_delta
 
     def _test(self, m, A, B, b_take, cmps):
         """Test stage: ``A`` -> ``B`` when ``b_take``."""
@@ -206,15 +225,14 @@ class SegmentPipeline(wiring.Component):
                 B.n2.eq((n0 >= 2) & ~cmps[0].ok & (n1 >= 2) & A.two & ~ok1_now),
             ]
 
-    def _fetch(self, m, A, a_take, reserved):
-        """Fetch stage into ``A`` when ``a_take``; returns the reservation taken."""
+    def _fetch(self, m, A, a_take, admit):
+        """Fetch stage into ``A`` when ``a_take``; returns ``take_grid``."""
         p = self.p
         half_s = p.step >> 1
         rh = self.fetch.payload
         e = rh.entry
         g = self.seg.payload
         second = Signal()            # lanes = 1: the next item is child 1
-        admit = reserved <= p.pending - half_s
         take_ret = a_take & self.fetch.valid
         take_grid = a_take & ~self.fetch.valid & self.seg.valid & admit
         m.d.comb += self.seg.ready.eq(a_take & ~self.fetch.valid & admit)
@@ -243,4 +261,4 @@ class SegmentPipeline(wiring.Component):
                 A.ret.eq(0), A.last.eq(1), A.two.eq(0), A.hn.eq(half_s),
                 A.y.eq(g.y), A.x0.eq(g.x0), A.x1.eq(g.x1), A.c0.eq(g.a), A.c1.eq(g.b),
             ]
-        return Mux(take_grid, half_s, 0)
+        return take_grid
