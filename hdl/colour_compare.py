@@ -5,7 +5,7 @@ than ``eps`` (CONTRACT section 3). The tolerance is either fixed at generation
 (no ``eps`` port; a constant compare) or a 9-bit ``eps`` input.
 """
 
-from amaranth import Module, Mux, Signal, Cat
+from amaranth import Module, Signal, Cat, C
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
@@ -48,17 +48,16 @@ class ColourCompare(wiring.Component):
         for k in range(3):
             ca = self.a[8 * k:8 * k + 8]
             cb = self.b[8 * k:8 * k + 8]
-            diff = Signal(8, name=f"diff{k}")
-            m.d.comb += diff.eq(Mux(ca > cb, ca - cb, cb - ca))
             okk = Signal(name=f"ok{k}")
-            if self._eps is None:
-                m.d.comb += okk.eq(diff < self.eps)
-            elif self._eps == 0:
+            if self._eps == 0:
                 m.d.comb += okk.eq(0)
-            elif self._eps >= 256:
+            elif self._eps is not None and self._eps >= 256:
                 m.d.comb += okk.eq(1)
             else:
-                m.d.comb += okk.eq(diff < self._eps)
+                # |a - b| < eps as a < b + eps and b < a + eps: two adds and two
+                # compares side by side, with no select between them
+                e = self.eps if self._eps is None else C(self._eps, 9)
+                m.d.comb += okk.eq((ca < cb + e) & (cb < ca + e))
             oks.append(okk)
         m.d.comb += self.ok.eq(Cat(*oks).all())
         return m

@@ -108,7 +108,7 @@ class ReturnRouter(wiring.Component):
             pre.y.eq(pix.y), pre.x.eq(pix.x), a_data.eq(pix.data),
         ]
         # stage B: classified from what was computed on stage A
-        r_any, r_pad_ok, r_stalled = Signal(), Signal(), Signal()
+        r_any = Signal()
         r_is_grid, r_k = Signal(), Signal(p.kw)
         m.submodules.gmap = gmap = GridMap(p.width, p.step, p.xw, p.kw, stages=1)
         m.d.comb += gmap.x.eq(pix.x)     # answers for stage A
@@ -117,11 +117,13 @@ class ReturnRouter(wiring.Component):
         r_req_cnt_next = ((pre.y >= self.y_drain)
                           & ((pre.y < pos.y) | ((pre.y == pos.y) & (pre.x < pos.x))))
         m.d.sync += [
-            r_any.eq(a_any), r_pad_ok.eq(a_pad_ok), r_stalled.eq(r_stalled_next),
+            r_any.eq(a_any),
             ret.y.eq(pre.y), ret.x.eq(pre.x), ret.data.eq(a_data),
             r_is_grid.eq(gmap.is_grid), r_k.eq(gmap.k),
         ]
-        m.d.comb += self.ret.valid.eq(r_any & r_pad_ok & ~r_stalled)
+        r_valid = Signal()           # r_any & r_pad_ok & ~r_stalled, one register
+        m.d.sync += r_valid.eq(self._a_valid_next(r_stalled_next))
+        m.d.comb += self.ret.valid.eq(r_valid)
         rslot = slot_of(ret.y, p.sw)
         requested = self._bitmap(m, r_stalled_next, r_req_cnt_next, rslot)
         hit = self.ret.ready

@@ -84,22 +84,25 @@ class TagMatch(wiring.Component):
             same = (tag_x[j] == self.pre.x) & (tag_s[j] == pre_slot)
             m.d.comb += hits_pre[j].eq(waiting[j] & same)
         hits_r = Signal(P)
-        in_window = Signal()
+        # the OR over the entries, started here: groups of four, registered
+        ng = (P + 3) // 4
+        groups_r = Signal(ng)
         m.d.sync += [hits_r.eq(hits_pre),
-                     in_window.eq((self.pre.y >= self.y_drain)
-                                  & (self.pre.y < self.y_drain + p.rows))]
+                     groups_r.eq(Cat(*[hits_pre[4 * g:4 * g + 4].any() for g in range(ng)]))]
+        in_window = (self.pre.y >= self.y_drain) & (self.pre.y < self.y_drain + p.rows)
         # hits_r & waiting, without the AND per entry: at most one waiting entry has a
         # given tag (live segments of a row are disjoint, the rows in flight have
         # distinct slots), and a bit of hits_r is cleared from waiting between the
         # compare and now only by a hit, in the cycle before, of a return with the
-        # same tag (dup_r): the entry of that hit is the only one hits_r can hold
+        # same tag (dup): the entry of that hit is the only one hits_r can hold.
+        # win_ok: in the window and not such a duplicate, one register
         hits = hits_r
         hit = self.ret.ready
-        dup_r, hit_r = Signal(), Signal()
+        win_ok = Signal()
         ret_slot = slot_of(self.ret.payload.y, sw)
-        m.d.sync += [dup_r.eq((self.pre.x == self.ret.payload.x) & (pre_slot == ret_slot)),
-                     hit_r.eq(hit)]
-        m.d.comb += hit.eq(self.ret.valid & in_window & hits.any() & ~(dup_r & hit_r))
+        dup = (self.pre.x == self.ret.payload.x) & (pre_slot == ret_slot)
+        m.d.sync += win_ok.eq(in_window & ~(dup & hit))
+        m.d.comb += hit.eq(self.ret.valid & win_ok & groups_r.any())
         hit_id = Signal(iw)
         for b in range(iw):
             m.d.comb += hit_id[b].eq(Cat(*[hits[j] for j in range(P) if (j >> b) & 1]).any()
