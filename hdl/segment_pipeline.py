@@ -34,7 +34,7 @@ from .params import slot_of, bits_for
 from .payloads import (entry_id_bits, segment_layout, returned_entry_layout, fill_job_layout,
                        entry_write_layout)
 
-__all__ = ["SegmentPipeline", "item_layout", "tested_layout"]
+__all__ = ["SegmentPipeline", "item_layout", "tested_layout", "delta_bits"]
 
 
 def item_layout(p):
@@ -58,7 +58,14 @@ def tested_layout(p):
         "f0": 1, "f1": 1,            # segment has interior pixels and failed
         "wf": 1,                     # a fill job (some segment OK with interior pixels)
         "n2": 1,                     # both segments fail (two entry writes)
+        # the reservation change at act for each (f1, f0): (n0 >> 1 if f0) + (n1 >> 1 if f1) - hn
+        "d": data.ArrayLayout(signed(delta_bits(p)), 4),
     })
+
+
+def delta_bits(p):
+    """Bits of the signed reservation change of one item (-s .. s)."""
+    return bits_for(2 * p.step + 2) + 1
 
 
 class SegmentPipeline(wiring.Component):
@@ -141,10 +148,13 @@ class SegmentPipeline(wiring.Component):
         half_s, lim = p.step >> 1, p.pending - (p.step >> 1)
         grow = Mux(take_grid, half_s, 0) + Mux(first_fire, r_delta, 0)
         m.d.sync += reserved.eq(reserved + grow)
-        with_d = reserved + r_delta
+        # reserved + r_delta (+ half_s) <= lim as r_delta <= lim (- half_s) - reserved: the
+        # subtractions wait on reserved only, the compares on r_delta's select
+        rs = Signal(signed(len(reserved) + 1))
+        m.d.comb += rs.eq(reserved)
         m.d.sync += admit.eq(Mux(take_grid,
-                                 Mux(first_fire, with_d + half_s <= lim, reserved + half_s <= lim),
-                                 Mux(first_fire, with_d <= lim, reserved <= lim)))
+                                 Mux(first_fire, r_delta <= lim - half_s - rs, rs <= lim - half_s),
+                                 Mux(first_fire, r_delta <= lim - rs, rs <= lim)))
 
     def _act(self, m, B):
         """Act stage on ``B``; returns (``ph``, ``first_fire``, reservation change at it)."""
@@ -199,8 +209,9 @@ class SegmentPipeline(wiring.Component):
         m.d.comb += [self.free.payload.eq(it.id),
                      self.free.valid.eq(b_done & it.ret & it.last & ~reused & ~w_any & ~ph)]
         # at first_fire: the item's reservation is released, its failing segments' taken
-        r_delta = Signal(signed(bits_for(2 * p.step + 2) + 1))
-        m.d.comb += r_delta.eq(Mux(f0, B.n0 >> 1, 0) + Mux(f1, B.n1 >> 1, 0) - it.hn)
+        # (Mux(f0, n0 >> 1, 0) + Mux(f1, n1 >> 1, 0) - hn, precomputed at test)
+        r_delta = Signal(signed(delta_bits(p)))
+        m.d.comb += r_delta.eq(Mux(f1, Mux(f0, B.d[3], B.d[2]), Mux(f0, B.d[1], B.d[0])))
         return ph, first_fire, r_delta
 
     def _test(self, m, A, B, b_take, cmps):
@@ -224,6 +235,9 @@ class SegmentPipeline(wiring.Component):
                 B.wf.eq(((n0 >= 2) & cmps[0].ok) | ((n1 >= 2) & A.two & ok1_now)),
                 B.n2.eq((n0 >= 2) & ~cmps[0].ok & (n1 >= 2) & A.two & ~ok1_now),
             ]
+            h0, h1 = n0[:self.p.nw] >> 1, n1[:self.p.nw] >> 1
+            for k, v in enumerate((-A.hn, h0 - A.hn, h1 - A.hn, h0 + h1 - A.hn)):
+                m.d.sync += B.d[k].eq(v)
 
     def _fetch(self, m, A, a_take, admit):
         """Fetch stage into ``A`` when ``a_take``; returns ``take_grid``."""
