@@ -5,7 +5,8 @@ memory depth:
 
 - entry payloads ``(y, x0, x1, m, a, b)``: one LUT-RAM of ``P`` words (one
   write port, one asynchronous read port, read at the return queue's head);
-- *need* queue: entries written and waiting for their centre ray request;
+- *need* queue: entries written and waiting for their centre ray request (its
+  head's entry number in a register, as the return queue's);
 - *return* queue: entries whose centre colour has returned; the entry number
   at its head is kept in a register (a copy of the queue's head, loaded from
   the number pushed or from the queue's next slot), so the payload read at the
@@ -83,9 +84,14 @@ class EntryStore(wiring.Component):
             need_q.w.payload.id.eq(wr.id), need_q.w.payload.y.eq(wr.entry.y),
             need_q.w.payload.m.eq(wr.entry.m), need_q.w.valid.eq(self.write.valid),
         ]
-        wiring.connect(m, need_q.r, wiring.flipped(self.need))
+        # the need queue's head number from a register too (it selects the wait bit set
+        # when its centre ray is taken)
+        nq = self.need.payload
+        m.d.comb += [self.need.valid.eq(need_q.r.valid), need_q.r.ready.eq(self.need.ready),
+                     nq.y.eq(need_q.r.payload.y), nq.m.eq(need_q.r.payload.m),
+                     nq.id.eq(self._head_ids(m, "need_ids", need_q, wr.id))]
         m.d.comb += [ret_q.w.payload.eq(self.centre.payload.cm), ret_q.w.valid.eq(self.centre.valid)]
-        head_id = self._return_ids(m, ret_q)
+        head_id = self._head_ids(m, "ret_ids", ret_q, self.centre.payload.id)
         fe = self.fetch.payload
         m.d.comb += [
             pay_r.addr.eq(head_id),
@@ -107,8 +113,8 @@ class EntryStore(wiring.Component):
         m.d.sync += live.eq(live + self.alloc - self.free.valid)
         return m
 
-    def _return_ids(self, m, ret_q):
-        """Entry numbers of the return queue (beside ``ret_q``); returns the head's, a register.
+    def _head_ids(self, m, name, q, push_id):
+        """Entry numbers of queue ``q`` (beside it); returns the head's, a register.
 
         The numbers are kept in their own LUT-RAM with the queue's order; the head is
         a register equal to the RAM's word at the read pointer whenever the queue is
@@ -116,22 +122,22 @@ class EntryStore(wiring.Component):
         that leaves), else with the next slot's word when the head leaves.
         """
         P, iw = self.p.pending, entry_id_bits(self.p)
-        m.submodules.ret_ids = ids = memory.Memory(shape=iw, depth=P, init=[])
+        m.submodules[name] = ids = memory.Memory(shape=iw, depth=P, init=[])
         ids_w = ids.write_port()
         ids_r = ids.read_port(domain="comb")
         wptr, rptr1 = Signal(range(P)), Signal(range(P), init=1 % P)   # rptr1 = read pointer + 1
-        push = self.centre.valid
-        pop = ret_q.r.valid & ret_q.r.ready
+        push = q.w.valid & q.w.ready
+        pop = q.r.valid & q.r.ready
         step = lambda v: Mux(v == P - 1, 0, v + 1)     # noqa: E731
-        m.d.comb += [ids_w.addr.eq(wptr), ids_w.data.eq(self.centre.payload.id),
+        m.d.comb += [ids_w.addr.eq(wptr), ids_w.data.eq(push_id),
                      ids_w.en.eq(push), ids_r.addr.eq(rptr1)]
         head = Signal(iw)
         with m.If(push):
             m.d.sync += wptr.eq(step(wptr))
         with m.If(pop):
             m.d.sync += rptr1.eq(step(rptr1))
-        with m.If(push & (~ret_q.r.valid | (pop & (ret_q.level == 1)))):
-            m.d.sync += head.eq(self.centre.payload.id)
+        with m.If(push & (~q.r.valid | (pop & (q.level == 1)))):
+            m.d.sync += head.eq(push_id)
         with m.Elif(pop):
             m.d.sync += head.eq(ids_r.data)
         return head

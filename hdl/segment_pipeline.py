@@ -216,9 +216,12 @@ class SegmentPipeline(wiring.Component):
 
     def _test(self, m, A, B, b_take, cmps):
         """Test stage: ``A`` -> ``B`` when ``b_take``."""
-        n0 = Signal(self.p.xw + 1)
-        n1 = Signal(self.p.xw + 1)
-        m.d.comb += [n0.eq(A.x1 - A.x0), n1.eq(A.x2 - A.x1),
+        # a segment is at most s long, so its length is the difference of the low
+        # nw bits of its ends (no carry through the whole x)
+        nw = self.p.nw
+        n0 = Signal(nw)
+        n1 = Signal(nw)
+        m.d.comb += [n0.eq(A.x1[:nw] - A.x0[:nw]), n1.eq(A.x2[:nw] - A.x1[:nw]),
                      cmps[0].a.eq(A.c0), cmps[0].b.eq(A.c1)]
         if self.p.lanes == 2:
             m.d.comb += [cmps[1].a.eq(A.c1), cmps[1].b.eq(A.c2)]
@@ -235,7 +238,7 @@ class SegmentPipeline(wiring.Component):
                 B.wf.eq(((n0 >= 2) & cmps[0].ok) | ((n1 >= 2) & A.two & ok1_now)),
                 B.n2.eq((n0 >= 2) & ~cmps[0].ok & (n1 >= 2) & A.two & ~ok1_now),
             ]
-            h0, h1 = n0[:self.p.nw] >> 1, n1[:self.p.nw] >> 1
+            h0, h1 = n0 >> 1, n1 >> 1
             for k, v in enumerate((-A.hn, h0 - A.hn, h1 - A.hn, h0 + h1 - A.hn)):
                 m.d.sync += B.d[k].eq(v)
 

@@ -110,3 +110,38 @@ def test_return_queue_head_under_simultaneous_push_and_pop():
 
     run_sim(dut, bench)
     assert len(fetched) > 150
+
+
+def test_need_queue_head_under_simultaneous_push_and_pop():
+    """The need queue's head number is a register as well: entry writes push, taken
+    requests pop, in every combination; the head's tag comes with it."""
+    import random
+    P = 6
+    p = UnitParams(64, 8, 8, 8, pending=P)
+    dut = EntryStore(p)
+    rng = random.Random(4)
+    popped = []
+
+    async def bench(ctx):
+        queued = []
+        for cyc in range(400):
+            if ctx.get(dut.need.valid):
+                n = dut.need.payload
+                assert queued and (ctx.get(n.id), ctx.get(n.y), ctx.get(n.m)) == queued[0], cyc
+            else:
+                assert not queued
+            pop = rng.random() < 0.5
+            push = rng.random() < 0.5 and len(queued) < P     # never into a full queue
+            ctx.set(dut.need.ready, pop)
+            if pop and queued:
+                popped.append(queued.pop(0))
+            k = rng.randrange(P)
+            ctx.set(dut.write.valid, push)
+            ctx.set(dut.write.payload, {"id": k, "entry": _entry(cyc % 50)})
+            if push:
+                e = _entry(cyc % 50)
+                queued.append((k, e["y"], e["m"]))
+            await ctx.tick()
+
+    run_sim(dut, bench)
+    assert len(popped) > 150
