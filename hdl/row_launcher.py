@@ -60,7 +60,11 @@ class RowLauncher(wiring.Component):
         px = Signal(p.xw)            # previous grid x
         pc = Signal(24)              # previous grid colour
         running = Signal()
-        ready_row = (ly < H) & (gcount[lslot] == NG)
+        # gcount[j] == NG and ly < H kept in registers (the same values), so that
+        # starting a row does not wait on a counter select and compare
+        gfull = Signal(R)
+        ly_ok = Signal(init=H > 0)
+        ready_row = ly_ok & gfull.bit_select(lslot, 1)
         # the read address depends on registers only (not on the PE array's ready):
         # k = 0 to start a row, else the next k; it matters only when grp.en
         m.d.comb += [grp.en.eq(0), grp.addr.eq(Cat(Mux(running, lrd[:kw], C(0, kw)), lslot))]
@@ -69,7 +73,7 @@ class RowLauncher(wiring.Component):
             with m.If(ready_row):
                 m.d.comb += clear_slot.eq(1)
                 if NG == 1:
-                    m.d.sync += ly.eq(ly + 1)
+                    m.d.sync += [ly.eq(ly + 1), ly_ok.eq(ly + 1 < H)]
                 else:
                     m.d.comb += grp.en.eq(1)
                     m.d.sync += [running.eq(1), lk0.eq(1), lk_last.eq(0), lx.eq(0), lrd.eq(1)]
@@ -81,7 +85,7 @@ class RowLauncher(wiring.Component):
                 m.d.comb += self.seg.valid.eq(1)
                 with m.If(self.seg.ready):
                     with m.If(lk_last):
-                        m.d.sync += [running.eq(0), ly.eq(ly + 1)]
+                        m.d.sync += [running.eq(0), ly.eq(ly + 1), ly_ok.eq(ly + 1 < H)]
                     with m.Else():
                         m.d.comb += advance.eq(1)
             with m.If(advance):
@@ -97,7 +101,7 @@ class RowLauncher(wiring.Component):
         # cycle: the launched row's grid is complete)
         for j in range(R):
             with m.If(clear_slot & (lslot == j)):
-                m.d.sync += gcount[j].eq(0)
+                m.d.sync += [gcount[j].eq(0), gfull[j].eq(0)]
             with m.Elif(self.grid.valid & (g.slot == j)):
-                m.d.sync += gcount[j].eq(gcount[j] + 1)
+                m.d.sync += [gcount[j].eq(gcount[j] + 1), gfull[j].eq(gcount[j] == NG - 1)]
         return m
