@@ -25,16 +25,16 @@ fails). Hence live entries ``<= reserved <= P``: a child that needs an entry
 always finds one. Requires ``P >= s // 2``.
 """
 
-from amaranth import Module, Signal, Mux, C
+from amaranth import Module, Signal, Mux, C, signed
 from amaranth.lib import wiring, stream, data
 from amaranth.lib.wiring import In, Out
 
 from .colour_compare import ColourCompare
-from .params import slot_of
+from .params import slot_of, bits_for
 from .payloads import (entry_id_bits, segment_layout, returned_entry_layout, fill_job_layout,
                        entry_write_layout)
 
-__all__ = ["SegmentPipeline", "item_layout", "tested_layout"]
+__all__ = ["SegmentPipeline", "item_layout", "tested_layout", "delta_bits"]
 
 
 def item_layout(p):
@@ -56,7 +56,16 @@ def tested_layout(p):
         "ok0": 1, "ok1": 1,          # colour test passed
         "i0": 1, "i1": 1,            # segment has interior pixels (n >= 2)
         "f0": 1, "f1": 1,            # segment has interior pixels and failed
+        "wf": 1,                     # a fill job (some segment OK with interior pixels)
+        "n2": 1,                     # both segments fail (two entry writes)
+        # the reservation change at act for each (f1, f0): (n0 >> 1 if f0) + (n1 >> 1 if f1) - hn
+        "d": data.ArrayLayout(signed(delta_bits(p)), 4),
     })
+
+
+def delta_bits(p):
+    """Bits of the signed reservation change of one item (-s .. s)."""
+    return bits_for(2 * p.step + 2) + 1
 
 
 class SegmentPipeline(wiring.Component):
@@ -116,16 +125,39 @@ class SegmentPipeline(wiring.Component):
             if p.eps is None:
                 m.d.comb += cmp.eps.eq(self.eps)
             cmps.append(cmp)
-        b_done, r_inc, r_dec = self._act(m, B)
-        b_take = ~B.item.valid | b_done
+        ph, first_fire, r_delta = self._act(m, B)
+        # ~B.valid | b_done, written flat (b_done = valid & (ph | ~n2 & (~wf | job.ready)))
+        b_take, a_take = Signal(), Signal()
+        m.d.comb += [b_take.eq(~B.item.valid | ph | (~B.n2 & (~B.wf | self.job.ready))),
+                     a_take.eq(~A.valid | b_take)]
         self._test(m, A, B, b_take, cmps)
-        g_inc = self._fetch(m, A, ~A.valid | b_take, reserved)
-        m.d.sync += reserved.eq(reserved + g_inc + r_inc - r_dec)
+        admit = Signal(init=1)
+        take_grid = self._fetch(m, A, a_take, admit)
+        self._reserve(m, reserved, admit, take_grid, first_fire, r_delta)
         m.d.comb += self.busy.eq(A.valid | B.item.valid)
         return m
 
+    def _reserve(self, m, reserved, admit, take_grid, first_fire, r_delta):
+        """``reserved`` += ``s >> 1`` per fetched grid segment and ``r_delta`` per acted item.
+
+        ``admit`` (``reserved <= P - (s >> 1)``: room for a grid segment) is a register,
+        computed for the next ``reserved`` from its four candidates, so the fetch stage's
+        ready does not wait on the compare.
+        """
+        p = self.p
+        half_s, lim = p.step >> 1, p.pending - (p.step >> 1)
+        grow = Mux(take_grid, half_s, 0) + Mux(first_fire, r_delta, 0)
+        m.d.sync += reserved.eq(reserved + grow)
+        # reserved + r_delta (+ half_s) <= lim as r_delta <= lim (- half_s) - reserved: the
+        # subtractions wait on reserved only, the compares on r_delta's select
+        rs = Signal(signed(len(reserved) + 1))
+        m.d.comb += rs.eq(reserved)
+        m.d.sync += admit.eq(Mux(take_grid,
+                                 Mux(first_fire, r_delta <= lim - half_s - rs, rs <= lim - half_s),
+                                 Mux(first_fire, r_delta <= lim - rs, rs <= lim)))
+
     def _act(self, m, B):
-        """Act stage on ``B``; returns (``b_done``, reservation taken, released)."""
+        """Act stage on ``B``; returns (``ph``, ``first_fire``, reservation change at it)."""
         p = self.p
         it = B.item
         ph = Signal()                # second cycle of a both-children-fail item
@@ -133,10 +165,11 @@ class SegmentPipeline(wiring.Component):
         i0, i1 = B.i0, B.i1 & it.two
         ok0, ok1 = B.ok0, B.ok1
         f0, f1 = B.f0, B.f1 & it.two
-        want_fill = (i0 & ok0) | (i1 & ok1)
-        need2 = f0 & f1                                 # two entry writes
+        want_fill = B.wf             # (i0 & ok0) | (i1 & ok1), registered
+        need2 = B.n2                 # f0 & f1: two entry writes, registered
         b_done = Signal()
         m.d.comb += b_done.eq(it.valid & (ph | ~want_fill | self.job.ready) & (ph | ~need2))
+        first_fire = Signal()
         with m.If(it.valid & need2 & ~ph & (~want_fill | self.job.ready)):
             m.d.sync += ph.eq(1)
         with m.If(b_done):
@@ -149,7 +182,7 @@ class SegmentPipeline(wiring.Component):
             jb.c0.eq(it.c0), jb.c1.eq(it.c1), jb.c2.eq(it.c2),
             jb.en0.eq(i0 & ok0), jb.en1.eq(i1 & ok1),
         ]
-        first_fire = it.valid & ~ph & (~want_fill | self.job.ready)
+        m.d.comb += first_fire.eq(it.valid & ~ph & (~want_fill | self.job.ready))
         m.d.comb += [
             self.ok_inc.eq(Mux(first_fire, (i0 & ok0) + (i1 & ok1), 0)),
             self.fail_inc.eq(Mux(first_fire, f0 + f1, 0)),
@@ -175,18 +208,20 @@ class SegmentPipeline(wiring.Component):
         # the entry is freed when its last item leaves without a failing child in it
         m.d.comb += [self.free.payload.eq(it.id),
                      self.free.valid.eq(b_done & it.ret & it.last & ~reused & ~w_any & ~ph)]
-        r_dec = Signal(range(2 * p.step + 2))
-        r_inc = Signal(range(2 * p.step + 2))
-        with m.If(first_fire):
-            m.d.comb += [r_dec.eq(it.hn),
-                         r_inc.eq(Mux(f0, B.n0 >> 1, 0) + Mux(f1, B.n1 >> 1, 0))]
-        return b_done, r_inc, r_dec
+        # at first_fire: the item's reservation is released, its failing segments' taken
+        # (Mux(f0, n0 >> 1, 0) + Mux(f1, n1 >> 1, 0) - hn, precomputed at test)
+        r_delta = Signal(signed(delta_bits(p)))
+        m.d.comb += r_delta.eq(Mux(f1, Mux(f0, B.d[3], B.d[2]), Mux(f0, B.d[1], B.d[0])))
+        return ph, first_fire, r_delta
 
     def _test(self, m, A, B, b_take, cmps):
         """Test stage: ``A`` -> ``B`` when ``b_take``."""
-        n0 = Signal(self.p.xw + 1)
-        n1 = Signal(self.p.xw + 1)
-        m.d.comb += [n0.eq(A.x1 - A.x0), n1.eq(A.x2 - A.x1),
+        # a segment is at most s long, so its length is the difference of the low
+        # nw bits of its ends (no carry through the whole x)
+        nw = self.p.nw
+        n0 = Signal(nw)
+        n1 = Signal(nw)
+        m.d.comb += [n0.eq(A.x1[:nw] - A.x0[:nw]), n1.eq(A.x2[:nw] - A.x1[:nw]),
                      cmps[0].a.eq(A.c0), cmps[0].b.eq(A.c1)]
         if self.p.lanes == 2:
             m.d.comb += [cmps[1].a.eq(A.c1), cmps[1].b.eq(A.c2)]
@@ -199,17 +234,22 @@ class SegmentPipeline(wiring.Component):
                 B.i0.eq(n0 >= 2), B.i1.eq(n1 >= 2),
                 B.ok0.eq(cmps[0].ok), B.ok1.eq(ok1_now),
                 B.f0.eq((n0 >= 2) & ~cmps[0].ok), B.f1.eq((n1 >= 2) & ~ok1_now),
+                # the act stage's hand-shake terms, precomputed here
+                B.wf.eq(((n0 >= 2) & cmps[0].ok) | ((n1 >= 2) & A.two & ok1_now)),
+                B.n2.eq((n0 >= 2) & ~cmps[0].ok & (n1 >= 2) & A.two & ~ok1_now),
             ]
+            h0, h1 = n0 >> 1, n1 >> 1
+            for k, v in enumerate((-A.hn, h0 - A.hn, h1 - A.hn, h0 + h1 - A.hn)):
+                m.d.sync += B.d[k].eq(v)
 
-    def _fetch(self, m, A, a_take, reserved):
-        """Fetch stage into ``A`` when ``a_take``; returns the reservation taken."""
+    def _fetch(self, m, A, a_take, admit):
+        """Fetch stage into ``A`` when ``a_take``; returns ``take_grid``."""
         p = self.p
         half_s = p.step >> 1
         rh = self.fetch.payload
         e = rh.entry
         g = self.seg.payload
         second = Signal()            # lanes = 1: the next item is child 1
-        admit = reserved <= p.pending - half_s
         take_ret = a_take & self.fetch.valid
         take_grid = a_take & ~self.fetch.valid & self.seg.valid & admit
         m.d.comb += self.seg.ready.eq(a_take & ~self.fetch.valid & admit)
@@ -238,4 +278,4 @@ class SegmentPipeline(wiring.Component):
                 A.ret.eq(0), A.last.eq(1), A.two.eq(0), A.hn.eq(half_s),
                 A.y.eq(g.y), A.x0.eq(g.x0), A.x1.eq(g.x1), A.c0.eq(g.a), A.c1.eq(g.b),
             ]
-        return Mux(take_grid, half_s, 0)
+        return take_grid
