@@ -92,7 +92,7 @@ class FrameBufferWriter(wiring.Component):
         # enable, the slot clear and the y_drain step do not wait on compares
         full = Signal(R)
         yd_ok = Signal(init=H > 0)
-        row_done = yd_ok & full.bit_select(dslot, 1)
+        row_done = yd_ok & (full >> dslot)[0]
         rd = Signal()
         m.d.comb += rd.eq(row_done & space)
         m.d.comb += [rp.addr.eq(Cat(rx, dslot)), rp.en.eq(rd)]

@@ -182,8 +182,8 @@ class ReturnRouter(wiring.Component):
                 m.d.sync += iss_l[j].eq(~rtn_l[j])
             with m.If(grid_ret & r_last & (rslot == j)):
                 m.d.sync += rtn_l[j].eq(r_iss)
-        a_iss = Mux(a_last, iss_l.bit_select(a_slot, 1), iss_r.data)
-        a_rtn = Mux(a_last, rtn_l.bit_select(a_slot, 1), rtn_r.data)
+        a_iss = Mux(a_last, (iss_l >> a_slot)[0], iss_r.data)
+        a_rtn = Mux(a_last, (rtn_l >> a_slot)[0], rtn_r.data)
         # stage B's grid return this cycle writes the same address: forwarded
         fwd = grid_ret & (pre.x == ret.x) & (a_slot == rslot)
         requested = Signal()

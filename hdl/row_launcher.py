@@ -64,7 +64,7 @@ class RowLauncher(wiring.Component):
         # starting a row does not wait on a counter select and compare
         gfull = Signal(R)
         ly_ok = Signal(init=H > 0)
-        ready_row = ly_ok & gfull.bit_select(lslot, 1)
+        ready_row = ly_ok & (gfull >> lslot)[0]
         # the read address depends on registers only (not on the PE array's ready):
         # k = 0 to start a row, else the next k; it matters only when grp.en
         m.d.comb += [grp.en.eq(0), grp.addr.eq(Cat(Mux(running, lrd[:kw], C(0, kw)), lslot))]

@@ -146,12 +146,14 @@ class SegmentPipeline(wiring.Component):
         """
         p = self.p
         half_s, lim = p.step >> 1, p.pending - (p.step >> 1)
-        grow = Mux(take_grid, half_s, 0) + Mux(first_fire, r_delta, 0)
-        m.d.sync += reserved.eq(reserved + grow)
+        # the sum in one signed width (operands of equal width: lint-clean Verilog)
+        rs = Signal(signed(len(reserved) + 1))
+        g_grid, g_act = Signal.like(rs), Signal.like(rs)
+        m.d.comb += [rs.eq(reserved), g_grid.eq(Mux(take_grid, half_s, 0)),
+                     g_act.eq(Mux(first_fire, r_delta, 0))]
+        m.d.sync += reserved.eq(rs + g_grid + g_act)
         # reserved + r_delta (+ half_s) <= lim as r_delta <= lim (- half_s) - reserved: the
         # subtractions wait on reserved only, the compares on r_delta's select
-        rs = Signal(signed(len(reserved) + 1))
-        m.d.comb += rs.eq(reserved)
         m.d.sync += admit.eq(Mux(take_grid,
                                  Mux(first_fire, r_delta <= lim - half_s - rs, rs <= lim - half_s),
                                  Mux(first_fire, r_delta <= lim - rs, rs <= lim)))
