@@ -8,55 +8,25 @@ from hdl.return_router import ReturnRouter
 
 
 def test_grid_returns_taken_centres_and_strays():
-    W, H = 23, 4
-    p = UnitParams(W, H, 5, 8, rows=2)
-    grid = p.grid
-    frame = np.random.default_rng(7).integers(0, 1 << 24, (H, W))
-    dut = ReturnRouter(p)
-    log = {"grid": [], "traced": [], "err": []}
+    p = UnitParams(23, 4, 5, 8, rows=2)
     # (cycle, y, x, taken by the PE array) offered on pix
     rets = {20: (0, 10, 0), 21: (0, 0, 0), 22: (0, 10, 0),     # a duplicate of (0, 10)
             23: (1, 0, 0),                                       # row 1 never issued
             24: (0, 3, 1),                                       # a waiting centre
             25: (0, 4, 0),                                       # not a grid pixel
             26: (0, 22, 0)}
-
-    async def bench(ctx):
-        ctx.set(dut.pix_pad_ok, 1)
-        for cyc in range(40):
-            # issue row 0's grid pixels in cycles 0..NG-1, then stand after it
-            k = min(cyc, len(grid))
-            ctx.set(dut.pos, {"y": 0 if k < len(grid) else 1, "x": grid[k] if k < len(grid) else 0,
-                              "k": k % len(grid)})
-            ctx.set(dut.issue, cyc < len(grid))
-            r = rets.get(cyc)
-            ctx.set(dut.pix.valid, r is not None)
-            if r:
-                ctx.set(dut.pix.payload, {"y": r[0], "x": r[1], "data": int(frame[r[0], r[1]])})
-            # the PE array answers for stage B (two cycles after arrival)
-            b = rets.get(cyc - 2)
-            ctx.set(dut.ret.ready, bool(b and b[2]) and ctx.get(dut.ret.valid))
-            if ctx.get(dut.grid.valid):
-                g = dut.grid.payload
-                log["grid"].append((ctx.get(g.slot), ctx.get(g.k), ctx.get(g.data)))
-            if ctx.get(dut.traced.valid):
-                t = dut.traced.payload
-                log["traced"].append((ctx.get(t.slot), ctx.get(t.x)))
-            if ctx.get(dut.err):
-                log["err"].append(cyc - 2)
-            await ctx.tick()
-
-    run_sim(dut, bench)
-    col = lambda y, x: int(frame[y, x])   # noqa: E731
+    log, col = _route(p, rets, seed=7)
     assert log["grid"] == [(0, 2, col(0, 10)), (0, 0, col(0, 0)), (0, 5, col(0, 22))]
     assert log["traced"] == [(0, 10), (0, 0), (0, 3), (0, 22)]
     assert log["err"] == [22, 23, 25]
 
 
-def _route(p, rets, cycles=40):
-    """Issue row 0's grid in cycles 0..NG-1; offer ``rets`` {cycle: (y, x, taken)}; log outputs."""
+def _route(p, rets, cycles=40, seed=3):
+    """Issue row 0's grid in cycles 0..NG-1; offer ``rets`` {cycle: (y, x, taken)}; log outputs.
+
+    The PE array answers (``ret.ready``) for stage B, two cycles after arrival."""
     grid = p.grid
-    frame = np.random.default_rng(3).integers(0, 1 << 24, (p.height, p.width))
+    frame = np.random.default_rng(seed).integers(0, 1 << 24, (p.height, p.width))
     dut = ReturnRouter(p)
     log = {"grid": [], "traced": [], "err": []}
 
