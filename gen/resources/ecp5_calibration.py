@@ -17,8 +17,9 @@ __all__ = ["Calibration", "calibrate", "estimate_from_resources", "MEASURED_FACT
 
 #: ECP5 post-route period over the Virtex-II estimate, default configuration (1024x768, s=5,
 #: eps port, linear, 4 rows, 64 PE entries; nextpnr seed 1), after the post-route timing work
-#: of 4d7d527 (hdl/ARCHITECTURE.md, "Timing after place and route"): 10.10 ns / 11.68 ns = 0.865
-#: (at 769cc27, one commit before, 10.33 / 11.68 ns = 0.884).
+#: and its lint fix (3f1434f; hdl/ARCHITECTURE.md, "Timing after place and route"):
+#: 10.39 ns / 11.68 ns = 0.890 (seed 2: 10.05 ns). At 4d7d527, before the lint fix,
+#: 10.10 / 11.68 ns = 0.865; at 769cc27 10.33 / 11.68 ns = 0.884.
 #: Before it (0d41b54) the same configuration gave 12.96 / 10.71 ns = 1.210; at the previous
 #: default of 2 rows the same flow gave 12.02 / 10.71 ns = 1.123, with ``--pending 32`` 1.028
 #: (11.01 / 10.71 ns) and with ``--width 256`` 0.960 (11.37 / 11.85 ns): one factor does not
@@ -26,7 +27,7 @@ __all__ = ["Calibration", "calibrate", "estimate_from_resources", "MEASURED_FACT
 #: paths (here the estimate's is the colour comparator -> test register, the router's the frame-buffer
 #: writer's frame_done -> busy; and 64x16 gave 0.942). nextpnr's seed alone moves the Fmax by up
 #: to about 10 %: 64x16 gave 96.75 MHz with seed 1 and 84.56 MHz with seed 3.
-MEASURED_FACTOR = 0.865
+MEASURED_FACTOR = 0.890
 
 
 def calibrated_ns(raw_ns, factor=MEASURED_FACTOR):
