@@ -258,6 +258,9 @@ def _build_parser():
                     help="PE-array entries, max(1, s//2)..256 (default max(64, s//2))")
     ap.add_argument("--lanes", type=int, default=2, help="segments compared in parallel, 1..2 (default 2)")
     ap.add_argument("--fill-fifo", type=int, default=4, help="fill-job queue depth, 2..64 (default 4)")
+    ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
+                    help="staggered grid (docs/CONTRACT.md, Generation options): 1 shifts row y's "
+                         "grid by ((s//2+1)*y) mod s; 0 (default) is the paper's grid")
     ap.add_argument("-o", "--output", required=True, metavar="FILE.v", help=_OUTPUTS_HELP)
     return ap
 
@@ -313,7 +316,8 @@ def _main(argv=None):
         p = UnitParams(width=given["width"], height=given["height"], step=given["step"],
                        eps=None if given["eps"] == "port" else given["eps"], fill=given["fill"],
                        base=a.base,
-                       rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo)
+                       rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo,
+                       stagger=a.stagger)
     except (ValueError, TypeError) as e:
         ap.error(str(e))
     with Outputs() as outputs:

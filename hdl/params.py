@@ -106,6 +106,11 @@ class UnitParams:
         Segments compared in parallel (comparators), 1 or 2.
     fill_fifo : int
         Depth of the fill-job queue, 2..64.
+    stagger : int
+        0 (default) or 1: the staggered grid of ``docs/METHODS.md`` section 3, row ``y``'s
+        grid shifted by ``o_y = ((s // 2 + 1) * y) mod s`` (:mod:`hdl.stagger`). A
+        configuration in which no row's grid differs from the contract's (``s <= 2``,
+        ``H = 1``, ``W <= 2``) builds the plain unit (:attr:`staggered` is False).
     """
 
     width: int
@@ -118,6 +123,7 @@ class UnitParams:
     pending: object = None
     lanes: int = 2
     fill_fifo: int = 4
+    stagger: int = 0
     # derived (filled in __post_init__)
     xw: int = field(init=False)
     yw: int = field(init=False)
@@ -143,18 +149,34 @@ class UnitParams:
         check_int("pending", self.pending, lo_p, 256)
         check_int("lanes", self.lanes, 1, 2)
         check_int("fill_fifo", self.fill_fifo, 2, 64)
+        if not isinstance(self.stagger, int) or isinstance(self.stagger, bool) \
+                or self.stagger not in (0, 1):
+            raise ValueError(f"stagger must be 0 or 1 (allowed values 0, 1), got {self.stagger!r}")
         object.__setattr__(self, "xw", max(1, (self.width - 1).bit_length()))
         object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
 
     # ---- derived geometry -------------------------------------------------
     @property
     def grid(self):
-        """Grid x positions of every row."""
+        """Grid x positions of every row (of row 0 when :attr:`staggered`)."""
         return grid_points(self.width, self.step)
 
     @property
+    def staggered(self):
+        """``stagger = 1`` and some row's grid differs from the contract's."""
+        if not self.stagger:
+            return False
+        from .stagger import row_offsets, stagger_grid_points
+        return any(stagger_grid_points(self.width, self.step, o) != self.grid
+                   for o in row_offsets(self.step, self.height))
+
+    @property
     def ngrid(self):
-        """Number of grid pixels per row (``NG``)."""
+        """Number of grid pixels per row (``NG``; the most of any row when :attr:`staggered`)."""
+        if self.staggered:
+            from .stagger import row_offsets, stagger_grid_points
+            return max(len(stagger_grid_points(self.width, self.step, o))
+                       for o in row_offsets(self.step, self.height))
         return len(self.grid)
 
     @property
@@ -229,5 +251,5 @@ class UnitParams:
             "width": self.width, "height": self.height, "step": self.step,
             "eps": self.eps, "fill": self.fill, "base": self.base,
             "rows": self.rows, "pending": self.pending, "lanes": self.lanes,
-            "fill_fifo": self.fill_fifo,
+            "fill_fifo": self.fill_fifo, "stagger": self.stagger,
         }

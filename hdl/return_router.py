@@ -33,6 +33,13 @@ terms (``r_pre``); a grid return written on stage B in the same cycle is
 forwarded (same tag). Whether a return on stage B is requested is then one
 AND of two registers, off the PE array's hit: a grid pixel is never the centre
 of a waiting entry (centres lie strictly inside a grid segment).
+
+With a staggered grid (:attr:`~hdl.params.UnitParams.staggered`) the return's
+row offset is read from the grid issuer's per-slot table as the return arrives
+and registered on stage A; :class:`~hdl.stagger.StaggerGridMap` classifies
+with it, and its index increment is added after stage B's register. Pixel 0 is
+then not ``s`` from its neighbour either, so it has a flag pair per slot like
+``W-1``; both column flags are registered on stage A from the arriving ``x``.
 """
 
 from amaranth import Module, Signal, Cat, Mux
@@ -43,6 +50,7 @@ from .const_arith import GridMap
 from .grid_issuer import issue_position_layout
 from .params import slot_of
 from .payloads import ray_layout, return_layout, lb_write_layout, grid_return_layout
+from .stagger import StaggerGridMap, offset_width
 
 __all__ = ["ReturnRouter"]
 
@@ -78,6 +86,8 @@ class ReturnRouter(wiring.Component):
         First return of a requested grid pixel.
     err : out
         A return was dropped this cycle.
+    offsets : In(rows * offset_width)
+        Staggered grid only: the grid issuer's per-slot row offsets.
     """
 
     def __init__(self, params):
@@ -93,6 +103,7 @@ class ReturnRouter(wiring.Component):
             "traced": Out(stream.Signature(lb_write_layout(p), always_ready=True)),
             "grid": Out(stream.Signature(grid_return_layout(p), always_ready=True)),
             "err": Out(1),
+            **({"offsets": In(p.rows * offset_width(p.step))} if p.staggered else {}),
         })
 
     def elaborate(self, platform):
@@ -110,7 +121,10 @@ class ReturnRouter(wiring.Component):
         # stage B: classified from what was computed on stage A
         r_any = Signal()
         r_is_grid, r_k = Signal(), Signal(p.kw)
-        m.submodules.gmap = gmap = GridMap(p.width, p.step, p.xw, p.kw, stages=1)
+        if p.staggered:
+            gmap = self._stagger_map(m)
+        else:
+            m.submodules.gmap = gmap = GridMap(p.width, p.step, p.xw, p.kw, stages=1)
         m.d.comb += gmap.x.eq(pix.x)     # answers for stage A
         r_stalled_next = a_stalled | (self.offered & (offer.y == pre.y) & (offer.x == pre.x))
         # issued: row below pos.y, or row pos.y and x below pos.x (grid x of index k < pos.k)
@@ -130,7 +144,8 @@ class ReturnRouter(wiring.Component):
         grid_ret = self.grid.valid
         m.d.comb += [
             grid_ret.eq(r_is_grid & requested),
-            self.grid.payload.k.eq(r_k), self.grid.payload.slot.eq(rslot),
+            self.grid.payload.k.eq(r_k + self._r_kinc if p.staggered else r_k),
+            self.grid.payload.slot.eq(rslot),
             self.grid.payload.data.eq(ret.data),
             self.err.eq(r_any & ~hit & ~(r_is_grid & requested)),
         ]
@@ -140,6 +155,24 @@ class ReturnRouter(wiring.Component):
             tr.slot.eq(rslot), tr.x.eq(ret.x), tr.data.eq(ret.data),
         ]
         return m
+
+    def _stagger_map(self, m):
+        """Stage A: the row offset of the arriving return and both column flags; the grid map."""
+        p = self.p
+        ow = offset_width(p.step)
+        pix = self.pix.payload
+        a_o, self._a_first, self._a_last = Signal(ow), Signal(), Signal()
+        self._r_kinc = Signal()
+        offs = [self.offsets[j * ow:(j + 1) * ow] for j in range(p.rows)]
+        a_slot = slot_of(pix.y, p.sw)
+        for j in range(p.rows):
+            with m.If(a_slot == j):
+                m.d.sync += a_o.eq(offs[j])
+        m.d.sync += [self._a_first.eq(pix.x == 0), self._a_last.eq(pix.x == p.width - 1)]
+        m.submodules.gmap = gmap = StaggerGridMap(p.width, p.step, p.xw, p.kw)
+        m.d.comb += gmap.o.eq(a_o)
+        m.d.sync += self._r_kinc.eq(gmap.k_inc)
+        return gmap
 
     def _bitmap(self, m, stalled_next, req_cnt_next, rslot):
         """Returned-grid bitmap; returns ``requested`` of stage B (a register).
@@ -167,7 +200,9 @@ class ReturnRouter(wiring.Component):
         # the last column W-1 (not s from its neighbour): flag pairs per slot
         iss_l, rtn_l = Signal(R), Signal(R)
         a_last, i_last = pre.x == W - 1, pos.x == W - 1
-        r_last = Signal()
+        if p.staggered:
+            a_last = self._a_last
+        r_last = self._r_last = Signal()
         r_iss = Signal()             # iss at stage B's address, read on stage A
         grid_ret = self.grid.valid
         m.d.comb += [
@@ -184,6 +219,9 @@ class ReturnRouter(wiring.Component):
                 m.d.sync += rtn_l[j].eq(r_iss)
         a_iss = Mux(a_last, (iss_l >> a_slot)[0], iss_r.data)
         a_rtn = Mux(a_last, (rtn_l >> a_slot)[0], rtn_r.data)
+        if p.staggered:
+            a_iss, a_rtn = self._first_column(m, a_iss, a_rtn, a_slot, i_slot, rslot, r_iss,
+                                              iss_w, rtn_w)
         # stage B's grid return this cycle writes the same address: forwarded
         fwd = grid_ret & (pre.x == ret.x) & (a_slot == rslot)
         requested = Signal()
@@ -193,6 +231,23 @@ class ReturnRouter(wiring.Component):
                          & ~fwd & (a_iss != a_rtn)),
         ]
         return requested
+
+    def _first_column(self, m, a_iss, a_rtn, a_slot, i_slot, rslot, r_iss, iss_w, rtn_w):
+        """Staggered grid: pixel 0's flag pair per slot (``o_y`` may be closer than ``2**t``)."""
+        R, pos = self.p.rows, self.pos
+        iss_f, rtn_f, r_first = Signal(R), Signal(R), Signal()
+        i_first = pos.x == 0
+        grid_ret = self.grid.valid
+        m.d.sync += r_first.eq(self._a_first)
+        m.d.comb += [iss_w.en.eq(self.issue & ~(pos.x == self.p.width - 1) & ~i_first),
+                     rtn_w.en.eq(grid_ret & ~self._r_last & ~r_first)]
+        for j in range(R):
+            with m.If(self.issue & i_first & (i_slot == j)):
+                m.d.sync += iss_f[j].eq(~rtn_f[j])
+            with m.If(grid_ret & r_first & (rslot == j)):
+                m.d.sync += rtn_f[j].eq(r_iss)
+        return (Mux(self._a_first, (iss_f >> a_slot)[0], a_iss),
+                Mux(self._a_first, (rtn_f >> a_slot)[0], a_rtn))
 
     def _a_valid_next(self, stalled_next):
         """Stage A becomes a valid return on stage B (``ret.valid`` one cycle early)."""

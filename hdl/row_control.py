@@ -97,6 +97,8 @@ class RowControl(wiring.Component):
             router.stalled.eq(arb.ray.valid & ~arb.ray.ready),
             router.pos.eq(issuer.pos), router.issue.eq(issuer.grid.valid & issuer.grid.ready),
         ]
+        if p.staggered:   # the row offset of each slot, for the router's grid map
+            m.d.comb += router.offsets.eq(issuer.offsets)
         wiring.connect(m, wiring.flipped(self.pix), router.pix)
         m.d.comb += self.pre.eq(router.pre)
         wiring.connect(m, router.ret, wiring.flipped(self.ret))

@@ -6,6 +6,14 @@ counted for its slot. Once all ``NG`` grid pixels of row ``y`` have returned
 (rows are launched in order), the launcher walks the store and hands the PE
 array the row's grid segments ``(y, x_k, x_k+1, c_k, c_k+1)``, one per clock,
 then clears the slot's counter.
+
+With a staggered grid (:attr:`~hdl.params.UnitParams.staggered`) a row has
+``NG(o_y)`` grid pixels (:mod:`hdl.stagger`): each slot's counter counts *down*
+from the grid size of its row (reset to those of rows ``0..R-1``, reloaded at
+launch with that of row ``y + R``, the next row in the slot), so "complete" is
+the same registered compare with a constant; the walk's ``x`` follows
+``0, o_y, o_y + s, ..., W-1``. The offsets of the launched row and of the row
+``R`` below it are registers, updated once per row.
 """
 
 from amaranth import Module, Signal, Mux, Array, Cat, C
@@ -14,6 +22,8 @@ from amaranth.lib.wiring import In, Out
 
 from .params import slot_of
 from .payloads import grid_return_layout, segment_layout
+from .stagger import (offset_width, offset_increment, next_offset, constant_table, grid_sizes,
+                      row_offset)
 
 __all__ = ["RowLauncher"]
 
@@ -43,6 +53,8 @@ class RowLauncher(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         p = self.p
+        if p.staggered:
+            return self._elaborate_staggered(m)
         W, H, s, R, NG, kw = p.width, p.height, p.step, p.rows, p.ngrid, p.kw
         g = self.grid.payload
         m.submodules.gstore = gstore = memory.Memory(shape=24, depth=p.grid_store_depth, init=[])
@@ -104,4 +116,66 @@ class RowLauncher(wiring.Component):
                 m.d.sync += [gcount[j].eq(0), gfull[j].eq(0)]
             with m.Elif(self.grid.valid & (g.slot == j)):
                 m.d.sync += [gcount[j].eq(gcount[j] + 1), gfull[j].eq(gcount[j] == NG - 1)]
+        return m
+
+    def _elaborate_staggered(self, m):
+        """Grid store and walker for rows of ``NG(o_y)`` grid pixels."""
+        p = self.p
+        W, H, s, R, kw = p.width, p.height, p.step, p.rows, p.kw
+        ow, sizes = offset_width(s), grid_sizes(p.width, p.step)
+        g = self.grid.payload
+        m.submodules.gstore = gstore = memory.Memory(shape=24, depth=p.grid_store_depth, init=[])
+        gwp = gstore.write_port()
+        grp = gstore.read_port(domain="sync")
+        m.d.comb += [gwp.addr.eq(Cat(g.k, g.slot)), gwp.data.eq(g.data), gwp.en.eq(self.grid.valid)]
+        # grid pixels still to come per slot, from the size of the slot's row
+        gleft = [Signal(range(p.ngrid + 1), init=sizes[row_offset(s, j)], name=f"gleft{j}")
+                 for j in range(R)]
+        gfull = Signal(R)
+        ly = Signal(p.yw + 1)
+        lslot = slot_of(ly, p.sw)
+        lo = Signal(ow)                               # offset of row ly
+        lo_next = Signal(ow, init=row_offset(s, R))   # offset of row ly + R
+        lk0, lk_last, lrd = Signal(), Signal(), Signal(kw + 1)
+        lx, px, pc, running = Signal(p.xw), Signal(p.xw), Signal(24), Signal()
+        ly_ok = Signal(init=H > 0)
+        ready_row = ly_ok & (gfull >> lslot)[0]
+        m.d.comb += [grp.en.eq(0), grp.addr.eq(Cat(Mux(running, lrd[:kw], C(0, kw)), lslot))]
+        f = [min(o if o else s, W - 1) for o in range(s)]
+        near = lx >= W - 1 - s if W - 1 - s > 0 else C(1, 1)
+        clear_slot = Signal()
+        inc = offset_increment(s)
+        with m.If(~running):
+            with m.If(ready_row):
+                m.d.comb += [clear_slot.eq(1), grp.en.eq(1)]
+                m.d.sync += [running.eq(1), lk0.eq(1), lk_last.eq(0), lx.eq(0), lrd.eq(1)]
+        with m.Else():
+            advance = Signal()
+            with m.If(lk0):
+                m.d.comb += advance.eq(1)
+            with m.Else():
+                m.d.comb += self.seg.valid.eq(1)
+                with m.If(self.seg.ready):
+                    with m.If(lk_last):
+                        m.d.sync += [running.eq(0), ly.eq(ly + 1), ly_ok.eq(ly + 1 < H),
+                                     lo.eq(next_offset(lo, inc, s)),
+                                     lo_next.eq(next_offset(lo_next, inc, s))]
+                    with m.Else():
+                        m.d.comb += advance.eq(1)
+            with m.If(advance):
+                m.d.comb += grp.en.eq(1)
+                m.d.sync += [pc.eq(grp.data), px.eq(lx), lk0.eq(0), lrd.eq(lrd + 1)]
+                with m.If(lk0):
+                    m.d.sync += [lx.eq(constant_table(f, lo, p.xw)),
+                                 lk_last.eq(constant_table([int(v == W - 1) for v in f], lo, 1))]
+                with m.Else():
+                    m.d.sync += [lx.eq(Mux(near, W - 1, lx + s)), lk_last.eq(near)]
+        sg = self.seg.payload
+        m.d.comb += [sg.y.eq(ly), sg.x0.eq(px), sg.x1.eq(lx), sg.a.eq(pc), sg.b.eq(grp.data)]
+        reload = constant_table(sizes, lo_next, len(gleft[0]))
+        for j in range(R):
+            with m.If(clear_slot & (lslot == j)):
+                m.d.sync += [gleft[j].eq(reload), gfull[j].eq(0)]
+            with m.Elif(self.grid.valid & (g.slot == j)):
+                m.d.sync += [gleft[j].eq(gleft[j] - 1), gfull[j].eq(gleft[j] == 1)]
         return m

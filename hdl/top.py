@@ -29,7 +29,7 @@ class InterpUnit(wiring.Component):
 
     Parameters
     ----------
-    width, height, step, eps, fill, base, rows, pending, lanes, fill_fifo
+    width, height, step, eps, fill, base, rows, pending, lanes, fill_fifo, stagger
         See :class:`~hdl.params.UnitParams`; alternatively pass ``params=``.
 
     Attributes
@@ -58,11 +58,12 @@ class InterpUnit(wiring.Component):
     """
 
     def __init__(self, width=None, height=None, step=None, eps=None, fill="average", *,
-                 base=0, rows=None, pending=None, lanes=2, fill_fifo=4, params=None):
+                 base=0, rows=None, pending=None, lanes=2, fill_fifo=4, stagger=0,
+                 params=None):
         if params is None:
             params = UnitParams(width=width, height=height, step=step, eps=eps, fill=fill,
                                 base=base, rows=rows, pending=pending, lanes=lanes,
-                                fill_fifo=fill_fifo)
+                                fill_fifo=fill_fifo, stagger=stagger)
         elif not isinstance(params, UnitParams):
             raise TypeError(f"params must be a UnitParams, not {params!r}")
         self.params = p = params

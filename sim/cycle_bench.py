@@ -60,7 +60,8 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
     unit = InterpUnit(width, height, step, eps, fill, **unit_kw)
     run = simulate_frame(unit, frame, latency=latency, reorder=False)
     ref = golden.interpolate(frame, golden.Params(width=width, height=height, step=step,
-                                                  eps=eps, fill=fill))
+                                                  eps=eps, fill=fill,
+                                                  stagger=unit.params.stagger))
     return {
         "W": width, "H": height, "latency": latency, "cycles": run.stats["stat_cycles"],
         "ratio": run.stats["stat_cycles"] / (width * height), "rays": run.stats["stat_rays"],
@@ -84,6 +85,8 @@ def main(argv=None):
                     help="rows in flight, a power of two 2..64 (default: UnitParams' default)")
     ap.add_argument("--pending", type=int, default=None)
     ap.add_argument("--lanes", type=int, default=2)
+    ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
+                    help="staggered grid (generation option), 0 (default) or 1")
     ap.add_argument("--fit", action="store_true",
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
     a = ap.parse_args(argv)
@@ -104,10 +107,10 @@ def main(argv=None):
     for w, h in sizes:
         try:
             UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, rows=a.rows,
-                       pending=a.pending, lanes=a.lanes)
+                       pending=a.pending, lanes=a.lanes, stagger=a.stagger)
         except (ValueError, TypeError) as e:
             ap.error(str(e))
-    print(f"scene={a.scene} s=5 eps=8 fill={a.fill} one ray/clock, no FB back-pressure")
+    print(f"scene={a.scene} s=5 eps=8 fill={a.fill} stagger={a.stagger} one ray/clock, no FB back-pressure")
     print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} exact")
     ok = True
     for w, h in sizes:
@@ -115,7 +118,7 @@ def main(argv=None):
         for lat in lats:
             t = time.time()
             r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame,
-                        rows=a.rows, pending=a.pending, lanes=a.lanes)
+                        rows=a.rows, pending=a.pending, lanes=a.lanes, stagger=a.stagger)
             ok &= r["exact"]
             print(f"{w:>5} {h:>4} {lat:>4} {r['cycles']:>8} {r['ratio']:>7.3f} {r['rays']:>6} "
                   f"{r['rows']:>3} {r['pending']:>4} {r['exact']}  ({time.time() - t:.0f} s)",
@@ -123,7 +126,7 @@ def main(argv=None):
             if a.fit:
                 r2 = measure(w, 2 * h, lat, scene=a.scene, fill=a.fill,
                              frame=np.vstack([frame, frame]), rows=a.rows,
-                             pending=a.pending, lanes=a.lanes)
+                             pending=a.pending, lanes=a.lanes, stagger=a.stagger)
                 ok &= r2["exact"]
                 slope = (r2["cycles"] - r["cycles"]) / (w * h)
                 const = r["cycles"] - slope * w * h

@@ -17,6 +17,8 @@ def _config_line(config):
         if k in config:
             v = config[k]
             parts.append(f"{k}={'port' if k == 'eps' and v is None else v}")
+    if config.get("stagger"):
+        parts.append(f"stagger={config['stagger']}")
     return ", ".join(parts)
 
 

@@ -510,7 +510,8 @@ def _config(args):
     config = {"width": args.width, "height": args.height, "step": args.step,
               "eps": None if args.eps_port or args.eps is None else args.eps,
               "fill": args.fill, "base": args.base, "rows": args.rows, "pending": args.pending,
-              "lanes": args.lanes, "fill_fifo": args.fill_fifo}
+              "lanes": args.lanes, "fill_fifo": args.fill_fifo,
+              "stagger": getattr(args, "stagger", 0)}
     from hdl.params import UnitParams
     return UnitParams(**config).as_dict()
 
