@@ -81,7 +81,12 @@ def next_offset(o, delta, step):
 
 
 def constant_table(values, index, width):
-    """``values[index]`` as a small ROM of ``width``-bit constants (index out of range: 0)."""
+    """``values[index]`` as a small ROM of ``width``-bit constants (index out of range: 0).
+
+    The table is padded with zeros to ``2**len(index)`` entries, so the emitted case
+    statement covers every index (Verilator ``-Wall``: no CASEINCOMPLETE).
+    """
+    values = list(values) + [0] * ((1 << len(index)) - len(values))
     return Array(C(v, width) for v in values)[index]
 
 

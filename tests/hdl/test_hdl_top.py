@@ -39,7 +39,7 @@ def check_frame(unit, frame, *, eps_value=None, **sim_kw):
     eps = p.eps if p.eps is not None else eps_value
     run = simulate_frame(unit, frame, eps=eps_value, **sim_kw)
     ref = golden.interpolate(frame, golden.Params(width=p.width, height=p.height, step=p.step,
-                                                  eps=eps, fill=p.fill))
+                                                  eps=eps, fill=p.fill, stagger=p.stagger))
     assert run.fb_writes == p.width * p.height
     assert len(run.requests) == len(set(run.requests)), "a pixel was requested twice"
     assert np.array_equal(run.traced, ref.traced), "ray set differs from the model's"
