@@ -9,7 +9,7 @@ no property holds only because its precondition never happened.
 
 from dataclasses import dataclass, field
 
-__all__ = ["Check", "SMALL", "TINY", "COLOUR", "COLOUR_FRAME", "CHECKS", "LONG_CHECKS",
+__all__ = ["Check", "SMALL", "TINY", "COLOUR", "COLOUR_FRAME", "STAGGER", "STAGGER_FRAME", "CHECKS", "LONG_CHECKS",
            "BMC", "checks_named"]
 
 BMC = "smtbmc yices"
@@ -72,6 +72,18 @@ COLOUR = dict(width=5, height=1, step=4, eps=16, fill="linear", rows=2, pending=
 COLOUR_FRAME = (0x10F000, 0x000000, 0x000000, 0x000000, 0x1FEF0A)
 
 
+#: The staggered configuration: W=4, H=2, s=3 with ``stagger = 1``: row 0's grid is 0, 3,
+#: row 1's (offset 2) is 0, 2, 3; linear fill, eps fixed at 16.
+STAGGER = dict(width=4, height=2, step=3, eps=16, fill="linear", rows=2, pending=2,
+               lanes=2, fill_fifo=2, stagger=1)
+
+#: Its traced frame: row 0's segment (0, 3) passes (channels differ by 12, 3 and 15:
+#: pixels 1, 2 filled over n = 3); row 1's (0, 2) passes (pixel 1 filled over n = 2) and
+#: (2, 3) has no interior. Row 0's pixel 2 and row 1's pixel 1 are never traced.
+STAGGER_FRAME = (0x204010, 0x000000, 0x000000, 0x2C431F,
+                 0x0A0A0A, 0x000000, 0x121409, 0x7F7F7F)
+
+
 def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **kw):
     """A property task and the cover task of the same groups at the same depth."""
     return Check(name, unit, strays=strays, groups=groups,
@@ -81,20 +93,25 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **
 #: Default checks run by ``make formal`` (about 4 minutes on 2 idle cores): the tiny
 #: configuration to a depth past ``done`` (reached at step 26) and the next ``start``
 #: (step 27); the stray-return count to depth 16 (each step beyond costs about twice the
-#: one before); the colours of a linear fill past ``done`` (step 28).
+#: one before); the colours of a linear fill past ``done`` (step 28); the stray-return
+#: count of the staggered grid (``stagger = 1``: the router classifies by each row's own
+#: grid) to depth 16.
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
     _pair("colour", COLOUR, ("colour", "fb_order", "done"), 30, colours=COLOUR_FRAME),
+    _pair("stagger_stray_errors", STAGGER, ("errors",), 16, strays=True),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray
 #: returns past ``done`` of the tiny configuration, and the small configuration (W=8,
-#: H=2, s=3, two rows in flight) to a depth past its first frame.
+#: H=2, s=3, two rows in flight) to a depth past its first frame; the colours of the
+#: staggered configuration past its ``done`` (step 30) and the next ``start`` (31).
 LONG_CHECKS = (
     _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
     _pair("small_stray_errors", SMALL, ("errors",), 16, strays=True),
+    _pair("stagger", STAGGER, ("colour", "fb_order", "done"), 32, colours=STAGGER_FRAME),
 )
 
 

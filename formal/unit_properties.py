@@ -91,7 +91,7 @@ MAX_PIXELS = 256
 
 
 def expected_frame(colours, params):
-    """The golden model's frame for a traced frame ``colours`` (refine mode).
+    """The golden model's frame for a traced frame ``colours`` (refine mode, the unit's ``stagger``).
 
     Parameters
     ----------
@@ -109,7 +109,7 @@ def expected_frame(colours, params):
     import golden
     frame = np.array(colours, dtype=np.uint32).reshape(params.height, params.width)
     gp = golden.Params(width=params.width, height=params.height, step=params.step,
-                       eps=params.eps, fill=params.fill, mode="refine")
+                       eps=params.eps, fill=params.fill, mode="refine", stagger=params.stagger)
     result = golden.interpolate(frame, gp)
     return ([int(v) for v in result.frame.reshape(-1)],
             [bool(t) for t in result.traced.reshape(-1)])

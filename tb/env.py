@@ -26,6 +26,7 @@ from cocotb.simtime import get_sim_time
 from cocotb.triggers import Event, RisingEdge, with_timeout
 from cocotbext.axi import AxiStreamBus, AxiStreamSink
 
+from golden.refine import row_grid
 from tb import coverage
 from tb.scoreboard import (FbBeat, check_frame_buffer, check_rays, check_returns, check_stats,
                            golden_result, segment_outcomes)
@@ -79,6 +80,7 @@ class TB:
         self.width, self.height = unit["width"], unit["height"]
         self.step, self.fill, self.base = unit["step"], unit["fill"], unit["base"]
         self.eps_fixed = unit["eps"]
+        self.stagger = int(dict(unit.get("extra") or {}).get("stagger", 0))
         self.xw, self.yw = int(cfg["info"]["XW"]), int(cfg["info"]["YW"])
         self.rng = random.Random(cfg.get("seed", 1))
         self.log = logging.getLogger("cocotb.tb")
@@ -256,7 +258,7 @@ class TB:
 
     def _begin(self, frame: np.ndarray, eps: int) -> dict:
         """Set up the tracer for ``frame``; the golden result and the counters now."""
-        golden = golden_result(frame, self.step, eps, self.fill)
+        golden = golden_result(frame, self.step, eps, self.fill, self.stagger)
         self.tracer.set_frame(frame)
         self.tracer.requests = []
         self.tracer.returned()
@@ -320,7 +322,8 @@ class TB:
         if errors:
             raise AssertionError(f"{label}: {len(errors)} errors:\n  " + "\n  ".join(errors[:40]))
         for row in range(self.height):
-            for _, _, outcome, depth in segment_outcomes(golden.traced[row], self.step):
+            grid = row_grid(self.width, self.step, row, self.stagger).tolist()
+            for _, _, outcome, depth in segment_outcomes(golden.traced[row], self.step, grid):
                 coverage.sample_segment(outcome, depth)
         coverage.sample_last_segment(self.width, self.step)
         self.flush_coverage()

@@ -119,6 +119,19 @@ DEFAULT_CASES = (
     # A frame-buffer base address.
     Case("random_w12_s3_eps32_base", UnitConfig(12, 5, 3, 32, "average", base=1000),
          frames=("random",), tests=("test_frames",)),
+    # The staggered grid (generation option stagger = 1): row y's grid shifted by
+    # ((s//2+1)*y) mod s. H = 7 >= s reaches every offset 0..4; W - 1 = 23 is on no
+    # shifted grid; every test (random latency, reordering, back-pressure, resets).
+    Case("cornell_w24_h7_s5_epsport_linear_stagger",
+         UnitConfig(24, 7, 5, None, "linear", extra={"stagger": 1}),
+         frames=("cornell", "spheres", "random"), eps_values=(0, 8, 256), tests=ALL_TESTS),
+    # s = 8, offsets 0, 5, 2, 7, 4, 1, 6, 3 over 9 rows, W not a multiple of s.
+    Case("spheres_w23_h9_s8_eps16_stagger", UnitConfig(23, 9, 8, 16, "average", extra={"stagger": 1}),
+         frames=("spheres", "thin", "random"),
+         tests=BASIC + ("test_stress", "test_tracer_timing", "test_reset_mid_frame")),
+    # W < s: rows of grid {0, o_y, W-1} or {0, W-1}.
+    Case("thin_w4_h6_s5_eps8_linear_stagger", UnitConfig(4, 6, 5, 8, "linear", extra={"stagger": 1}),
+         frames=("thin", "random"), tests=BASIC + ("test_stress",)),
 )
 """The default regression."""
 

@@ -33,8 +33,8 @@ class FbBeat:
     eol: int
 
 
-def golden_result(frame: np.ndarray, step: int, eps: int, fill: str):
-    """The golden model's result for ``frame`` in ``refine`` mode.
+def golden_result(frame: np.ndarray, step: int, eps: int, fill: str, stagger: int = 0):
+    """The golden model's result for ``frame`` in ``refine`` mode (staggered grid with ``stagger=1``).
 
     Returns
     -------
@@ -43,7 +43,8 @@ def golden_result(frame: np.ndarray, step: int, eps: int, fill: str):
     """
     import golden
     height, width = frame.shape
-    params = golden.Params(width=width, height=height, step=step, eps=eps, fill=fill, mode="refine")
+    params = golden.Params(width=width, height=height, step=step, eps=eps, fill=fill, mode="refine",
+                           stagger=stagger)
     return golden.interpolate(frame, params)
 
 
@@ -180,7 +181,8 @@ def grid_of_row(width: int, step: int) -> list[int]:
     return grid
 
 
-def segment_outcomes(traced_row: np.ndarray, step: int) -> list[tuple[int, int, str, int]]:
+def segment_outcomes(traced_row: np.ndarray, step: int,
+                     grid: list[int] | None = None) -> list[tuple[int, int, str, int]]:
     """Classify each grid segment of a row by what was traced inside it.
 
     The outcome follows from the traced pixels alone: the refine recursion
@@ -192,6 +194,8 @@ def segment_outcomes(traced_row: np.ndarray, step: int) -> list[tuple[int, int, 
         (W,) bool, the pixels traced in the row.
     step : int
         The grid step.
+    grid : list of int, optional
+        The row's grid (default :func:`grid_of_row`; a staggered row passes its own).
 
     Returns
     -------
@@ -201,7 +205,7 @@ def segment_outcomes(traced_row: np.ndarray, step: int) -> list[tuple[int, int, 
         ``depth``), or ``"traced_fully"`` (every interior pixel traced).
     """
     width = len(traced_row)
-    grid = grid_of_row(width, step)
+    grid = grid_of_row(width, step) if grid is None else list(grid)
     out = []
 
     def depth_of(x0: int, x1: int) -> int:
