@@ -86,16 +86,21 @@ def main(argv=None) -> int:
     ap.add_argument("--fill", choices=FILLS, default="linear")
     ap.add_argument("--rows", type=int, default=None, help="rows in flight (default: the unit's)")
     ap.add_argument("--pending", type=int, default=None, help="PE entries (default: the unit's)")
+    ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
+                    help="staggered grid (generation option), 0 (default) or 1")
     ap.add_argument("--out", default="out", help="output folder of the JSON (default out/)")
     a = ap.parse_args(argv)
     extra = {k: v for k, v in (("rows", a.rows), ("pending", a.pending)) if v is not None}
+    if a.stagger:
+        extra["stagger"] = a.stagger
     try:
         from hdl.params import UnitParams
         params = UnitParams(a.size[0], a.size[1], a.step, None, a.fill, **extra)
         unit = UnitConfig(a.size[0], a.size[1], a.step, None, a.fill, extra=extra)
     except (ValueError, TypeError) as exc:
         ap.error(str(exc))
-    name = f"bench_frame_{a.scene}_{a.size[0]}x{a.size[1]}_lat{a.latency}.json"
+    name = (f"bench_frame_{a.scene}_{a.size[0]}x{a.size[1]}_lat{a.latency}"
+            f"{'_stagger' if a.stagger else ''}.json")
     print(f"bench_frame: {a.scene} {a.size[0]}x{a.size[1]} s={a.step} eps={a.eps} (port) "
           f"fill={a.fill} rows={params.rows} pending={params.pending}, latency {a.latency}, "
           f"1 ray/clock, {a.sim}", flush=True)
