@@ -4,7 +4,7 @@ Usage::
 
     python -m gen.verilog --width W --height H --step S (--eps E | --eps-port) \\
         --fill average|linear [--base B] [--rows R] [--pending P] [--lanes L] \\
-        [--fill-fifo D] -o build/interp_unit.v
+        [--fill-fifo D] [--id-bits N] -o build/interp_unit.v
 
 or, taking width, height, step, eps and fill from the recommendation JSON that
 ``python -m gen.report`` writes (``gen.report.recommend.load_recommendation``)::
@@ -237,6 +237,7 @@ def _build_parser():
     """The unit-configuration flags (shared with ``python -m gen.resources``)."""
     from cmdline import ArgumentParser, address, int_in
     from contract import FILLS, MAX_EPS, MAX_SIDE, MAX_STEP
+    from contract.limits import MAX_ID_BITS
 
     ap = ArgumentParser(prog="python -m gen.verilog", description=__doc__.split("\n")[0])
     ap.add_argument("--width", type=int_in(1, MAX_SIDE, "--width"), default=None,
@@ -258,6 +259,10 @@ def _build_parser():
                     help="PE-array entries, max(1, s//2)..256 (default max(64, s//2))")
     ap.add_argument("--lanes", type=int, default=2, help="segments compared in parallel, 1..2 (default 2)")
     ap.add_argument("--fill-fifo", type=int, default=4, help="fill-job queue depth, 2..64 (default 4)")
+    ap.add_argument("--id-bits", type=int_in(0, MAX_ID_BITS, "--id-bits"), default=0, metavar="N",
+                    help=f"geometry-aware test: the N low bits of the tracer's ID word ride on "
+                         f"s_pix_tuser above {{y, x}} and a test also fails where they differ, "
+                         f"0..{MAX_ID_BITS} (default 0: no ID logic, no ID bit)")
     ap.add_argument("-o", "--output", required=True, metavar="FILE.v", help=_OUTPUTS_HELP)
     return ap
 
@@ -313,7 +318,8 @@ def _main(argv=None):
         p = UnitParams(width=given["width"], height=given["height"], step=given["step"],
                        eps=None if given["eps"] == "port" else given["eps"], fill=given["fill"],
                        base=a.base,
-                       rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo)
+                       rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo,
+                       id_bits=a.id_bits)
     except (ValueError, TypeError) as e:
         ap.error(str(e))
     with Outputs() as outputs:

@@ -75,7 +75,7 @@ class EntryStore(wiring.Component):
         pay_w = pay.write_port()
         pay_r = pay.read_port(domain="comb")
         m.submodules.need_q = need_q = StreamQueue(need_layout(p), P)
-        m.submodules.ret_q = ret_q = StreamQueue(24, P)     # centre colours
+        m.submodules.ret_q = ret_q = StreamQueue(p.pixel_width, P)     # centre colours (and ID bits)
         m.submodules.free_q = free_q = StreamQueue(entry_id_bits(p), P)
 
         wr = self.write.payload

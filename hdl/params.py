@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from amaranth import Cat, C
 
 from contract import FILLS, MAX_SIDE, MAX_STEP, MAX_EPS, MAX_BASE, check_int
+from contract.limits import MAX_ID_BITS
 
 __all__ = ["UnitParams", "FILLS", "bits_for", "grid_points", "slot_of"]
 
@@ -106,6 +107,11 @@ class UnitParams:
         Segments compared in parallel (comparators), 1 or 2.
     fill_fifo : int
         Depth of the fill-job queue, 2..64.
+    id_bits : int
+        Geometry-aware test (``docs/METHODS.md`` section 4), 0..16: with ``m > 0``,
+        ``s_pix_tuser`` carries the ``m`` low bits of the tracer's ID word above the
+        coordinates, they are kept with every end colour, and a test also fails where
+        they differ. 0 (default): no ID bit and no ID logic at all.
     """
 
     width: int
@@ -118,6 +124,7 @@ class UnitParams:
     pending: object = None
     lanes: int = 2
     fill_fifo: int = 4
+    id_bits: int = 0
     # derived (filled in __post_init__)
     xw: int = field(init=False)
     yw: int = field(init=False)
@@ -143,6 +150,7 @@ class UnitParams:
         check_int("pending", self.pending, lo_p, 256)
         check_int("lanes", self.lanes, 1, 2)
         check_int("fill_fifo", self.fill_fifo, 2, 64)
+        check_int("id_bits", self.id_bits, 0, MAX_ID_BITS)
         object.__setattr__(self, "xw", max(1, (self.width - 1).bit_length()))
         object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
 
@@ -176,6 +184,17 @@ class UnitParams:
     def coord_bytes_width(self):
         """``coord_width`` padded to whole bytes (AXI4-Stream tdata/tuser)."""
         return 8 * ((self.coord_width + 7) // 8)
+
+    @property
+    def pixel_width(self):
+        """Bits of a traced pixel as the unit keeps it: RGB888 in bits 0-23, the
+        ``id_bits`` low ID bits above (24 without IDs)."""
+        return 24 + self.id_bits
+
+    @property
+    def tuser_width(self):
+        """Bits of ``s_pix_tuser``: the byte-padded ``{y, x}``, the ID bits above it."""
+        return self.coord_bytes_width + self.id_bits
 
     @property
     def addr_width(self):
@@ -212,22 +231,26 @@ class UnitParams:
         return {
             "xw": self.xw, "yw": self.yw, "coord_width": self.coord_width,
             "m_ray_tdata_width": self.coord_bytes_width,
-            "s_pix_tuser_width": self.coord_bytes_width,
+            "s_pix_tuser_width": self.tuser_width,
             "s_pix_tdata_width": 24, "m_fb_tdata_width": 24,
             "m_fb_addr_width": self.addr_width,
             "ngrid": self.ngrid, "kw": self.kw, "slot_width": self.sw,
             "segment_length_width": self.nw,
             "stat_count_width": self.count_width, "stat_cycles_width": self.cycle_width,
             "line_buffer_depth": self.lb_depth, "line_buffer_width": 24,
-            "grid_store_depth": self.grid_store_depth, "grid_store_width": 24,
+            "grid_store_depth": self.grid_store_depth, "grid_store_width": self.pixel_width,
             "eps_port": self.eps is None,
         }
 
     def as_dict(self):
-        """Generation parameters (not derived) as a plain dict."""
-        return {
+        """Generation parameters (not derived) as a plain dict (``id_bits`` only when set,
+        so a unit without the option describes itself exactly as before it existed)."""
+        d = {
             "width": self.width, "height": self.height, "step": self.step,
             "eps": self.eps, "fill": self.fill, "base": self.base,
             "rows": self.rows, "pending": self.pending, "lanes": self.lanes,
             "fill_fifo": self.fill_fifo,
         }
+        if self.id_bits:
+            d["id_bits"] = self.id_bits
+        return d

@@ -30,6 +30,13 @@ traced-colour line-buffer write are ``always_ready`` streams. ``RowControl.ret``
 is a return *offered* to the PE array for one cycle: its ``ready`` is the PE
 array's answer "this was the centre of a waiting entry, taken here"; a return
 not taken is not held but routed on by the return router in the same cycle.
+
+Every *end colour* the unit keeps (a return's ``data``, a grid segment's ``a``,
+``b``, an entry's ``a``, ``b``, a centre colour ``cm``) is a *pixel* of
+``p.pixel_width`` bits: RGB888 in bits 0-23 and, with ``id_bits = m > 0``, the
+``m`` low bits of the tracer's ID word in bits 24..24+m-1 (``docs/METHODS.md``
+section 4). Fill jobs, line-buffer writes and frame-buffer beats carry RGB888
+only (:func:`rgb_of`).
 """
 
 from amaranth.lib import data
@@ -37,7 +44,12 @@ from amaranth.lib import data
 __all__ = ["ray_layout", "return_layout", "segment_layout", "fill_job_layout",
            "lb_write_layout", "fb_beat_layout", "grid_return_layout", "entry_id_bits",
            "entry_layout", "entry_write_layout", "need_layout", "centre_layout",
-           "returned_entry_layout"]
+           "returned_entry_layout", "rgb_of"]
+
+
+def rgb_of(pixel):
+    """The RGB888 colour (bits 0-23) of a pixel value; the value itself when it has no ID bits."""
+    return pixel if len(pixel) == 24 else pixel[:24]
 
 
 def ray_layout(p):
@@ -46,13 +58,14 @@ def ray_layout(p):
 
 
 def return_layout(p):
-    """Traced colour of pixel ``(y, x)``."""
-    return data.StructLayout({"x": p.xw, "y": p.yw, "data": 24})
+    """Traced pixel ``(y, x)``: colour and ID bits (``pixel_width``)."""
+    return data.StructLayout({"x": p.xw, "y": p.yw, "data": p.pixel_width})
 
 
 def segment_layout(p):
     """Grid segment ``(y, x0, x1)`` with end colours ``a`` (at ``x0``) and ``b`` (at ``x1``)."""
-    return data.StructLayout({"y": p.yw, "x0": p.xw, "x1": p.xw, "a": 24, "b": 24})
+    return data.StructLayout({"y": p.yw, "x0": p.xw, "x1": p.xw, "a": p.pixel_width,
+                              "b": p.pixel_width})
 
 
 def fill_job_layout(p):
@@ -77,7 +90,7 @@ def fb_beat_layout(p):
 def grid_return_layout(p):
     """A requested grid pixel's first return: colour ``data`` of grid index ``k`` in ``slot``
     (the grid colour store's address ``{slot, k}``)."""
-    return data.StructLayout({"k": p.kw, "slot": p.sw, "data": 24})
+    return data.StructLayout({"k": p.kw, "slot": p.sw, "data": p.pixel_width})
 
 
 def entry_id_bits(p):
@@ -87,7 +100,8 @@ def entry_id_bits(p):
 
 def entry_layout(p):
     """A PE entry's payload: failing segment ``(y, x0, x1)``, centre ``m``, end colours ``a, b``."""
-    return data.StructLayout({"y": p.yw, "x0": p.xw, "x1": p.xw, "m": p.xw, "a": 24, "b": 24})
+    return data.StructLayout({"y": p.yw, "x0": p.xw, "x1": p.xw, "m": p.xw,
+                              "a": p.pixel_width, "b": p.pixel_width})
 
 
 def entry_write_layout(p):
@@ -102,9 +116,10 @@ def need_layout(p):
 
 def centre_layout(p):
     """The centre colour ``cm`` returned for entry ``id``."""
-    return data.StructLayout({"id": entry_id_bits(p), "cm": 24})
+    return data.StructLayout({"id": entry_id_bits(p), "cm": p.pixel_width})
 
 
 def returned_entry_layout(p):
     """A returned entry: its number, centre colour and payload."""
-    return data.StructLayout({"id": entry_id_bits(p), "cm": 24, "entry": entry_layout(p)})
+    return data.StructLayout({"id": entry_id_bits(p), "cm": p.pixel_width,
+                              "entry": entry_layout(p)})

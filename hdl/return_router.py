@@ -19,7 +19,9 @@ cycle of the transfer is legal). The position sampled at t+1 counts every tag
 were on offer and stalled at t, or (loaded at t) on offer at t+1: both are
 checked against the ``m_ray`` register (``offer``), and such a return is a stray.
 Traced colours of both good kinds go to the line buffer one cycle later
-(``traced``, registered).
+(``traced``, registered). With ``id_bits`` a return's ``data`` carries its ID
+bits above the colour through both registers to the PE array and the grid
+store; the line buffer gets the colour only.
 
 Returned-grid bitmap, without any clearing: two 1-bit LUT-RAMs, ``iss`` and
 ``rtn``. Issuing grid pixel ``a`` writes ``iss[a] = ~rtn[a]``; its first return
@@ -42,7 +44,7 @@ from amaranth.lib.wiring import In, Out
 from .const_arith import GridMap
 from .grid_issuer import issue_position_layout
 from .params import slot_of
-from .payloads import ray_layout, return_layout, lb_write_layout, grid_return_layout
+from .payloads import ray_layout, return_layout, lb_write_layout, grid_return_layout, rgb_of
 
 __all__ = ["ReturnRouter"]
 
@@ -100,7 +102,8 @@ class ReturnRouter(wiring.Component):
         p = self.p
         pix, pre, ret, offer, pos = self.pix.payload, self.pre, self.ret.payload, self.offer, self.pos
         # stage A: the return as it arrived
-        a_any, a_pad_ok, a_stalled, a_data = Signal(), Signal(), Signal(), Signal(24)
+        # (a_data: the colour and, with id_bits, its ID bits)
+        a_any, a_pad_ok, a_stalled, a_data = Signal(), Signal(), Signal(), Signal(p.pixel_width)
         self._a_any, self._a_pad_ok = a_any, a_pad_ok
         m.d.sync += [
             a_any.eq(self.pix.valid), a_pad_ok.eq(self.pix_pad_ok),
@@ -137,7 +140,7 @@ class ReturnRouter(wiring.Component):
         tr = self.traced.payload
         m.d.sync += [
             self.traced.valid.eq((self.ret.valid & hit) | grid_ret),
-            tr.slot.eq(rslot), tr.x.eq(ret.x), tr.data.eq(ret.data),
+            tr.slot.eq(rslot), tr.x.eq(ret.x), tr.data.eq(rgb_of(ret.data)),
         ]
         return m
 

@@ -1,7 +1,8 @@
 """Row launcher: grid colour store, per-slot grid counters, grid segments out.
 
 Every first return of a requested grid pixel (``grid``) is written into the
-grid colour store (``rows * 2**KW`` x 24 bits, address ``{slot, k}``) and
+grid colour store (``rows * 2**KW`` x ``pixel_width`` bits: the colour and, with
+``id_bits``, its ID bits; address ``{slot, k}``) and
 counted for its slot. Once all ``NG`` grid pixels of row ``y`` have returned
 (rows are launched in order), the launcher walks the store and hands the PE
 array the row's grid segments ``(y, x_k, x_k+1, c_k, c_k+1)``, one per clock,
@@ -45,7 +46,8 @@ class RowLauncher(wiring.Component):
         p = self.p
         W, H, s, R, NG, kw = p.width, p.height, p.step, p.rows, p.ngrid, p.kw
         g = self.grid.payload
-        m.submodules.gstore = gstore = memory.Memory(shape=24, depth=p.grid_store_depth, init=[])
+        m.submodules.gstore = gstore = memory.Memory(shape=p.pixel_width, depth=p.grid_store_depth,
+                                                  init=[])
         gwp = gstore.write_port()
         grp = gstore.read_port(domain="sync")
         m.d.comb += [gwp.addr.eq(Cat(g.k, g.slot)), gwp.data.eq(g.data), gwp.en.eq(self.grid.valid)]
@@ -58,7 +60,7 @@ class RowLauncher(wiring.Component):
         lrd = Signal(kw + 1)         # next k to read
         lx = Signal(p.xw)            # x of the colour on grp.data
         px = Signal(p.xw)            # previous grid x
-        pc = Signal(24)              # previous grid colour
+        pc = Signal(p.pixel_width)   # previous grid colour (and ID bits)
         running = Signal()
         # gcount[j] == NG and ly < H kept in registers (the same values), so that
         # starting a row does not wait on a counter select and compare

@@ -7,7 +7,8 @@ colours ``(c0, c1, c2)``; segment 1 only for returned entries with ``lanes = 2``
   the row launcher; a returned entry ``(x0, x1, m, a, b)`` with centre colour
   ``cm`` becomes its children ``(x0, m, a, cm)`` and ``(m, x1, cm, b)``, in one
   item (``lanes = 2``) or two consecutive ones (``lanes = 1``);
-- *test* (``A`` -> ``B``): lengths ``n``, ``lanes`` colour comparators;
+- *test* (``A`` -> ``B``): lengths ``n``, ``lanes`` colour comparators (with
+  ``id_bits``, each also compares the ID bits kept with the colours);
 - *act* (on ``B``): fill job for the OK children with interior pixels, entry
   write (re-using the returned entry, or a new number) and need-queue push for
   the failing ones (one entry write per cycle: when both fail, the second is
@@ -32,7 +33,7 @@ from amaranth.lib.wiring import In, Out
 from .colour_compare import ColourCompare
 from .params import slot_of, bits_for
 from .payloads import (entry_id_bits, segment_layout, returned_entry_layout, fill_job_layout,
-                       entry_write_layout)
+                       entry_write_layout, rgb_of)
 
 __all__ = ["SegmentPipeline", "item_layout", "tested_layout", "delta_bits"]
 
@@ -44,7 +45,8 @@ def item_layout(p):
         "last": 1,                   # last item of that entry
         "two": 1,                    # segment 1 present
         "id": entry_id_bits(p), "y": p.yw,
-        "x0": p.xw, "x1": p.xw, "x2": p.xw, "c0": 24, "c1": 24, "c2": 24,
+        "x0": p.xw, "x1": p.xw, "x2": p.xw,
+        "c0": p.pixel_width, "c1": p.pixel_width, "c2": p.pixel_width,   # colours (and ID bits)
         "hn": range(p.step + 1),     # reservation to release at act
     })
 
@@ -121,7 +123,7 @@ class SegmentPipeline(wiring.Component):
         reserved = Signal(range(2 * p.pending + 2 * p.step + 2))
         cmps = []
         for k in range(p.lanes):
-            m.submodules[f"cmp{k}"] = cmp = ColourCompare(p.eps)
+            m.submodules[f"cmp{k}"] = cmp = ColourCompare(p.eps, p.id_bits)
             if p.eps is None:
                 m.d.comb += cmp.eps.eq(self.eps)
             cmps.append(cmp)
@@ -181,7 +183,7 @@ class SegmentPipeline(wiring.Component):
             self.job.valid.eq(it.valid & ~ph & want_fill),
             jb.slot.eq(slot_of(it.y, p.sw)),
             jb.x0.eq(it.x0), jb.n0.eq(B.n0), jb.n1.eq(B.n1),
-            jb.c0.eq(it.c0), jb.c1.eq(it.c1), jb.c2.eq(it.c2),
+            jb.c0.eq(rgb_of(it.c0)), jb.c1.eq(rgb_of(it.c1)), jb.c2.eq(rgb_of(it.c2)),
             jb.en0.eq(i0 & ok0), jb.en1.eq(i1 & ok1),
         ]
         m.d.comb += first_fire.eq(it.valid & ~ph & (~want_fill | self.job.ready))

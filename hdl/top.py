@@ -29,7 +29,7 @@ class InterpUnit(wiring.Component):
 
     Parameters
     ----------
-    width, height, step, eps, fill, base, rows, pending, lanes, fill_fifo
+    width, height, step, eps, fill, base, rows, pending, lanes, fill_fifo, id_bits
         See :class:`~hdl.params.UnitParams`; alternatively pass ``params=``.
 
     Attributes
@@ -41,7 +41,9 @@ class InterpUnit(wiring.Component):
     m_ray_tvalid, m_ray_tready, m_ray_tdata
         Ray requests ``{y, x}``.
     s_pix_tvalid, s_pix_tready, s_pix_tdata, s_pix_tuser
-        Traced colours, ``tuser`` = ``{y, x}`` of the request, any order.
+        Traced colours, ``tuser`` = ``{y, x}`` of the request, any order; with
+        ``id_bits = m > 0``, ``tuser`` = ``{id[m-1:0], pad, y, x}`` (the ID bits
+        above the byte-padded coordinates).
     m_fb_tvalid, m_fb_tready, m_fb_tdata, m_fb_tuser, m_fb_tlast, m_fb_addr
         Frame-buffer writes in raster order.
     stat_rays, stat_ok_segments, stat_failed_tests : out
@@ -58,11 +60,11 @@ class InterpUnit(wiring.Component):
     """
 
     def __init__(self, width=None, height=None, step=None, eps=None, fill="average", *,
-                 base=0, rows=None, pending=None, lanes=2, fill_fifo=4, params=None):
+                 base=0, rows=None, pending=None, lanes=2, fill_fifo=4, id_bits=0, params=None):
         if params is None:
             params = UnitParams(width=width, height=height, step=step, eps=eps, fill=fill,
                                 base=base, rows=rows, pending=pending, lanes=lanes,
-                                fill_fifo=fill_fifo)
+                                fill_fifo=fill_fifo, id_bits=id_bits)
         elif not isinstance(params, UnitParams):
             raise TypeError(f"params must be a UnitParams, not {params!r}")
         self.params = p = params
@@ -71,7 +73,7 @@ class InterpUnit(wiring.Component):
             "start": In(1), "busy": Out(1), "done": Out(1),
             "m_ray_tvalid": Out(1), "m_ray_tready": In(1), "m_ray_tdata": Out(cw),
             "s_pix_tvalid": In(1), "s_pix_tready": Out(1), "s_pix_tdata": In(24),
-            "s_pix_tuser": In(cw),
+            "s_pix_tuser": In(p.tuser_width),
             "m_fb_tvalid": Out(1), "m_fb_tready": In(1), "m_fb_tdata": Out(24),
             "m_fb_tuser": Out(1), "m_fb_tlast": Out(1), "m_fb_addr": Out(p.addr_width),
             "stat_rays": Out(p.count_width), "stat_ok_segments": Out(p.count_width),
@@ -110,8 +112,9 @@ class InterpUnit(wiring.Component):
             self.m_ray_tdata.eq(Cat(ray.x, ray.y)),
             rc.pix.valid.eq(self.s_pix_tvalid), self.s_pix_tready.eq(rc.pix.ready),
             pix.x.eq(self.s_pix_tuser[:xw]), pix.y.eq(self.s_pix_tuser[xw:xw + yw]),
-            pix.data.eq(self.s_pix_tdata),
-            rc.pix_pad_ok.eq(self.s_pix_tuser[xw + yw:] == 0 if cw > xw + yw else 1),
+            pix.data.eq(Cat(self.s_pix_tdata, self.s_pix_tuser[cw:]) if p.id_bits
+                        else self.s_pix_tdata),     # the ID bits above the colour
+            rc.pix_pad_ok.eq(self.s_pix_tuser[xw + yw:cw] == 0 if cw > xw + yw else 1),
             self.m_fb_tvalid.eq(fb.fb.valid), fb.fb.ready.eq(self.m_fb_tready),
             self.m_fb_tdata.eq(beat.data), self.m_fb_tuser.eq(beat.first),
             self.m_fb_tlast.eq(beat.last), self.m_fb_addr.eq(beat.addr),

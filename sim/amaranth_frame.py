@@ -70,10 +70,13 @@ class TracerModel:
     reorder : bool
         Return any due colour, not the oldest one.
     rng : random.Random
+    ids : ndarray (H, W) or None
+        The tracer's 16-bit ID word of every pixel (units with ``id_bits``).
     """
 
-    def __init__(self, frame, latency=0, ray_rate=1.0, reorder=True, rng=None):
+    def __init__(self, frame, latency=0, ray_rate=1.0, reorder=True, rng=None, ids=None):
         self.frame = frame
+        self.ids = ids
         lat = (latency, latency) if isinstance(latency, int) else tuple(latency)
         self.timing = TracerTiming(latency=lat, reorder=reorder)
         self.ray_rate = ray_rate
@@ -107,10 +110,18 @@ class TracerModel:
         y, x = item[0], item[1]
         return int(self.frame[y, x]) if (y < h and x < w) else 0x5A5A5A
 
+    def id_word(self, item):
+        """The ID word of a return: the ``ids`` array's (0 outside the frame or without ids)."""
+        if self.ids is None:
+            return 0
+        h, w = self.frame.shape
+        y, x = item[0], item[1]
+        return int(self.ids[y, x]) if (y < h and x < w) else 0
+
 
 def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder=True,
                    seed=0, eps=None, max_cycles=None, stale=(), before_start=None,
-                   extra_starts=(), inject=(), start_return=None, ray_stall=()):
+                   extra_starts=(), inject=(), start_return=None, ray_stall=(), ids=None):
     """Simulate one frame and return a :class:`FrameRun`.
 
     Parameters
@@ -143,13 +154,19 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
         the frame's ``start`` is accepted.
     ray_stall : iterable of int
         Cycles (after start) in which ``m_ray_tready`` is held low.
+    ids : ndarray (H, W) of int or None
+        The tracer's ID word of every pixel; its ``id_bits`` low bits ride on
+        ``s_pix_tuser`` above the coordinates (CONTRACT "Generation options").
+        Needed by units with ``id_bits > 0`` (their ID bits are 0 without it).
     """
     p = unit.params
     if frame.shape != (p.height, p.width):
         raise ValueError(f"frame shape {frame.shape} does not match the unit's "
                          f"({p.height}, {p.width})")
+    if ids is not None and np.shape(ids) != frame.shape:
+        raise ValueError(f"ids shape {np.shape(ids)} does not match the frame's {frame.shape}")
     rng = random.Random(seed)
-    bench = _FrameBench(unit, TracerModel(frame, latency, ray_rate, reorder, rng), rng,
+    bench = _FrameBench(unit, TracerModel(frame, latency, ray_rate, reorder, rng, ids), rng,
                         fb_rate=fb_rate, limit=max_cycles or (50 * p.width * p.height + 5000),
                         extra=set(extra_starts), stall=set(ray_stall), injections=sorted(inject))
     m = Module()
@@ -186,9 +203,11 @@ class _FrameBench:
         self.prev_ray = self.prev_fb = None
         self.result = {}
 
-    def _set_return(self, ctx, y, x, colour):
+    def _set_return(self, ctx, y, x, colour, id_word=0):
+        p = self.p
+        id_low = (id_word & ((1 << p.id_bits) - 1)) << p.coord_bytes_width
         ctx.set(self.dut.s_pix_tvalid, 1)
-        ctx.set(self.dut.s_pix_tuser, (y << self.xw) | x)
+        ctx.set(self.dut.s_pix_tuser, id_low | (y << self.xw) | x)
         ctx.set(self.dut.s_pix_tdata, colour)
 
     async def start(self, ctx, rst, *, eps, before_start, stale, start_return):
@@ -268,7 +287,7 @@ class _FrameBench:
         if cur is None:
             ctx.set(self.dut.s_pix_tvalid, 0)
             return
-        self._set_return(ctx, cur[0], cur[1], self.tracer.colour(cur))
+        self._set_return(ctx, cur[0], cur[1], self.tracer.colour(cur), self.tracer.id_word(cur))
         if ctx.get(self.dut.s_pix_tready):
             self.tracer.current = None
 
