@@ -88,3 +88,28 @@ def test_every_channel_pair_for_a_tolerance(eps, port):
     got = _run(dut, list(zip(a.tolist(), b.tolist())), eps if port else None)
     want = np.asarray(golden.colour.ok(a, b, eps)).ravel().astype(int).tolist()
     assert got == want
+
+
+@pytest.mark.parametrize("m,eps", [(1, 8), (8, 256), (11, None), (16, 0), (16, 40)])
+def test_id_bits_are_anded_into_the_test(m, eps):
+    """With ``id_bits = m`` the inputs are ``{id, rgb}``; ok needs golden.ok and equal IDs
+    (docs/METHODS.md section 4); IDs differing in one bit, the top one included."""
+    rng = random.Random(m)
+    port = 30 if eps is None else None
+    tol = port if eps is None else eps
+    vs = []
+    for a, b in _vectors(rng, tol):
+        ia = rng.randrange(1 << m)
+        for ib in (ia, ia ^ (1 << (m - 1)), ia ^ 1, rng.randrange(1 << m)):
+            vs.append((a | ia << 24, b | ib << 24))
+    got = _run(ColourCompare(eps, id_bits=m), vs, eps_port_value=port)
+    want = [bool(golden.ok(a & 0xFFFFFF, b & 0xFFFFFF, tol)) and (a >> 24) == (b >> 24)
+            for a, b in vs]
+    assert got == want
+    assert (any(want) or tol == 0) and not all(want)
+
+
+@pytest.mark.parametrize("bad", [-1, 17, None])
+def test_bad_id_bits_rejected(bad):
+    with pytest.raises((ValueError, TypeError), match=r"id_bits must be an integer in 0\.\.16"):
+        ColourCompare(8, id_bits=bad)

@@ -1,17 +1,25 @@
 """EntryStore: numbering (fresh, then freed), need queue, return queue with payloads."""
 
+import pytest
+
 from conftest import run_sim
 from hdl.entry_store import EntryStore
 from hdl.params import UnitParams
 
 
-def _entry(k):
-    return {"y": k % 4, "x0": k, "x1": k + 6, "m": k + 3, "a": 0x100000 * k, "b": 0xABC + k}
+def _entry(k, m=0):
+    """An entry payload; with ``m`` ID bits, distinct IDs above the end colours."""
+    mask = (1 << m) - 1
+    return {"y": k % 4, "x0": k, "x1": k + 6, "m": k + 3,
+            "a": 0x100000 * k | (((5 * k + 1) & mask) << 24),
+            "b": 0xABC + k | ((mask ^ k) << 24 if m else 0)}
 
 
-def test_numbers_queues_and_payloads():
-    p = UnitParams(64, 8, 8, 8, pending=4)
+@pytest.mark.parametrize("m", [0, 11])
+def test_numbers_queues_and_payloads(m):
+    p = UnitParams(64, 8, 8, 8, pending=4, id_bits=m)
     dut = EntryStore(p)
+    cm = lambda k: 0x5000 + k | (((3 * k + 2) & ((1 << m) - 1)) << 24)    # noqa: E731
 
     async def bench(ctx):
         ids = []
@@ -19,7 +27,7 @@ def test_numbers_queues_and_payloads():
             ctx.set(dut.alloc, 1)
             ids.append(ctx.get(dut.alloc_id))
             ctx.set(dut.write.valid, 1)
-            ctx.set(dut.write.payload, {"id": ids[-1], "entry": _entry(k)})
+            ctx.set(dut.write.payload, {"id": ids[-1], "entry": _entry(k, m)})
             await ctx.tick()
         ctx.set(dut.alloc, 0)
         ctx.set(dut.write.valid, 0)
@@ -35,14 +43,14 @@ def test_numbers_queues_and_payloads():
         assert not ctx.get(dut.need.valid)
         for k in (2, 0):                        # centres return out of order
             ctx.set(dut.centre.valid, 1)
-            ctx.set(dut.centre.payload, {"id": k, "cm": 0x5000 + k})
+            ctx.set(dut.centre.payload, {"id": k, "cm": cm(k)})
             await ctx.tick()
         ctx.set(dut.centre.valid, 0)
         for k in (2, 0):                        # fetched with their payloads, then freed
             f = dut.fetch.payload
             assert ctx.get(dut.fetch.valid)
-            assert ctx.get(f.id) == k and ctx.get(f.cm) == 0x5000 + k
-            assert {n: ctx.get(getattr(f.entry, n)) for n in _entry(k)} == _entry(k)
+            assert ctx.get(f.id) == k and ctx.get(f.cm) == cm(k)
+            assert {n: ctx.get(getattr(f.entry, n)) for n in _entry(k, m)} == _entry(k, m)
             ctx.set(dut.fetch.ready, 1)
             ctx.set(dut.free.valid, 1)
             ctx.set(dut.free.payload, k)

@@ -21,8 +21,35 @@ from hdl.pe_array import PEArray
     (29, 5, 2, 4, 10, "linear"), (31, 7, 1, 6, 10, "average"), (32, 6, 2, 8, 0, "linear"),
 ])
 def test_rows_rebuilt_from_fill_jobs_match_golden(W, s, lanes, pending, eps, fill):
+    check_rows(W, s, lanes, pending, eps, fill)
+
+
+# id_bits: runs of equal IDs along the rows (a flip of one random low bit between runs),
+# so tests that pass on colour fail on ID; random bits above bit m change nothing
+@pytest.mark.parametrize("m,W,s,lanes,pending,eps,fill", [
+    (1, 33, 8, 2, 4, 40, "linear"), (8, 33, 8, 1, 8, 40, "average"),
+    (11, 29, 5, 2, 4, 256, "linear"), (16, 31, 7, 1, 6, 10, "average"),
+])
+def test_rows_with_id_bits_match_golden(m, W, s, lanes, pending, eps, fill):
+    check_rows(W, s, lanes, pending, eps, fill, m)
+
+
+def _run_ids(H, W, m, rng):
+    ids = np.zeros((H, W), dtype=np.int64)
+    for y in range(H):
+        x, v = 0, 0
+        while x < W:
+            n = int(rng.integers(1, 8))
+            ids[y, x:x + n] = v
+            v ^= 1 << int(rng.integers(0, m))
+            x += n
+    return (ids | (rng.integers(0, 1 << 16, (H, W)) & ~((1 << m) - 1) & 0xFFFF)).astype(np.uint16)
+
+
+def check_rows(W, s, lanes, pending, eps, fill, m=0):
+    """Grid segments of a random 3-row frame through the PE array (``m`` ID bits)."""
     H = 3
-    p = UnitParams(W, H, s, eps, fill, lanes=lanes, pending=pending, rows=4)
+    p = UnitParams(W, H, s, eps, fill, lanes=lanes, pending=pending, rows=4, id_bits=m)
     rng = np.random.default_rng(lanes * 10 + pending)
     frame = rng.integers(0, 1 << 24, (H, W)).astype(np.uint32)
     frame[1] = 0x808080 + (np.arange(W) // 4)        # a smooth row
@@ -31,7 +58,14 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(W, s, lanes, pending, eps, fil
     # both pass and its traced centre is exactly (x0 + x1) // 2 (a centre rounded
     # the other way traces another pixel)
     frame[0] = 0x010101 * (3 * np.arange(W))
-    ref = golden.interpolate(frame, golden.Params(width=W, height=H, step=s, eps=eps, fill=fill))
+    ids = _run_ids(H, W, m, rng) if m else None
+    ref = golden.interpolate(frame, golden.Params(width=W, height=H, step=s, eps=eps, fill=fill,
+                                                  id_bits=m), ids=ids)
+    # the pixels the PE array sees: colour, the m low ID bits above it
+    pix = frame.astype(np.int64) | ((ids.astype(np.int64) & ((1 << m) - 1)) << 24 if m else 0)
+    if m:
+        assert ref.accounting.failed_tests > golden.interpolate(frame, golden.Params(
+            width=W, height=H, step=s, eps=eps, fill=fill)).accounting.failed_tests
     grid = p.grid
     segs = [(y, grid[k], grid[k + 1]) for y in range(H) for k in range(len(grid) - 1)]
     dut = PEArray(p)
@@ -54,7 +88,7 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(W, s, lanes, pending, eps, fil
                 y, x0, x1 = todo[0]
                 ctx.set(dut.seg.valid, 1)
                 ctx.set(dut.seg.payload, {"y": y, "x0": x0, "x1": x1,
-                                          "a": int(frame[y, x0]), "b": int(frame[y, x1])})
+                                          "a": int(pix[y, x0]), "b": int(pix[y, x1])})
             else:
                 ctx.set(dut.seg.valid, 0)
             rr = prng.random() < 0.8
@@ -68,7 +102,7 @@ def test_rows_rebuilt_from_fill_jobs_match_golden(W, s, lanes, pending, eps, fil
             if staged:
                 e = staged.pop()
                 ctx.set(dut.ret.valid, 1)
-                ctx.set(dut.ret.payload, {"y": e[1], "x": e[2], "data": int(frame[e[1], e[2]])})
+                ctx.set(dut.ret.payload, {"y": e[1], "x": e[2], "data": int(pix[e[1], e[2]])})
                 assert ctx.get(dut.ret.ready)
                 got[e[1], e[2]] = frame[e[1], e[2]]
             else:

@@ -26,9 +26,10 @@ def _route(p, rets, cycles=40, seed=3):
 
     The PE array answers (``ret.ready``) for stage B, two cycles after arrival."""
     grid = p.grid
-    frame = np.random.default_rng(seed).integers(0, 1 << 24, (p.height, p.width))
+    # with id_bits, a return's data holds the ID bits above the colour
+    frame = np.random.default_rng(seed).integers(0, 1 << p.pixel_width, (p.height, p.width))
     dut = ReturnRouter(p)
-    log = {"grid": [], "traced": [], "err": []}
+    log = {"grid": [], "traced": [], "err": [], "traced_data": [], "ret_data": []}
 
     async def bench(ctx):
         ctx.set(dut.pix_pad_ok, 1)
@@ -49,6 +50,9 @@ def _route(p, rets, cycles=40, seed=3):
             if ctx.get(dut.traced.valid):
                 t = dut.traced.payload
                 log["traced"].append((ctx.get(t.slot), ctx.get(t.x)))
+                log["traced_data"].append(ctx.get(t.data))
+            if ctx.get(dut.ret.valid):
+                log["ret_data"].append(ctx.get(dut.ret.payload.data))
             if ctx.get(dut.err):
                 log["err"].append(cyc - 2)
             await ctx.tick()
@@ -71,3 +75,16 @@ def test_back_to_back_duplicates_and_the_last_column():
                            (0, 3, col(0, 15))]
     assert log["traced"] == [(0, 10), (0, 22), (0, 20), (0, 15)]
     assert log["err"] == [21, 23, 26, 28]
+
+
+def test_id_bits_ride_with_the_colour_to_the_pe_array_and_the_grid_store():
+    """With id_bits = 11 the ID bits go with the colour through both registers to the
+    PE array (``ret``) and the grid store (``grid``); the line buffer gets the colour only."""
+    p = UnitParams(23, 4, 5, 8, rows=2, id_bits=11)
+    rets = {20: (0, 10, 0), 21: (0, 0, 0), 24: (0, 3, 1), 26: (0, 22, 0)}
+    log, col = _route(p, rets, seed=5)
+    assert all(col(y, x) >> 24 for y, x, _ in rets.values())    # IDs are there to lose
+    assert log["grid"] == [(0, 2, col(0, 10)), (0, 0, col(0, 0)), (0, 5, col(0, 22))]
+    assert log["ret_data"] == [col(0, 10), col(0, 0), col(0, 3), col(0, 22)]
+    assert log["traced_data"] == [col(y, x) & 0xFFFFFF for y, x in ((0, 10), (0, 0), (0, 3), (0, 22))]
+    assert log["err"] == []

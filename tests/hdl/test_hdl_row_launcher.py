@@ -3,17 +3,20 @@
 import random
 
 import numpy as np
+import pytest
 
 from conftest import run_sim
 from hdl.params import UnitParams
 from hdl.row_launcher import RowLauncher
 
 
-def test_segments_of_complete_rows_in_row_order():
+@pytest.mark.parametrize("m", [0, 11])
+def test_segments_of_complete_rows_in_row_order(m):
     W, H = 23, 4
-    p = UnitParams(W, H, 5, 8, rows=2)
+    p = UnitParams(W, H, 5, 8, rows=2, id_bits=m)
     grid = p.grid
-    frame = np.random.default_rng(3).integers(0, 1 << 24, (H, W))
+    # with m ID bits the grid store keeps them above the colour (pixel_width bits)
+    frame = np.random.default_rng(3).integers(0, 1 << (24 + m), (H, W))
     dut = RowLauncher(p)
     rng = random.Random(1)
     # rows 0 and 1 (slots 0, 1) arrive interleaved in random order, row 1 first complete
