@@ -51,6 +51,8 @@ def test_cli_is_deterministic_and_writes_json(tmp_path):
     (["--width", "8", "--height", "4", "--step", "40", "--eps", "8", "--pending", "3"], "20..256"),
     (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--lanes", "3"], "1..2"),
     (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--base", "-5"], "0..4294967295"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--id-bits", "17"], "0..16"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--id-bits", "-1"], "0..16"),
 ])
 def test_bad_parameters_exit_nonzero_naming_the_range(args, word, tmp_path):
     r = _cli(*args, "--fill", "average", "-o", str(tmp_path / "x.v"))
@@ -108,6 +110,34 @@ def test_address_and_counter_widths_follow_w_and_h(w, h):
     assert info["line_buffer_depth"] == 2 * 2 ** xw
 
 
+def test_id_bits_flag_widens_s_pix_tuser_only(tmp_path):
+    """--id-bits N: s_pix_tuser is the byte-padded coordinate width plus N, every other
+    port as without it; at 0 (the default) no ID bit at all."""
+    args = ["--width", "40", "--height", "6", "--step", "5", "--eps", "8", "--fill", "linear",
+            "--pending", "4"]
+    a, b = tmp_path / "a.v", tmp_path / "b.v"
+    assert _cli(*args, "-o", str(a)).returncode == 0
+    assert _cli(*args, "--id-bits", "3", "-o", str(b)).returncode == 0
+    pa, pb = port_list(a.read_text()), port_list(b.read_text())
+    p = UnitParams(40, 6, 5, 8, "linear", pending=4)
+    assert pa["s_pix_tuser"] == ("input", p.coord_bytes_width)
+    assert pb["s_pix_tuser"] == ("input", p.coord_bytes_width + 3)
+    assert {k: v for k, v in pa.items() if k != "s_pix_tuser"} == \
+        {k: v for k, v in pb.items() if k != "s_pix_tuser"}
+    info = json.loads((tmp_path / "b.json").read_text())
+    assert info["params"]["id_bits"] == 3 and info["s_pix_tuser_width"] == p.coord_bytes_width + 3
+    assert "id_bits" not in json.loads((tmp_path / "a.json").read_text())["params"]
+    text, _ = generate(UnitParams(40, 6, 5, 8, "linear", pending=4, id_bits=0))
+    assert text == a.read_text()        # id_bits = 0 is the unit without the option
+
+
+def test_resources_cli_takes_id_bits():
+    from gen.resources.cli import build_parser, config_from_args
+    config = config_from_args(build_parser().parse_args(["--id-bits", "11"]))
+    assert config["id_bits"] == 11
+    assert config_from_args(build_parser().parse_args([]))["id_bits"] == 0
+
+
 def _verilator():
     if shutil.which("verilator"):
         return ["verilator"], dict(os.environ)
@@ -121,6 +151,7 @@ def _verilator():
     dict(width=64, height=64, step=5, eps=8, fill="linear"),
     dict(width=40, height=6, step=7, eps=None, fill="average", lanes=1, pending=4),
     dict(width=1, height=1, step=1, eps=0, fill="linear"),
+    dict(width=40, height=6, step=7, eps=None, fill="linear", pending=4, id_bits=11),
 ])
 def test_verilator_lint_wall_passes(cfg, tmp_path):
     text, _ = generate(UnitParams(**cfg))
