@@ -9,8 +9,8 @@ no property holds only because its precondition never happened.
 
 from dataclasses import dataclass, field
 
-__all__ = ["Check", "SMALL", "TINY", "COLOUR", "COLOUR_FRAME", "CHECKS", "LONG_CHECKS",
-           "BMC", "checks_named"]
+__all__ = ["Check", "SMALL", "TINY", "TINY_IDS", "COLOUR", "COLOUR_FRAME", "COLOUR_IDS",
+           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "CHECKS", "LONG_CHECKS", "BMC", "checks_named"]
 
 BMC = "smtbmc yices"
 
@@ -27,7 +27,7 @@ class Check:
         Keyword arguments of :class:`hdl.InterpUnit`.
     strays : bool
         Never-requested returns allowed (see :class:`formal.UnitProperties`).
-    data_mask, groups, exclude_known_defects, mutate, colours
+    data_mask, groups, exclude_known_defects, mutate, colours, ids
         Passed to :class:`formal.UnitProperties`.
     tasks : tuple of (str, str, int, str)
         ``(task, mode, depth, engine)`` with mode ``bmc``, ``prove`` or ``cover``.
@@ -41,13 +41,14 @@ class Check:
     exclude_known_defects: bool = False
     mutate: object = None
     colours: object = None
+    ids: object = None
     tasks: tuple = field(default_factory=tuple)
 
     def wrapper_kwargs(self):
         """Keyword arguments of :class:`formal.UnitProperties` for this check."""
         return dict(strays=self.strays, data_mask=self.data_mask, groups=self.groups,
                     exclude_known_defects=self.exclude_known_defects, mutate=self.mutate,
-                    colours=self.colours, **self.unit)
+                    colours=self.colours, ids=self.ids, **self.unit)
 
 
 #: The small configuration of issue 7: W=8, H=2, s=3, the tolerance a free input (so
@@ -71,6 +72,20 @@ COLOUR = dict(width=5, height=1, step=4, eps=16, fill="linear", rows=2, pending=
 #: here are never returned.
 COLOUR_FRAME = (0x10F000, 0x000000, 0x000000, 0x000000, 0x1FEF0A)
 
+#: The tiny configuration with the geometry-aware test (``id_bits = 2``): the two ID
+#: bits of ``s_pix_tuser`` are free, so the properties hold whatever IDs come back.
+TINY_IDS = dict(TINY, id_bits=2)
+
+#: The ID-decided colour configuration: W=3, H=1, s=2 (grid 0, 2), linear fill, eps
+#: fixed at 16, ``id_bits = 2``. The colours of the segment (0, 2) pass (they differ by
+#: 15, 1 and 10) but the low ID bits of its ends differ (1 and 3; the bits above bit 2
+#: differ too, and count for nothing): the centre, pixel 1, is traced and written with
+#: its own colour, where the paper's test would fill it (the ``ids`` mutant).
+COLOUR_IDS = dict(width=3, height=1, step=2, eps=16, fill="linear", rows=2, pending=2,
+                  lanes=2, fill_fifo=2, id_bits=2)
+COLOUR_IDS_FRAME = (0x10F000, 0x405060, 0x1FEF0A)
+COLOUR_IDS_WORDS = (0xF001, 0x0002, 0x0A03)
+
 
 def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **kw):
     """A property task and the cover task of the same groups at the same depth."""
@@ -86,6 +101,9 @@ CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
     _pair("colour", COLOUR, ("colour", "fb_order", "done"), 30, colours=COLOUR_FRAME),
+    _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
+    _pair("colour_ids", COLOUR_IDS, ("colour", "fb_order", "done"), 24,
+          colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray

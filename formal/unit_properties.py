@@ -23,6 +23,12 @@ Environment (assumptions)
   whose tag goes on offer in the next cycle (defects D1, D2, fixed in d4bb6e4).
 - ``colours`` given: a legal return of pixel ``p`` carries ``colours[p]`` (a
   fixed traced frame known to the wrapper).
+- A unit with ``id_bits = m > 0`` (docs/CONTRACT.md "Generation options"): the
+  ``m`` ID bits of ``s_pix_tuser`` above the coordinates are free in every cycle
+  (held with the rest of the payload while stalled), so every property above is
+  shown whatever IDs come back; with ``ids`` given (and ``colours``), a legal
+  return of pixel ``p`` carries the low ``m`` bits of ``ids[p]`` and the
+  ``colour`` group expects the golden frame of ``id_bits = m`` on those IDs.
 
 Properties (assertions), by group
 ---------------------------------
@@ -66,8 +72,9 @@ Mutants
 ``mutate`` perturbs what the properties see, never the unit: ``"rays"``
 expects no ray transfer; ``"errors"`` expects strays not to be counted;
 ``"fb_addr"`` shows the properties ``m_fb_addr + 1``; ``"colour"`` flips the
-lowest bit of ``m_fb_tdata`` on the first interpolated pixel. Each must be
-found false.
+lowest bit of ``m_fb_tdata`` on the first interpolated pixel; ``"ids"``
+expects the golden frame computed without the IDs (``id_bits = 0``). Each must
+be found false.
 """
 
 from amaranth import Elaboratable, Module, Signal, Cat, C, Mux, Array, ResetSignal, ClockDomain
@@ -84,13 +91,13 @@ GROUPS = ("reset", "stable", "rays", "fb_order", "idle", "done", "errors", "colo
 
 #: Deliberate perturbations of what the properties see (each must be found false);
 #: ``None`` (the default) is the real property set.
-MUTATIONS = (None, "rays", "errors", "fb_addr", "colour")
+MUTATIONS = (None, "rays", "errors", "fb_addr", "colour", "ids")
 
 #: Largest frame the wrapper accepts (``W*H`` bits of scoreboard state per table).
 MAX_PIXELS = 256
 
 
-def expected_frame(colours, params):
+def expected_frame(colours, params, ids=None):
     """The golden model's frame for a traced frame ``colours`` (refine mode).
 
     Parameters
@@ -99,6 +106,9 @@ def expected_frame(colours, params):
         ``W*H`` packed traced colours in raster order.
     params : hdl.UnitParams
         The unit's parameters (``eps`` must be fixed).
+    ids : sequence of int or None
+        ``W*H`` ID words (raster order): the model runs with ``params.id_bits`` on
+        them; ``None``: the paper's test (``id_bits = 0``).
 
     Returns
     -------
@@ -108,9 +118,12 @@ def expected_frame(colours, params):
     import numpy as np
     import golden
     frame = np.array(colours, dtype=np.uint32).reshape(params.height, params.width)
+    id_bits = params.id_bits if ids is not None else 0
     gp = golden.Params(width=params.width, height=params.height, step=params.step,
-                       eps=params.eps, fill=params.fill, mode="refine")
-    result = golden.interpolate(frame, gp)
+                       eps=params.eps, fill=params.fill, mode="refine", id_bits=id_bits)
+    id_map = (np.array(ids, dtype=np.uint16).reshape(params.height, params.width)
+              if id_bits else None)
+    result = golden.interpolate(frame, gp, ids=id_map)
     return ([int(v) for v in result.frame.reshape(-1)],
             [bool(t) for t in result.traced.reshape(-1)])
 
@@ -140,6 +153,9 @@ class UnitProperties(Elaboratable):
     colours : None or sequence of int
         A traced frame (``W*H`` packed colours, raster order) the tracer
         answers from; needs a fixed ``eps``. Enables the ``colour`` group.
+    ids : None or sequence of int
+        With ``colours`` and a unit with ``id_bits``: the ID word (0..0xFFFF) of every
+        pixel, raster order; returns carry their low ``id_bits`` bits.
     **unit_kwargs
         Passed to :class:`hdl.InterpUnit`.
 
@@ -151,7 +167,8 @@ class UnitProperties(Elaboratable):
     """
 
     def __init__(self, *, strays=False, data_mask=0xFFFFFF, groups=None,
-                 exclude_known_defects=False, mutate=None, colours=None, **unit_kwargs):
+                 exclude_known_defects=False, mutate=None, colours=None, ids=None,
+                 **unit_kwargs):
         self.unit = InterpUnit(**unit_kwargs)
         p = self.unit.params
         if p.width * p.height > MAX_PIXELS:
@@ -180,9 +197,13 @@ class UnitProperties(Elaboratable):
                              f"{', '.join(map(repr, MUTATIONS))}")
         if mutate == "colour" and colours is None:
             raise ValueError("mutate='colour' needs colours= (a traced frame)")
+        self.ids = self._check_ids(ids, colours, p)
+        if mutate == "ids" and self.ids is None:
+            raise ValueError("mutate='ids' needs ids= (and colours=)")
         self.mutate = mutate
-        self.expected, self.traced = (expected_frame(self.colours, p) if colours is not None
-                                      else (None, None))
+        self.expected, self.traced = (
+            expected_frame(self.colours, p, None if mutate == "ids" else self.ids)
+            if colours is not None else (None, None))
         #: The clock domain; its ``clk`` and ``rst`` are the wrapper's only ports.
         self.domain = ClockDomain("sync")
 
@@ -201,6 +222,18 @@ class UnitProperties(Elaboratable):
             raise ValueError("colours needs a fixed eps (the expected frame depends on it)")
         return colours
 
+    @staticmethod
+    def _check_ids(ids, colours, p):
+        if ids is None:
+            return None
+        ids = tuple(ids)
+        if colours is None or not p.id_bits:
+            raise ValueError("ids needs colours= and a unit with id_bits > 0")
+        if len(ids) != p.width * p.height or any(
+                isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 0xFFFF for v in ids):
+            raise ValueError(f"ids must be {p.width * p.height} ID words in 0..0xFFFF")
+        return ids
+
     # ---- helpers --------------------------------------------------------------
     def _assert(self, test, message):
         group = message.split(":")[0]
@@ -217,12 +250,13 @@ class UnitProperties(Elaboratable):
         return reg
 
     def _pixel(self, m, tag):
-        """(index y*W+x, inside the frame with zero padding) of a packed tag."""
+        """(index y*W+x, inside the frame with zero padding) of a packed tag (the ID bits
+        of a return's ``tuser``, above the padded coordinates, are not looked at)."""
         p = self.unit.params
         x, y = tag[:p.xw], tag[p.xw:p.xw + p.yw]
         inside = (x < p.width) & (y < p.height)
         if p.coord_bytes_width > p.xw + p.yw:
-            inside = inside & (tag[p.xw + p.yw:] == 0)
+            inside = inside & (tag[p.xw + p.yw:p.coord_bytes_width] == 0)
         npix = p.width * p.height
         idx = Signal(range(npix + 1) if npix > 1 else 1)
         m.d.comb += idx.eq(Mux(inside, y * p.width + x, 0))
@@ -250,7 +284,7 @@ class UnitProperties(Elaboratable):
         m.d.comb += [
             u.start.eq(AnySeq(1)), u.m_ray_tready.eq(AnySeq(1)), u.m_fb_tready.eq(AnySeq(1)),
             u.s_pix_tvalid.eq(AnySeq(1)), u.s_pix_tdata.eq(AnySeq(24)),
-            u.s_pix_tuser.eq(AnySeq(p.coord_bytes_width)),
+            u.s_pix_tuser.eq(AnySeq(p.tuser_width)),      # with id_bits: the IDs free too
         ]
         if p.eps is None:
             m.d.comb += u.eps.eq(AnySeq(9))
@@ -338,17 +372,23 @@ class UnitProperties(Elaboratable):
         q_idx, q_inside = self._pixel(m, u.s_pix_tuser)
         c.legit = legit = Signal(name="legit")
         m.d.comb += legit.eq(q_inside & req.bit_select(q_idx, 1))
-        offered = u.m_ray_tvalid & (u.m_ray_tdata == u.s_pix_tuser)
+        c.pix_tag = pix_tag = u.s_pix_tuser[:p.coord_bytes_width]    # without the ID bits
+        offered = u.m_ray_tvalid & (u.m_ray_tdata == pix_tag)
         never = Signal(name="never_requested")
         m.d.comb += never.eq(~q_inside | (~seen.bit_select(q_idx, 1) & ~offered))
         m.d.comb += Assume(~u.s_pix_tvalid | legit | (never if self.strays else 0))
         if self.colours is not None:
             table = Array(C(v, 24) for v in self.colours)
             m.d.comb += Assume(~(u.s_pix_tvalid & legit) | (u.s_pix_tdata == table[q_idx]))
+        if self.ids is not None:
+            mask = (1 << p.id_bits) - 1
+            id_table = Array(C(v & mask, p.id_bits) for v in self.ids)
+            m.d.comb += Assume(~(u.s_pix_tvalid & legit)
+                               | (u.s_pix_tuser[p.coord_bytes_width:] == id_table[q_idx]))
         if self.strays and self.exclude_known_defects:
             m.d.comb += Assume(~(c.accept & u.s_pix_tvalid))                       # D1
             p_stray = self._past(m, c.pix_fire & ~legit & q_inside, "stray_inside")
-            p_stray_tag = self._past(m, u.s_pix_tuser, "stray_tag")
+            p_stray_tag = self._past(m, pix_tag, "stray_tag")
             m.d.comb += Assume(~(p_stray & ~c.p_rst & u.m_ray_tvalid              # D2
                                  & (u.m_ray_tdata == p_stray_tag)))
         ray_hot, pix_hot = Signal(npix), Signal(npix)

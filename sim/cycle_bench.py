@@ -11,6 +11,11 @@ numbers are measurements.
 so the two runs differ only in the number of rows, and prints the cost per
 pixel ``a = (cycles(2H) - cycles(H)) / (W*H)`` and the per-frame constant
 ``c = cycles(H) - a*W*H``: the unit takes ``a*W*H + c`` cycles.
+
+``--id-bits N`` builds the unit with the geometry-aware test and feeds it the
+tracer's ID words (``Tracer.render_ids``; for ``synthetic``, the checkerboard's
+squares) on ``s_pix_tuser``; the frame is checked against
+``golden.interpolate(..., id_bits=N, ids=...)``.
 """
 
 import argparse
@@ -21,7 +26,7 @@ import numpy as np
 
 from contract import FILLS
 
-__all__ = ["SYNTHETIC", "scene_names", "scene_frame", "measure", "main"]
+__all__ = ["SYNTHETIC", "scene_names", "scene_frame", "scene_frame_ids", "measure", "main"]
 
 
 #: Scene of a frame without the tracer: a smooth frame with hard edges.
@@ -49,18 +54,39 @@ def scene_frame(scene, width, height):
                       dtype=np.uint32)
 
 
+def scene_frame_ids(scene, width, height):
+    """``(frame, ids)``: a frame of ``scene`` and its ID words (``Tracer.render_ids``;
+    for ``"synthetic"`` the checkerboard square of each pixel, 1 or 2)."""
+    if scene == SYNTHETIC:
+        yy, xx = np.mgrid[0:height, 0:width]
+        return scene_frame(scene, width, height), (1 + ((xx // 9) + (yy // 7)) % 2).astype(np.uint16)
+    import tracer
+    import tracer.scenes
+    frame, ids = tracer.Tracer(tracer.scenes.build(scene), width, height).render_ids()
+    return np.asarray(frame, dtype=np.uint32), np.asarray(ids, dtype=np.uint16)
+
+
 def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="linear",
-            frame=None, **unit_kw):
-    """Simulate one frame; returns a dict of the measurement."""
+            frame=None, ids=None, **unit_kw):
+    """Simulate one frame; returns a dict of the measurement.
+
+    With ``id_bits`` in ``unit_kw`` the ID words ``ids`` (traced with the frame
+    when not given) go on ``s_pix_tuser`` and the model runs with them.
+    """
     import golden
     from hdl.top import InterpUnit
     from .amaranth_frame import simulate_frame
+    m = unit_kw.get("id_bits") or 0
     if frame is None:
-        frame = scene_frame(scene, width, height)
+        frame, ids = (scene_frame_ids(scene, width, height) if m
+                      else (scene_frame(scene, width, height), None))
+    elif m and ids is None:
+        raise ValueError("id_bits needs the frame's ids (measure(..., ids=...))")
     unit = InterpUnit(width, height, step, eps, fill, **unit_kw)
-    run = simulate_frame(unit, frame, latency=latency, reorder=False)
+    run = simulate_frame(unit, frame, latency=latency, reorder=False, ids=ids if m else None)
     ref = golden.interpolate(frame, golden.Params(width=width, height=height, step=step,
-                                                  eps=eps, fill=fill))
+                                                  eps=eps, fill=fill, id_bits=m),
+                             ids=ids if m else None)
     return {
         "W": width, "H": height, "latency": latency, "cycles": run.stats["stat_cycles"],
         "ratio": run.stats["stat_cycles"] / (width * height), "rays": run.stats["stat_rays"],
@@ -84,6 +110,9 @@ def main(argv=None):
                     help="rows in flight, a power of two 2..64 (default: UnitParams' default)")
     ap.add_argument("--pending", type=int, default=None)
     ap.add_argument("--lanes", type=int, default=2)
+    ap.add_argument("--id-bits", type=int, default=0, metavar="N",
+                    help="geometry-aware test with N ID bits, 0..16, fed the tracer's IDs "
+                         "(default 0: off)")
     ap.add_argument("--fit", action="store_true",
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
     a = ap.parse_args(argv)
@@ -104,26 +133,28 @@ def main(argv=None):
     for w, h in sizes:
         try:
             UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, rows=a.rows,
-                       pending=a.pending, lanes=a.lanes)
+                       pending=a.pending, lanes=a.lanes, id_bits=a.id_bits)
         except (ValueError, TypeError) as e:
             ap.error(str(e))
-    print(f"scene={a.scene} s=5 eps=8 fill={a.fill} one ray/clock, no FB back-pressure")
+    print(f"scene={a.scene} s=5 eps=8 fill={a.fill} id_bits={a.id_bits} one ray/clock, "
+          f"no FB back-pressure")
     print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} exact")
     ok = True
     for w, h in sizes:
-        frame = scene_frame(a.scene, w, h)
+        frame, ids = (scene_frame_ids(a.scene, w, h) if a.id_bits
+                      else (scene_frame(a.scene, w, h), None))
+        kw = dict(rows=a.rows, pending=a.pending, lanes=a.lanes, id_bits=a.id_bits)
         for lat in lats:
             t = time.time()
-            r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame,
-                        rows=a.rows, pending=a.pending, lanes=a.lanes)
+            r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame, ids=ids, **kw)
             ok &= r["exact"]
             print(f"{w:>5} {h:>4} {lat:>4} {r['cycles']:>8} {r['ratio']:>7.3f} {r['rays']:>6} "
                   f"{r['rows']:>3} {r['pending']:>4} {r['exact']}  ({time.time() - t:.0f} s)",
                   flush=True)
             if a.fit:
                 r2 = measure(w, 2 * h, lat, scene=a.scene, fill=a.fill,
-                             frame=np.vstack([frame, frame]), rows=a.rows,
-                             pending=a.pending, lanes=a.lanes)
+                             frame=np.vstack([frame, frame]),
+                             ids=None if ids is None else np.vstack([ids, ids]), **kw)
                 ok &= r2["exact"]
                 slope = (r2["cycles"] - r["cycles"]) / (w * h)
                 const = r["cycles"] - slope * w * h

@@ -22,7 +22,7 @@ from cocotb.triggers import RisingEdge, Timer
 
 from tb import coverage
 from tb.env import OUTPUTS, TB, load_config
-from tb.frames import frame_source, load_frame
+from tb.frames import frame_source, load_frame, pixel_words, random_ids
 from tb.scoreboard import golden_result
 
 __all__ = []
@@ -46,6 +46,11 @@ def _frames(cfg: dict) -> list[tuple[str, np.ndarray]]:
         else:
             frame = frame_source(spec["source"], unit["width"], unit["height"],
                                  seed=spec.get("seed", cfg.get("seed", 1) + i))
+        # a unit with id_bits: pixel words colour | id << 24 (the tracer's Embree IDs)
+        if "ids_path" in spec:
+            frame = pixel_words(frame, np.load(spec["ids_path"]))
+        elif "ids_seed" in spec:
+            frame = pixel_words(frame, random_ids(unit["width"], unit["height"], spec["ids_seed"]))
         out.append((spec.get("source", "?"), frame))
     return out
 

@@ -80,6 +80,9 @@ class TB:
         self.step, self.fill, self.base = unit["step"], unit["fill"], unit["base"]
         self.eps_fixed = unit["eps"]
         self.xw, self.yw = int(cfg["info"]["XW"]), int(cfg["info"]["YW"])
+        # id_bits: the tracer model puts the ID bits of its pixel words on s_pix_tuser
+        self.id_bits = int(cfg["info"].get("params", {}).get("id_bits", 0))
+        id_shift = int(cfg["info"].get("m_ray_tdata_width", 8 * ((self.xw + self.yw + 7) // 8)))
         self.rng = random.Random(cfg.get("seed", 1))
         self.log = logging.getLogger("cocotb.tb")
         self.log.setLevel(logging.INFO)
@@ -95,7 +98,8 @@ class TB:
         blank = np.zeros((self.height, self.width), dtype=np.uint32)
         self.tracer = TracerModel(dut, blank, self.xw, self.yw,
                                   TracerTiming.from_dict(cfg.get("timing")),
-                                  idle=cfg.get("idle", "none"), rng=self.rng, period_ns=PERIOD_NS)
+                                  idle=cfg.get("idle", "none"), rng=self.rng, period_ns=PERIOD_NS,
+                                  id_bits=self.id_bits, id_shift=id_shift)
         self.fb_sink = AxiStreamSink(FrameBufferBus.from_prefix(dut, "m_fb"), dut.clk, dut.rst,
                                      byte_lanes=1)
         self.fb_sink.set_pause_generator(pause_pattern(cfg.get("backpressure", "none"), self.rng))
@@ -256,7 +260,7 @@ class TB:
 
     def _begin(self, frame: np.ndarray, eps: int) -> dict:
         """Set up the tracer for ``frame``; the golden result and the counters now."""
-        golden = golden_result(frame, self.step, eps, self.fill)
+        golden = golden_result(frame, self.step, eps, self.fill, self.id_bits)
         self.tracer.set_frame(frame)
         self.tracer.requests = []
         self.tracer.returned()

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SCENES", "FRAME_CACHE", "scene_frame", "random_rows_frame", "load_frame", "frame_source"]
+__all__ = ["SCENES", "FRAME_CACHE", "scene_frame", "scene_ids", "random_rows_frame", "random_ids",
+           "load_frame", "frame_source", "pixel_words", "split_pixel_words"]
 
 SCENES = ("cornell", "spheres", "thin")
 """The built-in scenes the regression uses."""
@@ -136,3 +137,61 @@ def frame_source(source: str, width: int, height: int, seed: int = 0) -> np.ndar
     if source == "random":
         return random_rows_frame(width, height, seed)
     return load_frame(scene_frame(source, width, height))
+
+
+def scene_ids(scene: str, width: int, height: int, *, cache: Path | None = None) -> Path:
+    """Trace ``scene`` once with its ID words (``Tracer.render_ids``); the cached ``.npy`` path
+    of the (H, W) ``uint16`` IDs (docs/METHODS.md section 4). The colours of that render are
+    the ones :func:`scene_frame` caches."""
+    _check_size(width, height)
+    folder = Path(cache) if cache is not None else FRAME_CACHE
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{scene}_{width}x{height}_ids.npy"
+    with open(folder / f".{scene}_{width}x{height}_ids.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not path.exists():
+            from tracer import Tracer, scenes
+            _, ids = Tracer(scenes.build(scene), width, height).render_ids()
+            ids = np.asarray(ids)
+            if ids.shape != (height, width):
+                raise ValueError(f"tracer returned IDs of shape {ids.shape}, expected {(height, width)}")
+            tmp = path.with_name(path.stem + f".{os.getpid()}.tmp.npy")
+            np.save(tmp, ids.astype(np.uint16))
+            tmp.replace(path)
+    return path
+
+
+def random_ids(width: int, height: int, seed: int) -> np.ndarray:
+    """ID words for a random frame: runs of 1..9 equal IDs along each row, one random bit
+    of the 16 flipped from one run to the next (so every bit width ``m`` sees ID edges
+    that only the bits below ``m`` decide); (H, W) ``uint16``."""
+    _check_size(width, height)
+    rng = np.random.default_rng(seed)
+    ids = np.zeros((height, width), dtype=np.uint16)
+    for y in range(height):
+        x, v = 0, int(rng.integers(0, 1 << 16))
+        while x < width:
+            n = int(rng.integers(1, 10))
+            ids[y, x:x + n] = v
+            v ^= 1 << int(rng.integers(0, 16))
+            x += n
+    return ids
+
+
+def pixel_words(frame: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """``colour | id << 24`` per pixel (``uint64``): what the tracer model answers with."""
+    frame, ids = np.asarray(frame), np.asarray(ids)
+    if frame.shape != ids.shape:
+        raise ValueError(f"ids shape {ids.shape} differs from the frame's {frame.shape}")
+    if frame.size and int(frame.max()) > 0xFFFFFF:
+        raise ValueError(f"colour {int(frame.max()):#x} above 24 bits")
+    if ids.size and (int(ids.min()) < 0 or int(ids.max()) > 0xFFFF):
+        raise ValueError("ID words must be in 0..0xFFFF")
+    return frame.astype(np.uint64) | (ids.astype(np.uint64) << np.uint64(24))
+
+
+def split_pixel_words(words: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(colours uint32, ids uint16)`` of :func:`pixel_words` (a plain frame: IDs 0)."""
+    words = np.asarray(words).astype(np.uint64)
+    return ((words & np.uint64(0xFFFFFF)).astype(np.uint32),
+            (words >> np.uint64(24)).astype(np.uint16))

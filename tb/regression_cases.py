@@ -119,6 +119,19 @@ DEFAULT_CASES = (
     # A frame-buffer base address.
     Case("random_w12_s3_eps32_base", UnitConfig(12, 5, 3, 32, "average", base=1000),
          frames=("random",), tests=("test_frames",)),
+    # id_bits (docs/CONTRACT.md "Generation options"): the tracer model returns the Embree
+    # ID words' low bits in s_pix_tuser (random IDs on the random frame); random latency,
+    # reordering, every tracer timing; material IDs (8 bits) on cornell and a real mesh.
+    Case("cornell_duck_w32_s5_epsport_linear_ids8",
+         UnitConfig(32, 10, 5, None, "linear", extra={"id_bits": 8}),
+         frames=("cornell", "duck", "random"), eps_values=(8, 40),
+         tests=BASIC + ("test_tracer_timing",), seed=3,
+         timing={"latency": "random", "reorder": True}),
+    # material and normal class (11 bits): idle cycles x back-pressure, reset mid-frame.
+    Case("cornell_w24_s4_eps16_ids11", UnitConfig(24, 8, 4, 16, "average", extra={"id_bits": 11}),
+         frames=("cornell", "spheres", "random"),
+         tests=BASIC + ("test_stress", "test_reset_mid_frame"), seed=4,
+         timing={"latency": "random", "rate": "random", "reorder": True}),
 )
 """The default regression."""
 

@@ -33,8 +33,12 @@ class FbBeat:
     eol: int
 
 
-def golden_result(frame: np.ndarray, step: int, eps: int, fill: str):
+def golden_result(frame: np.ndarray, step: int, eps: int, fill: str, id_bits: int = 0):
     """The golden model's result for ``frame`` in ``refine`` mode.
+
+    ``frame`` holds colours, or pixel words ``colour | id << 24``
+    (:func:`tb.frames.pixel_words`); with ``id_bits > 0`` the model runs the
+    geometry-aware test on those IDs (``golden.interpolate(..., ids=...)``).
 
     Returns
     -------
@@ -42,9 +46,12 @@ def golden_result(frame: np.ndarray, step: int, eps: int, fill: str):
         With ``.frame`` (H, W) uint32, ``.traced`` (H, W) bool and ``.accounting``.
     """
     import golden
+    from tb.frames import split_pixel_words
     height, width = frame.shape
-    params = golden.Params(width=width, height=height, step=step, eps=eps, fill=fill, mode="refine")
-    return golden.interpolate(frame, params)
+    colours, ids = split_pixel_words(frame)
+    params = golden.Params(width=width, height=height, step=step, eps=eps, fill=fill, mode="refine",
+                           id_bits=id_bits)
+    return golden.interpolate(colours, params, ids=ids if id_bits else None)
 
 
 def check_frame_buffer(beats: list[FbBeat], expected: np.ndarray, base: int,

@@ -13,7 +13,7 @@ import shutil
 
 import pytest
 
-from tb.frames import SCENES, scene_frame
+from tb.frames import scene_frame, scene_ids
 from tb.regression_cases import selected_cases, selected_sim
 from tb.runner import build_unit, run_tests
 
@@ -23,14 +23,20 @@ CASES = selected_cases()
 
 
 def scenario_of(case) -> dict:
-    """The cocotb configuration of a case, with scene frames traced in advance."""
+    """The cocotb configuration of a case, with scene frames (and, for a unit with
+    ``id_bits``, their Embree ID words) traced in advance."""
     frames = []
+    id_bits = dict(case.unit.extra).get("id_bits", 0)
     for i, source in enumerate(case.frames):
         spec = {"source": source}
-        if source in SCENES:
+        if source != "random":       # a tracer scene (built-in or a real mesh)
             spec["path"] = str(scene_frame(source, case.unit.width, case.unit.height))
+            if id_bits:
+                spec["ids_path"] = str(scene_ids(source, case.unit.width, case.unit.height))
         else:
             spec["seed"] = case.seed * 1000 + i
+            if id_bits:
+                spec["ids_seed"] = case.seed * 1000 + 500 + i
         frames.append(spec)
     return {"frames": frames, "eps_values": list(case.eps_values), "timing": dict(case.timing)}
 

@@ -7,7 +7,11 @@ clock, or random), and colours are returned by a cocotbext-axi
 cycles on the unit's input). Between the two a coroutine holds every request
 for its latency (fixed, or random in ``0..max_latency`` cycles) and may
 return colours out of order. The colours come from a frame traced in advance
-(CONTRACT 5). The timing itself (:class:`~sim.tracer_timing.TracerTiming`, the
+(CONTRACT 5). For a unit with ``id_bits = m`` the frame holds pixel words
+``colour | id << 24`` (:func:`tb.frames.pixel_words`): ``tdata`` gets the colour
+and ``tuser`` the ``m`` low ID bits above the byte-padded ``{y, x}``
+(:func:`encode_return_user`, docs/CONTRACT.md "Generation options"), sampled
+with the colour on the same handshake. The timing itself (:class:`~sim.tracer_timing.TracerTiming`, the
 queue of requests in flight, the rate and idle patterns) is
 :mod:`sim.tracer_timing`, shared with the Amaranth harness; this module is its
 cocotb adapter and re-exports those names.
@@ -30,6 +34,8 @@ __all__ = [
     "pause_pattern",
     "decode_coord",
     "encode_coord",
+    "encode_return_user",
+    "decode_return_user",
     "TracerModel",
 ]
 
@@ -52,6 +58,18 @@ def encode_coord(x: int, y: int, xw: int) -> int:
     return (y << xw) | x
 
 
+def encode_return_user(x: int, y: int, id_word: int, xw: int, id_bits: int, id_shift: int) -> int:
+    """``s_pix_tuser`` of a return: ``{y, x}`` in the low bits, the ``id_bits`` low bits of
+    the ID word from bit ``id_shift`` (the byte-padded coordinate width) up."""
+    return encode_coord(x, y, xw) | ((id_word & ((1 << id_bits) - 1)) << id_shift)
+
+
+def decode_return_user(value: int, xw: int, yw: int, id_shift: int) -> tuple[int, int, int]:
+    """``(x, y, id bits)`` of an ``s_pix_tuser`` value (see :func:`encode_return_user`)."""
+    x, y = decode_coord(value & ((1 << id_shift) - 1), xw, yw)
+    return x, y, value >> id_shift
+
+
 class TracerModel:
     """Answers the unit's ray requests from a frame traced in advance.
 
@@ -71,6 +89,10 @@ class TracerModel:
         Source of randomness (seeded by the test).
     period_ns : float
         Clock period, to turn simulation time into cycles.
+    id_bits : int
+        ID bits of the unit's ``s_pix_tuser`` (0: none; the frame holds colours).
+    id_shift : int
+        Bit of ``s_pix_tuser`` where the ID bits start (the byte-padded ``{y, x}`` width).
 
     Attributes
     ----------
@@ -81,13 +103,16 @@ class TracerModel:
     """
 
     def __init__(self, dut, frame, xw: int, yw: int, timing: TracerTiming,
-                 idle: str = "none", rng: random.Random | None = None, period_ns: float = 10.0):
+                 idle: str = "none", rng: random.Random | None = None, period_ns: float = 10.0,
+                 id_bits: int = 0, id_shift: int = 0):
         from cocotbext.axi import AxiStreamBus, AxiStreamMonitor, AxiStreamSink, AxiStreamSource
 
         self.dut = dut
         self.frame = frame
         self.height, self.width = frame.shape
         self.xw, self.yw = xw, yw
+        self.id_bits = id_bits
+        self.id_shift = id_shift if id_bits else xw + yw
         self.timing = timing
         self.rng = rng or random.Random(1)
         self.period_ns = period_ns
@@ -140,13 +165,18 @@ class TracerModel:
         return len(self._pending)
 
     def returned(self) -> list[tuple[int, int, int]]:
-        """``(x, y, colour)`` of every colour the unit accepted on ``s_pix`` so far (drains the monitor)."""
+        """``(x, y, colour)`` of every colour the unit accepted on ``s_pix`` so far (drains the
+        monitor); with ``id_bits`` the colour is the pixel word ``colour | id bits << 24``."""
         out = []
         while not self.pix_monitor.empty():
             beat = self.pix_monitor.recv_nowait(compact=False)
             for data, user in zip(beat.tdata, beat.tuser):
-                x, y = decode_coord(int(user), self.xw, self.yw)
-                out.append((x, y, int(data)))
+                if self.id_bits:
+                    x, y, ident = decode_return_user(int(user), self.xw, self.yw, self.id_shift)
+                    out.append((x, y, int(data) | ident << 24))
+                else:
+                    x, y = decode_coord(int(user), self.xw, self.yw)
+                    out.append((x, y, int(data)))
         return out
 
     async def _run(self):
@@ -179,6 +209,7 @@ class TracerModel:
                         due += self.rng.randint(0, self.timing.reorder_window)
                     self._pending.push(due, (x, y))
             for x, y in self._pending.pop_due(self.cycle, self.timing.reorder):
-                colour = int(self.frame[y, x])
-                self.pix_source.send_nowait(
-                    AxiStreamFrame([colour], tuser=encode_coord(x, y, self.xw)))
+                word = int(self.frame[y, x])
+                user = (encode_return_user(x, y, word >> 24, self.xw, self.id_bits, self.id_shift)
+                        if self.id_bits else encode_coord(x, y, self.xw))
+                self.pix_source.send_nowait(AxiStreamFrame([word & 0xFFFFFF], tuser=user))

@@ -17,7 +17,8 @@ from pathlib import Path
 import pytest
 
 from formal import GROUPS, UnitProperties, expected_frame
-from formal.checks import (BMC, CHECKS, COLOUR, COLOUR_FRAME, LONG_CHECKS, TINY, Check)
+from formal.checks import (BMC, CHECKS, COLOUR, COLOUR_FRAME, COLOUR_IDS, COLOUR_IDS_FRAME,
+                           COLOUR_IDS_WORDS, LONG_CHECKS, TINY, TINY_IDS, Check)
 from formal.processes import session_members
 from formal.runner import cover_steps, run_check, write_check
 from hdl import UnitParams
@@ -57,6 +58,40 @@ def test_mutants_are_caught(tmp_path, mutate, strays, group, unit, depth, colour
                           groups=(group,), mutate=mutate, colours=colours)
     assert status == "FAIL", log
     assert "Assert failed" in log and "unit_properties.py" in log
+
+
+def test_properties_hold_with_free_id_bits_to_a_shallow_depth(tmp_path):
+    groups = tuple(g for g in GROUPS if g not in ("colour", "errors"))
+    status, _, log = _run(tmp_path, "shallow_ids", TINY_IDS, 10, groups=groups)
+    assert status == "PASS", log
+
+
+def test_the_ids_mutant_is_caught(tmp_path):
+    """The expected frame computed without the IDs (the paper's test) must be found false:
+    the unit traces the centre whose ends' IDs differ although their colours pass."""
+    status, _, log = _run(tmp_path, "mutant_ids", COLOUR_IDS, 24, groups=("colour",),
+                          mutate="ids", colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS)
+    assert status == "FAIL", log
+    assert "Assert failed" in log and "unit_properties.py" in log
+
+
+def test_id_expectation_comes_from_the_golden_model_with_ids():
+    import golden
+    import numpy as np
+    p = UnitParams(**COLOUR_IDS)
+    expected, traced = expected_frame(COLOUR_IDS_FRAME, p, COLOUR_IDS_WORDS)
+    ref = golden.interpolate(np.array(COLOUR_IDS_FRAME, dtype=np.uint32).reshape(1, -1),
+                             golden.Params(width=3, height=1, step=2, eps=16, fill="linear",
+                                           id_bits=2),
+                             ids=np.array(COLOUR_IDS_WORDS, dtype=np.uint16).reshape(1, -1))
+    assert expected == [int(v) for v in ref.frame.reshape(-1)]
+    assert traced == [True, True, True]             # the IDs decide: the centre is traced
+    paper, paper_traced = expected_frame(COLOUR_IDS_FRAME, p)
+    assert paper_traced == [True, False, True] and paper != expected
+    with pytest.raises(ValueError, match="id_bits"):
+        UnitProperties(colours=COLOUR_FRAME, ids=(0,) * 5, **COLOUR)
+    with pytest.raises(ValueError, match="needs ids"):
+        UnitProperties(colours=COLOUR_IDS_FRAME, mutate="ids", **COLOUR_IDS)
 
 
 def test_an_unreached_cover_fails_its_task(tmp_path):

@@ -166,3 +166,36 @@ def test_random_rows_frame_is_deterministic_24_bit():
     assert int(a.max()) <= 0xFFFFFF
     with pytest.raises(ValueError, match="width"):
         random_rows_frame(0, 3, seed=1)
+
+
+def test_return_user_with_id_bits_packs_the_ids_above_the_padded_coordinates():
+    from tb.tracer_model import decode_return_user, encode_return_user
+    # W = 40, H = 6: XW = 6, YW = 3, the coordinates padded to 16 bits; 11 ID bits from bit 16
+    user = encode_return_user(37, 5, 0xF5A3, 6, 11, 16)
+    assert user == (0xF5A3 & 0x7FF) << 16 | (5 << 6) | 37
+    assert decode_return_user(user, 6, 3, 16) == (37, 5, 0xF5A3 & 0x7FF)
+    assert encode_return_user(37, 5, 0xFFFF, 6, 0, 16) == encode_coord(37, 5, 6)
+    with pytest.raises(ValueError, match="above XW"):
+        decode_return_user(1 << 12, 6, 3, 16)          # padding bit set
+
+
+def test_pixel_words_and_the_model_with_ids():
+    from tb.frames import pixel_words, random_ids, split_pixel_words
+    from tb.scoreboard import golden_result
+    frame = np.full((4, 23), 0x305070, dtype=np.uint32)       # equal colours: IDs decide
+    ids = random_ids(23, 4, seed=2)
+    assert np.array_equal(ids, random_ids(23, 4, seed=2)) and ids.dtype == np.uint16
+    words = pixel_words(frame, ids)
+    colours, back = split_pixel_words(words)
+    assert np.array_equal(colours, frame) and np.array_equal(back, ids)
+    for m in (1, 8, 11, 16):
+        want = golden.interpolate(frame, golden.Params(23, 4, 5, 8, "linear", id_bits=m), ids=ids)
+        got = golden_result(words, 5, 8, "linear", id_bits=m)
+        assert np.array_equal(got.traced, want.traced) and got.accounting == want.accounting
+        assert want.accounting.failed_tests > 0
+    plain = golden_result(words, 5, 8, "linear")            # id_bits 0: the paper's test
+    assert plain.accounting.failed_tests == 0 and np.array_equal(plain.frame, frame)
+    with pytest.raises(ValueError, match="shape"):
+        pixel_words(frame, ids[:2])
+    with pytest.raises(ValueError, match="24 bits"):
+        pixel_words(words, ids)
