@@ -96,23 +96,26 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **
 #: Default checks run by ``make formal`` (about 4 minutes on 2 idle cores): the tiny
 #: configuration to a depth past ``done`` (reached at step 26) and the next ``start``
 #: (step 27); the stray-return count to depth 16 (each step beyond costs about twice the
-#: one before); the colours of a linear fill past ``done`` (step 28).
+#: one before); the colours of a linear fill past ``done`` (step 28); the tiny
+#: configuration again with ``id_bits = 2`` and the ID bits free (``done`` at step 26,
+#: the next ``start`` at 27, as without IDs).
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
     _pair("colour", COLOUR, ("colour", "fb_order", "done"), 30, colours=COLOUR_FRAME),
     _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
-    _pair("colour_ids", COLOUR_IDS, ("colour", "fb_order", "done"), 24,
-          colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray
-#: returns past ``done`` of the tiny configuration, and the small configuration (W=8,
-#: H=2, s=3, two rows in flight) to a depth past its first frame.
+#: returns past ``done`` of the tiny configuration, the small configuration (W=8,
+#: H=2, s=3, two rows in flight) to a depth past its first frame, and the ID-decided
+#: colours of :data:`COLOUR_IDS` (its ``ids`` mutant runs in the unit tests).
 LONG_CHECKS = (
     _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
     _pair("small_stray_errors", SMALL, ("errors",), 16, strays=True),
+    _pair("colour_ids", COLOUR_IDS, ("colour", "fb_order", "done"), 28,
+          colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS),
 )
 
 

@@ -21,6 +21,7 @@ rows        rows in flight, a power of two 2..64 (default from W, H)
 pending     PE-array entries (default max(64, s // 2))
 lanes       segments compared in parallel, 1..2 (default 2)
 fill_fifo   fill-job queue depth, 2..64 (default 4)
+id_bits     geometry-aware test: ID bits on ``s_pix_tuser``, 0..16 (default 0: none)
 ==========  =========================================================================
 
 An unknown parameter or a value out of range ends the generator with status 2 and a message
@@ -46,7 +47,7 @@ DEFAULTS = {"width": 1024, "height": 768, "step": 5, "eps": "port", "fill": "lin
 
 #: Every parameter the generator takes.
 PARAMETERS = ("width", "height", "step", "eps", "fill", "base", "rows", "pending", "lanes",
-              "fill_fifo")
+              "fill_fifo", "id_bits")
 
 
 def unit_params(parameters):
