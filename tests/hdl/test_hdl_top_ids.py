@@ -139,3 +139,18 @@ def test_embree_ids_from_the_tracer(scene, m):
     paper = golden.interpolate(frame, golden.Params(width=w, height=h, step=5, eps=8,
                                                     fill="linear"))
     assert ref.accounting.failed_tests >= paper.accounting.failed_tests
+
+
+def test_cycle_bench_feeds_ids_and_checks_them_against_the_model(capsys):
+    from sim.cycle_bench import main, measure, scene_frame_ids
+    frame, ids = scene_frame_ids("synthetic", 40, 3)
+    assert len(np.unique(ids)) == 2
+    r = measure(40, 3, 5, scene="synthetic", frame=frame, ids=ids, id_bits=2)
+    assert r["exact"]
+    ref = golden.interpolate(frame, golden.Params(40, 3, 5, 8, "linear", id_bits=2), ids=ids)
+    assert r["rays"] == ref.accounting.rays
+    with pytest.raises(ValueError, match="ids"):
+        measure(40, 3, 0, frame=frame, id_bits=2)
+    with pytest.raises(SystemExit):
+        main(["--sizes", "8x2", "--latencies", "0", "--id-bits", "17"])
+    assert "id_bits must be an integer in 0..16" in capsys.readouterr().err
