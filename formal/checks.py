@@ -9,8 +9,9 @@ no property holds only because its precondition never happened.
 
 from dataclasses import dataclass, field
 
-__all__ = ["Check", "SMALL", "TINY", "COLOUR", "COLOUR_FRAME", "STAGGER", "STAGGER_FRAME", "CHECKS", "LONG_CHECKS",
-           "BMC", "checks_named"]
+__all__ = ["Check", "SMALL", "TINY", "TINY_IDS", "COLOUR", "COLOUR_FRAME", "COLOUR_IDS",
+           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "STAGGER", "STAGGER_FRAME", "CHECKS",
+           "LONG_CHECKS", "BMC", "checks_named"]
 
 BMC = "smtbmc yices"
 
@@ -27,7 +28,7 @@ class Check:
         Keyword arguments of :class:`hdl.InterpUnit`.
     strays : bool
         Never-requested returns allowed (see :class:`formal.UnitProperties`).
-    data_mask, groups, exclude_known_defects, mutate, colours
+    data_mask, groups, exclude_known_defects, mutate, colours, ids
         Passed to :class:`formal.UnitProperties`.
     tasks : tuple of (str, str, int, str)
         ``(task, mode, depth, engine)`` with mode ``bmc``, ``prove`` or ``cover``.
@@ -41,13 +42,14 @@ class Check:
     exclude_known_defects: bool = False
     mutate: object = None
     colours: object = None
+    ids: object = None
     tasks: tuple = field(default_factory=tuple)
 
     def wrapper_kwargs(self):
         """Keyword arguments of :class:`formal.UnitProperties` for this check."""
         return dict(strays=self.strays, data_mask=self.data_mask, groups=self.groups,
                     exclude_known_defects=self.exclude_known_defects, mutate=self.mutate,
-                    colours=self.colours, **self.unit)
+                    colours=self.colours, ids=self.ids, **self.unit)
 
 
 #: The small configuration of issue 7: W=8, H=2, s=3, the tolerance a free input (so
@@ -70,6 +72,20 @@ COLOUR = dict(width=5, height=1, step=4, eps=16, fill="linear", rows=2, pending=
 #: pixel 2: (0x10 + 0x1F) / 2 = 23.5 -> 24). Pixels 1..3 are never traced; their values
 #: here are never returned.
 COLOUR_FRAME = (0x10F000, 0x000000, 0x000000, 0x000000, 0x1FEF0A)
+
+#: The tiny configuration with the geometry-aware test (``id_bits = 2``): the two ID
+#: bits of ``s_pix_tuser`` are free, so the properties hold whatever IDs come back.
+TINY_IDS = dict(TINY, id_bits=2)
+
+#: The ID-decided colour configuration: W=3, H=1, s=2 (grid 0, 2), linear fill, eps
+#: fixed at 16, ``id_bits = 2``. The colours of the segment (0, 2) pass (they differ by
+#: 15, 1 and 10) but the low ID bits of its ends differ (1 and 3; the bits above bit 2
+#: differ too, and count for nothing): the centre, pixel 1, is traced and written with
+#: its own colour, where the paper's test would fill it (the ``ids`` mutant).
+COLOUR_IDS = dict(width=3, height=1, step=2, eps=16, fill="linear", rows=2, pending=2,
+                  lanes=2, fill_fifo=2, id_bits=2)
+COLOUR_IDS_FRAME = (0x10F000, 0x405060, 0x1FEF0A)
+COLOUR_IDS_WORDS = (0xF001, 0x0002, 0x0A03)
 
 
 #: The staggered configuration: W=4, H=2, s=3 with ``stagger = 1``: row 0's grid is 0, 3,
@@ -95,23 +111,28 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **
 #: (step 27); the stray-return count to depth 16 (each step beyond costs about twice the
 #: one before); the colours of a linear fill past ``done`` (step 28); the stray-return
 #: count of the staggered grid (``stagger = 1``: the router classifies by each row's own
-#: grid) to depth 16.
+#: grid) to depth 16; the tiny configuration again with ``id_bits = 2`` and the ID bits
+#: free (``done`` at step 26, the next ``start`` at 27, as without IDs).
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
     _pair("colour", COLOUR, ("colour", "fb_order", "done"), 30, colours=COLOUR_FRAME),
     _pair("stagger_stray_errors", STAGGER, ("errors",), 16, strays=True),
+    _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray
-#: returns past ``done`` of the tiny configuration, and the small configuration (W=8,
+#: returns past ``done`` of the tiny configuration, the small configuration (W=8,
 #: H=2, s=3, two rows in flight) to a depth past its first frame; the colours of the
-#: staggered configuration past its ``done`` (step 30) and the next ``start`` (31).
+#: staggered configuration past its ``done`` (step 30) and the next ``start`` (31), and
+#: the ID-decided colours of :data:`COLOUR_IDS` (its ``ids`` mutant runs in the unit tests).
 LONG_CHECKS = (
     _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
     _pair("small_stray_errors", SMALL, ("errors",), 16, strays=True),
     _pair("stagger", STAGGER, ("colour", "fb_order", "done"), 32, colours=STAGGER_FRAME),
+    _pair("colour_ids", COLOUR_IDS, ("colour", "fb_order", "done"), 28,
+          colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS),
 )
 
 

@@ -4,7 +4,7 @@ Usage::
 
     python -m gen.verilog --width W --height H --step S (--eps E | --eps-port) \\
         --fill average|linear [--base B] [--rows R] [--pending P] [--lanes L] \\
-        [--fill-fifo D] -o build/interp_unit.v
+        [--fill-fifo D] [--id-bits N] -o build/interp_unit.v
 
 or, taking width, height, step, eps and fill from the recommendation JSON that
 ``python -m gen.report`` writes (``gen.report.recommend.load_recommendation``)::
@@ -237,6 +237,7 @@ def _build_parser():
     """The unit-configuration flags (shared with ``python -m gen.resources``)."""
     from cmdline import ArgumentParser, address, int_in
     from contract import FILLS, MAX_EPS, MAX_SIDE, MAX_STEP
+    from contract.limits import MAX_ID_BITS
 
     ap = ArgumentParser(prog="python -m gen.verilog", description=__doc__.split("\n")[0])
     ap.add_argument("--width", type=int_in(1, MAX_SIDE, "--width"), default=None,
@@ -261,6 +262,10 @@ def _build_parser():
     ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
                     help="staggered grid (docs/CONTRACT.md, Generation options): 1 shifts row y's "
                          "grid by ((s//2+1)*y) mod s; 0 (default) is the paper's grid")
+    ap.add_argument("--id-bits", type=int_in(0, MAX_ID_BITS, "--id-bits"), default=0, metavar="N",
+                    help=f"geometry-aware test: the N low bits of the tracer's ID word ride on "
+                         f"s_pix_tuser above {{y, x}} and a test also fails where they differ, "
+                         f"0..{MAX_ID_BITS} (default 0: no ID logic, no ID bit)")
     ap.add_argument("-o", "--output", required=True, metavar="FILE.v", help=_OUTPUTS_HELP)
     return ap
 
@@ -317,7 +322,7 @@ def _main(argv=None):
                        eps=None if given["eps"] == "port" else given["eps"], fill=given["fill"],
                        base=a.base,
                        rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo,
-                       stagger=a.stagger)
+                       stagger=a.stagger, id_bits=a.id_bits)
     except (ValueError, TypeError) as e:
         ap.error(str(e))
     with Outputs() as outputs:

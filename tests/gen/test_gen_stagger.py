@@ -24,7 +24,7 @@ def test_stagger_zero_has_no_stagger_logic_and_the_same_ports():
     assert port_list(v0) == port_list(v1)            # nothing changes at the ports
     for net in STAGGER_NETS:
         assert net in v1 and net not in v0, net
-    assert info0["params"]["stagger"] == 0 and info1["params"]["stagger"] == 1
+    assert "stagger" not in info0["params"] and info1["params"]["stagger"] == 1
     # the parts: no offset table between issuer and router at stagger 0
     for stagger in (0, 1):
         p = UnitParams(**BASE, stagger=stagger)
