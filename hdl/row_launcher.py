@@ -126,7 +126,8 @@ class RowLauncher(wiring.Component):
         W, H, s, R, kw = p.width, p.height, p.step, p.rows, p.kw
         ow, sizes = offset_width(s), grid_sizes(p.width, p.step)
         g = self.grid.payload
-        m.submodules.gstore = gstore = memory.Memory(shape=24, depth=p.grid_store_depth, init=[])
+        m.submodules.gstore = gstore = memory.Memory(shape=p.pixel_width, depth=p.grid_store_depth,
+                                                  init=[])
         gwp = gstore.write_port()
         grp = gstore.read_port(domain="sync")
         m.d.comb += [gwp.addr.eq(Cat(g.k, g.slot)), gwp.data.eq(g.data), gwp.en.eq(self.grid.valid)]
@@ -139,7 +140,7 @@ class RowLauncher(wiring.Component):
         lo = Signal(ow)                               # offset of row ly
         lo_next = Signal(ow, init=row_offset(s, R))   # offset of row ly + R
         lk0, lk_last, lrd = Signal(), Signal(), Signal(kw + 1)
-        lx, px, pc, running = Signal(p.xw), Signal(p.xw), Signal(24), Signal()
+        lx, px, pc, running = Signal(p.xw), Signal(p.xw), Signal(p.pixel_width), Signal()
         ly_ok = Signal(init=H > 0)
         ready_row = ly_ok & (gfull >> lslot)[0]
         m.d.comb += [grp.en.eq(0), grp.addr.eq(Cat(Mux(running, lrd[:kw], C(0, kw)), lslot))]
