@@ -6,8 +6,8 @@ and the limits of their parameters (``step_y``, ``id_bits``, ``coherence``,
 """
 
 __all__ = ["MAX_SIDE", "MAX_STEP", "MAX_EPS", "EPS_BITS", "FILLS", "MODES", "PAPER_MODES",
-           "HW_MODES", "ENCODINGS", "MAX_BASE", "MAX_STEP_Y", "MAX_ID_BITS", "ID_WORD_BITS",
-           "COHERENCE_MODES", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
+           "HW_MODES", "HW_OPTIONS", "ENCODINGS", "MAX_BASE", "MAX_STEP_Y", "MAX_ID_BITS",
+           "ID_WORD_BITS", "COHERENCE_MODES", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
            "CONTRAST_FLOOR"]
 
 #: Largest frame width or height ``W``, ``H``.
@@ -39,6 +39,16 @@ MAX_STEP_Y: int = 16
 ID_WORD_BITS: int = 16
 #: Largest ``id_bits`` (the low bits of the ID word that the geometry-aware test compares).
 MAX_ID_BITS: int = ID_WORD_BITS
+#: What the hardware builds beyond the paper's unit: its generation options (keyword
+#: arguments of ``hdl.params.UnitParams`` and flags of ``python -m gen.verilog``), each with
+#: its inclusive range; at 0 an option is left out and the unit is the paper's. The unit runs
+#: :data:`HW_MODES` (``refine``) with the paper's test (``test = "abs"``), and these options
+#: alone or together: ``stagger`` the staggered grid (``docs/METHODS.md`` section 3, without
+#: ``coherence``), ``id_bits`` the ID test on that many low bits of the ID word (section 4;
+#: the tracer returns them in ``s_pix_tuser`` above ``{y, x}``). Everything else of
+#: ``docs/METHODS.md`` (``refine2d``, ``step_y``, ``coherence``, the contrast test) the
+#: hardware does not build.
+HW_OPTIONS: dict[str, tuple[int, int]] = {"stagger": (0, 1), "id_bits": (0, MAX_ID_BITS)}
 #: The segment tests: the paper's absolute test, Mitchell's (1987) contrast test
 #: (``docs/METHODS.md`` section 5).
 TESTS: tuple[str, ...] = ("abs", "contrast")

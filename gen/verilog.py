@@ -13,7 +13,9 @@ or, taking width, height, step, eps and fill from the recommendation JSON that
         --scene cornell [--width W ...] -o build/interp_unit.v
 
 (a flag given beside ``--from-report`` overrides the file's value, and the
-override is reported on stderr), which
+override is reported on stderr; the recommendation's hardware options,
+``stagger`` and ``id_bits``, go to ``UnitParams`` too, and a recommendation the
+hardware does not build is refused with a message naming what it builds), which
 writes ``build/interp_unit.v``, ``build/interp_unit.json`` (the parameters,
 every derived width and the port list) and ``build/interp_unit.vlt`` (the
 Verilator waivers for Amaranth's unread internal nets). The same arguments give the same
@@ -227,6 +229,9 @@ def generate(params):
 
 #: Parameters ``--from-report`` takes from the recommendation file.
 REPORT_PARAMS = ("width", "height", "step", "eps", "fill")
+#: Hardware options ``--from-report`` takes from the file when the recommendation has them
+#: (``contract.HW_OPTIONS``; ``gen.report.hw_builds.unit_kwargs``).
+REPORT_OPTIONS = ("stagger", "id_bits")
 
 _OUTPUTS_HELP = ("output Verilog file FILE.v; FILE.json (the parameters, every derived width and "
                  "the port list) and FILE.vlt (Verilator waivers for Amaranth's unread internal "
@@ -295,11 +300,30 @@ def _settings(ap, a):
             elif given[name] != rec[name]:
                 print(f"--{name} {given[name]} overrides the report's {name} = {rec[name]!r} "
                       f"(scene {a.scene})", file=sys.stderr)
+        given["options"] = _report_options(a, rec)
     missing = [n for n in REPORT_PARAMS if given[n] is None]
     if missing:
         ap.error(f"missing {', '.join('--eps or --eps-port' if n == 'eps' else '--' + n for n in missing)}"
                  " (or take them from --from-report FILE --scene NAME)")
     return given
+
+
+def _report_options(a, rec):
+    """The recommendation's hardware options (``stagger``, ``id_bits``) as ``UnitParams``
+    keywords, each only when not at its default; a ``--stagger`` / ``--id-bits`` flag given
+    with a non-default value overrides the file's (reported on stderr) and is in the result,
+    so the result is every option of a ``--from-report`` run."""
+    out = {}
+    for name in REPORT_OPTIONS:
+        flag = getattr(a, name, None)
+        mine = rec.get(name, 0)
+        if flag not in (None, 0) and flag != mine:
+            print(f"--{name.replace('_', '-')} {flag} overrides the report's {name} = {mine!r} "
+                  f"(scene {a.scene})", file=sys.stderr)
+            mine = flag
+        if mine:
+            out[name] = mine
+    return out
 
 
 def _main(argv=None):
@@ -313,8 +337,14 @@ def _main(argv=None):
         p = UnitParams(width=given["width"], height=given["height"], step=given["step"],
                        eps=None if given["eps"] == "port" else given["eps"], fill=given["fill"],
                        base=a.base,
-                       rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo)
-    except (ValueError, TypeError) as e:
+                       rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo,
+                       **given.get("options", {}))
+    except TypeError as e:
+        if given.get("options"):
+            ap.error(f"the recommendation has the hardware options {given['options']}, which "
+                     f"this revision's hdl.params.UnitParams does not take ({e})")
+        ap.error(str(e))
+    except ValueError as e:
         ap.error(str(e))
     with Outputs() as outputs:
         out = outputs.file(a.output, "-o")

@@ -80,6 +80,11 @@ def build_parser():
                    help="a reference cache kept between runs, written as references are rendered "
                         "(default OUT/cache, written with the rest of OUT)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--from-run", default=None, metavar="DIR",
+                   help="no sweep: write REPORT.md, recommendation.json, plots and strips again "
+                        "from the points.json and run.json of an earlier run in DIR (its scenes "
+                        "and --size must be given as they were; the references come from --cache "
+                        "or DIR/cache)")
     return p
 
 
@@ -112,15 +117,20 @@ def _config(args, out, cache, cache_also):
 def _main(argv):
     from cmdline import CommandError, Outputs, check_path
 
+    from .rebuild import RebuildError, rebuild_report
     from .run import run_report
 
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    source = None if args.from_run is None else Path(args.from_run)
+    if source is not None and not source.is_dir():
+        raise CommandError(f"--from-run {args.from_run!r} is not a folder (give the -o folder "
+                           f"of an earlier python -m gen.report run)")
     with Outputs() as outputs:
         out = outputs.folder(args.out, "-o", _FILES)
         staged = outputs.stage(out, folder=True)
         if args.cache is None:
-            cache, also = staged / "cache", [out / "cache"]
+            cache, also = staged / "cache", [out / "cache"] + ([source / "cache"] if source else [])
         else:
             cache, also = check_path(args.cache, "--cache"), []
         try:
@@ -129,7 +139,13 @@ def _main(argv):
             raise CommandError(str(exc)) from None
         cfg.argv = argv
         cfg.shown_out = Path(out)
-        run_report(cfg)
+        if source is None:
+            run_report(cfg)
+        else:
+            try:
+                rebuild_report(cfg, source)
+            except RebuildError as exc:
+                raise CommandError(str(exc)) from None
         outputs.commit()
     return 0
 

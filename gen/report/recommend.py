@@ -9,15 +9,22 @@ channel error above 2.55) and at most 0.01% off by more than 25% (above
 * ``overall`` -- *the recommendation*: the fewest rays among every
   golden-model method, the paper's and those beyond it, with all its
   parameters;
-* ``hardware`` -- the best setting the hardware can build today: the fewest
-  rays among the settings the generated unit implements (:data:`contract.HW_MODES`
-  = ``refine`` with the paper's test, no option beyond the paper; the naive
-  baseline is ``refine`` at ``eps = 256`` and counts too).
+* ``hardware`` -- the best setting the hardware can build: the fewest rays
+  among the settings the generated unit implements
+  (:func:`gen.report.hw_builds.hardware_builds`: :data:`contract.HW_MODES` =
+  ``refine`` with the paper's test and the options of :data:`contract.HW_OPTIONS`,
+  ``stagger`` and ``id_bits``; the naive baseline is ``refine`` at ``eps = 256``
+  and counts too);
+* ``paper`` -- the paper's ``refine`` (no option beyond the paper) with the
+  fewest rays, the setting the other two are measured against.
 
 Ties go to the lower share of pixels off by more than 1%, then 25%, then the
 lower mean FLIP, then the point key. :func:`write_recommendation` writes the JSON
 that ``python -m gen.verilog --from-report FILE --scene NAME`` reads through
-:func:`load_recommendation` (``--scene NAME/hardware`` for the hardware entry).
+:func:`load_recommendation` (``--scene NAME/hardware`` for the hardware entry,
+``NAME/paper`` for the paper's); it gives the generator the entry's options too
+(:func:`gen.report.hw_builds.unit_kwargs`) and refuses an entry the hardware
+does not build.
 """
 
 from __future__ import annotations
@@ -28,7 +35,10 @@ import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
-from contract import FILLS, HW_MODES, MODES, MAX_EPS, MAX_SIDE, MAX_STEP
+from contract import FILLS, HW_MODES, HW_OPTIONS, MODES, MAX_EPS, MAX_SIDE, MAX_STEP
+
+from .hw_builds import (HardwareOptionError, describe_hardware, hardware_builds,
+                        hardware_options, unit_kwargs)
 
 __all__ = [
     "FORMAT",
@@ -37,14 +47,20 @@ __all__ = [
     "recommend",
     "write_recommendation",
     "load_recommendation",
+    "load_entry",
     "hardware_builds",
+    "unit_kwargs",
     "variant_of",
+    "KINDS",
 ]
 
 #: Value of the ``format`` field of the recommendation JSON.
-FORMAT = "interpix-recommendation/2"
-#: Formats :func:`load_recommendation` reads (``/1``: hardware entries only, refine mode).
-READ_FORMATS = ("interpix-recommendation/1", FORMAT)
+FORMAT = "interpix-recommendation/3"
+#: Formats :func:`load_recommendation` reads (``/1``: hardware entries only, refine mode;
+#: ``/2``: hardware entries without options, no ``paper`` entry).
+READ_FORMATS = ("interpix-recommendation/1", "interpix-recommendation/2", FORMAT)
+#: The entries of a scene, as ``--scene NAME/KIND`` names them (``NAME`` alone: ``overall``).
+KINDS = ("overall", "hardware", "paper")
 #: Default bounds of :class:`QualityTarget` (fractions of the pixels).
 DEFAULT_SHARE_OVER_1PCT = 0.001
 DEFAULT_SHARE_OVER_25PCT = 0.0001
@@ -166,19 +182,37 @@ def variant_of(row: dict) -> str:
     return row.get("variant") or row["method"]
 
 
-def hardware_builds(row: dict) -> bool:
-    """Whether the generated unit implements a row's method (refine, paper test, or naive)."""
-    if row["method"] == "naive":
-        return True
-    return (row["method"] in HW_MODES
-            and all((row.get(k) or d) == d for k, d in _OPTIONS.items()))
-
-
 def _hardware_params(row: dict) -> dict:
-    """Generator parameters of a refine (or naive) point."""
+    """Generator parameters of a point the hardware builds (refine or naive, with its options)."""
     eps = 256 if row["method"] == "naive" else int(row["eps"])
     return {"width": int(row["width"]), "height": int(row["height"]), "step": int(row["step"]),
-            "eps": eps, "fill": row["fill"], "mode": "refine"}
+            "eps": eps, "fill": row["fill"], "mode": "refine", **hardware_options(row)}
+
+
+def _is_paper_refine(row: dict) -> bool:
+    """Whether a row is the paper's refine (no option beyond the paper)."""
+    return row["method"] == "refine" and variant_of(row) == "refine"
+
+
+def _entry(r: dict | None) -> dict | None:
+    """The recommendation entry of a row (None for None)."""
+    from .metrics import ERROR_KEYS
+
+    if r is None:
+        return None
+    builds = hardware_builds(r)
+    if builds:
+        params = _hardware_params(r)
+    else:
+        params = {"width": int(r["width"]), "height": int(r["height"]),
+                  "step": int(r["step"]), "eps": int(r["eps"]), "fill": r["fill"],
+                  "mode": r["method"]}
+        params.update({k: r[k] for k, d in _OPTIONS.items() if r.get(k, d) not in (d, None)})
+    return {"key": r["key"], "method": variant_of(r), "mode": params["mode"],
+            "hardware_builds": builds, "params": params,
+            "unit_kwargs": unit_kwargs(params) if builds else None,
+            "rays": int(r["rays"]), "ray_fraction": float(r["ray_fraction"]),
+            "metrics": {k: r.get(k) for k in ERROR_KEYS}}
 
 
 def recommend(rows: list, target: QualityTarget) -> dict:
@@ -188,7 +222,8 @@ def recommend(rows: list, target: QualityTarget) -> dict:
     ----------
     rows : list of dict
         One per point: ``key``, ``scene``, ``method``, ``fill``, ``step``,
-        ``eps``, ``width``, ``height``, ``rays``, ``ray_fraction`` and the
+        ``eps``, ``width``, ``height``, ``rays``, ``ray_fraction``, the options
+        beyond the paper (``variant``, ``stagger``, ``id_bits``, ...) and the
         metrics of :data:`gen.report.metrics.ERROR_KEYS`.
     target : QualityTarget
 
@@ -196,39 +231,28 @@ def recommend(rows: list, target: QualityTarget) -> dict:
     -------
     dict
         ``{scene: {"hardware": entry or None, "overall": entry or None,
-        "candidates": {"hardware": n, "overall": n}}}``, an entry being
-        ``{"key", "method", "params", "rays", "ray_fraction", "metrics"}``.
+        "paper": entry or None, "hardware_vs_paper": rays ratio or None,
+        "candidates": {"hardware": n, "overall": n, "paper": n}}}``, an entry
+        being ``{"key", "method", "mode", "hardware_builds", "params",
+        "unit_kwargs", "rays", "ray_fraction", "metrics"}`` (``params`` holds
+        the options not at their defaults; ``unit_kwargs`` those the hardware
+        takes, None when it does not build the entry).
     """
-    from .metrics import ERROR_KEYS
-
     if not isinstance(target, QualityTarget):
         raise TypeError(f"target must be a QualityTarget, got {type(target).__name__}")
     out: dict = {}
-    scenes = sorted({r["scene"] for r in rows})
-    for scene in scenes:
-        mine = [r for r in rows if r["scene"] == scene]
-        hw = sorted((r for r in mine if hardware_builds(r) and target.met_by(r)), key=_sort_key)
-        allm = sorted((r for r in mine if r["method"] in MODES
-                       and target.met_by(r)), key=_sort_key)
-
-        def entry(r):
-            if r is None:
-                return None
-            if hardware_builds(r):
-                params = _hardware_params(r)
-            else:
-                params = {"width": int(r["width"]), "height": int(r["height"]),
-                          "step": int(r["step"]), "eps": int(r["eps"]), "fill": r["fill"],
-                          "mode": r["method"]}
-                params.update({k: r[k] for k, d in _OPTIONS.items() if r.get(k, d) not in (d, None)})
-            return {"key": r["key"], "method": variant_of(r), "mode": params["mode"],
-                    "hardware_builds": hardware_builds(r), "params": params,
-                    "rays": int(r["rays"]), "ray_fraction": float(r["ray_fraction"]),
-                    "metrics": {k: r.get(k) for k in ERROR_KEYS}}
-
-        out[scene] = {"hardware": entry(hw[0] if hw else None),
-                      "overall": entry(allm[0] if allm else None),
-                      "candidates": {"hardware": len(hw), "overall": len(allm)}}
+    for scene in sorted({r["scene"] for r in rows}):
+        met = sorted((r for r in rows if r["scene"] == scene and target.met_by(r)), key=_sort_key)
+        hw = [r for r in met if hardware_builds(r)]
+        allm = [r for r in met if r["method"] in MODES]
+        paper = [r for r in met if _is_paper_refine(r)]
+        ratio = hw[0]["rays"] / paper[0]["rays"] if hw and paper else None
+        out[scene] = {"hardware": _entry(hw[0] if hw else None),
+                      "overall": _entry(allm[0] if allm else None),
+                      "paper": _entry(paper[0] if paper else None),
+                      "hardware_vs_paper": ratio,
+                      "candidates": {"hardware": len(hw), "overall": len(allm),
+                                     "paper": len(paper)}}
     return out
 
 
@@ -244,7 +268,7 @@ def _json_safe(value):
 
 
 def write_recommendation(path: str | Path, recommendations: dict, target: QualityTarget,
-                         size: tuple[int, int]) -> Path:
+                         size: tuple[int, int], encoding: str = "srgb") -> Path:
     """Write the recommendation JSON.
 
     Parameters
@@ -256,6 +280,8 @@ def write_recommendation(path: str | Path, recommendations: dict, target: Qualit
     target : QualityTarget
     size : (int, int)
         ``(W, H)`` of the sweep.
+    encoding : str
+        The tracer's colour encoding of the sweep's reference frames.
 
     Returns
     -------
@@ -265,52 +291,25 @@ def write_recommendation(path: str | Path, recommendations: dict, target: Qualit
     p.parent.mkdir(parents=True, exist_ok=True)
     doc = {"format": FORMAT, "target": target.as_dict(), "target_text": target.describe(),
            "size": [int(size[0]), int(size[1])],
+           "encoding": encoding,
            "hardware_modes": list(HW_MODES),
+           "hardware_options": {k: list(v) for k, v in HW_OPTIONS.items()},
+           "hardware_text": describe_hardware(),
            "note": "'overall' is the recommendation: the fewest rays among every method, with all "
                    "its parameters (python -m gen.verilog --from-report FILE --scene NAME reads it "
-                   "and refuses a method the hardware does not have yet); 'hardware' is the best "
-                   "setting the hardware can build today (refine mode, the paper's test; "
-                   "--scene NAME/hardware).",
+                   "and refuses a method the hardware does not build); 'hardware' is the best "
+                   "setting the hardware builds (refine with the paper's test and the options "
+                   "stagger and id_bits; --scene NAME/hardware; 'unit_kwargs' are its generator "
+                   "options); 'paper' is the paper's refine with the fewest rays (--scene "
+                   "NAME/paper); 'hardware_vs_paper' is the hardware entry's rays over the "
+                   "paper's.",
            "scenes": recommendations}
     p.write_text(json.dumps(_json_safe(doc), indent=1, sort_keys=False) + "\n")
     return p
 
 
-def load_recommendation(path: str | Path, scene: str) -> dict:
-    """Generator parameters of a scene's recommendation.
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        A JSON written by :func:`write_recommendation` (``python -m
-        gen.report`` writes ``build/report/recommendation.json``), or the
-        folder holding it.
-    scene : str
-        A scene of that report: ``NAME`` reads the scene's recommendation
-        (``overall``: the fewest rays among every method), ``NAME/hardware``
-        the best setting the hardware builds today.
-
-    Returns
-    -------
-    dict
-        ``width``, ``height``, ``step``, ``eps`` (0..256) and ``fill``
-        (``'average'`` or ``'linear'``) of a ``refine``-mode setting with the
-        paper's test.
-
-    Raises
-    ------
-    RecommendationError
-        (a ``ValueError``) if the file does not exist (or the folder holds
-        none), is not JSON, is not a recommendation file, has no such scene
-        (the message lists those it has), no setting of the scene met the
-        target, the recommended method is one the hardware does not have
-        (the message names it and the hardware's), or the parameters are out
-        of range.
-    """
-    scene, _, kind = str(scene).partition("/")
-    if kind not in ("", "hardware", "overall"):
-        raise RecommendationError(f"--scene must be NAME or NAME/hardware, got {scene}/{kind}")
-    kind = kind or "overall"
+def _read_doc(path: str | Path) -> tuple[dict, Path]:
+    """The JSON of a recommendation file (or of the one in a folder), checked for its format."""
     p = Path(path)
     if p.is_dir():
         if not (p / "recommendation.json").is_file():
@@ -333,68 +332,130 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
         raise RecommendationError(
             f"{str(p)!r} is not an interpix recommendation file (format {got!r}, expected {FORMAT!r})"
         )
-    scenes = doc.get("scenes")
-    if not isinstance(scenes, dict):
+    if not isinstance(doc.get("scenes"), dict):
         raise RecommendationError(f"{str(p)!r} has no 'scenes' object")
-    if scene not in scenes:
+    return doc, p
+
+
+def load_entry(path: str | Path, scene: str) -> tuple[dict, dict, Path]:
+    """One entry of a recommendation file, as written: ``(entry, file's doc, file's path)``.
+
+    ``scene`` is ``NAME`` (the ``overall`` entry), ``NAME/hardware`` or ``NAME/paper``.
+    Raises :class:`RecommendationError` as :func:`load_recommendation` does, except that
+    it does not check whether the hardware builds the entry.
+    """
+    name, _, kind = str(scene).partition("/")
+    if kind not in ("",) + KINDS:
         raise RecommendationError(
-            f"scene {scene!r} is not in {str(p)!r}; it has: {', '.join(sorted(scenes)) or 'none'}"
+            f"--scene must be NAME, NAME/hardware or NAME/paper, got {name}/{kind}")
+    kind = kind or "overall"
+    doc, p = _read_doc(path)
+    scenes = doc["scenes"]
+    if name not in scenes:
+        raise RecommendationError(
+            f"scene {name!r} is not in {str(p)!r}; it has: {', '.join(sorted(scenes)) or 'none'}"
         )
-    if doc.get("format") != FORMAT:
+    if doc.get("format") == READ_FORMATS[0]:
         kind = "hardware"  # the first format's entries were hardware ones only
-    entries = scenes[scene] if isinstance(scenes[scene], dict) else {}
-    hw = entries.get(kind)
-    if hw is None:
-        what = "refine-mode setting" if kind == "hardware" else "setting of any method"
+    entries = scenes[name] if isinstance(scenes[name], dict) else {}
+    if kind not in entries and kind == "paper":
+        raise RecommendationError(f"{str(p)!r} ({doc.get('format')}) has no 'paper' entries; "
+                                  f"re-run python -m gen.report")
+    entry = entries.get(kind)
+    if entry is None:
+        what = {"hardware": "setting the hardware builds", "paper": "setting of the paper's refine",
+                "overall": "setting of any method"}[kind]
         raise RecommendationError(
-            f"no {what} of scene {scene!r} met the target "
+            f"no {what} of scene {name!r} met the target "
             f"({doc.get('target_text', 'see the file')}) in {str(p)!r}: nothing to generate; "
             f"relax the target (python -m gen.report --target-share1 ... --target-share25 ...) "
             f"or widen the sweep"
         )
-    _refuse_unbuilt(hw, scene, entries.get("hardware"), p)
-    params = hw.get("params") if isinstance(hw, dict) else None
-    if not isinstance(params, dict):
-        raise RecommendationError(f"scene {scene!r} in {str(p)!r} has no 'params' object")
+    if not isinstance(entry, dict) or not isinstance(entry.get("params"), dict):
+        raise RecommendationError(f"scene {name!r} in {str(p)!r} has no 'params' object")
+    return entry, doc, p
+
+
+def load_recommendation(path: str | Path, scene: str) -> dict:
+    """Generator parameters of a scene's recommendation.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A JSON written by :func:`write_recommendation` (``python -m
+        gen.report`` writes ``build/report/recommendation.json``), or the
+        folder holding it.
+    scene : str
+        A scene of that report: ``NAME`` reads the scene's recommendation
+        (``overall``: the fewest rays among every method), ``NAME/hardware``
+        the best setting the hardware builds, ``NAME/paper`` the paper's
+        refine with the fewest rays.
+
+    Returns
+    -------
+    dict
+        ``width``, ``height``, ``step``, ``eps`` (0..256) and ``fill``
+        (``'average'`` or ``'linear'``) of a ``refine``-mode setting with the
+        paper's test, plus its hardware options (:func:`unit_kwargs`:
+        ``stagger``, ``id_bits``), each only when not at its default, so that
+        the dict is a set of ``hdl.params.UnitParams`` keyword arguments.
+
+    Raises
+    ------
+    RecommendationError
+        (a ``ValueError``) if the file does not exist (or the folder holds
+        none), is not JSON, is not a recommendation file, has no such scene
+        (the message lists those it has), no setting of the scene met the
+        target, the recommended method is one the hardware does not build
+        (the message names it and what the hardware builds), or the
+        parameters are out of range.
+    """
+    entry, doc, p = load_entry(path, scene)
+    name = str(scene).partition("/")[0]
+    entries = doc["scenes"][name]
+    options = _refuse_unbuilt(entry, name, entries.get("hardware"), p)
+    params = entry["params"]
     out = {}
-    for name, lo, hi in (("width", 1, MAX_SIDE), ("height", 1, MAX_SIDE), ("step", 1, MAX_STEP),
-                         ("eps", 0, MAX_EPS)):
-        v = params.get(name)
+    for key, lo, hi in (("width", 1, MAX_SIDE), ("height", 1, MAX_SIDE), ("step", 1, MAX_STEP),
+                        ("eps", 0, MAX_EPS)):
+        v = params.get(key)
         if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
             raise RecommendationError(
-                f"scene {scene!r} in {str(p)!r}: {name} must be an integer in {lo}..{hi}, got {v!r}"
+                f"scene {name!r} in {str(p)!r}: {key} must be an integer in {lo}..{hi}, got {v!r}"
             )
-        out[name] = v
+        out[key] = v
     fill = params.get("fill")
     if fill not in FILLS:
         raise RecommendationError(
-            f"scene {scene!r} in {str(p)!r}: fill must be one of {', '.join(map(repr, FILLS))}, "
+            f"scene {name!r} in {str(p)!r}: fill must be one of {', '.join(map(repr, FILLS))}, "
             f"got {fill!r}"
         )
     out["fill"] = fill
+    out.update(options)
     return out
 
 
-def _refuse_unbuilt(entry: dict, scene: str, hardware: dict | None, p: Path) -> None:
-    """Raise when an entry's method is not one the generated unit implements."""
-    params = entry.get("params") if isinstance(entry, dict) else None
-    params = params if isinstance(params, dict) else {}
+def _refuse_unbuilt(entry: dict, scene: str, hardware: dict | None, p: Path) -> dict:
+    """The entry's hardware options; raise when the generated unit does not build it."""
+    params = entry["params"]
+    try:
+        return unit_kwargs(params)
+    except HardwareOptionError as exc:
+        reason = str(exc)
     mode = params.get("mode", "refine")
     extra = {k: params[k] for k, d in _OPTIONS.items() if params.get(k, d) not in (d, None)}
-    if mode in HW_MODES and not extra:
-        return
     method = entry.get("method") or mode
     opts = "".join(f", {k}={v}" for k, v in extra.items())
     if hardware is None:
         alt = "no setting the hardware builds met the target for this scene"
     else:
-        alt = (f"the best setting it builds today is {hardware.get('method', 'refine')} "
-               f"s={hardware['params']['step']} eps={hardware['params']['eps']} "
-               f"{hardware['params']['fill']} at {100 * hardware['ray_fraction']:.1f}% of the rays "
+        hp = hardware.get("params", {})
+        hopts = "".join(f" {k}={hp[k]}" for k in HW_OPTIONS if hp.get(k))
+        alt = (f"the best setting it builds is {hardware.get('method', 'refine')} "
+               f"s={hp.get('step')} eps={hp.get('eps')} {hp.get('fill')}{hopts} at "
+               f"{100 * float(hardware.get('ray_fraction', 0)):.1f}% of the rays "
                f"(--scene {scene}/hardware)")
     raise RecommendationError(
         f"scene {scene!r} in {str(p)!r}: the recommended method is {method} (mode {mode!r}{opts}), "
-        f"which the hardware does not have yet: the generated unit implements only "
-        f"{', '.join(HW_MODES)} with the paper's test (no step_y, coherence, stagger, id_bits or test); "
-        f"{alt}"
+        f"which the hardware does not build ({reason}); {alt}"
     )

@@ -16,7 +16,7 @@ from .config import CSV_COLUMNS, ReportConfig
 from .markdown import fmt, write_markdown
 from .phases import run_hardware, run_sweep, run_timing
 
-__all__ = ["run_report"]
+__all__ = ["run_report", "write_outputs", "references"]
 
 
 def _json_value(v):
@@ -43,6 +43,21 @@ def _write_tables(rows: list, out: Path) -> None:
 
 
 # ---------------------------------------------------------------------- run
+def references(cfg: ReportConfig, log) -> tuple[dict, dict]:
+    """The reference frames and ID words of every scene, from the cache or rendered now."""
+    from .reference_cache import ReferenceCache
+
+    cache = ReferenceCache(cfg.cache, cfg.width, cfg.height, cfg.encoding, also=cfg.cache_also)
+    refs, ids = {}, {}
+    for spec in cfg.scenes:
+        frame, meta = cache.get(spec)
+        refs[spec.name] = frame
+        ids[spec.name] = cache.ids(spec)
+        log(f"reference {spec.name}: {'cached' if meta['cached'] else 'rendered'} "
+            f"({meta.get('render_seconds', 0):.1f} s to render)")
+    return refs, ids
+
+
 def run_report(cfg: ReportConfig, log=print) -> dict:
     """Run the whole report; returns the recommendations.
 
@@ -52,23 +67,9 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
     log : callable
         Called with progress lines.
     """
-    from .point_eval import SceneEvaluator
-    from .recommend import recommend, write_recommendation
-    from .reference_cache import ReferenceCache
-    from .pareto_plots import plot_fronts
-    from .plots import image_strip, plot_scene
-    from .study_points import point_of_row
-
     t_start = time.perf_counter()
     cfg.out.mkdir(parents=True, exist_ok=True)
-    cache = ReferenceCache(cfg.cache, cfg.width, cfg.height, cfg.encoding, also=cfg.cache_also)
-    refs, ids = {}, {}
-    for spec in cfg.scenes:
-        frame, meta = cache.get(spec)
-        refs[spec.name] = frame
-        ids[spec.name] = cache.ids(spec)
-        log(f"reference {spec.name}: {'cached' if meta['cached'] else 'rendered'} "
-            f"({meta.get('render_seconds', 0):.1f} s to render)")
+    refs, ids = references(cfg, log)
     t0 = time.perf_counter()
     rows, checks, sweep_stats = run_sweep(cfg, refs, log, ids)
     elapsed = {"sweep": time.perf_counter() - t0}
@@ -78,10 +79,18 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
     t0 = time.perf_counter()
     hw = run_hardware(cfg, rows, refs, log)
     elapsed["hw"] = time.perf_counter() - t0
+    study = {"rows": rows, "timing": timing, "hardware": hw, "checks": checks,
+             "elapsed": elapsed, "sweep": sweep_stats}
+    return write_outputs(cfg, study, refs, ids, log, t_start)
 
-    recs = recommend(rows, cfg.target)
-    write_recommendation(cfg.out / "recommendation.json", recs, cfg.target, (cfg.width, cfg.height))
-    t0 = time.perf_counter()
+
+def _strips(cfg: ReportConfig, rows: list, recs: dict, refs: dict, ids: dict) -> None:
+    """The plots and the image strip of every scene."""
+    from .pareto_plots import plot_fronts
+    from .plots import image_strip, plot_scene
+    from .point_eval import SceneEvaluator
+    from .study_points import point_of_row
+
     for spec in cfg.scenes:
         rec = recs[spec.name]["overall"] or recs[spec.name]["hardware"]
         plot_scene(rows, spec.name, cfg.out / "plots" / f"{spec.name}.png",
@@ -102,17 +111,57 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
                     title=f"{spec.name}: {p.label} ({note}); rays {100 * r['ray_fraction']:.1f}%, "
                           f"> 1% {100 * r['share_over_1pct']:.3f}%, > 25% {100 * r['share_over_25pct']:.4f}%, "
                           f"FLIP {fmt(r['flip_mean'], '.4f')}")
-    elapsed["plots"] = time.perf_counter() - t0
-    elapsed["total"] = time.perf_counter() - t_start
+
+
+def write_outputs(cfg: ReportConfig, study: dict, refs: dict, ids: dict, log=print,
+                  t_start: float | None = None) -> dict:
+    """Write every file of the report from a study's results; returns the recommendations.
+
+    Parameters
+    ----------
+    cfg : ReportConfig
+    study : dict
+        ``rows`` (one per point), ``timing``, ``hardware``, ``checks``, ``elapsed`` and
+        ``sweep`` (statistics) of :func:`run_report`'s phases, or as read back from an
+        earlier run's ``points.json`` and ``run.json`` (:mod:`gen.report.rebuild`).
+    refs, ids : dict
+        Reference frames and ID words per scene (for the strips).
+    log : callable
+    t_start : float or None
+        ``time.perf_counter()`` at the start of the run: the plots' and the total
+        time are recorded then; None (a rebuild) keeps the study's ``elapsed``.
+    """
+    from .recommend import recommend, write_recommendation
+
+    rows, elapsed = study["rows"], dict(study["elapsed"])
+    recs = recommend(rows, cfg.target)
+    write_recommendation(cfg.out / "recommendation.json", recs, cfg.target, (cfg.width, cfg.height),
+                         cfg.encoding)
+    t0 = time.perf_counter()
+    _strips(cfg, rows, recs, refs, ids)
+    if t_start is not None:
+        elapsed["plots"] = time.perf_counter() - t0
+        elapsed["total"] = time.perf_counter() - t_start
     _write_tables(rows, cfg.out)
+    checks = study["checks"]
     (cfg.out / "run.json").write_text(json.dumps(_json_value(
-        {"elapsed": elapsed, "sweep": sweep_stats, "timing": timing, "hardware": hw,
+        {"elapsed": elapsed, "sweep": study["sweep"], "timing": study["timing"],
+         "hardware": study["hardware"],
          "checks": {k: {"golden_run_seconds": v[0], "golden_run_calls": v[1]} for k, v in checks.items()},
-         "target": cfg.target.as_dict(), "size": [cfg.width, cfg.height]}), indent=1) + "\n")
-    write_markdown(cfg, rows, recs, timing, hw, checks, elapsed, sweep_stats, cfg.out / "REPORT.md")
+         "target": cfg.target.as_dict(), "size": [cfg.width, cfg.height],
+         "argv": list(cfg.argv)}), indent=1) + "\n")
+    write_markdown(cfg, rows, recs, study["timing"], study["hardware"], checks, elapsed,
+                   study["sweep"], cfg.out / "REPORT.md")
+    _log_recommendations(cfg, recs, log)
+    log(f"wrote {cfg.shown_out}/REPORT.md, points.csv, points.json, recommendation.json, plots/, strips/ "
+        f"in {time.perf_counter() - (t_start if t_start is not None else t0):.0f} s")
+    return recs
+
+
+def _log_recommendations(cfg: ReportConfig, recs: dict, log) -> None:
     log(f"recommendation ({cfg.target.describe()}):")
     for spec in cfg.scenes:
-        for kind in ("hardware", "overall"):
+        for kind in ("paper", "hardware", "overall"):
             e = recs[spec.name][kind]
             if e is None:
                 log(f"  {spec.name:10s} {kind:8s}: no setting meets the target")
@@ -121,6 +170,3 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
                 log(f"  {spec.name:10s} {kind:8s}: {e['key'].split('/', 1)[1]:40s} rays "
                     f"{100 * e['ray_fraction']:5.1f}%  > 1%: {100 * m['share_over_1pct']:.3f}%  "
                     f"> 25%: {100 * m['share_over_25pct']:.4f}%  FLIP {m['flip_mean']:.4f}")
-    log(f"wrote {cfg.shown_out}/REPORT.md, points.csv, points.json, recommendation.json, plots/, strips/ "
-        f"in {elapsed['total']:.0f} s")
-    return recs

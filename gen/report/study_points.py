@@ -21,8 +21,10 @@ x steps x tolerances) plus the baselines at every step (``fig1_literal`` at
 the tolerances of ``literal_eps``), plus, with ``beyond``, the variants of
 :data:`BEYOND_VARIANTS` (linear fill, at :data:`BEYOND_STEPS` x
 :data:`BEYOND_EPS`) and those of :data:`CONTRAST_VARIANTS` (linear fill, at
-:data:`CONTRAST_STEPS` x :data:`CONTRAST_EPS`), and the leading variants of
-:data:`LOW_EPS_VARIANTS` again at the low tolerances :data:`LOW_EPS` with both fills.
+:data:`CONTRAST_STEPS` x :data:`CONTRAST_EPS`), the leading variants of
+:data:`LOW_EPS_VARIANTS` again at the low tolerances :data:`LOW_EPS` with both fills, and
+the settings the hardware builds, :data:`HARDWARE_VARIANTS`, at :data:`HARDWARE_STEPS` x
+:data:`HARDWARE_EPS` with both fills; a setting two grids share is one point.
 """
 
 from __future__ import annotations
@@ -47,6 +49,9 @@ __all__ = [
     "LOW_EPS_VARIANTS",
     "CONTRAST_STEPS",
     "CONTRAST_EPS",
+    "HARDWARE_VARIANTS",
+    "HARDWARE_STEPS",
+    "HARDWARE_EPS",
     "OPTION_DEFAULTS",
     "SweepPoint",
     "SweepGrid",
@@ -109,6 +114,21 @@ LOW_EPS_VARIANTS: tuple[tuple[str, tuple], ...] = (
 LOW_EPS_STEPS: tuple[int, ...] = (2, 4, 8, 12, 16)
 LOW_EPS: tuple[int, ...] = (1, 2)
 LOW_EPS_FILLS: tuple[str, ...] = ("average", "linear")
+#: The settings the hardware builds (``contract.HW_MODES`` with ``contract.HW_OPTIONS``:
+#: ``refine`` with the staggered grid and/or the ID test), the paper's ``refine`` among them,
+#: swept with ``beyond`` on one grid with both fills, so that the report's ``hardware``
+#: recommendation is chosen among them and the paper's refine on the same steps.
+HARDWARE_VARIANTS: tuple[tuple[str, tuple], ...] = (
+    ("refine", ()),
+    ("refine", (("stagger", 1),)),
+    ("refine", (("id_bits", 8),)),
+    ("refine", (("id_bits", 11),)),
+    ("refine", (("stagger", 1), ("id_bits", 8))),
+    ("refine", (("stagger", 1), ("id_bits", 11))),
+)
+#: Steps, tolerances (and both fills) of :data:`HARDWARE_VARIANTS`.
+HARDWARE_STEPS: tuple[int, ...] = (3, 4, 6, 8, 12, 16)
+HARDWARE_EPS: tuple[int, ...] = (1, 2, 4)
 #: Options of a model point beyond the paper, and their defaults (the paper's).
 OPTION_DEFAULTS: dict = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0,
                          "test": "abs"}
@@ -368,18 +388,15 @@ class SweepGrid:
             out += [SweepPoint(scene, mode, fill, s, e, **dict(opts))
                     for mode, opts in LOW_EPS_VARIANTS for fill in LOW_EPS_FILLS
                     for s in LOW_EPS_STEPS for e in LOW_EPS]
-        return out
+            out += [SweepPoint(scene, mode, fill, s, e, **dict(opts))
+                    for mode, opts in HARDWARE_VARIANTS for fill in DEFAULT_FILLS
+                    for s in HARDWARE_STEPS for e in HARDWARE_EPS]
+        seen: set = set()  # the grids overlap: each setting once, where it first appears
+        return [p for p in out if not (p.key in seen or seen.add(p.key))]
 
     def size(self) -> int:
-        """Number of points per scene."""
-        n = 1 + len(self.modes) * len(self.fills) * len(self.steps) * len(self.eps)
-        if self.baselines:
-            n += len(self.steps) * (1 + len(self.literal_eps))
-        if self.beyond:
-            n += len(BEYOND_VARIANTS) * len(BEYOND_STEPS) * len(BEYOND_EPS)
-            n += len(CONTRAST_VARIANTS) * len(CONTRAST_STEPS) * len(CONTRAST_EPS)
-            n += len(LOW_EPS_VARIANTS) * len(LOW_EPS_FILLS) * len(LOW_EPS_STEPS) * len(LOW_EPS)
-        return n
+        """Number of points per scene (distinct settings of :meth:`points`)."""
+        return len(self.points("size"))
 
 
 def point_of_row(row: dict) -> SweepPoint:

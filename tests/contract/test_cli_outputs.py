@@ -69,7 +69,7 @@ def test_gen_verilog_checks_every_output_first(tmp_path, capsys):
 
 @pytest.mark.parametrize("command, name", [
     ("tracer render", "traced.png"), ("gen.resources", "resources.json"),
-    ("gen.report", "REPORT.md"), ("tb.demo", "cosim_hw.png")])
+    ("gen.report", "REPORT.md"), ("tb.demo", "cosim_paper_hw.png")])
 def test_a_folder_where_an_output_file_goes_is_refused_first(command, name, tmp_path, capsys):
     main, args, flag, _ = COMMANDS[command]
     (tmp_path / "o" / name).mkdir(parents=True)

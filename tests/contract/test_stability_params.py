@@ -155,7 +155,6 @@ CLIS = [
     (("tracer", "bench", "--eps", "257"), "0..256"),
     (("tb.bench", "--step", "0"), "1..64"),
     (("tb.bench", "--eps", "300"), "0..256"),
-    (("tb.demo", "--step", "65"), "1..64"),
     (("tb.demo", "--size", "0x4"), "1..8192"),
     (("sim.cycle_bench", "--pending", "0", "--sizes", "8x2", "--latencies", "0"), "..256"),
     (("sim.cycle_bench", "--lanes", "3", "--sizes", "8x2", "--latencies", "0"), "1..2"),

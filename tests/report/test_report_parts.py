@@ -15,7 +15,8 @@ from gen.report.pareto import pareto_mask
 from gen.report.point_eval import SceneEvaluator
 from gen.report.recommend import (QualityTarget, RecommendationError, load_recommendation, recommend,
                            write_recommendation)
-from gen.report.study_points import SweepGrid, SweepPoint, point_of_row
+from gen.report.study_points import (BEYOND_STEPS, HARDWARE_EPS, HARDWARE_STEPS, SweepGrid,
+                                     SweepPoint, point_of_row)
 from gen.report.trace_timing import Measurement, TraceTimeModel, off_grid_rays
 from golden.colour import pack, unpack
 
@@ -56,8 +57,22 @@ def test_default_grid_is_the_issue_sweep():
     pts = g.points("x")
     assert len(pts) == g.size() == len({p.key for p in pts})
     model = [p for p in pts if not p.is_baseline]
-    paper = [p for p in model if not p.options]
-    beyond = [p for p in model if p.options]
+    # the settings the hardware builds: the paper's refine, stag, ids8, ids11, stag+ids8,
+    # stag+ids11 at s in 3..16, eps 1, 2, 4, both fills (a setting another grid has is one point)
+    hw_variants = {"refine", "refine+stag", "refine+ids8", "refine+ids11", "refine+stag+ids8",
+                   "refine+stag+ids11"}
+    hw = {(p.variant, p.fill, p.step, p.eps) for p in model
+          if p.variant in hw_variants and p.step in HARDWARE_STEPS and p.eps in HARDWARE_EPS}
+    assert hw == {(v, f, s, e) for v in hw_variants for f in ("average", "linear")
+                  for s in (3, 4, 6, 8, 12, 16) for e in (1, 2, 4)}
+    hw_only = {p.key for p in model if p.variant in hw_variants and p.step in HARDWARE_STEPS
+               and p.eps in HARDWARE_EPS
+               and not (p.variant == "refine" and p.step <= 8)                    # paper grid
+               and not (p.variant in ("refine+stag", "refine+ids8", "refine+ids11")
+                        and p.fill == "linear" and p.step in BEYOND_STEPS and p.eps == 4)}
+    assert len(hw_only) == 6 * 2 * 6 * 3 - 2 * 4 * 3 - 3 * 5
+    paper = [p for p in model if not p.options and p.key not in hw_only]
+    beyond = [p for p in model if p.options and p.key not in hw_only]
     # the four modes (refine2d at its default s_y) x fills x steps x tolerances
     assert len(paper) == 4 * 2 * 7 * 7
     assert {p.step for p in paper} == set(range(2, 9))
@@ -82,7 +97,7 @@ def test_default_grid_is_the_issue_sweep():
         "refine+ctr", "refine+coh+stag+ctr", "refine2d+sy8+ctr"}
     assert {p.fill for p in low} == {"average", "linear"} and {p.eps for p in low} == {1, 2}
     assert {p.step for p in low} == {2, 4, 8, 12, 16}
-    assert len(SweepGrid(beyond=False).points("x")) == g.size() - 9 * 5 * 4 - 3 * 4 * 5 - 140
+    assert len(SweepGrid(beyond=False).points("x")) == g.size() - len(beyond) - len(hw_only)
     assert sum(p.method == "naive" for p in pts) == 7
     assert sum(p.method == "full" for p in pts) == 1
     assert {p.eps for p in pts if p.method == "fig1_literal"} == {8}
@@ -255,7 +270,7 @@ def test_recommend_picks_fewest_rays_meeting_the_target(tmp_path):
     with pytest.raises(RecommendationError) as exc:
         load_recommendation(path, "sc")
     msg = str(exc.value)
-    assert "refine+coh+stag" in msg and "does not have yet" in msg and "refine" in msg
+    assert "refine+coh+stag" in msg and "does not build coherence=1" in msg and "refine" in msg
     assert "--scene sc/hardware" in msg
     rows2 = [r for r in rows if r["key"] not in ("sc/d", "sc/h", "sc/e")]
     recs2 = recommend(rows2, QualityTarget())
@@ -267,7 +282,8 @@ def test_recommend_picks_fewest_rays_meeting_the_target(tmp_path):
 @pytest.mark.parametrize("mode, options, needle", [
     ("refine2d", {"step_y": 8}, "mode 'refine2d', step_y=8"),
     ("fixed", {}, "mode 'fixed'"),
-    ("refine", {"id_bits": 11}, "mode 'refine', id_bits=11"),
+    ("refine", {"coherence": 1}, "mode 'refine', coherence=1"),
+    ("refine", {"coherence": 1, "id_bits": 11}, "mode 'refine', coherence=1, id_bits=11"),
     ("refine", {"test": "contrast"}, "mode 'refine', test=contrast"),
 ])
 def test_load_recommendation_refuses_what_the_hardware_lacks(tmp_path, mode, options, needle):
@@ -277,7 +293,7 @@ def test_load_recommendation_refuses_what_the_hardware_lacks(tmp_path, mode, opt
     with pytest.raises(RecommendationError) as exc:
         load_recommendation(path, "sc")
     msg = str(exc.value)
-    assert needle in msg and "implements only refine" in msg
+    assert needle in msg and "it builds mode refine with the paper's test" in msg
     assert "no setting the hardware builds met the target" in msg
 
 
@@ -298,7 +314,7 @@ def test_load_recommendation_errors_are_clear(tmp_path):
         load_recommendation(path, "cornell")
     with pytest.raises(RecommendationError, match="met the target"):
         load_recommendation(path, "sc")
-    with pytest.raises(RecommendationError, match="NAME or NAME/hardware"):
+    with pytest.raises(RecommendationError, match="NAME, NAME/hardware or NAME/paper"):
         load_recommendation(path, "sc/other")
     doc = json.loads(path.read_text())
     doc["scenes"]["sc"]["overall"] = {"params": {"width": 64, "height": 32, "step": 99, "eps": 8,

@@ -29,8 +29,9 @@ def test_from_report_refuses_a_method_the_hardware_lacks_and_builds_the_hardware
                                (48, 12))
     r = _gen("--from-report", str(rec), "--scene", "thin", "-o", str(tmp_path / "a.v"))
     assert r.returncode == 2
-    assert "refine+coh+stag" in r.stderr and "does not have yet" in r.stderr
-    assert "implements only refine" in r.stderr and "--scene thin/hardware" in r.stderr
+    assert "refine+coh+stag" in r.stderr and "does not build coherence=1" in r.stderr
+    assert "it builds mode refine with the paper's test and the options stagger 0..1, id_bits 0..16" \
+        in r.stderr and "--scene thin/hardware" in r.stderr
     assert not (tmp_path / "a.v").exists()
     r = _gen("--from-report", str(rec), "--scene", "gradient", "-o", str(tmp_path / "b.v"))
     assert r.returncode == 2 and "refine2d" in r.stderr and "step_y=8" in r.stderr
