@@ -33,10 +33,15 @@ sim: $(STAMP)
 	@$(PY) -m pytest -n $(JOBS) tb; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no cocotb tests: failing" >&2; exit 1; fi; exit $$rc
 
-# The main job on the default scene: full and interpolated render, accounting, error, PNGs.
+# The main job on the default scene (cornell 256x256): the report's best hardware setting
+# beside the paper's refine, both read from $(DEMO_REPORT) at run time (golden-model frames,
+# rays, visible error, error maps as PNGs, summary.md), each co-simulated in Icarus at 64x48
+# (the hardware one once hdl.params.UnitParams takes its options); the tracer's own full and
+# interpolated render goes to $(OUT)/demo/tracer.
+DEMO_REPORT ?= docs/report/recommendation.json
 demo: $(STAMP)
-	$(PY) -m tracer render --scene cornell --size 256x256 --step 5 --eps 8 --fill linear --mode refine -o $(OUT)/demo
-	$(PY) -m tb.demo --out $(OUT)/demo
+	$(PY) -m tracer render --scene cornell --size 256x256 --step 5 --eps 8 --fill linear --mode refine -o $(OUT)/demo/tracer
+	$(PY) -m tb.demo --out $(OUT)/demo --report $(DEMO_REPORT) --scene cornell
 
 # Throughput figures (printed, never asserted). Pinned to one core.
 bench: $(STAMP)
