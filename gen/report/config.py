@@ -53,6 +53,9 @@ class ReportConfig:
         The output folder as messages name it (``out`` unless staged).
     argv : list
         The command line, for the report's *Reproduce* section.
+    rebuilt_from : list or None
+        The command line of a rebuild from stored results (``--from-run``;
+        :mod:`gen.report.rebuild`), which *Reproduce* gives too; None for a run.
     scheduler : str or None
         Address of a Dask scheduler (``--scheduler``): the sweep's point
         evaluations run on its cluster; ``None`` (default): ``jobs`` local
@@ -90,6 +93,7 @@ class ReportConfig:
         self.progress = bool(progress)
         self.encoding = encoding
         self.argv: list = []
+        self.rebuilt_from: list | None = None
         self.scheduler: str | None = None
         self.cache_also: tuple = ()
         self.shown_out = self.out

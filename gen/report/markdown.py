@@ -11,6 +11,7 @@ import numpy as np
 
 from contract import MODES
 
+from .hw_tables import LEGEND, entry_setting, hardware_goal_section, in_hardware
 from .phases import middle
 
 __all__ = ["write_markdown", "fmt", "pct"]
@@ -35,11 +36,11 @@ def _row_cells(r: dict) -> list:
             pct(r["ray_fraction"], 1), f"{1e3 * r['wall_seconds']:.0f} {src}",
             f"{r['hw_frame_ms']:.2f}", fmt(r["psnr_db"], ".2f"), fmt(r["ssim"], ".4f"),
             fmt(r["flip_mean"], ".5f"), str(r["max_channel_error"]),
-            pct(r["share_over_1pct"], 2), pct(r["share_over_25pct"], 3)]
+            pct(r["share_over_1pct"], 2), pct(r["share_over_25pct"], 3), in_hardware(r)]
 
 
 _HEAD = ["setting", "rays", "wall ms", "hw ms", "PSNR dB", "SSIM", "FLIP", "max err",
-         "> 1%", "> 25%"]
+         "> 1%", "> 25%", "in hw"]
 
 
 def _table(head: list, body: list) -> list:
@@ -94,29 +95,37 @@ def _intro(cfg, rows, hw, elapsed, sweep_stats) -> list:
 
 
 def _recommendations(cfg, recs) -> list:
-    """The setting each scene is recommended, hardware and overall."""
-    L: list = []
+    """The settings of each scene: the paper's refine, the hardware's best, the overall best."""
+    L: list = [LEGEND, ""]
     body = []
     for spec in cfg.scenes:
         rec = recs[spec.name]
-        for kind in ("hardware", "overall"):
+        paper = rec.get("paper")
+        for kind in ("paper", "hardware", "overall"):
             e = rec[kind]
             if e is None:
-                body.append([spec.name, kind, "**target not met**", "", "", "", ""])
-            else:
-                m = e["metrics"]
-                body.append([spec.name, kind, e["key"].split("/", 1)[1], pct(e["ray_fraction"], 1),
-                             pct(m["share_over_1pct"], 3), pct(m["share_over_25pct"], 4),
-                             fmt(m["flip_mean"], ".4f"), fmt(m["psnr_db"], ".2f")])
-    L += _table(["scene", "kind", "setting", "rays", "> 1%", "> 25%", "FLIP", "PSNR dB"], body)
+                body.append([spec.name, kind, "**target not met**", "", "", "", "", "", "", ""])
+                continue
+            m = e["metrics"]
+            body.append([spec.name, kind, entry_setting(e),
+                         "yes" if e["hardware_builds"] else "no", pct(e["ray_fraction"], 1),
+                         "n/a" if paper is None else f"{e['rays'] / paper['rays']:.2f}",
+                         pct(m["share_over_1pct"], 3), pct(m["share_over_25pct"], 4),
+                         fmt(m["flip_mean"], ".4f"), fmt(m["psnr_db"], ".2f")])
+    L += _table(["scene", "kind", "setting", "in hw", "rays", "of the paper's", "> 1%", "> 25%",
+                 "FLIP", "PSNR dB"], body)
     L += ["", "`overall` is the recommendation: the fewest rays among every method, the paper's and "
           "those beyond it (`recommendation.json` has all its parameters). `hardware` is the best "
-          "setting the hardware can build today: the fewest rays among `refine` settings with the "
-          "paper's test (`contract.HW_MODES`; naive = refine at eps 256). "
-          "`python -m gen.verilog --from-report build/report/recommendation.json --scene NAME` "
+          "setting the hardware can build: the fewest rays among the settings the generated unit "
+          "implements (refine with the paper's test, with or without the staggered grid and the ID "
+          "test: `contract.HW_MODES`, `contract.HW_OPTIONS`; naive = refine at eps 256). `paper` "
+          "is the paper's refine with the fewest rays; *of the paper's* is a setting's rays over "
+          "it. `python -m gen.verilog --from-report build/report/recommendation.json --scene NAME` "
           "builds the recommendation and refuses, naming the method, one the hardware does not "
-          "have yet; `--scene NAME/hardware` builds the hardware entry.", ""]
-
+          "build; `--scene NAME/hardware` builds the hardware entry with its options (`stagger`, "
+          "`id_bits`), `--scene NAME/paper` the paper's. `make demo` shows the hardware entry of "
+          "cornell beside the paper's.", ""]
+    L += hardware_goal_section(recs, [s.name for s in cfg.scenes])
     return L
 
 
@@ -257,6 +266,11 @@ def _hardware(cfg, hw) -> list:
     else:
         L += ["No simulation this run (`--no-hw-sim`)."]
     L += ["", "## Reproduce", "", "```", "python -m gen.report " + " ".join(cfg.argv), "```", ""]
+    rebuilt = getattr(cfg, "rebuilt_from", None)
+    if rebuilt is not None:
+        L += ["This REPORT.md, `recommendation.json`, the plots and the strips were written again "
+              "from that run's stored points (`points.json`, `run.json`) with:", "", "```",
+              "python -m gen.report " + " ".join(rebuilt), "```", ""]
     return L
 
 

@@ -54,7 +54,8 @@ def test_writes_every_output(tiny):
     for needle in ("## What is measured and what is modelled", "## Scene `thin`", "## Scene `box`",
                    "### The paper's figures", "### Pareto front", "### Baselines", "## Timing",
                    "## Hardware cycle model", "## The default quality target", "## The goal, measured",
-                   "## Fewest rays meeting the target, per scene and method", "FLIP 0.0155"):
+                   "## Fewest rays meeting the target, per scene and method", "FLIP 0.0155",
+                   "## The hardware goal, measured", "**in hw**", "| in hw |"):
         assert needle in md, needle
 
 
@@ -130,7 +131,11 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
             assert overall["rays"] == min(r["rays"] for r in ok)
         hw_ok = [r for r in mine if (r["method"] == "naive" or r in ok) and hardware_builds(r)
                  and target.met_by({k: _num(v) for k, v in r.items()})]
-        assert all(r["variant"] in ("refine", "naive") for r in hw_ok)
+        assert all(r["variant"] in ("refine", "naive", "refine+stag", "refine+ids8", "refine+ids11",
+                                    "refine+stag+ids8", "refine+stag+ids11") for r in hw_ok)
+        assert all(r["variant"] not in ("refine", "naive") and not hardware_builds(r)
+                   for r in mine if r["method"] in golden.MODES and r not in hw_ok
+                   and r["coherence"] + (r["test"] != "abs") + (r["step_y"] is not None))
         entry = tiny["recs"][scene]["hardware"]
         if not hw_ok:
             assert entry is None
@@ -142,6 +147,13 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
         assert params["step"] == chosen["step"] and params["fill"] == chosen["fill"]
         assert params["eps"] == (256 if chosen["method"] == "naive" else chosen["eps"])
         assert (params["width"], params["height"]) == (W, H)
+        assert params.get("stagger", 0) == chosen["stagger"]
+        assert params.get("id_bits", 0) == chosen["id_bits"]
+        paper = tiny["recs"][scene]["paper"]
+        refine_ok = [r for r in hw_ok if r["variant"] == "refine"]
+        assert (paper is None) == (not refine_ok)
+        if paper is not None:
+            assert paper["rays"] == min(r["rays"] for r in refine_ok) >= entry["rays"]
     assert any("recommendation" in line for line in tiny["lines"])
 
 
@@ -154,3 +166,29 @@ def test_cli_rejects_bad_arguments(tmp_path, capsys):
     bad.write_text("this is not a mesh\n")
     assert report_cli.main(["--scenes", "gradient", "--mesh", str(bad), "-o", str(tmp_path)]) == 2
     assert "error:" in capsys.readouterr().err
+
+
+def test_rebuild_from_the_stored_results_gives_the_same_report(tiny, tmp_path):
+    from gen.report.rebuild import RebuildError, rebuild_report
+
+    def cfg(out, size=(W, H)):
+        c = tiny["cfg"]
+        new = report.ReportConfig(c.scenes, c.grid, size[0], size[1], out, cache=c.cache,
+                                  target=c.target, repeats=1, jobs=0, hw_sim=False,
+                                  progress=False)
+        new.argv = ["--from-run", str(tiny["out"])]
+        return new
+
+    lines = []
+    recs = rebuild_report(cfg(tmp_path / "again"), tiny["out"], log=lines.append)
+    assert recs == tiny["recs"]
+    for name in ("recommendation.json", "points.json", "points.csv"):
+        assert (tmp_path / "again" / name).read_text() == (tiny["out"] / name).read_text(), name
+    old = (tiny["out"] / "REPORT.md").read_text()
+    new = (tmp_path / "again" / "REPORT.md").read_text()
+    assert new.startswith(old.rstrip("\n")) and "written again from that run's stored points" in new
+    assert "--from-run" in new and any("rebuilding from" in ln for ln in lines)
+    with pytest.raises(RebuildError, match=r"\[48, 32\] run; the report asked for 64x32"):
+        rebuild_report(cfg(tmp_path / "x", (64, 32)), tiny["out"])
+    with pytest.raises(RebuildError, match="points.json.*does not exist"):
+        rebuild_report(cfg(tmp_path / "x"), tmp_path)
