@@ -9,8 +9,12 @@ paper's literal Fig. 1 fill), and writes to ``build/report/``:
   and fits, the hardware cycle model and its check;
 * ``points.csv`` and ``points.json`` -- every point;
 * ``recommendation.json`` -- per scene the setting with the fewest rays
-  meeting the quality target (``python -m gen.verilog --from-report FILE
-  --scene NAME`` reads it, see :func:`gen.recommend.load_recommendation`);
+  meeting the quality target (``overall``), the best setting the hardware
+  builds (``hardware``: refine with the paper's test and the options
+  ``stagger``, ``id_bits`` of :data:`contract.HW_OPTIONS`) and the paper's
+  refine (``paper``); ``python -m gen.verilog --from-report FILE --scene NAME``
+  reads it, see :func:`gen.report.recommend.load_recommendation`, and ``make
+  demo`` shows the hardware entry beside the paper's;
 * ``plots/<scene>.png`` -- FLIP and PSNR against rays and wall time;
 * ``strips/<scene>.png`` -- reference, interpolated, error map, traced mask
   of the recommended setting.
@@ -30,10 +34,14 @@ The package, by job: :mod:`~gen.report.config` (what a run needs),
 point), :mod:`~gen.report.metrics` and :mod:`~gen.report.metric_pool` (image
 errors), :mod:`~gen.report.trace_timing` (tracing-time measurements and fit),
 :mod:`~gen.report.hw_cycles` (the hardware cycle model),
-:mod:`~gen.report.pareto` and :mod:`~gen.report.recommend` (the choice),
+:mod:`~gen.report.pareto`, :mod:`~gen.report.hw_builds` (what the hardware
+builds) and :mod:`~gen.report.recommend` (the choice),
+:mod:`~gen.report.side_by_side` (two settings compared, for ``make demo``),
 :mod:`~gen.report.reference_cache` (fully traced frames),
-:mod:`~gen.report.phases`, :mod:`~gen.report.run`, :mod:`~gen.report.markdown`
-and :mod:`~gen.report.plots` (one run and its files), and
+:mod:`~gen.report.phases`, :mod:`~gen.report.run`, :mod:`~gen.report.markdown`,
+:mod:`~gen.report.goal_tables`, :mod:`~gen.report.hw_tables` and
+:mod:`~gen.report.plots` (one run and its files), :mod:`~gen.report.rebuild`
+(the files again from an earlier run's stored results, ``--from-run``), and
 :mod:`~gen.report.cli`, the command line (which the package does not import).
 """
 

@@ -20,7 +20,10 @@ HALF = 0.5
 
 
 def in_hardware(row: dict) -> str:
-    """``yes`` when the generated unit builds the row's setting, ``no`` otherwise."""
+    """``yes`` when the generated unit builds the row's setting, ``no`` otherwise (``-`` for
+    full tracing, the reference)."""
+    if row.get("method") == "full":
+        return "-"
     return "yes" if hardware_builds(row) else "no"
 
 
@@ -29,7 +32,7 @@ LEGEND = ("**in hw** (a column of the tables below): `yes` when the generated ha
           f"builds the setting: {describe_hardware()} (`contract.HW_MODES`, "
           "`contract.HW_OPTIONS`; `stag` is `stagger = 1`, `idsN` is `id_bits = N`; naive is "
           "refine at eps 256); `no` for every other method of `docs/METHODS.md`, which only the "
-          "golden model runs.")
+          "golden model runs (`-`: full tracing, the reference).")
 
 
 def entry_setting(entry: dict) -> str:

@@ -159,6 +159,8 @@ def test_an_older_file_without_paper_entries_says_so(tmp_path):
 def test_marking_and_hardware_goal_section():
     rows = _rows()
     assert [in_hardware(r) for r in rows[:3]] == ["yes", "yes", "no"]
+    assert in_hardware({"method": "full"}) == "-" and in_hardware({"method": "naive"}) == "yes"
+    assert in_hardware({"method": "fig1_literal"}) == "no"
     assert "**in hw**" in LEGEND and describe_hardware() in LEGEND
     recs = recommend(rows, QualityTarget())
     goal = {g["scene"]: g for g in hardware_goal(recs, ["win", "lose", "fail"])}
