@@ -271,9 +271,11 @@ def _cli_parser():
     """:func:`_build_parser` plus ``--from-report FILE --scene NAME``."""
     ap = _build_parser()
     ap.epilog = ("--width, --height, --step, --eps/--eps-port and --fill are required unless "
-                 "--from-report FILE --scene NAME gives them (the refine-mode setting "
-                 "python -m gen.report recommends for that scene); any of them given as well "
-                 "overrides the file's value (each override is reported on stderr). "
+                 "--from-report FILE --scene NAME gives them (the setting python -m gen.report "
+                 "recommends for that scene; NAME/hardware: the best setting the hardware "
+                 "builds, with its options stagger and id_bits; NAME/paper: the paper's refine); "
+                 "any of them given as well overrides the file's value (each override is "
+                 "reported on stderr). "
                  "Writes FILE.v, FILE.json and FILE.vlt all together or, on an error, none.")
     ap.add_argument("--from-report", metavar="FILE", default=None,
                     help="recommendation.json of python -m gen.report, or the report folder "
