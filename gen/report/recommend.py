@@ -19,7 +19,8 @@ channel error above 2.55) and at most 0.01% off by more than 25% (above
   fewest rays, the setting the other two are measured against.
 
 Ties go to the lower share of pixels off by more than 1%, then 25%, then the
-lower mean FLIP, then the point key. :func:`write_recommendation` writes the JSON
+lower mean FLIP, then fewer options beyond the paper (an option that changes
+nothing is left out: less hardware), then the point key. :func:`write_recommendation` writes the JSON
 that ``python -m gen.verilog --from-report FILE --scene NAME`` reads through
 :func:`load_recommendation` (``--scene NAME/hardware`` for the hardware entry,
 ``NAME/paper`` for the paper's); it gives the generator the entry's options too
@@ -168,9 +169,10 @@ class QualityTarget:
 
 def _sort_key(row: dict):
     flip = row.get("flip_mean")
+    options = sum(1 for k, d in _OPTIONS.items() if row.get(k, d) not in (d, None))
     return (int(row["rays"]), float(row.get("share_over_1pct") or 0.0),
             float(row.get("share_over_25pct") or 0.0), math.inf if flip is None else float(flip),
-            row["key"])
+            options, row["key"])
 
 
 #: Options beyond the paper a row may carry, with the paper's values.

@@ -77,6 +77,9 @@ def _rows():
         # lose: the option needs more rays, the paper's refine stays the hardware entry
         _row("lose", "refine", 800, eps=2),
         _row("lose", "refine", 900, stagger=1),
+        # tie: the option gives the same rays and errors, the paper's unit is the hardware entry
+        _row("tie", "refine", 800, eps=2, id_bits=8),
+        _row("tie", "refine", 800, eps=2),
         # fail: the option has fewer rays but misses the target
         _row("fail", "refine", 1200),
         _row("fail", "refine", 500, id_bits=8, share1=0.01),
@@ -97,6 +100,8 @@ def test_hardware_entry_is_the_fewest_rays_the_hardware_builds_under_the_target(
     assert lose["hardware"]["key"] == lose["paper"]["key"] == "lose/refine/linear/s8/e2"
     assert lose["hardware"]["unit_kwargs"] == {} and "stagger" not in lose["hardware"]["params"]
     assert lose["hardware_vs_paper"] == 1.0
+    assert recs["tie"]["hardware"]["key"] == "tie/refine/linear/s8/e2"
+    assert recs["tie"]["hardware"]["unit_kwargs"] == {}
     fail = recs["fail"]
     assert fail["hardware"]["method"] == "refine" and fail["hardware"]["rays"] == 1200
     assert fail["candidates"]["hardware"] == 1
