@@ -58,7 +58,8 @@ __all__ = [
 #: Value of the ``format`` field of the recommendation JSON.
 FORMAT = "interpix-recommendation/3"
 #: Formats :func:`load_recommendation` reads (``/1``: hardware entries only, refine mode;
-#: ``/2``: hardware entries without options, no ``paper`` entry).
+#: ``/2``: hardware entries without options, no ``paper`` entry: the hardware entry, the
+#: paper's unit then, is read for ``NAME/paper`` too).
 READ_FORMATS = ("interpix-recommendation/1", "interpix-recommendation/2", FORMAT)
 #: The entries of a scene, as ``--scene NAME/KIND`` names them (``NAME`` alone: ``overall``).
 KINDS = ("overall", "hardware", "paper")
@@ -360,9 +361,9 @@ def load_entry(path: str | Path, scene: str) -> tuple[dict, dict, Path]:
     if doc.get("format") == READ_FORMATS[0]:
         kind = "hardware"  # the first format's entries were hardware ones only
     entries = scenes[name] if isinstance(scenes[name], dict) else {}
-    if kind not in entries and kind == "paper":
-        raise RecommendationError(f"{str(p)!r} ({doc.get('format')}) has no 'paper' entries; "
-                                  f"re-run python -m gen.report")
+    if kind == "paper" and doc.get("format") != FORMAT:
+        # before /3 the hardware built the paper's unit only: its entry was the paper's refine
+        kind = "hardware"
     entry = entries.get(kind)
     if entry is None:
         what = {"hardware": "setting the hardware builds", "paper": "setting of the paper's refine",

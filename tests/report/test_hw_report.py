@@ -147,17 +147,17 @@ def test_an_entry_with_options_the_hardware_lacks_is_refused_even_as_hardware(tm
         load_recommendation(path, "win/hardware")
 
 
-def test_an_older_file_without_paper_entries_says_so(tmp_path):
+def test_an_older_file_gives_its_hardware_entry_as_the_paper_one(tmp_path):
     target = QualityTarget()
     path = write_recommendation(tmp_path / "rec.json", recommend(_rows(), target), target, (64, 32))
     doc = json.loads(path.read_text())
     doc["format"] = "interpix-recommendation/2"
-    for s in doc["scenes"].values():
-        s.pop("paper")
+    for s in doc["scenes"].values():        # /2 hardware entries were the paper's unit
+        s["hardware"] = s.pop("paper")
     path.write_text(json.dumps(doc))
     assert load_recommendation(path, "lose/hardware")["step"] == 8
-    with pytest.raises(RecommendationError, match="has no 'paper' entries"):
-        load_recommendation(path, "lose/paper")
+    assert load_entry(path, "win/paper")[0]["method"] == "refine"
+    assert load_recommendation(path, "win/paper") == load_recommendation(path, "win/hardware")
 
 
 # ------------------------------------------------------------ the marking in REPORT.md

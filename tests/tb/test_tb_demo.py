@@ -63,6 +63,16 @@ def test_demo_numbers_and_frames_come_from_the_golden_model(report, tmp_path, ca
     # the report's figures are shown beside the model's, and the difference is said
     assert "| 12345, " in summary and "the report 12345" in cap.out
     assert "co-simulation skipped (--no-cosim)" in cap.out
+    assert "is the paper's refine itself" not in summary
+
+
+def test_demo_says_when_the_best_hardware_setting_is_the_papers(tmp_path, capsys):
+    rows = [_row("refine", 500, 4, 8), _row("refine", 600, 6, 4, stagger=1)]
+    target = QualityTarget()
+    report = write_recommendation(tmp_path / "rec.json", recommend(rows, target), target, (W, H))
+    code, cap = _run(["--report", str(report), "--out", str(tmp_path / "d"), "--no-cosim"], capsys)
+    assert code == 0, cap.err
+    assert "On cornell the best setting the hardware builds is the paper's refine itself" in cap.out
 
 
 def test_demo_refuses_a_missing_file_or_an_entry_the_hardware_does_not_build(report, tmp_path,
