@@ -11,7 +11,7 @@ import numpy as np
 from .config import ReportConfig
 from .metric_pool import MetricPool
 
-__all__ = ["run_sweep", "run_timing", "run_hardware", "frame_digest", "middle"]
+__all__ = ["run_sweep", "run_timing", "run_hardware", "add_hw_times", "frame_digest", "middle"]
 
 
 def frame_digest(frame: np.ndarray) -> str:
@@ -24,10 +24,12 @@ def middle(values):
 
 
 # --------------------------------------------------------------------- phases
-def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None) -> tuple[list, dict]:
+def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None,
+              points: dict | None = None) -> tuple[list, dict]:
     """Evaluate every point; returns rows and golden.run check times.
 
-    ``ids`` maps a scene to its per-pixel ID words (points with ``id_bits``).
+    ``ids`` maps a scene to its per-pixel ID words (points with ``id_bits``);
+    ``points`` maps a scene to the points to evaluate (default: the grid's).
     """
     from .metrics import rows_to_update
     from .point_eval import SceneEvaluator
@@ -36,7 +38,9 @@ def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None) -> tu
     pool = MetricPool(refs, cfg.jobs, cfg.encoding == "srgb", getattr(cfg, "scheduler", None))
     rows: list = []
     checks: dict = {}
-    total = sum(cfg.grid.size() for _ in cfg.scenes)
+    if points is None:
+        points = {spec.name: cfg.grid.points(spec.name) for spec in cfg.scenes}
+    total = sum(len(points.get(spec.name, ())) for spec in cfg.scenes)
     bar = None
     if cfg.progress:
         from tqdm import tqdm
@@ -49,7 +53,7 @@ def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None) -> tu
             ev = SceneEvaluator(refs[spec.name], (ids or {}).get(spec.name))
             first_of: dict = {}
             last: dict = {}  # (method, fill) -> (frame, hash) of the last frame submitted
-            for out in ev.evaluate(cfg.grid.points(spec.name)):
+            for out in ev.evaluate(points.get(spec.name, ())):
                 p = out.point
                 if (p.method in ("fixed", "variable") and not p.options and p.fill == cfg.grid.fills[-1]
                         and p.step == s_mid and p.eps == e_mid):
@@ -142,6 +146,17 @@ def run_timing(cfg: ReportConfig, rows: list, log) -> dict:
     return out
 
 
+def add_hw_times(rows: list, width: int, height: int, rate: float, model=None) -> None:
+    """Give each row its hardware cycles and frame times (the cycle model at ``rate`` and 1)."""
+    from .hw_cycles import CycleModel
+
+    model = CycleModel() if model is None else model
+    for r in rows:
+        r["hw_cycles"] = model.cycles(width, height, r["rays"], rate)
+        r["hw_frame_ms"] = 1e3 * r["hw_cycles"] / model.clock_hz
+        r["hw_frame_ms_r1"] = 1e3 * model.seconds(width, height, r["rays"], 1.0)
+
+
 def run_hardware(cfg: ReportConfig, rows: list, refs: dict, log) -> dict:
     from .hw_cycles import CycleModel, simulate_cycles
 
@@ -159,9 +174,6 @@ def run_hardware(cfg: ReportConfig, rows: list, refs: dict, log) -> dict:
                 sims.append(sim)
                 log(f"hardware check 64x16 r={rate:g}: simulated {sim['cycles']} cycles, "
                     f"model {sim['model_cycles']}, exact={sim['exact']} ({sim['seconds']:.0f} s)")
-    for r in rows:
-        r["hw_cycles"] = model.cycles(cfg.width, cfg.height, r["rays"], cfg.tracer_rate)
-        r["hw_frame_ms"] = 1e3 * r["hw_cycles"] / model.clock_hz
-        r["hw_frame_ms_r1"] = 1e3 * model.seconds(cfg.width, cfg.height, r["rays"], 1.0)
+    add_hw_times(rows, cfg.width, cfg.height, cfg.tracer_rate, model)
     return {"model": {"c0": model.c0, "c1": model.c1, "clock_hz": model.clock_hz},
             "rate": cfg.tracer_rate, "simulations": sims}

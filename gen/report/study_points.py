@@ -24,7 +24,8 @@ the tolerances of ``literal_eps``), plus, with ``beyond``, the variants of
 :data:`CONTRAST_STEPS` x :data:`CONTRAST_EPS`), the leading variants of
 :data:`LOW_EPS_VARIANTS` again at the low tolerances :data:`LOW_EPS` with both fills, and
 the settings the hardware builds, :data:`HARDWARE_VARIANTS`, at :data:`HARDWARE_STEPS` x
-:data:`HARDWARE_EPS` with both fills; a setting two grids share is one point.
+:data:`HARDWARE_EPS` with both fills, and the paper's refine on the variants' grid; a
+setting two grids share is one point.
 """
 
 from __future__ import annotations
@@ -129,6 +130,9 @@ HARDWARE_VARIANTS: tuple[tuple[str, tuple], ...] = (
 #: Steps, tolerances (and both fills) of :data:`HARDWARE_VARIANTS`.
 HARDWARE_STEPS: tuple[int, ...] = (3, 4, 6, 8, 12, 16)
 HARDWARE_EPS: tuple[int, ...] = (1, 2, 4)
+#: The paper's refine is swept on the grid of :data:`BEYOND_VARIANTS` too (linear fill,
+#: :data:`BEYOND_STEPS` x :data:`BEYOND_EPS`), so that every variant of ``refine`` is
+#: compared with it on the same settings.
 #: Options of a model point beyond the paper, and their defaults (the paper's).
 OPTION_DEFAULTS: dict = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0,
                          "test": "abs"}
@@ -391,6 +395,8 @@ class SweepGrid:
             out += [SweepPoint(scene, mode, fill, s, e, **dict(opts))
                     for mode, opts in HARDWARE_VARIANTS for fill in DEFAULT_FILLS
                     for s in HARDWARE_STEPS for e in HARDWARE_EPS]
+            out += [SweepPoint(scene, "refine", "linear", s, e)
+                    for s in BEYOND_STEPS for e in BEYOND_EPS]
         seen: set = set()  # the grids overlap: each setting once, where it first appears
         return [p for p in out if not (p.key in seen or seen.add(p.key))]
 

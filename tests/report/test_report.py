@@ -188,6 +188,27 @@ def test_rebuild_from_the_stored_results_gives_the_same_report(tiny, tmp_path):
     new = (tmp_path / "again" / "REPORT.md").read_text()
     assert new.startswith(old.rstrip("\n")) and "written again from that run's stored points" in new
     assert "--from-run" in new and any("rebuilding from" in ln for ln in lines)
+    # a stored run without some points of the grid: they are evaluated, as a run would
+    import shutil
+
+    trimmed = tmp_path / "trimmed"
+    shutil.copytree(tiny["out"], trimmed, ignore=shutil.ignore_patterns("cache"))
+    rows = json.loads((trimmed / "points.json").read_text())
+    gone = {r["key"]: r for r in rows if r["time_source"] == "modelled"
+            and r["variant"] in ("refine+stag+ids11", "fixed", "refine2d+sy8")}
+    assert len(gone) >= 3
+    (trimmed / "points.json").write_text(json.dumps([r for r in rows if r["key"] not in gone]))
+    lines = []
+    rebuild_report(cfg(tmp_path / "completed"), trimmed, log=lines.append)
+    assert any(f"evaluating {len(gone)} points" in ln for ln in lines)
+    assert (tmp_path / "completed" / "recommendation.json").read_text() == \
+        (tiny["out"] / "recommendation.json").read_text()
+    back = {r["key"]: r for r in json.loads((tmp_path / "completed" / "points.json").read_text())}
+    assert sorted(back) == sorted(r["key"] for r in rows)
+    for key, old_row in gone.items():
+        for k, v in old_row.items():
+            if k not in ("model_seconds", "wall_seconds", "same_frame_as"):
+                assert back[key][k] == v, (key, k)
     with pytest.raises(RebuildError, match=r"\[48, 32\] run; the report asked for 64x32"):
         rebuild_report(cfg(tmp_path / "x", (64, 32)), tiny["out"])
     with pytest.raises(RebuildError, match="points.json.*does not exist"):

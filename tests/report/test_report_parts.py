@@ -71,6 +71,13 @@ def test_default_grid_is_the_issue_sweep():
                and not (p.variant in ("refine+stag", "refine+ids8", "refine+ids11")
                         and p.fill == "linear" and p.step in BEYOND_STEPS and p.eps == 4)}
     assert len(hw_only) == 6 * 2 * 6 * 3 - 2 * 4 * 3 - 3 * 5
+    # the paper's refine on the variants' grid too (linear, s in 4..16, eps 4..32)
+    on_beyond = {(p.step, p.eps) for p in model
+                 if p.variant == "refine" and p.fill == "linear" and p.step in BEYOND_STEPS}
+    assert {(s, e) for s in BEYOND_STEPS for e in (4, 8, 16, 32)} <= on_beyond
+    cmp = {p.key for p in model if p.variant == "refine" and p.step > 8 and p.eps > 4}
+    assert len(cmp) == 2 * 3
+    hw_only |= cmp
     paper = [p for p in model if not p.options and p.key not in hw_only]
     beyond = [p for p in model if p.options and p.key not in hw_only]
     # the four modes (refine2d at its default s_y) x fills x steps x tolerances
