@@ -13,7 +13,9 @@ or, taking width, height, step, eps and fill from the recommendation JSON that
         --scene cornell [--width W ...] -o build/interp_unit.v
 
 (a flag given beside ``--from-report`` overrides the file's value, and the
-override is reported on stderr), which
+override is reported on stderr; the recommendation's hardware options,
+``stagger`` and ``id_bits``, go to ``UnitParams`` too, and a recommendation the
+hardware does not build is refused with a message naming what it builds), which
 writes ``build/interp_unit.v``, ``build/interp_unit.json`` (the parameters,
 every derived width and the port list) and ``build/interp_unit.vlt`` (the
 Verilator waivers for Amaranth's unread internal nets). The same arguments give the same
@@ -227,6 +229,9 @@ def generate(params):
 
 #: Parameters ``--from-report`` takes from the recommendation file.
 REPORT_PARAMS = ("width", "height", "step", "eps", "fill")
+#: Hardware options ``--from-report`` takes from the file when the recommendation has them
+#: (``contract.HW_OPTIONS``; ``gen.report.hw_builds.unit_kwargs``).
+REPORT_OPTIONS = ("stagger", "id_bits")
 
 _OUTPUTS_HELP = ("output Verilog file FILE.v; FILE.json (the parameters, every derived width and "
                  "the port list) and FILE.vlt (Verilator waivers for Amaranth's unread internal "
@@ -274,9 +279,11 @@ def _cli_parser():
     """:func:`_build_parser` plus ``--from-report FILE --scene NAME``."""
     ap = _build_parser()
     ap.epilog = ("--width, --height, --step, --eps/--eps-port and --fill are required unless "
-                 "--from-report FILE --scene NAME gives them (the refine-mode setting "
-                 "python -m gen.report recommends for that scene); any of them given as well "
-                 "overrides the file's value (each override is reported on stderr). "
+                 "--from-report FILE --scene NAME gives them (the setting python -m gen.report "
+                 "recommends for that scene; NAME/hardware: the best setting the hardware "
+                 "builds, with its options stagger and id_bits; NAME/paper: the paper's refine); "
+                 "any of them given as well overrides the file's value (each override is "
+                 "reported on stderr). "
                  "Writes FILE.v, FILE.json and FILE.vlt all together or, on an error, none.")
     ap.add_argument("--from-report", metavar="FILE", default=None,
                     help="recommendation.json of python -m gen.report, or the report folder "
@@ -303,11 +310,30 @@ def _settings(ap, a):
             elif given[name] != rec[name]:
                 print(f"--{name} {given[name]} overrides the report's {name} = {rec[name]!r} "
                       f"(scene {a.scene})", file=sys.stderr)
+        given["options"] = _report_options(a, rec)
     missing = [n for n in REPORT_PARAMS if given[n] is None]
     if missing:
         ap.error(f"missing {', '.join('--eps or --eps-port' if n == 'eps' else '--' + n for n in missing)}"
                  " (or take them from --from-report FILE --scene NAME)")
     return given
+
+
+def _report_options(a, rec):
+    """The recommendation's hardware options (``stagger``, ``id_bits``) as ``UnitParams``
+    keywords, each only when not at its default; a ``--stagger`` / ``--id-bits`` flag given
+    with a non-default value overrides the file's (reported on stderr) and is in the result,
+    so the result is every option of a ``--from-report`` run."""
+    out = {}
+    for name in REPORT_OPTIONS:
+        flag = getattr(a, name, None)
+        mine = rec.get(name, 0)
+        if flag not in (None, 0) and flag != mine:
+            print(f"--{name.replace('_', '-')} {flag} overrides the report's {name} = {mine!r} "
+                  f"(scene {a.scene})", file=sys.stderr)
+            mine = flag
+        if mine:
+            out[name] = mine
+    return out
 
 
 def _main(argv=None):
@@ -322,7 +348,7 @@ def _main(argv=None):
                        eps=None if given["eps"] == "port" else given["eps"], fill=given["fill"],
                        base=a.base,
                        rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo,
-                       stagger=a.stagger, id_bits=a.id_bits)
+                       **{"stagger": a.stagger, "id_bits": a.id_bits, **given.get("options", {})})
     except (ValueError, TypeError) as e:
         ap.error(str(e))
     with Outputs() as outputs:
