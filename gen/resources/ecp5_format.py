@@ -11,7 +11,8 @@ __all__ = ["format_table", "format_markdown", "result_json"]
 
 
 def _config_line(config):
-    keys = ("width", "height", "step", "eps", "fill", "rows", "pending", "lanes", "fill_fifo")
+    keys = ("width", "height", "step", "eps", "fill", "rows", "pending", "lanes", "fill_fifo",
+            "id_bits")
     parts = []
     for k in keys:
         if k in config:

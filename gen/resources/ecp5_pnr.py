@@ -511,6 +511,8 @@ def _config(args):
               "eps": None if args.eps_port or args.eps is None else args.eps,
               "fill": args.fill, "base": args.base, "rows": args.rows, "pending": args.pending,
               "lanes": args.lanes, "fill_fifo": args.fill_fifo}
+    if getattr(args, "id_bits", 0):      # generation options (docs/CONTRACT.md section 8)
+        config["id_bits"] = args.id_bits
     from hdl.params import UnitParams
     return UnitParams(**config).as_dict()
 

@@ -233,3 +233,11 @@ def test_without_a_report_the_setting_flags_are_required(tmp_path):
     assert "missing --step, --eps or --eps-port" in r.stderr
     r = _cli("--scene", "cornell", "--width", "8", "-o", str(tmp_path / "x.v"))
     assert r.returncode == 2 and "go together" in r.stderr
+
+
+def test_ecp5_flow_takes_id_bits():
+    from gen.resources.ecp5_format import _config_line
+    from gen.resources.ecp5_pnr import _config, build_parser
+    config = _config(build_parser().parse_args(["--id-bits", "11"]))
+    assert config["id_bits"] == 11 and "id_bits=11" in _config_line(config)
+    assert "id_bits" not in _config(build_parser().parse_args([]))
