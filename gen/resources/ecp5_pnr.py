@@ -510,8 +510,10 @@ def _config(args):
     config = {"width": args.width, "height": args.height, "step": args.step,
               "eps": None if args.eps_port or args.eps is None else args.eps,
               "fill": args.fill, "base": args.base, "rows": args.rows, "pending": args.pending,
-              "lanes": args.lanes, "fill_fifo": args.fill_fifo,
-              "stagger": getattr(args, "stagger", 0)}
+              "lanes": args.lanes, "fill_fifo": args.fill_fifo}
+    for name in ("stagger", "id_bits"):  # generation options (docs/CONTRACT.md), only when set
+        if getattr(args, name, 0):
+            config[name] = getattr(args, name)
     from hdl.params import UnitParams
     return UnitParams(**config).as_dict()
 
