@@ -21,6 +21,7 @@ rows        rows in flight, a power of two 2..64 (default from W, H)
 pending     PE-array entries (default max(64, s // 2))
 lanes       segments compared in parallel, 1..2 (default 2)
 fill_fifo   fill-job queue depth, 2..64 (default 4)
+stagger     staggered grid, 0 or 1 (default 0: the paper's grid)
 id_bits     geometry-aware test: ID bits on ``s_pix_tuser``, 0..16 (default 0: none)
 ==========  =========================================================================
 
@@ -47,7 +48,7 @@ DEFAULTS = {"width": 1024, "height": 768, "step": 5, "eps": "port", "fill": "lin
 
 #: Every parameter the generator takes.
 PARAMETERS = ("width", "height", "step", "eps", "fill", "base", "rows", "pending", "lanes",
-              "fill_fifo", "id_bits")
+              "fill_fifo", "stagger", "id_bits")
 
 
 def unit_params(parameters):

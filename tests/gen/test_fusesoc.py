@@ -242,3 +242,14 @@ def test_generator_writes_a_core_fusesoc_parses(tmp_path):
     from fusesoc.core import Core
     parsed = Core(Core2Parser(), str(core))
     assert str(parsed.name) == "u:l:n-g:0"
+
+
+def test_generator_takes_the_generation_options():
+    """``stagger`` and ``id_bits`` reach UnitParams; a bad value is refused naming the range."""
+    p = fg.unit_params({"width": 24, "height": 6, "step": 5, "stagger": 1, "id_bits": 8})
+    assert (p.stagger, p.id_bits, p.staggered) == (1, 8, True)
+    assert "stagger" not in fg.unit_params({}).as_dict()
+    with pytest.raises(ValueError, match="stagger must be 0 or 1"):
+        fg.unit_params({"stagger": 2})
+    with pytest.raises(ValueError, match="id_bits"):
+        fg.unit_params({"id_bits": 17})
