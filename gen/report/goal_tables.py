@@ -14,6 +14,8 @@ import math
 
 from contract import MODES
 
+from .hw_tables import in_hardware
+
 __all__ = ["GOAL_SCENES", "HARD_SCENES", "fewest_rays", "goal_check", "goal_sections"]
 
 #: Scenes of the goal (the real meshes as in the report's default scenes).
@@ -121,15 +123,16 @@ def _scene_table(rows, scene, target) -> list:
     body = []
     for name, (met, r) in sorted(table.items(), key=lambda kv: (not kv[1][0], kv[1][1]["rays"])):
         if met:
-            body.append([name, f"**{_pct(r['ray_fraction'], 1)}**", _setting(r),
+            body.append([name, in_hardware(r), f"**{_pct(r['ray_fraction'], 1)}**", _setting(r),
                          _pct(r["share_over_1pct"], 3), _pct(r["share_over_25pct"], 4),
                          f"{float(r['flip_mean']):.4f}" if r.get("flip_mean") is not None else "n/a"])
         else:
-            body.append([name, "not met", f"closest: {_setting(r)} at {_pct(r['ray_fraction'], 1)}",
+            body.append([name, in_hardware(r), "not met",
+                         f"closest: {_setting(r)} at {_pct(r['ray_fraction'], 1)}",
                          _pct(r["share_over_1pct"], 3), _pct(r["share_over_25pct"], 4),
                          f"{float(r['flip_mean']):.4f}" if r.get("flip_mean") is not None else "n/a"])
-    L = [f"### `{scene}`", "", "| method | fewest rays meeting the target | setting | > 1% | > 25% "
-         "| FLIP |", "|---|---|---|---|---|---|"]
+    L = [f"### `{scene}`", "", "| method | in hw | fewest rays meeting the target | setting | > 1% "
+         "| > 25% | FLIP |", "|---|---|---|---|---|---|---|"]
     L += ["| " + " | ".join(c) + " |" for c in body]
     return L + [""]
 
@@ -162,7 +165,9 @@ def goal_sections(cfg, rows) -> list:
           "`stag` staggered grid, `idsN` the ID test on N bits, `syN` the 2D cell height, "
           "`ctr` Mitchell's contrast test; "
           "`docs/METHODS.md`), the swept point with the fewest rays that meets the target, or "
-          "`not met` and the point closest to it (largest ratio of a share to its bound).", ""]
+          "`not met` and the point closest to it (largest ratio of a share to its bound). "
+          "`in hw`: `yes` when the generated hardware unit builds the method (refine with the "
+          "paper's test, `stag` and `idsN` alone or together; see the legend at the top).", ""]
     for spec in cfg.scenes:
         L += _scene_table(rows, spec.name, t)
     return L
