@@ -72,9 +72,12 @@ COLOUR = dict(width=5, height=1, step=4, eps=16, fill="linear", rows=2, pending=
 #: here are never returned.
 COLOUR_FRAME = (0x10F000, 0x000000, 0x000000, 0x000000, 0x1FEF0A)
 
-#: The tiny configuration with the geometry-aware test (``id_bits = 2``): the two ID
-#: bits of ``s_pix_tuser`` are free, so the properties hold whatever IDs come back.
-TINY_IDS = dict(TINY, id_bits=2)
+#: The geometry-aware test (``id_bits = 2``) in a configuration smaller than the tiny
+#: one (W=3, H=1, s=2: grid 0, 2, one segment; eps a free input): the two ID bits of
+#: ``s_pix_tuser`` are free, so the properties hold whatever IDs come back. ``done`` is
+#: reached at step 24 and the next ``start`` at 25 (a third of the tiny check's cost).
+TINY_IDS = dict(width=3, height=1, step=2, eps=None, fill="average", rows=2, pending=2,
+                lanes=2, fill_fifo=2, id_bits=2)
 
 #: The ID-decided colour configuration: W=3, H=1, s=2 (grid 0, 2), linear fill, eps
 #: fixed at 16, ``id_bits = 2``. The colours of the segment (0, 2) pass (they differ by
@@ -96,14 +99,14 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **
 #: Default checks run by ``make formal`` (about 4 minutes on 2 idle cores): the tiny
 #: configuration to a depth past ``done`` (reached at step 26) and the next ``start``
 #: (step 27); the stray-return count to depth 16 (each step beyond costs about twice the
-#: one before); the colours of a linear fill past ``done`` (step 28); the tiny
-#: configuration again with ``id_bits = 2`` and the ID bits free (``done`` at step 26,
-#: the next ``start`` at 27, as without IDs).
+#: one before); the colours of a linear fill past ``done`` (step 28); the properties of
+#: the tiny check with ``id_bits = 2`` and the ID bits free (:data:`TINY_IDS`, ``done``
+#: at step 24, the next ``start`` at 25).
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
     _pair("colour", COLOUR, ("colour", "fb_order", "done"), 30, colours=COLOUR_FRAME),
-    _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
+    _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 26),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray
