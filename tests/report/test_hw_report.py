@@ -201,16 +201,6 @@ def _code(argv) -> int:
         return exc.code
 
 
-def _unit_takes_options() -> bool:
-    from hdl.params import UnitParams
-
-    try:
-        UnitParams(width=8, height=2, step=3, eps=4, fill="linear", stagger=1)
-    except TypeError:
-        return False
-    return True
-
-
 def test_from_report_builds_the_hardware_entry_with_its_options(tmp_path, capsys):
     rows = [_row("win", "refine", 1000, step=3), _row("win", "refine", 700, step=3, stagger=1)]
     for r in rows:
@@ -220,13 +210,21 @@ def test_from_report_builds_the_hardware_entry_with_its_options(tmp_path, capsys
     out = tmp_path / "u.v"
     code = _code(["--from-report", str(path), "--scene", "win/hardware", "-o", str(out)])
     err = capsys.readouterr().err
-    if _unit_takes_options():      # after the stagger option is merged into hdl/
-        assert code == 0, err
-        assert json.loads(out.with_suffix(".json").read_text())["params"]["stagger"] == 1
-    else:                          # this revision: refused, naming the options, nothing written
-        assert code == 2
-        assert "{'stagger': 1}" in err and "UnitParams does not take" in err
-        assert not out.exists()
+    assert code == 0, err
+    assert json.loads(out.with_suffix(".json").read_text())["params"]["stagger"] == 1
     assert _code(["--from-report", str(path), "--scene", "win/paper", "-o", str(out)]) == 0
-    assert "stagger" not in json.loads(out.with_suffix(".json").read_text())["params"] \
-        or json.loads(out.with_suffix(".json").read_text())["params"]["stagger"] == 0
+    assert "stagger" not in json.loads(out.with_suffix(".json").read_text())["params"]
+
+
+def test_from_report_builds_an_id_bits_entry_with_the_wider_tuser(tmp_path, capsys):
+    rows = [_row("ids", "refine", 1000, step=3), _row("ids", "refine", 600, step=3, id_bits=8)]
+    for r in rows:
+        r["width"], r["height"] = 8, 2
+    target = QualityTarget()
+    path = write_recommendation(tmp_path / "rec.json", recommend(rows, target), target, (8, 2))
+    out = tmp_path / "u.v"
+    code = _code(["--from-report", str(path), "--scene", "ids/hardware", "-o", str(out)])
+    assert code == 0, capsys.readouterr().err
+    info = json.loads(out.with_suffix(".json").read_text())
+    assert info["params"]["id_bits"] == 8 and "stagger" not in info["params"]
+    assert info["derived"]["s_pix_tuser_width"] == info["derived"]["m_ray_tdata_width"] + 8

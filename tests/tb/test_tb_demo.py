@@ -100,10 +100,5 @@ def test_demo_cosimulates_the_paper_unit_and_says_what_it_did_with_the_hardware_
            "golden model: yes" in cap.out
     assert (out / "cosim_paper_hw.png").is_file() and (out / "cosim_paper_unit.v").is_file()
     head = "co-simulation, hardware setting (s=6 eps=4 linear, stagger=1, id_bits=11) at 16x4:"
-    if tb.demo.unit_accepts({"stagger": 1, "id_bits": 11}) is None:
-        assert head + " bit-exact" in cap.out and (out / "cosim_hardware_hw.png").is_file()
-    else:
-        assert head + " NOT co-simulated: this revision's hdl.params.UnitParams does not take " \
-                      "{'stagger': 1, 'id_bits': 11}" in cap.out
-        assert not (out / "cosim_hardware_hw.png").exists()
-        assert code == 0
+    assert head + " bit-exact" in cap.out and (out / "cosim_hardware_hw.png").is_file()
+    assert code == 0
