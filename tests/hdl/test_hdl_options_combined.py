@@ -13,29 +13,9 @@ import pytest
 
 import golden
 from hdl import InterpUnit
-from sim.amaranth_frame import simulate_frame
 
 from test_hdl_top import adversarial_frame
-from test_hdl_top_ids import region_ids
-
-
-def _check(unit, frame, ids, *, eps_value=None, **sim_kw):
-    p = unit.params
-    eps = p.eps if p.eps is not None else eps_value
-    run = simulate_frame(unit, frame, eps=eps_value, ids=ids, **sim_kw)
-    ref = golden.interpolate(frame, golden.Params(width=p.width, height=p.height, step=p.step,
-                                                  eps=eps, fill=p.fill, mode="refine",
-                                                  stagger=p.stagger, id_bits=p.id_bits),
-                             ids=ids)
-    assert run.fb_writes == p.width * p.height
-    assert np.array_equal(run.traced, ref.traced), "ray set differs from the model's"
-    bad = np.argwhere(run.frame != ref.frame)
-    assert bad.size == 0, f"frame differs at (y, x) {bad[:5].tolist()}"
-    acc = ref.accounting
-    assert (run.stats["stat_rays"], run.stats["stat_ok_segments"],
-            run.stats["stat_failed_tests"]) == (acc.rays, acc.ok_segments, acc.failed_tests)
-    assert run.stats["stat_errors"] == 0 and run.stats["error"] == 0
-    return run, ref
+from test_hdl_top_ids import check_ids_frame as _check, region_ids
 
 
 @pytest.mark.parametrize("w,h,s,eps,fill,m,kw", [

@@ -34,12 +34,17 @@ def adversarial_frame(width, height, seed=0):
     return np.array(rows, dtype=np.uint32).reshape(height, width)
 
 
-def check_frame(unit, frame, *, eps_value=None, **sim_kw):
+def check_against_golden(unit, frame, *, eps_value=None, ids=None, **sim_kw):
+    """Simulate ``unit`` on ``frame`` (with the ID words ``ids`` on ``s_pix_tuser`` when
+    given); assert frame, ray set and counters bit-exact against the golden model at the
+    unit's options (``stagger``, ``id_bits``). Returns ``(run, ref)``."""
     p = unit.params
     eps = p.eps if p.eps is not None else eps_value
-    run = simulate_frame(unit, frame, eps=eps_value, **sim_kw)
+    run = simulate_frame(unit, frame, eps=eps_value, ids=ids, **sim_kw)
     ref = golden.interpolate(frame, golden.Params(width=p.width, height=p.height, step=p.step,
-                                                  eps=eps, fill=p.fill, stagger=p.stagger))
+                                                  eps=eps, fill=p.fill, stagger=p.stagger,
+                                                  id_bits=p.id_bits),
+                             ids=ids if p.id_bits else None)
     assert run.fb_writes == p.width * p.height
     assert len(run.requests) == len(set(run.requests)), "a pixel was requested twice"
     assert np.array_equal(run.traced, ref.traced), "ray set differs from the model's"
@@ -50,8 +55,12 @@ def check_frame(unit, frame, *, eps_value=None, **sim_kw):
     assert run.stats["stat_ok_segments"] == acc.ok_segments
     assert run.stats["stat_failed_tests"] == acc.failed_tests
     assert run.stats["stat_cycles"] == run.done_cycle
-    return run
+    return run, ref
 
+
+def check_frame(unit, frame, **kw):
+    """:func:`check_against_golden`; returns the run."""
+    return check_against_golden(unit, frame, **kw)[0]
 
 CONFIGS = [
     # (W, H, s, eps, fill, unit kwargs)

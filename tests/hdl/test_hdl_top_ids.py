@@ -16,35 +16,15 @@ import pytest
 import golden
 from hdl import InterpUnit
 from hdl.params import UnitParams
-from sim.amaranth_frame import simulate_frame
 
-from test_hdl_top import adversarial_frame
-
-
-def golden_ids(frame, ids, p, eps):
-    """The model's result for unit parameters ``p`` (``id_bits`` as the unit's)."""
-    return golden.interpolate(frame, golden.Params(width=p.width, height=p.height, step=p.step,
-                                                   eps=eps, fill=p.fill, mode="refine",
-                                                   id_bits=p.id_bits), ids=ids)
+from test_hdl_top import adversarial_frame, check_against_golden
 
 
-def check_ids_frame(unit, frame, ids, *, eps_value=None, **sim_kw):
-    """Simulate ``unit`` on ``frame`` with ``ids``; assert bit-exact against the model."""
-    p = unit.params
-    eps = p.eps if p.eps is not None else eps_value
-    run = simulate_frame(unit, frame, eps=eps_value, ids=ids, **sim_kw)
-    ref = golden_ids(frame, ids, p, eps)
-    assert run.fb_writes == p.width * p.height
-    assert len(run.requests) == len(set(run.requests)), "a pixel was requested twice"
-    assert np.array_equal(run.traced, ref.traced), "ray set differs from the model's"
-    bad = np.argwhere(run.frame != ref.frame)
-    assert bad.size == 0, f"frame differs at (y, x) {bad[:5].tolist()}"
-    acc = ref.accounting
-    assert run.stats["stat_rays"] == acc.rays
-    assert run.stats["stat_ok_segments"] == acc.ok_segments
-    assert run.stats["stat_failed_tests"] == acc.failed_tests
+def check_ids_frame(unit, frame, ids, **kw):
+    """:func:`test_hdl_top.check_against_golden` with the ID words ``ids``; also no stray
+    return counted. Returns ``(run, ref)``."""
+    run, ref = check_against_golden(unit, frame, ids=ids, **kw)
     assert run.stats["stat_errors"] == 0 and run.stats["error"] == 0
-    assert run.stats["stat_cycles"] == run.done_cycle
     return run, ref
 
 
