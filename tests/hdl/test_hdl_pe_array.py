@@ -46,6 +46,22 @@ def _run_ids(H, W, m, rng):
     return (ids | (rng.integers(0, 1 << 16, (H, W)) & ~((1 << m) - 1) & 0xFFFF)).astype(np.uint16)
 
 
+def _fill_job(ctx, jb, p, H, fill, got, counts):
+    """Apply one fill job of the PE array to ``got`` with the model's fill; count its halves."""
+    slot, x0 = ctx.get(jb.slot), ctx.get(jb.x0)
+    n0, n1 = ctx.get(jb.n0), ctx.get(jb.n1)
+    c = [ctx.get(jb.c0), ctx.get(jb.c1), ctx.get(jb.c2)]
+    y = [yy for yy in range(H) if yy % p.rows == slot][0]
+    halves = [(x0, n0, c[0], c[1], ctx.get(jb.en0)),
+              (x0 + n0, n1, c[1], c[2], ctx.get(jb.en1))]
+    counts["jobs_ok"] = counts.get("jobs_ok", 0) + halves[0][4] + halves[1][4]
+    for xs, n, a, b, en in halves:
+        if en:
+            for i in range(1, n):
+                got[y, xs + i] = (golden.fill_average(a, b) if fill == "average"
+                                  else golden.fill_linear(a, b, n, i))
+
+
 def check_rows(W, s, lanes, pending, eps, fill, m=0):
     """Grid segments of a random 3-row frame through the PE array (``m`` ID bits)."""
     H = 3
@@ -119,20 +135,7 @@ def check_rows(W, s, lanes, pending, eps, fill, m=0):
             ctx.set(dut.job.ready, fr)
             took = bool(todo) and ctx.get(dut.seg.ready)
             if ctx.get(dut.job.valid) and fr:
-                jb = dut.job.payload
-                slot, x0 = ctx.get(jb.slot), ctx.get(jb.x0)
-                n0, n1 = ctx.get(jb.n0), ctx.get(jb.n1)
-                c = [ctx.get(jb.c0), ctx.get(jb.c1), ctx.get(jb.c2)]
-                ys = [yy for yy in range(H) if yy % p.rows == slot]
-                y = ys[0]
-                halves = [(x0, n0, c[0], c[1], ctx.get(jb.en0)),
-                          (x0 + n0, n1, c[1], c[2], ctx.get(jb.en1))]
-                counts["jobs_ok"] = counts.get("jobs_ok", 0) + halves[0][4] + halves[1][4]
-                for xs, n, a, b, en in halves:
-                    if en:
-                        for i in range(1, n):
-                            got[y, xs + i] = (golden.fill_average(a, b) if fill == "average"
-                                              else golden.fill_linear(a, b, n, i))
+                _fill_job(ctx, dut.job.payload, p, H, fill, got, counts)
             counts["ok"] += ctx.get(dut.ok_inc)
             counts["fail"] += ctx.get(dut.fail_inc)
             if took:
