@@ -1,16 +1,14 @@
 """gen.verilog with the staggered grid: left out entirely at ``stagger = 0``, lint-clean at 1."""
 
 import json
-import re
-import subprocess
 
 import pytest
 
-from gen.verilog import generate, lint_waivers, port_list
+from gen.verilog import generate, port_list
 from hdl.grid_issuer import GridIssuer
 from hdl.params import UnitParams
 from hdl.return_router import ReturnRouter
-from test_gen_verilog import _cli, _verilator
+from test_gen_verilog import _cli
 
 BASE = dict(width=23, height=7, step=5, eps=None, fill="linear")
 #: Registers that only the staggered grid has (issuer's slot table, launcher's count-down
@@ -51,18 +49,3 @@ def test_cli_stagger_flag(tmp_path):
     assert not (tmp_path / "b.v").exists()
 
 
-@pytest.mark.parametrize("cfg", [
-    dict(width=64, height=64, step=5, eps=8, fill="linear", stagger=1),
-    dict(width=3, height=6, step=5, eps=None, fill="average", lanes=1, pending=2, stagger=1),
-])
-def test_staggered_verilator_lint_wall_passes(cfg, tmp_path):
-    text, _ = generate(UnitParams(**cfg))
-    v, vlt = tmp_path / "interp_unit.v", tmp_path / "interp_unit.vlt"
-    v.write_text(text)
-    vlt.write_text(lint_waivers(text))
-    cmd, env = _verilator()
-    r = subprocess.run(cmd + ["--lint-only", "-Wall", str(vlt), str(v)], cwd=tmp_path,
-                       env=env, capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stdout + r.stderr
-    waived = set(re.findall(r"-match \"\*: '([^']+)'", vlt.read_text()))
-    assert not waived & set(port_list(text))

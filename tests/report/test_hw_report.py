@@ -201,12 +201,18 @@ def _code(argv) -> int:
         return exc.code
 
 
-def test_from_report_builds_the_hardware_entry_with_its_options(tmp_path, capsys):
-    rows = [_row("win", "refine", 1000, step=3), _row("win", "refine", 700, step=3, stagger=1)]
+def _small_report(tmp_path, scene, rays, **options):
+    """recommendation.json of an 8x2 scene where the paper's refine (1000 rays) loses to
+    the same step with ``options`` (``rays``)."""
+    rows = [_row(scene, "refine", 1000, step=3), _row(scene, "refine", rays, step=3, **options)]
     for r in rows:
         r["width"], r["height"] = 8, 2
     target = QualityTarget()
-    path = write_recommendation(tmp_path / "rec.json", recommend(rows, target), target, (8, 2))
+    return write_recommendation(tmp_path / "rec.json", recommend(rows, target), target, (8, 2))
+
+
+def test_from_report_builds_the_hardware_entry_with_its_options(tmp_path, capsys):
+    path = _small_report(tmp_path, "win", 700, stagger=1)
     out = tmp_path / "u.v"
     code = _code(["--from-report", str(path), "--scene", "win/hardware", "-o", str(out)])
     err = capsys.readouterr().err
@@ -217,11 +223,7 @@ def test_from_report_builds_the_hardware_entry_with_its_options(tmp_path, capsys
 
 
 def test_from_report_builds_an_id_bits_entry_with_the_wider_tuser(tmp_path, capsys):
-    rows = [_row("ids", "refine", 1000, step=3), _row("ids", "refine", 600, step=3, id_bits=8)]
-    for r in rows:
-        r["width"], r["height"] = 8, 2
-    target = QualityTarget()
-    path = write_recommendation(tmp_path / "rec.json", recommend(rows, target), target, (8, 2))
+    path = _small_report(tmp_path, "ids", 600, id_bits=8)
     out = tmp_path / "u.v"
     code = _code(["--from-report", str(path), "--scene", "ids/hardware", "-o", str(out)])
     assert code == 0, capsys.readouterr().err
