@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from amaranth import Cat, C
 
 from contract import FILLS, MAX_SIDE, MAX_STEP, MAX_EPS, MAX_BASE, check_int
-from contract.limits import MAX_ID_BITS
+from contract.limits import MAX_ID_BITS, MAX_STEP_Y
 
 __all__ = ["UnitParams", "FILLS", "bits_for", "grid_points", "slot_of"]
 
@@ -117,6 +117,13 @@ class UnitParams:
         ``s_pix_tuser`` carries the ``m`` low bits of the tracer's ID word above the
         coordinates, they are kept with every end colour, and a test also fails where
         they differ. 0 (default): no ID bit and no ID logic at all.
+    step_y : int
+        The 2D adaptive step ``refine2d`` (``docs/METHODS.md`` section 2), 0..16: with
+        ``s_y > 0`` the unit tests cells of ``step x s_y`` pixels on their four corners
+        and refines them as a quadtree (:mod:`hdl.cells`), with a band buffer of
+        ``s_y + 1`` rows. 0 (default): the paper's row unit, no 2D logic at all. Not with
+        ``stagger``; ``rows``, ``pending``, ``lanes`` and ``fill_fifo`` belong to the row
+        unit and must stay at their defaults.
     """
 
     width: int
@@ -131,6 +138,7 @@ class UnitParams:
     fill_fifo: int = 4
     stagger: int = 0
     id_bits: int = 0
+    step_y: int = 0
     # derived (filled in __post_init__)
     xw: int = field(init=False)
     yw: int = field(init=False)
@@ -160,8 +168,24 @@ class UnitParams:
                 or self.stagger not in (0, 1):
             raise ValueError(f"stagger must be 0 or 1 (allowed values 0, 1), got {self.stagger!r}")
         check_int("id_bits", self.id_bits, 0, MAX_ID_BITS)
+        self._check_step_y()
         object.__setattr__(self, "xw", max(1, (self.width - 1).bit_length()))
         object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
+
+    def _check_step_y(self):
+        check_int("step_y", self.step_y, 0, MAX_STEP_Y)
+        if not self.step_y:
+            return
+        if self.stagger:
+            raise ValueError(f"stagger applies to the row unit only (step_y = 0), got stagger="
+                             f"{self.stagger} with step_y={self.step_y}")
+        for name, default in (("pending", max(64, max(1, self.step // 2))), ("lanes", 2),
+                              ("fill_fifo", 4),
+                              ("rows", _default_rows(self.width, self.height))):
+            if getattr(self, name) != default:
+                raise ValueError(f"{name} belongs to the row unit (step_y = 0) and must stay at "
+                                 f"its default {default} with step_y={self.step_y}, got "
+                                 f"{getattr(self, name)}")
 
     # ---- derived geometry -------------------------------------------------
     @property
@@ -264,6 +288,24 @@ class UnitParams:
             "eps_port": self.eps is None,
         }
 
+    def golden_kwargs(self, eps=None):
+        """Keyword arguments of ``golden.Params`` for the algorithm this unit runs.
+
+        ``mode`` is ``"refine2d"`` (with ``step_y``) when :attr:`step_y` is set, else
+        ``"refine"``; ``stagger`` and ``id_bits`` as generated. ``eps`` is the unit's
+        fixed tolerance, or the given port value when the unit has an ``eps`` port.
+        """
+        e = self.eps if self.eps is not None else eps
+        if e is None:
+            raise ValueError("this unit has an eps port: give the eps value (0..256)")
+        kw = {"width": self.width, "height": self.height, "step": self.step, "eps": e,
+              "fill": self.fill, "id_bits": self.id_bits}
+        if self.step_y:
+            kw.update(mode="refine2d", step_y=self.step_y)
+        else:
+            kw.update(mode="refine", stagger=self.stagger)
+        return kw
+
     def as_dict(self):
         """Generation parameters (not derived) as a plain dict (``stagger`` and ``id_bits``
         only when set, so a unit without the options describes itself exactly as before
@@ -278,4 +320,6 @@ class UnitParams:
             d["stagger"] = self.stagger
         if self.id_bits:
             d["id_bits"] = self.id_bits
+        if self.step_y:
+            d["step_y"] = self.step_y
         return d

@@ -29,7 +29,7 @@ class InterpUnit(wiring.Component):
 
     Parameters
     ----------
-    width, height, step, eps, fill, base, rows, pending, lanes, fill_fifo, stagger, id_bits
+    width, height, step, eps, fill, base, rows, pending, lanes, fill_fifo, stagger, id_bits, step_y
         See :class:`~hdl.params.UnitParams`; alternatively pass ``params=``.
 
     Attributes
@@ -61,11 +61,13 @@ class InterpUnit(wiring.Component):
 
     def __init__(self, width=None, height=None, step=None, eps=None, fill="average", *,
                  base=0, rows=None, pending=None, lanes=2, fill_fifo=4, stagger=0, id_bits=0,
+                 step_y=0,
                  params=None):
         if params is None:
             params = UnitParams(width=width, height=height, step=step, eps=eps, fill=fill,
                                 base=base, rows=rows, pending=pending, lanes=lanes,
-                                fill_fifo=fill_fifo, stagger=stagger, id_bits=id_bits)
+                                fill_fifo=fill_fifo, stagger=stagger, id_bits=id_bits,
+                                step_y=step_y)
         elif not isinstance(params, UnitParams):
             raise TypeError(f"params must be a UnitParams, not {params!r}")
         self.params = p = params
