@@ -88,6 +88,8 @@ class InterpUnit(wiring.Component):
         super().__init__(sig)
 
     def elaborate(self, platform):
+        if self.params.step_y:
+            return self._elaborate_cells()
         m = Module()
         p = self.params
         xw, yw, cw = p.xw, p.yw, p.coord_bytes_width
@@ -160,4 +162,14 @@ class InterpUnit(wiring.Component):
             m.d.sync += self.error.eq(1)
             with m.If(~accept):
                 m.d.sync += [self.stat_errors.eq(errors_next), errors_next.eq(errors_next + 1)]
+        return m
+
+    def _elaborate_cells(self):
+        """``step_y > 0``: the 2D adaptive step unit (:mod:`hdl.cells`) behind these ports."""
+        from .cells import Refine2dUnit
+        m = Module()
+        m.submodules.cells = u = Refine2dUnit(self.params)
+        for name, member in self.signature.members.items():
+            ours, theirs = getattr(self, name), getattr(u, name)
+            m.d.comb += (theirs.eq(ours) if member.flow == In else ours.eq(theirs))
         return m

@@ -1,0 +1,266 @@
+"""The band sequencer of ``refine2d``: memories, components and the phases of a band.
+
+Per frame the flag memory is cleared; then band after band (rows ``top..bot`` of
+the row grid ``grid_points(H, s_y)``):
+
+1. ``INIT``: the grid pixels of the band's last row (and of its first, for the first
+   band) become request candidates and the band's first-level cells are queued;
+2. ``WAIT``/``TEST`` by level: once every ray asked for has returned, the level's cells
+   are tested (:class:`~hdl.cells.cell_tester.CellTester`); failed cells queue their
+   children for the next level;
+3. ``ROWS``: when no cell is left, the fills are drained and the row pass
+   (:class:`~hdl.cells.row_pass.RowPass`) runs on the band's first row (and its last,
+   for the last band);
+4. ``OUT``: the band's rows but its last (all, for the last band) are written out
+   (:class:`~hdl.cells.band_output.BandOutput`), and the next band starts on the row
+   kept.
+
+Memories: the band buffer (pixels, one write and one read port) and the flags
+(requested, returned; one write and three read ports), both ``R x 2**XW`` words.
+"""
+
+from amaranth import Module, Signal, Mux, Cat, unsigned
+from amaranth.lib import wiring, fifo, stream
+from amaranth.lib.memory import Memory
+from amaranth.lib.wiring import In, Out
+
+from ..stream_queue import StreamQueue
+from .band_geometry import BandGeometry
+from .band_output import BandOutput, fb_beat_layout
+from .cell_fill import CellFill, fill_job_layout
+from .cell_tester import CellTester, cell_layout, live
+from .geometry import CellGeometry
+from .ray_requests import RayRequests, candidate_layout
+from .return_port import ReturnPort
+from .row_pass import RowPass
+
+__all__ = ["BandControl"]
+
+
+class BandControl(wiring.Component):
+    """Everything of a ``refine2d`` frame but the frame control (see the module docstring).
+
+    Parameters
+    ----------
+    params : UnitParams
+
+    Attributes
+    ----------
+    run : in
+        A frame is running; its rising edge starts the frame (after a reset).
+    eps : in (only with an ``eps`` port)
+    ray : Out(stream.Signature({x, y}))
+    pix_valid, pix_x, pix_y, pix_data, pix_pad_ok : in
+        The return on ``s_pix``.
+    fb : Out(stream.Signature(fb_beat_layout))
+    frame_done : out
+        The last pixel of the frame transferred.
+    ok_inc, fail_inc, err : out
+    """
+
+    def __init__(self, params):
+        p = self.p = params
+        self.cells = CellGeometry(p.width, p.height, p.step, p.step_y)
+        self.geo = BandGeometry(p, self.cells.rows)
+        sig = {
+            "run": In(1), "ray": Out(stream.Signature(RayRequests.ray_layout_of(p))),
+            "pix_valid": In(1), "pix_x": In(p.xw), "pix_y": In(p.yw),
+            "pix_data": In(p.pixel_width), "pix_pad_ok": In(1),
+            "fb": Out(stream.Signature(fb_beat_layout(p))), "frame_done": Out(1),
+            "ok_inc": Out(1), "fail_inc": Out(1), "err": Out(1),
+        }
+        if p.eps is None:
+            sig["eps"] = In(9)
+        super().__init__(sig)
+
+    def elaborate(self, platform):
+        m = Module()
+        p, geo = self.p, self.geo
+        s = self._parts(m)
+        self._memories(m, s)
+        self._phases(m, s)
+        return m
+
+    def _parts(self, m):
+        p, geo = self.p, self.geo
+        s = type("Parts", (), {})()
+        m.submodules.ret = s.ret = ReturnPort(geo)
+        m.submodules.rays = s.rq = RayRequests(geo)
+        m.submodules.tester = s.t = CellTester(geo)
+        m.submodules.fill = s.f = CellFill(geo, self.cells, p.fill)
+        m.submodules.rowpass = s.rp = RowPass(geo)
+        m.submodules.out = s.o = BandOutput(geo)
+        m.submodules.jobs = s.jq = StreamQueue(fill_job_layout(geo), 2)
+        m.submodules.cands = s.cq = StreamQueue(candidate_layout(geo), 4)
+        m.submodules.cellq = s.q = fifo.SyncFIFOBuffered(
+            width=cell_layout(geo).size, depth=self.cells.queue_depth)
+        s.top, s.bot = Signal(p.yw), Signal(p.yw)
+        s.ptop, s.pbot = Signal(geo.prw), Signal(geo.prw)
+        s.dbot = Signal(geo.dyw)
+        m.d.comb += s.dbot.eq(s.bot - s.top)
+        if p.eps is None:
+            m.d.comb += s.t.eps.eq(self.eps)
+        r = s.ret
+        m.d.comb += [r.valid.eq(self.pix_valid), r.x.eq(self.pix_x), r.y.eq(self.pix_y),
+                     r.data.eq(self.pix_data), r.pad_ok.eq(self.pix_pad_ok), r.run.eq(self.run),
+                     r.top.eq(s.top), r.bot.eq(s.bot), r.ptop.eq(s.ptop),
+                     s.rq.top.eq(s.top), s.rq.ptop.eq(s.ptop), s.rq.stall.eq(r.busy),
+                     s.rq.ret.eq(r.accept),
+                     s.t.ptop.eq(s.ptop), s.f.ptop.eq(s.ptop), s.f.dbot.eq(s.dbot),
+                     s.f.stall.eq(r.busy), s.rp.ptop.eq(s.ptop), s.o.ptop.eq(s.ptop),
+                     s.o.stall.eq(r.busy),
+                     self.ok_inc.eq(s.t.ok_inc), self.fail_inc.eq(s.t.fail_inc),
+                     self.err.eq(r.err)]
+        wiring.connect(m, s.rq.ray, wiring.flipped(self.ray))
+        wiring.connect(m, s.o.fb, wiring.flipped(self.fb))
+        wiring.connect(m, s.jq.r, s.f.job)
+        wiring.connect(m, s.cq.r, s.rq.cand)
+        return s
+
+    def _memories(self, m, s):
+        """Band buffer and flags, and who drives their ports."""
+        p, geo = self.p, self.geo
+        m.submodules.pixels = pix = Memory(shape=unsigned(p.pixel_width), depth=geo.depth, init=[])
+        m.submodules.flags = flg = Memory(shape=unsigned(2), depth=geo.depth, init=[])
+        s.pw, s.pr = pix.write_port(), pix.read_port()
+        s.fw = flg.write_port()
+        s.fr_ret, s.fr_a, s.fr_fill = flg.read_port(), flg.read_port(), flg.read_port()
+        r = s.ret
+        m.d.comb += [
+            s.pw.en.eq(r.w_en | s.f.w_en), s.pw.addr.eq(Mux(r.w_en, r.w_addr, s.f.w_addr)),
+            s.pw.data.eq(Mux(r.w_en, r.w_data, s.f.w_data)),
+            s.fr_ret.addr.eq(r.f_addr), r.f_req.eq(s.fr_ret.data[0]), r.f_ret.eq(s.fr_ret.data[1]),
+            s.fr_fill.addr.eq(s.f.f_addr), s.f.f_req.eq(s.fr_fill.data[0]),
+            s.rq.f_req.eq(s.fr_a.data[0]), s.rp.req.eq(s.fr_a.data[0]),
+            s.t.c_data.eq(s.pr.data), s.rp.pix.eq(s.pr.data), s.o.pix.eq(s.pr.data),
+        ]
+        s.clear = Signal()                       # the frame's flag clear
+        s.clear_addr = Signal.like(s.fw.addr)
+        with m.If(r.w_en):
+            m.d.comb += [s.fw.en.eq(1), s.fw.addr.eq(r.w_addr), s.fw.data.eq(0b11)]
+        with m.Elif(s.rq.fw_en):
+            m.d.comb += [s.fw.en.eq(1), s.fw.addr.eq(s.rq.fw_addr), s.fw.data.eq(0b01)]
+        with m.Elif(s.o.fw_en):
+            m.d.comb += [s.fw.en.eq(1), s.fw.addr.eq(s.o.fw_addr), s.fw.data.eq(0)]
+        with m.Elif(s.clear):
+            m.d.comb += [s.fw.en.eq(1), s.fw.addr.eq(s.clear_addr), s.fw.data.eq(0)]
+
+    def _phases(self, m, s):
+        p = self.p
+        first = Signal(init=1)            # the first band (its first row is requested too)
+        gx = Signal(p.xw)
+        kstep = Signal(2)
+        lvl_next, lvl_left = Signal(range(self.cells.queue_depth + 1)), \
+            Signal(range(self.cells.queue_depth + 1))
+        s.q_data = Signal(cell_layout(self.geo))
+        m.d.comb += s.q_data.eq(s.q.r_data)
+        last_band = s.bot == p.height - 1
+        xn = Signal(p.xw)
+        m.d.comb += xn.eq(Mux(gx + p.step >= p.width - 1, p.width - 1, gx + p.step))
+        is_last_x = gx == p.width - 1
+        # children and INIT's cells go to the queue; each counts for the next level
+        push_cell = Signal()
+        m.d.comb += push_cell.eq(s.q.w_en & s.q.w_rdy)
+        with m.If(push_cell):
+            m.d.sync += lvl_next.eq(lvl_next + 1)
+        # default readers: the dedupe reads the flags, the tester the pixels
+        m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.pr.addr.eq(s.t.c_addr)]
+        with m.FSM():
+            with m.State("START"):
+                with m.If(self.run):
+                    m.d.sync += [s.top.eq(0), s.bot.eq(min(p.step_y, p.height - 1)),
+                                 s.ptop.eq(0), s.pbot.eq(min(p.step_y, p.height - 1)),
+                                 first.eq(1), s.clear_addr.eq(0)]
+                    m.next = "CLEAR"
+            with m.State("CLEAR"):
+                m.d.comb += s.clear.eq(~s.ret.busy)
+                with m.If(~s.ret.busy):
+                    m.d.sync += s.clear_addr.eq(s.clear_addr + 1)
+                    with m.If(s.clear_addr == self.geo.depth - 1):
+                        m.d.sync += [gx.eq(0), kstep.eq(0)]
+                        m.next = "INIT"
+            with m.State("INIT"):
+                self._init(m, s, first, gx, kstep, xn, is_last_x)
+            with m.State("WAIT"):
+                with m.If(~s.cq.r.valid & s.rq.idle & (s.rq.outstanding == 0)):
+                    m.d.sync += [lvl_left.eq(lvl_next), lvl_next.eq(0)]
+                    with m.If(lvl_next == 0):
+                        m.next = "DRAIN"
+                    with m.Else():
+                        m.next = "TEST"
+            with m.State("TEST"):
+                self._test(m, s, lvl_left)
+            with m.State("DRAIN"):
+                with m.If(~s.jq.r.valid & s.f.idle):
+                    m.d.comb += [s.rp.go.eq(1), s.rp.dy.eq(0)]
+                    m.next = "PASS_TOP"
+            with m.State("PASS_TOP"):
+                self._pass(m, s, last_band)
+            with m.State("PASS_BOT"):
+                self._wire_pass(m, s)
+                with m.If(s.rp.idle & ~s.jq.r.valid & s.f.idle):
+                    m.d.comb += [s.o.go.eq(1), s.o.last.eq(s.dbot)]
+                    m.next = "OUT"
+            with m.State("OUT"):
+                m.d.comb += s.pr.addr.eq(s.o.addr)
+                with m.If(s.o.idle):
+                    with m.If(last_band):
+                        m.d.comb += self.frame_done.eq(1)
+                        m.next = "END"
+                    with m.Else():
+                        nb = Mux(s.bot + p.step_y >= p.height - 1, p.height - 1, s.bot + p.step_y)
+                        m.d.sync += [s.top.eq(s.bot), s.ptop.eq(s.pbot), s.bot.eq(nb),
+                                     first.eq(0), gx.eq(0), kstep.eq(0)]
+                        pb = s.pbot + (nb - s.bot)
+                        m.d.sync += s.pbot.eq(Mux(pb >= self.geo.rows, pb - self.geo.rows, pb))
+                        m.next = "INIT"
+            with m.State("END"):
+                pass
+        return m
+
+    def _wire_pass(self, m, s):
+        wiring.connect(m, s.rp.job, s.jq.w)
+        m.d.comb += [s.pr.addr.eq(s.rp.addr), s.fr_a.addr.eq(s.rp.addr)]
+
+    def _pass(self, m, s, last_band):
+        """Row pass on the first row; then on the last (last band), else the output."""
+        self._wire_pass(m, s)
+        with m.If(s.rp.idle):
+            with m.If(last_band & (s.dbot != 0)):
+                m.d.comb += [s.rp.go.eq(1), s.rp.dy.eq(s.dbot)]
+                m.next = "PASS_BOT"
+            with m.Elif(~s.jq.r.valid & s.f.idle):
+                m.d.comb += [s.o.go.eq(1), s.o.last.eq(Mux(last_band, s.dbot, s.dbot - 1))]
+                m.next = "OUT"
+
+    def _init(self, m, s, first, gx, kstep, xn, is_last_x):
+        """One grid pixel after another: its request candidates, then its cell."""
+        p = self.p
+        want = Mux(kstep == 0, first, Mux(kstep == 1, s.dbot != 0, 0))
+        m.d.comb += [s.cq.w.valid.eq(want), s.cq.w.payload.x.eq(gx),
+                     s.cq.w.payload.dy.eq(Mux(kstep == 0, 0, s.dbot))]
+        x1 = Mux(is_last_x, gx, xn)
+        cell = Signal(cell_layout(self.geo))
+        m.d.comb += [cell.x0.eq(gx), cell.x1.eq(x1), cell.dy0.eq(0), cell.dy1.eq(s.dbot)]
+        has_cell = (~is_last_x | (p.width == 1)) & live(cell.x0, cell.x1, cell.dy0, cell.dy1)
+        with m.If(kstep == 2):
+            m.d.comb += [s.q.w_en.eq(has_cell), s.q.w_data.eq(cell)]
+        with m.If((kstep != 2) & (~want | s.cq.w.ready) | (kstep == 2) & (~has_cell | s.q.w_rdy)):
+            m.d.sync += kstep.eq(kstep + 1)
+            with m.If(kstep == 2):
+                m.d.sync += [kstep.eq(0), gx.eq(xn)]
+                with m.If(is_last_x):
+                    m.next = "WAIT"
+
+    def _test(self, m, s, lvl_left):
+        """The level's cells through the tester; their children and candidates queued."""
+        wiring.connect(m, s.t.cand, s.cq.w)
+        wiring.connect(m, s.t.job, s.jq.w)
+        m.d.comb += [s.t.cell.valid.eq(s.q.r_rdy & (lvl_left != 0)),
+                     s.t.cell.payload.eq(s.q_data), s.q.r_en.eq(s.t.cell.ready & (lvl_left != 0)),
+                     s.q.w_en.eq(s.t.child.valid), s.q.w_data.eq(s.t.child.payload),
+                     s.t.child.ready.eq(s.q.w_rdy)]
+        with m.If(s.t.cell.valid & s.t.cell.ready):
+            m.d.sync += lvl_left.eq(lvl_left - 1)
+        with m.If((lvl_left == 0) & s.t.idle):
+            m.next = "WAIT"

@@ -1,0 +1,84 @@
+"""Writes finished rows of the band buffer out to ``m_fb`` in raster order.
+
+Rows ``0..last`` of the band (band rows) are read one pixel per clock while
+``m_fb`` takes them, and each pixel's flags are cleared as it is read, so its
+physical row is clean for the band that reuses it. The frame-buffer address runs
+on from one band to the next (``base + y*W + x``). The flag clear yields the
+flags' write port to a return (``stall``).
+"""
+
+from amaranth import Module, Signal, Mux
+from amaranth.lib import wiring, data, stream
+from amaranth.lib.wiring import In, Out
+
+from ..params import bits_for
+
+__all__ = ["BandOutput", "fb_beat_layout"]
+
+
+def fb_beat_layout(p):
+    """A frame-buffer write: colour, first pixel of the frame, last of its row, address."""
+    return data.StructLayout({"data": 24, "first": 1, "last": 1, "addr": p.addr_width})
+
+
+class BandOutput(wiring.Component):
+    """Raster output of band rows (see the module docstring).
+
+    Parameters
+    ----------
+    geo : BandGeometry
+
+    Attributes
+    ----------
+    go : in
+        Write out band rows ``0..last`` (while idle).
+    last, ptop : in
+    stall : in
+    addr : out; pix : in
+        Band-buffer read (address now, pixel the next cycle).
+    fw_en, fw_addr : out
+        Flag clear.
+    fb : Out(stream.Signature(fb_beat_layout))
+    idle : out
+    """
+
+    def __init__(self, geo):
+        self.geo = geo
+        p = geo.p
+        aw = bits_for(geo.depth - 1)
+        super().__init__({
+            "go": In(1), "last": In(geo.dyw), "ptop": In(geo.prw), "stall": In(1),
+            "addr": Out(aw), "pix": In(p.pixel_width), "fw_en": Out(1), "fw_addr": Out(aw),
+            "fb": Out(stream.Signature(fb_beat_layout(p))), "idle": Out(1),
+        })
+
+    def elaborate(self, platform):
+        m = Module()
+        geo, p = self.geo, self.geo.p
+        w = p.width
+        run = Signal()
+        x, dy, last = Signal(geo.xw), Signal(geo.dyw), Signal(geo.dyw)
+        dv, d_last = Signal(), Signal()
+        fa = Signal(p.addr_width, init=p.base)       # address of the next pixel read
+        d_addr = Signal(p.addr_width)
+        adv = (~self.fb.valid | self.fb.ready) & ~self.stall
+        rd = adv & run
+        pr = geo.prow(m, self.ptop, dy, "out_prow")
+        here = geo.addr(x, pr)
+        held = Signal.like(self.addr)
+        m.d.comb += [self.addr.eq(Mux(rd, here, held)), self.fw_en.eq(rd),
+                     self.fw_addr.eq(here), self.idle.eq(~run & ~dv & ~self.fb.valid)]
+        with m.If(self.go & ~run):
+            m.d.sync += [run.eq(1), x.eq(0), dy.eq(0), last.eq(self.last)]
+        with m.If(adv):
+            m.d.sync += [dv.eq(rd), d_last.eq(x == w - 1), d_addr.eq(fa), held.eq(here),
+                         self.fb.valid.eq(dv), self.fb.payload.data.eq(self.pix[:24]),
+                         self.fb.payload.last.eq(d_last), self.fb.payload.addr.eq(d_addr),
+                         self.fb.payload.first.eq(d_addr == p.base)]
+            with m.If(rd):
+                m.d.sync += [fa.eq(fa + 1), x.eq(x + 1)]
+                with m.If(x == w - 1):
+                    m.d.sync += [x.eq(0), dy.eq(dy + 1)]
+                    with m.If(dy == last):
+                        m.d.sync += run.eq(0)
+        return m

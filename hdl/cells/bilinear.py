@@ -1,0 +1,70 @@
+"""The fill colour of a pixel inside an OK cell, from its four corners.
+
+Exact to ``golden.refine2d.cell_fill``, per channel, for a cell of ``nx x ny``
+pixels and the pixel at ``(i, j)`` from its corner ``A``:
+
+- ``linear``: ``(a*(nx-i)*(ny-j) + b*i*(ny-j) + c*(nx-i)*j + d*i*j + nx*ny//2) // (nx*ny)``,
+  with the four weights, ``nx*ny//2`` and the reciprocal of ``nx*ny`` given (one
+  multiply per weight and channel and one by the reciprocal,
+  :meth:`hdl.cells.geometry.CellGeometry.area_reciprocals`);
+- ``average``: ``(a + b + c + d) >> 2``.
+
+Combinational.
+"""
+
+from amaranth import Module, Signal, Cat
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from ..params import FILLS
+
+__all__ = ["Bilinear"]
+
+
+class Bilinear(wiring.Component):
+    """2D fill of one pixel.
+
+    Parameters
+    ----------
+    fill : str
+        ``"average"`` or ``"linear"``.
+    weight_width, recip_width, shift : int
+        Bits of a weight (holds ``nx * ny``) and of the reciprocal, and its shift
+        (``linear`` only).
+
+    Attributes
+    ----------
+    a, b, c, d : Signal(24), in
+        Corners at ``(x0, y0)``, ``(x1, y0)``, ``(x0, y1)``, ``(x1, y1)``.
+    wa, wb, wc, wd, half, recip : in
+        ``linear`` only: the weights, ``nx*ny // 2`` and the reciprocal of ``nx*ny``.
+    out : Signal(24), out
+    """
+
+    def __init__(self, fill, weight_width=1, recip_width=1, shift=0):
+        if fill not in FILLS:
+            raise ValueError(f"fill = {fill!r} is not allowed; allowed: {', '.join(FILLS)}")
+        self._fill, self._shift = fill, shift
+        sig = {"a": In(24), "b": In(24), "c": In(24), "d": In(24), "out": Out(24)}
+        if fill == "linear":
+            sig.update({n: In(weight_width) for n in ("wa", "wb", "wc", "wd", "half")})
+            sig["recip"] = In(recip_width)
+        super().__init__(sig)
+
+    def elaborate(self, platform):
+        m = Module()
+        chans = []
+        for k in range(3):
+            a, b, c, d = (v[8 * k:8 * k + 8] for v in (self.a, self.b, self.c, self.d))
+            q = Signal(8, name=f"q{k}")
+            if self._fill == "average":
+                m.d.comb += q.eq((a + b + c + d) >> 2)
+            else:
+                num = Signal(8 + len(self.wa) + 2, name=f"num{k}")
+                m.d.comb += [
+                    num.eq(a * self.wa + b * self.wb + c * self.wc + d * self.wd + self.half),
+                    q.eq((num * self.recip) >> self._shift),
+                ]
+            chans.append(q)
+        m.d.comb += self.out.eq(Cat(*chans))
+        return m

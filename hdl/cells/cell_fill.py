@@ -1,0 +1,162 @@
+"""The fill engine of ``refine2d``: writes every untraced pixel of an OK cell.
+
+A job is an OK cell (its corners' colours and its corners in band rows), or a 1D
+span of a row shared by two bands (:mod:`hdl.cells.row_pass`). The engine walks the
+cell's closed rectangle, one position per clock, and writes each position that is
+not a corner, not traced (its request flag is read from the flag memory and checked
+in the cycle of the write) and, for a cell, not on a band's first or last row (those
+rows are the row pass's):
+
+- on the cell's top or bottom row: the 1D fill of that edge's two corners
+  (``n = nx``, ``i = x - x0``);
+- on its left or right column: the 1D fill of that edge (``n = ny``, ``i = y - y0``);
+- inside: :class:`~hdl.cells.bilinear.Bilinear`.
+
+Jobs are taken in order, so a deeper cell's writes come after a shallower one's
+and win on the edges they share, as in ``golden.refine2d``. While ``stall`` is high
+(a return writes the band buffer) nothing advances and the flag of the position
+waiting to be written is read again.
+"""
+
+from amaranth import Module, Signal, Mux, C
+from amaranth.lib import wiring, data, stream
+from amaranth.lib.wiring import In, Out
+
+from ..interp_datapath import InterpDatapath
+from ..params import bits_for
+from .bilinear import Bilinear
+
+__all__ = ["CellFill", "fill_job_layout"]
+
+
+def fill_job_layout(geo):
+    """Payload of a fill job: corners ``x0, x1, dy0, dy1`` (band rows), ``row`` (a
+    row-pass span: its row is written even though it is a band boundary) and the
+    corner colours ``a`` (x0, y0), ``b`` (x1, y0), ``c`` (x0, y1), ``d`` (x1, y1)."""
+    return data.StructLayout({
+        "x0": geo.xw, "x1": geo.xw, "dy0": geo.dyw, "dy1": geo.dyw, "row": 1,
+        "a": 24, "b": 24, "c": 24, "d": 24,
+    })
+
+
+class CellFill(wiring.Component):
+    """Fill engine (see the module docstring).
+
+    Parameters
+    ----------
+    geo : BandGeometry
+    cells : CellGeometry
+    fill : str
+
+    Attributes
+    ----------
+    job : In(stream.Signature(fill_job_layout))
+    dbot : Signal, in
+        The band's last row (band rows ``0..dbot``).
+    ptop : Signal, in
+        Physical row of the band's first row.
+    stall : Signal(1), in
+    f_addr : Signal, out; f_req : Signal(1), in
+        Flag memory read port (address this cycle, request flag the next).
+    w_en, w_addr, w_data : out
+        Band-buffer write.
+    idle : Signal(1), out
+        No job in progress.
+    """
+
+    def __init__(self, geo, cells, fill):
+        self.geo, self.cells, self.fill = geo, cells, fill
+        aw = bits_for(geo.depth - 1)
+        super().__init__({
+            "job": In(stream.Signature(fill_job_layout(geo))),
+            "dbot": In(geo.dyw), "ptop": In(geo.prw), "stall": In(1),
+            "f_addr": Out(aw), "f_req": In(1),
+            "w_en": Out(1), "w_addr": Out(aw), "w_data": Out(24), "idle": Out(1),
+        })
+
+    def elaborate(self, platform):
+        m = Module()
+        geo, fill = self.geo, self.fill
+        j = Signal(fill_job_layout(self.geo))
+        busy = Signal()
+        x, dy = Signal(geo.xw), Signal(geo.dyw)
+        yend = Signal(geo.dyw)
+        nw = bits_for(self.cells.max_n)
+        nx, ny = Signal(nw), Signal(nw)
+        m.d.comb += [nx.eq(j.x1 - j.x0), ny.eq(j.dy1 - j.dy0)]
+        # stage 1: the position whose flag is being read
+        v1, x1_, dy1_ = Signal(), Signal(geo.xw), Signal(geo.dyw)
+        self.v1 = v1
+        self._load(m, j, busy, x, dy, yend)
+        go = ~self.stall
+        with m.If(go):
+            m.d.sync += [v1.eq(busy), x1_.eq(x), dy1_.eq(dy)]
+            with m.If(busy):
+                with m.If(x == j.x1):
+                    m.d.sync += [x.eq(j.x0), dy.eq(dy + 1)]
+                    with m.If(dy == yend):
+                        m.d.sync += busy.eq(0)
+                with m.Else():
+                    m.d.sync += x.eq(x + 1)
+        p_now = geo.prow(m, self.ptop, Mux(go, dy, dy1_), "p_now")
+        m.d.comb += self.f_addr.eq(geo.addr(Mux(go, x, x1_), p_now))
+        p1 = geo.prow(m, self.ptop, dy1_, "p1")
+        colour = self._colour(m, j, x1_, dy1_, nx, ny)
+        on_h = (dy1_ == j.dy0) | (dy1_ == j.dy1)
+        on_v = (x1_ == j.x0) | (x1_ == j.x1)
+        m.d.comb += [
+            self.w_en.eq(v1 & go & ~(on_h & on_v) & ~self.f_req),
+            self.w_addr.eq(geo.addr(x1_, p1)), self.w_data.eq(colour),
+            self.idle.eq(~busy & ~v1),
+        ]
+        return m
+
+    def _load(self, m, j, busy, x, dy, yend):
+        """Take a job when idle: the rows to walk (a cell's band-boundary rows left out)."""
+        job = self.job.payload
+        # a job is taken once the last position of the one before has been written
+        m.d.comb += self.job.ready.eq(~busy & ~self.v1 & ~self.stall)
+        skip_top = ~job.row & (job.dy0 == 0)
+        skip_bot = ~job.row & (job.dy1 == self.dbot)
+        ys = Signal(self.geo.dyw + 1)
+        ye = Signal(self.geo.dyw + 1)
+        m.d.comb += [ys.eq(job.dy0 + skip_top), ye.eq(job.dy1 - skip_bot)]
+        with m.If(self.job.valid & self.job.ready):
+            m.d.sync += [j.eq(job), x.eq(job.x0), dy.eq(ys), yend.eq(ye)]
+            # nothing to walk when both rows are boundaries and no row lies between
+            m.d.sync += busy.eq(~((skip_top | skip_bot) & (job.dy1 < ys + skip_bot)))
+
+    def _colour(self, m, j, px, pdy, nx, ny):
+        """Fill colour at ``(px, pdy)`` (stage-1 position) of the current job."""
+        cells, fill = self.cells, self.fill
+        i, jj = Signal(len(nx)), Signal(len(ny))
+        m.d.comb += [i.eq(px - j.x0), jj.eq(pdy - j.dy0)]
+        top, left = pdy == j.dy0, px == j.x0
+        on_h = top | (pdy == j.dy1)
+        m.submodules.line = line = InterpDatapath(fill, cells.max_n)
+        m.d.comb += [
+            line.a.eq(Mux(on_h, Mux(top, j.a, j.c), Mux(left, j.a, j.b))),
+            line.b.eq(Mux(on_h, Mux(top, j.b, j.d), Mux(left, j.c, j.d))),
+        ]
+        if fill == "linear":
+            m.d.comb += [line.n.eq(Mux(on_h, nx, ny)), line.i.eq(Mux(on_h, i, jj))]
+        table, shift = cells.area_reciprocals() if fill == "linear" else ({}, 0)
+        ww = bits_for(cells.max_n ** 2)
+        rw = max([r.bit_length() for r in table.values()] or [1])
+        m.submodules.inside = ins = Bilinear(fill, ww, rw, shift)
+        m.d.comb += [ins.a.eq(j.a), ins.b.eq(j.b), ins.c.eq(j.c), ins.d.eq(j.d)]
+        if fill == "linear":
+            area = Signal(ww)
+            m.d.comb += [
+                area.eq(nx * ny), ins.half.eq(area >> 1),
+                ins.wa.eq((nx - i) * (ny - jj)), ins.wb.eq(i * (ny - jj)),
+                ins.wc.eq((nx - i) * jj), ins.wd.eq(i * jj),
+            ]
+            with m.Switch(area):
+                for a, r in table.items():
+                    with m.Case(a):
+                        m.d.comb += ins.recip.eq(r)
+        on_v = left | (px == j.x1)
+        out = Signal(24)
+        m.d.comb += out.eq(Mux(on_h | on_v, line.c, ins.out))
+        return out

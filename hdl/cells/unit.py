@@ -1,0 +1,96 @@
+"""``refine2d`` unit: :class:`~hdl.cells.band_control.BandControl` behind the ports of
+CONTRACT section 4 and the frame control of :class:`hdl.top.InterpUnit`."""
+
+from amaranth import Module, Signal, Cat, ResetInserter
+from amaranth.lib import wiring
+from amaranth.lib.wiring import In, Out
+
+from .band_control import BandControl
+
+__all__ = ["Refine2dUnit"]
+
+
+class Refine2dUnit(wiring.Component):
+    """The 2D adaptive step unit; ports, frame control and statistics as
+    :class:`hdl.top.InterpUnit` (``stat_ok_segments`` / ``stat_failed_tests`` count
+    OK and failed cells).
+
+    Parameters
+    ----------
+    params : UnitParams
+        With ``step_y > 0``.
+    """
+
+    def __init__(self, params):
+        if not params.step_y:
+            raise ValueError("Refine2dUnit needs step_y in 1..16 (step_y = 0 is the row unit)")
+        self.params = p = params
+        cw = p.coord_bytes_width
+        sig = {
+            "start": In(1), "busy": Out(1), "done": Out(1),
+            "m_ray_tvalid": Out(1), "m_ray_tready": In(1), "m_ray_tdata": Out(cw),
+            "s_pix_tvalid": In(1), "s_pix_tready": Out(1), "s_pix_tdata": In(24),
+            "s_pix_tuser": In(p.tuser_width),
+            "m_fb_tvalid": Out(1), "m_fb_tready": In(1), "m_fb_tdata": Out(24),
+            "m_fb_tuser": Out(1), "m_fb_tlast": Out(1), "m_fb_addr": Out(p.addr_width),
+            "stat_rays": Out(p.count_width), "stat_ok_segments": Out(p.count_width),
+            "stat_failed_tests": Out(p.count_width), "stat_cycles": Out(p.cycle_width),
+            "stat_errors": Out(p.count_width), "error": Out(1),
+        }
+        if p.eps is None:
+            sig = {"eps": In(9), **sig}
+        super().__init__(sig)
+
+    def elaborate(self, platform):
+        m = Module()
+        p = self.params
+        xw, yw, cw = p.xw, p.yw, p.coord_bytes_width
+        accept = Signal()
+        m.d.comb += accept.eq(self.start & ~self.busy)
+        m.submodules.bands = bc = ResetInserter(accept)(BandControl(p))
+        if p.eps is None:
+            eps_r = Signal(9)
+            with m.If(accept):
+                m.d.sync += eps_r.eq(self.eps)
+            m.d.comb += bc.eps.eq(eps_r)
+        ray, beat = bc.ray.payload, bc.fb.payload
+        m.d.comb += [
+            bc.run.eq(self.busy),
+            self.m_ray_tvalid.eq(bc.ray.valid), bc.ray.ready.eq(self.m_ray_tready),
+            self.m_ray_tdata.eq(Cat(ray.x, ray.y)),
+            self.s_pix_tready.eq(1),
+            bc.pix_valid.eq(self.s_pix_tvalid & self.busy),
+            bc.pix_x.eq(self.s_pix_tuser[:xw]), bc.pix_y.eq(self.s_pix_tuser[xw:xw + yw]),
+            bc.pix_data.eq(Cat(self.s_pix_tdata, self.s_pix_tuser[cw:]) if p.id_bits
+                           else self.s_pix_tdata),
+            bc.pix_pad_ok.eq(self.s_pix_tuser[xw + yw:cw] == 0 if cw > xw + yw else 1),
+            self.m_fb_tvalid.eq(bc.fb.valid), bc.fb.ready.eq(self.m_fb_tready),
+            self.m_fb_tdata.eq(beat.data), self.m_fb_tuser.eq(beat.first),
+            self.m_fb_tlast.eq(beat.last), self.m_fb_addr.eq(beat.addr),
+        ]
+        self._frame_control(m, bc, accept)
+        return m
+
+    def _frame_control(self, m, bc, accept):
+        p = self.params
+        cycles = Signal(p.cycle_width)
+        m.d.sync += self.done.eq(0)
+        with m.If(accept):
+            m.d.sync += [self.busy.eq(1), cycles.eq(1), self.stat_rays.eq(0),
+                         self.stat_ok_segments.eq(0), self.stat_failed_tests.eq(0),
+                         self.stat_errors.eq(self.s_pix_tvalid)]
+        with m.Elif(self.busy):
+            m.d.sync += cycles.eq(cycles + 1)
+            with m.If(bc.frame_done):
+                m.d.sync += [self.busy.eq(0), self.done.eq(1), self.stat_cycles.eq(cycles)]
+            with m.If(self.m_ray_tvalid & self.m_ray_tready):
+                m.d.sync += self.stat_rays.eq(self.stat_rays + 1)
+            m.d.sync += [self.stat_ok_segments.eq(self.stat_ok_segments + bc.ok_inc),
+                         self.stat_failed_tests.eq(self.stat_failed_tests + bc.fail_inc)]
+        # a return while idle (never requested) is an error as well
+        stray = (self.s_pix_tvalid & ~self.busy & ~accept) | bc.err
+        with m.If(stray | (accept & self.s_pix_tvalid)):
+            m.d.sync += self.error.eq(1)
+            with m.If(~accept):
+                m.d.sync += self.stat_errors.eq(self.stat_errors + 1)
+        return m
