@@ -48,6 +48,9 @@ class BandControl(wiring.Component):
     ----------
     run : in
         A frame is running; its rising edge starts the frame (after a reset).
+    need_clear : in
+        The flags may hold something (after a reset, or a frame that did not end):
+        clear them first. A frame that ended wrote out every row and so cleared them.
     eps : in (only with an ``eps`` port)
     ray : Out(stream.Signature({x, y}))
     pix_valid, pix_x, pix_y, pix_data, pix_pad_ok : in
@@ -63,7 +66,7 @@ class BandControl(wiring.Component):
         self.cells = CellGeometry(p.width, p.height, p.step, p.step_y)
         self.geo = BandGeometry(p, self.cells.rows)
         sig = {
-            "run": In(1), "ray": Out(stream.Signature(RayRequests.ray_layout_of(p))),
+            "run": In(1), "need_clear": In(1), "ray": Out(stream.Signature(RayRequests.ray_layout_of(p))),
             "pix_valid": In(1), "pix_x": In(p.xw), "pix_y": In(p.yw),
             "pix_data": In(p.pixel_width), "pix_pad_ok": In(1),
             "fb": Out(stream.Signature(fb_beat_layout(p))), "frame_done": Out(1),
@@ -165,13 +168,15 @@ class BandControl(wiring.Component):
             m.d.sync += lvl_next.eq(lvl_next + 1)
         # default readers: the dedupe reads the flags, the tester the pixels
         m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.pr.addr.eq(s.t.c_addr)]
-        with m.FSM():
+        with m.FSM() as self.fsm:
             with m.State("START"):
                 with m.If(self.run):
                     m.d.sync += [s.top.eq(0), s.bot.eq(min(p.step_y, p.height - 1)),
                                  s.ptop.eq(0), s.pbot.eq(min(p.step_y, p.height - 1)),
-                                 first.eq(1), s.clear_addr.eq(0)]
+                                 first.eq(1), s.clear_addr.eq(0), gx.eq(0), kstep.eq(0)]
                     m.next = "CLEAR"
+                    with m.If(~self.need_clear):
+                        m.next = "INIT"
             with m.State("CLEAR"):
                 m.d.comb += s.clear.eq(~s.ret.busy)
                 with m.If(~s.ret.busy):

@@ -77,20 +77,20 @@ class CellFill(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         geo, fill = self.geo, self.fill
-        j = Signal(fill_job_layout(self.geo))
+        layout = fill_job_layout(self.geo)
+        j, j1 = Signal(layout), Signal(layout)      # the walk's job, stage 1's job
         busy = Signal()
         x, dy = Signal(geo.xw), Signal(geo.dyw)
         yend = Signal(geo.dyw)
         nw = bits_for(self.cells.max_n)
         nx, ny = Signal(nw), Signal(nw)
-        m.d.comb += [nx.eq(j.x1 - j.x0), ny.eq(j.dy1 - j.dy0)]
+        m.d.comb += [nx.eq(j1.x1 - j1.x0), ny.eq(j1.dy1 - j1.dy0)]
         # stage 1: the position whose flag is being read
         v1, x1_, dy1_ = Signal(), Signal(geo.xw), Signal(geo.dyw)
-        self.v1 = v1
-        self._load(m, j, busy, x, dy, yend)
         go = ~self.stall
+        at_end = busy & (x == j.x1) & (dy == yend)
         with m.If(go):
-            m.d.sync += [v1.eq(busy), x1_.eq(x), dy1_.eq(dy)]
+            m.d.sync += [v1.eq(busy), x1_.eq(x), dy1_.eq(dy), j1.eq(j)]
             with m.If(busy):
                 with m.If(x == j.x1):
                     m.d.sync += [x.eq(j.x0), dy.eq(dy + 1)]
@@ -98,12 +98,15 @@ class CellFill(wiring.Component):
                         m.d.sync += busy.eq(0)
                 with m.Else():
                     m.d.sync += x.eq(x + 1)
+        # the next job is taken in the cycle the walk's last position goes to stage 1
+        m.d.comb += self.job.ready.eq(go & (~busy | at_end))
+        self._load(m, j, busy, x, dy, yend)
         p_now = geo.prow(m, self.ptop, Mux(go, dy, dy1_), "p_now")
         m.d.comb += self.f_addr.eq(geo.addr(Mux(go, x, x1_), p_now))
         p1 = geo.prow(m, self.ptop, dy1_, "p1")
-        colour = self._colour(m, j, x1_, dy1_, nx, ny)
-        on_h = (dy1_ == j.dy0) | (dy1_ == j.dy1)
-        on_v = (x1_ == j.x0) | (x1_ == j.x1)
+        colour = self._colour(m, j1, x1_, dy1_, nx, ny)
+        on_h = (dy1_ == j1.dy0) | (dy1_ == j1.dy1)
+        on_v = (x1_ == j1.x0) | (x1_ == j1.x1)
         m.d.comb += [
             self.w_en.eq(v1 & go & ~(on_h & on_v) & ~self.f_req),
             self.w_addr.eq(geo.addr(x1_, p1)), self.w_data.eq(colour),
@@ -112,10 +115,8 @@ class CellFill(wiring.Component):
         return m
 
     def _load(self, m, j, busy, x, dy, yend):
-        """Take a job when idle: the rows to walk (a cell's band-boundary rows left out)."""
+        """Take a job: the rows to walk (a cell's band-boundary rows left out)."""
         job = self.job.payload
-        # a job is taken once the last position of the one before has been written
-        m.d.comb += self.job.ready.eq(~busy & ~self.v1 & ~self.stall)
         skip_top = ~job.row & (job.dy0 == 0)
         skip_bot = ~job.row & (job.dy1 == self.dbot)
         ys = Signal(self.geo.dyw + 1)

@@ -1,12 +1,13 @@
 """Tests one cell after another and decides what becomes of each.
 
-A cell (``x0, x1`` and band rows ``dy0, dy1``) is taken from the queue, its four
-corners are read from the band buffer (one per cycle) into a
-:class:`~hdl.cells.corner_test.CornerTest`. An OK cell becomes a fill job with its
-corners' colours. A failed cell is cut through its centre (only along a side longer
+Two stages. The read stage takes a cell (``x0, x1`` and band rows ``dy0, dy1``) from
+the queue and reads its four corners from the band buffer (one per cycle) into a
+:class:`~hdl.cells.corner_test.CornerTest`; the emit stage meanwhile finishes the cell
+before: an OK cell becomes a fill job with its corners' colours; a failed cell is cut through its centre (only along a side longer
 than 1, as ``golden.refine2d``): its new pixels (the centre and the edge midpoints,
-up to five) go out as request candidates, then its children (two or four; a child
-with both sides at most 1 has no pixel to fill and is left out) back to the queue.
+up to five) go out as request candidates and its children (two or four; a child
+with both sides at most 1 has no pixel to fill and is left out) back to the queue,
+one of each per cycle.
 """
 
 from amaranth import Module, Signal, Mux, Array
@@ -74,23 +75,32 @@ class CellTester(wiring.Component):
         m.submodules.test = t = CornerTest(p.eps, p.id_bits)
         if p.eps is None:
             m.d.comb += t.eps.eq(self.eps)
-        c = Signal(cell_layout(geo))
+        # read stage: the cell whose corners are read
+        rc = Signal(cell_layout(geo))
         cols = [Signal(24, name=f"corner{k}") for k in range(4)]
-        k = Signal(range(6))
-        xm, ym = Signal(geo.xw), Signal(geo.dyw)
-        xcut, ycut = Signal(), Signal()
-        m.d.comb += [xm.eq((c.x0 + c.x1) >> 1), ym.eq((c.dy0 + c.dy1) >> 1),
-                     xcut.eq(c.x1 - c.x0 > 1), ycut.eq(c.dy1 - c.dy0 > 1)]
+        k = Signal(range(5))
+        # emit stage: a tested cell, its corners' colours and its result
+        e_full, e_ok, ek = Signal(), Signal(), Signal(range(5))
+        c = Signal(cell_layout(geo))
+        ecols = [Signal(24, name=f"e_corner{n}") for n in range(4)]
         # corner k: A (x0, dy0), B (x1, dy0), C (x0, dy1), D (x1, dy1)
-        kx = Mux(k[0], c.x1, c.x0)
-        ky = Mux(k[1], c.dy1, c.dy0)
+        kx = Mux(k[0], rc.x1, rc.x0)
+        ky = Mux(k[1], rc.dy1, rc.dy0)
         pr = geo.prow(m, self.ptop, ky, "corner_prow")
         m.d.comb += self.c_addr.eq(geo.addr(kx, pr))
+        e_done = Signal()                         # the emit stage finishes its cell now
+        r_idle = Signal()
+        # the emit stage first: a cell moved into it below overrides its updates
+        with m.If(e_done):
+            m.d.sync += e_full.eq(0)
+        with m.If(e_full & ~e_ok):
+            self._emit(m, c, ek, e_done)
+        self._job(m, c, ecols, e_full & e_ok, e_done)
         with m.FSM():
             with m.State("IDLE"):
-                m.d.comb += [self.cell.ready.eq(1), self.idle.eq(~self.cell.valid)]
+                m.d.comb += [self.cell.ready.eq(1), r_idle.eq(1)]
                 with m.If(self.cell.valid):
-                    m.d.sync += [c.eq(self.cell.payload), k.eq(0)]
+                    m.d.sync += [rc.eq(self.cell.payload), k.eq(0)]
                     m.next = "READ"
             with m.State("READ"):
                 # address of corner k this cycle, its pixel the next; k = 4: the last pixel
@@ -99,55 +109,54 @@ class CellTester(wiring.Component):
                     m.d.comb += [t.en.eq(1), t.first.eq(k == 1), t.pix.eq(self.c_data)]
                     m.d.sync += Array(cols)[k - 1].eq(self.c_data[:24])
                 with m.If(k == 4):
-                    m.next = "DECIDE"
-            with m.State("DECIDE"):
-                self._decide(m, t, c, cols, k)
-            with m.State("CANDIDATES"):
-                self._candidates(m, c, xm, ym, xcut, ycut, k)
-            with m.State("CHILDREN"):
-                self._children(m, c, xm, ym, xcut, ycut, k)
+                    m.next = "TESTED"
+            with m.State("TESTED"):
+                with m.If(~e_full | e_done):
+                    m.d.sync += [e_full.eq(1), e_ok.eq(t.ok), ek.eq(0), c.eq(rc)]
+                    m.d.sync += [ec.eq(col) for ec, col in zip(ecols, cols)]
+                    m.d.comb += [self.ok_inc.eq(t.ok), self.fail_inc.eq(~t.ok)]
+                    m.next = "IDLE"
+        m.d.comb += self.idle.eq(r_idle & ~self.cell.valid & ~e_full)
         return m
 
-    def _decide(self, m, t, c, cols, k):
+    def _job(self, m, c, cols, want, e_done):
         job = self.job.payload
         m.d.comb += [job.x0.eq(c.x0), job.x1.eq(c.x1), job.dy0.eq(c.dy0), job.dy1.eq(c.dy1),
                      job.row.eq(0), job.a.eq(cols[0]), job.b.eq(cols[1]),
-                     job.c.eq(cols[2]), job.d.eq(cols[3])]
-        with m.If(t.ok):
-            m.d.comb += self.job.valid.eq(1)
-            with m.If(self.job.ready):
-                m.d.comb += self.ok_inc.eq(1)
-                m.next = "IDLE"
-        with m.Else():
-            m.d.comb += self.fail_inc.eq(1)
-            m.d.sync += k.eq(0)
-            m.next = "CANDIDATES"
+                     job.c.eq(cols[2]), job.d.eq(cols[3]), self.job.valid.eq(want)]
+        with m.If(want & self.job.ready):
+            m.d.comb += e_done.eq(1)
 
-    def _candidates(self, m, c, xm, ym, xcut, ycut, k):
-        """Up to five new pixels: top and bottom midpoints, left and right midpoints, centre."""
-        want = Array([xcut, xcut, ycut, ycut, xcut & ycut, 0])[k]
-        cx = Array([xm, xm, c.x0, c.x1, xm, xm])[k]
-        cy = Array([c.dy0, c.dy1, ym, ym, ym, ym])[k]
-        m.d.comb += [self.cand.valid.eq(want), self.cand.payload.x.eq(cx),
+    def _emit(self, m, c, k, e_done):
+        """A failed cell: candidate ``k`` (top and bottom midpoints, left and right
+        midpoints, centre) and child ``k`` ((left, top), (right, top), (left, bottom),
+        (right, bottom)) in the same cycle, ``k = 0..4``."""
+        xm, ym = Signal(self.geo.xw), Signal(self.geo.dyw)
+        xcut, ycut = Signal(), Signal()
+        m.d.comb += [xm.eq((c.x0 + c.x1) >> 1), ym.eq((c.dy0 + c.dy1) >> 1),
+                     xcut.eq(c.x1 - c.x0 > 1), ycut.eq(c.dy1 - c.dy0 > 1)]
+        want_c = Array([xcut, xcut, ycut, ycut, xcut & ycut])[k]
+        cx = Array([xm, xm, c.x0, c.x1, xm])[k]
+        cy = Array([c.dy0, c.dy1, ym, ym, ym])[k]
+        # candidate k and child k are two streams: each is offered until it transfers
+        sent_c, sent_k = Signal(), Signal()
+        m.d.comb += [self.cand.valid.eq(want_c & ~sent_c), self.cand.payload.x.eq(cx),
                      self.cand.payload.dy.eq(cy)]
-        with m.If(~want | self.cand.ready):
-            m.d.sync += k.eq(k + 1)
-            with m.If(k == 4):
-                m.d.sync += k.eq(0)
-                m.next = "CHILDREN"
-
-    def _children(self, m, c, xm, ym, xcut, ycut, k):
-        """Children in the order (left, top), (right, top), (left, bottom), (right, bottom)."""
         a, b = k[0], k[1]
         x0 = Mux(a, xm, c.x0)
         x1 = Mux(a, c.x1, Mux(xcut, xm, c.x1))
         y0 = Mux(b, ym, c.dy0)
         y1 = Mux(b, c.dy1, Mux(ycut, ym, c.dy1))
-        want = (xcut | ~a) & (ycut | ~b) & live(x0, x1, y0, y1)
+        want_k = (k != 4) & (xcut | ~a) & (ycut | ~b) & live(x0, x1, y0, y1)
         ch = self.child.payload
-        m.d.comb += [self.child.valid.eq(want), ch.x0.eq(x0), ch.x1.eq(x1),
+        m.d.comb += [self.child.valid.eq(want_k & ~sent_k), ch.x0.eq(x0), ch.x1.eq(x1),
                      ch.dy0.eq(y0), ch.dy1.eq(y1)]
-        with m.If(~want | self.child.ready):
-            m.d.sync += k.eq(k + 1)
-            with m.If(k == 3):
-                m.next = "IDLE"
+        done_c = ~self.cand.valid | self.cand.ready
+        done_k = ~self.child.valid | self.child.ready
+        with m.If(done_c & done_k):
+            m.d.sync += [k.eq(k + 1), sent_c.eq(0), sent_k.eq(0)]
+            with m.If(k == 4):
+                m.d.comb += e_done.eq(1)
+        with m.Else():
+            m.d.sync += [sent_c.eq(sent_c | (self.cand.valid & self.cand.ready)),
+                         sent_k.eq(sent_k | (self.child.valid & self.child.ready))]

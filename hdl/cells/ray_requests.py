@@ -3,9 +3,11 @@
 Candidates (a pixel of the band: ``x`` and band row ``dy``) come from the grid and
 from the cut points of failed cells; neighbouring cells share cut points, so a
 candidate whose request flag is already set is dropped. Otherwise its flag is set
-and ``{y, x}`` is queued for ``m_ray``. One candidate per two cycles: the flag is read,
-then checked and written; a flag write waits while ``stall`` is high (a return writes
-the flags). ``outstanding`` counts rays queued and not yet returned.
+and ``{y, x}`` is queued for ``m_ray``. One candidate per cycle: its flag is read in
+the cycle it is taken and checked and written in the next (the flag written in the
+cycle before is compared by address, as it is not readable yet); a decision waits
+while ``stall`` is high (a return writes the flags) or the queue is full, and the
+flag is read again meanwhile. ``outstanding`` counts rays queued and not yet returned.
 """
 
 from amaranth import Module, Signal, Mux
@@ -73,26 +75,27 @@ class RayRequests(wiring.Component):
         geo = self.geo
         m.submodules.rays = q = StreamQueue(self.ray_layout, self.queue)
         wiring.connect(m, q.r, wiring.flipped(self.ray))
-        held = Signal()                          # a candidate whose flag was read
+        held = Signal()                          # a candidate whose flag is being read
         c = Signal(candidate_layout(geo))
         pr = geo.prow(m, self.ptop, c.dy, "held_prow")
         addr = geo.addr(c.x, pr)
         pn = geo.prow(m, self.ptop, self.cand.payload.dy, "cand_prow")
-        # the flag is read in the cycle a candidate is taken, and again each cycle it waits
-        m.d.comb += [self.f_addr.eq(Mux(held, addr, geo.addr(self.cand.payload.x, pn))),
-                     self.fw_addr.eq(addr)]
-        # a held candidate is decided once the flag write may go and the queue has room
+        # decided this cycle: once the flag write may go and the queue has room
         decide = held & ~self.stall & q.w.ready
-        new = decide & ~self.f_req
+        # the flag written in the cycle before is not visible to this cycle's read yet
+        last_new, last_addr = Signal(), Signal.like(addr)
+        dup = last_new & (last_addr == addr)
+        new = decide & ~self.f_req & ~dup
+        take = ~held | decide
         m.d.comb += [
-            self.cand.ready.eq(~held),
-            self.fw_en.eq(new),
+            # the flag is read in the cycle a candidate is taken, and again while it waits
+            self.f_addr.eq(Mux(take, geo.addr(self.cand.payload.x, pn), addr)),
+            self.fw_addr.eq(addr), self.cand.ready.eq(take), self.fw_en.eq(new),
             q.w.valid.eq(new), q.w.payload.x.eq(c.x), q.w.payload.y.eq(self.top + c.dy),
         ]
-        with m.If(self.cand.valid & ~held):
-            m.d.sync += [c.eq(self.cand.payload), held.eq(1)]
-        with m.If(decide):
-            m.d.sync += held.eq(0)
+        with m.If(take):
+            m.d.sync += [c.eq(self.cand.payload), held.eq(self.cand.valid)]
+        m.d.sync += [last_new.eq(new), last_addr.eq(addr)]
         m.d.sync += self.outstanding.eq(self.outstanding + new - self.ret)
         m.d.comb += self.idle.eq(~held & ~q.r.valid & (q.level == 0))
         return m

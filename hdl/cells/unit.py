@@ -53,6 +53,13 @@ class Refine2dUnit(wiring.Component):
             with m.If(accept):
                 m.d.sync += eps_r.eq(self.eps)
             m.d.comb += bc.eps.eq(eps_r)
+        # every row written out clears its flags: after a frame that ended they are clean
+        clean, need_clear = Signal(), Signal(init=1)
+        with m.If(accept):
+            m.d.sync += [need_clear.eq(~clean), clean.eq(0)]
+        with m.If(bc.frame_done):
+            m.d.sync += clean.eq(1)
+        m.d.comb += bc.need_clear.eq(need_clear)
         ray, beat = bc.ray.payload, bc.fb.payload
         m.d.comb += [
             bc.run.eq(self.busy),
