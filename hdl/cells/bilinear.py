@@ -9,7 +9,10 @@ pixels and the pixel at ``(i, j)`` from its corner ``A``:
   :meth:`hdl.cells.geometry.CellGeometry.area_reciprocals`);
 - ``average``: ``(a + b + c + d) >> 2``.
 
-Combinational.
+With ``latency=2`` (``linear``) the sums ``num`` are registered, then their products with
+the reciprocal; the registers advance while ``en`` is high, so ``out`` belongs to the
+inputs presented two enabled cycles before (as :class:`hdl.interp_datapath.InterpDatapath`).
+``average`` registers its result twice in the same way. ``latency=0``: combinational.
 """
 
 from amaranth import Module, Signal, Cat
@@ -31,6 +34,8 @@ class Bilinear(wiring.Component):
     weight_width, recip_width, shift : int
         Bits of a weight (holds ``nx * ny``) and of the reciprocal, and its shift
         (``linear`` only).
+    latency : int
+        0 or 2 (see the module docstring).
 
     Attributes
     ----------
@@ -38,33 +43,50 @@ class Bilinear(wiring.Component):
         Corners at ``(x0, y0)``, ``(x1, y0)``, ``(x0, y1)``, ``(x1, y1)``.
     wa, wb, wc, wd, half, recip : in
         ``linear`` only: the weights, ``nx*ny // 2`` and the reciprocal of ``nx*ny``.
+    en : Signal(1), in
+        Advance the pipeline (``latency=2`` only).
     out : Signal(24), out
     """
 
-    def __init__(self, fill, weight_width=1, recip_width=1, shift=0):
+    def __init__(self, fill, weight_width=1, recip_width=1, shift=0, latency=0):
         if fill not in FILLS:
             raise ValueError(f"fill = {fill!r} is not allowed; allowed: {', '.join(FILLS)}")
-        self._fill, self._shift = fill, shift
+        if latency not in (0, 2):
+            raise ValueError(f"latency = {latency!r} is not allowed; allowed 0 or 2")
+        self._fill, self._shift, self.latency = fill, shift, latency
         sig = {"a": In(24), "b": In(24), "c": In(24), "d": In(24), "out": Out(24)}
+        if latency:
+            sig["en"] = In(1)
         if fill == "linear":
             sig.update({n: In(weight_width) for n in ("wa", "wb", "wc", "wd", "half")})
             sig["recip"] = In(recip_width)
         super().__init__(sig)
 
+    def _stage(self, m, value, name):
+        """``value`` itself (latency 0) or a register of it advancing with ``en``."""
+        if not self.latency:
+            return value
+        reg = Signal(len(value), name=name)
+        with m.If(self.en):
+            m.d.sync += reg.eq(value)
+        return reg
+
     def elaborate(self, platform):
         m = Module()
         chans = []
+        recip = self._stage(m, self.recip, "recip_r") if self._fill == "linear" else None
         for k in range(3):
             a, b, c, d = (v[8 * k:8 * k + 8] for v in (self.a, self.b, self.c, self.d))
             q = Signal(8, name=f"q{k}")
             if self._fill == "average":
                 m.d.comb += q.eq((a + b + c + d) >> 2)
+                q = self._stage(m, q, f"q{k}_r1")
             else:
                 num = Signal(8 + len(self.wa) + 2, name=f"num{k}")
-                m.d.comb += [
-                    num.eq(a * self.wa + b * self.wb + c * self.wc + d * self.wd + self.half),
-                    q.eq((num * self.recip) >> self._shift),
-                ]
-            chans.append(q)
+                m.d.comb += num.eq(a * self.wa + b * self.wb + c * self.wc + d * self.wd
+                                   + self.half)
+                num = self._stage(m, num, f"num{k}_r")
+                m.d.comb += q.eq((num * recip) >> self._shift)
+            chans.append(self._stage(m, q, f"q{k}_r"))
         m.d.comb += self.out.eq(Cat(*chans))
         return m

@@ -3,9 +3,9 @@
 A job is an OK cell (its corners' colours and its corners in band rows), or a 1D
 span of a row shared by two bands (:mod:`hdl.cells.row_pass`). The engine walks the
 cell's closed rectangle, one position per clock, and writes each position that is
-not a corner, not traced (its request flag is read from the flag memory and checked
-in the cycle of the write) and, for a cell, not on a band's first or last row (those
-rows are the row pass's):
+not a corner, not traced (its request flag is read from the flag memory in the cycle
+before the write) and, for a cell, not on a band's first or last row (those rows are
+the row pass's):
 
 - on the cell's top or bottom row: the 1D fill of that edge's two corners
   (``n = nx``, ``i = x - x0``);
@@ -13,9 +13,11 @@ rows are the row pass's):
 - inside: :class:`~hdl.cells.bilinear.Bilinear`.
 
 Jobs are taken in order, so a deeper cell's writes come after a shallower one's
-and win on the edges they share, as in ``golden.refine2d``. While ``stall`` is high
-(a return writes the band buffer) nothing advances and the flag of the position
-waiting to be written is read again.
+and win on the edges they share, as in ``golden.refine2d``. A position takes four
+stages (the walk's register, the operands, the two datapath registers) to its write.
+While ``stall`` is high (a return writes the band buffer) nothing advances and the flag
+of the position waiting to be written is read again, so a pixel requested meanwhile
+(its return may be written any cycle after) is never overwritten by a fill.
 """
 
 from amaranth import Module, Signal, Mux, C
@@ -76,16 +78,13 @@ class CellFill(wiring.Component):
 
     def elaborate(self, platform):
         m = Module()
-        geo, fill = self.geo, self.fill
+        geo = self.geo
         layout = fill_job_layout(self.geo)
         j, j1 = Signal(layout), Signal(layout)      # the walk's job, stage 1's job
         busy = Signal()
         x, dy = Signal(geo.xw), Signal(geo.dyw)
         yend = Signal(geo.dyw)
-        nw = bits_for(self.cells.max_n)
-        nx, ny = Signal(nw), Signal(nw)
-        m.d.comb += [nx.eq(j1.x1 - j1.x0), ny.eq(j1.dy1 - j1.dy0)]
-        # stage 1: the position whose flag is being read
+        # stage 1: a position of the walk and its job
         v1, x1_, dy1_ = Signal(), Signal(geo.xw), Signal(geo.dyw)
         go = ~self.stall
         at_end = busy & (x == j.x1) & (dy == yend)
@@ -101,16 +100,29 @@ class CellFill(wiring.Component):
         # the next job is taken in the cycle the walk's last position goes to stage 1
         m.d.comb += self.job.ready.eq(go & (~busy | at_end))
         self._load(m, j, busy, x, dy, yend)
-        p_now = geo.prow(m, self.ptop, Mux(go, dy, dy1_), "p_now")
-        m.d.comb += self.f_addr.eq(geo.addr(Mux(go, x, x1_), p_now))
         p1 = geo.prow(m, self.ptop, dy1_, "p1")
-        colour = self._colour(m, j1, x1_, dy1_, nx, ny)
         on_h = (dy1_ == j1.dy0) | (dy1_ == j1.dy1)
         on_v = (x1_ == j1.x0) | (x1_ == j1.x1)
+        # stages 2..4: the two datapaths' registers, and the position moving along
+        line, inside = self._datapaths(m, j1, x1_, dy1_, go)
+        stages = []
+        for n in (2, 3, 4):
+            st = {"v": Signal(name=f"v{n}"), "addr": Signal.like(self.w_addr, name=f"addr{n}"),
+                  "corner": Signal(name=f"corner{n}"), "edge": Signal(name=f"edge{n}")}
+            stages.append(st)
+        src = {"v": v1, "addr": geo.addr(x1_, p1), "corner": on_h & on_v, "edge": on_h | on_v}
+        with m.If(go):
+            for st in stages:
+                m.d.sync += [st[k].eq(src[k]) for k in st]
+                src = st
+        s3, s4 = stages[1], stages[2]
+        # the flag of the position about to be written is read in the cycle before (and
+        # again while a stall holds it there)
         m.d.comb += [
-            self.w_en.eq(v1 & go & ~(on_h & on_v) & ~self.f_req),
-            self.w_addr.eq(geo.addr(x1_, p1)), self.w_data.eq(colour),
-            self.idle.eq(~busy & ~v1),
+            self.f_addr.eq(Mux(go, s3["addr"], s4["addr"])),
+            self.w_en.eq(s4["v"] & go & ~s4["corner"] & ~self.f_req),
+            self.w_addr.eq(s4["addr"]), self.w_data.eq(Mux(s4["edge"], line.c, inside.out)),
+            self.idle.eq(~busy & ~v1 & ~stages[0]["v"] & ~s3["v"] & ~s4["v"]),
         ]
         return m
 
@@ -127,37 +139,47 @@ class CellFill(wiring.Component):
             # nothing to walk when both rows are boundaries and no row lies between
             m.d.sync += busy.eq(~((skip_top | skip_bot) & (job.dy1 < ys + skip_bot)))
 
-    def _colour(self, m, j, px, pdy, nx, ny):
-        """Fill colour at ``(px, pdy)`` (stage-1 position) of the current job."""
+    def _datapaths(self, m, j, px, pdy, go):
+        """The 1D fill of an edge pixel and the 2D fill of an inside pixel at stage 1's
+        position, their operands registered into stage 2; their results are stage 4's."""
         cells, fill = self.cells, self.fill
-        i, jj = Signal(len(nx)), Signal(len(ny))
-        m.d.comb += [i.eq(px - j.x0), jj.eq(pdy - j.dy0)]
+        nw = bits_for(cells.max_n)
+        nx, ny, i, jj = (Signal(nw, name=n) for n in ("nx", "ny", "i", "jj"))
+        m.d.comb += [nx.eq(j.x1 - j.x0), ny.eq(j.dy1 - j.dy0), i.eq(px - j.x0), jj.eq(pdy - j.dy0)]
         top, left = pdy == j.dy0, px == j.x0
         on_h = top | (pdy == j.dy1)
-        m.submodules.line = line = InterpDatapath(fill, cells.max_n)
+
+        def reg(value, name):
+            r = Signal(len(value), name=name)
+            with m.If(go):
+                m.d.sync += r.eq(value)
+            return r
+
+        m.submodules.line = line = InterpDatapath(fill, cells.max_n, latency=2)
         m.d.comb += [
-            line.a.eq(Mux(on_h, Mux(top, j.a, j.c), Mux(left, j.a, j.b))),
-            line.b.eq(Mux(on_h, Mux(top, j.b, j.d), Mux(left, j.c, j.d))),
+            line.en.eq(go),
+            line.a.eq(reg(Mux(on_h, Mux(top, j.a, j.c), Mux(left, j.a, j.b)), "line_a")),
+            line.b.eq(reg(Mux(on_h, Mux(top, j.b, j.d), Mux(left, j.c, j.d)), "line_b")),
         ]
         if fill == "linear":
-            m.d.comb += [line.n.eq(Mux(on_h, nx, ny)), line.i.eq(Mux(on_h, i, jj))]
+            m.d.comb += [line.n.eq(reg(Mux(on_h, nx, ny), "line_n")),
+                         line.i.eq(reg(Mux(on_h, i, jj), "line_i"))]
         table, shift = cells.area_reciprocals() if fill == "linear" else ({}, 0)
         ww = bits_for(cells.max_n ** 2)
         rw = max([r.bit_length() for r in table.values()] or [1])
-        m.submodules.inside = ins = Bilinear(fill, ww, rw, shift)
-        m.d.comb += [ins.a.eq(j.a), ins.b.eq(j.b), ins.c.eq(j.c), ins.d.eq(j.d)]
+        m.submodules.inside = ins = Bilinear(fill, ww, rw, shift, latency=2)
+        m.d.comb += [ins.en.eq(go)]
+        m.d.comb += [port.eq(reg(v, f"in_{n}")) for port, v, n in
+                     ((ins.a, j.a, "a"), (ins.b, j.b, "b"), (ins.c, j.c, "c"), (ins.d, j.d, "d"))]
         if fill == "linear":
-            area = Signal(ww)
-            m.d.comb += [
-                area.eq(nx * ny), ins.half.eq(area >> 1),
-                ins.wa.eq((nx - i) * (ny - jj)), ins.wb.eq(i * (ny - jj)),
-                ins.wc.eq((nx - i) * jj), ins.wd.eq(i * jj),
-            ]
+            area, recip = Signal(ww), Signal(rw)
+            m.d.comb += area.eq(nx * ny)
             with m.Switch(area):
                 for a, r in table.items():
                     with m.Case(a):
-                        m.d.comb += ins.recip.eq(r)
-        on_v = left | (px == j.x1)
-        out = Signal(24)
-        m.d.comb += out.eq(Mux(on_h | on_v, line.c, ins.out))
-        return out
+                        m.d.comb += recip.eq(r)
+            for port, v, n in ((ins.half, area >> 1, "half"), (ins.recip, recip, "recip"),
+                               (ins.wa, (nx - i) * (ny - jj), "wa"), (ins.wb, i * (ny - jj), "wb"),
+                               (ins.wc, (nx - i) * jj, "wc"), (ins.wd, i * jj, "wd")):
+                m.d.comb += port.eq(reg(v[:len(port)], f"in_{n}"))
+        return line, ins
