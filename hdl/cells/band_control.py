@@ -19,7 +19,10 @@ Memories: the band buffer (pixels, one write and one read port) and the flags
 (requested, returned; one write and three read ports), both ``R x 2**XW`` words.
 """
 
-from amaranth import Module, Signal, Mux, Cat, unsigned
+from enum import IntEnum
+from types import SimpleNamespace
+
+from amaranth import Module, Signal, Mux, unsigned
 from amaranth.lib import wiring, fifo, stream
 from amaranth.lib.memory import Memory
 from amaranth.lib.wiring import In, Out
@@ -34,7 +37,21 @@ from .ray_requests import RayRequests, candidate_layout
 from .return_port import ReturnPort
 from .row_pass import RowPass
 
-__all__ = ["BandControl"]
+__all__ = ["BandControl", "Phase"]
+
+
+class Phase(IntEnum):
+    """The phases of :class:`BandControl` (the value of its ``phase`` register)."""
+    START = 0
+    CLEAR = 1
+    INIT = 2
+    WAIT = 3
+    TEST = 4
+    DRAIN = 5
+    PASS_TOP = 6
+    PASS_BOT = 7
+    OUT = 8
+    END = 9
 
 
 class BandControl(wiring.Component):
@@ -78,7 +95,6 @@ class BandControl(wiring.Component):
 
     def elaborate(self, platform):
         m = Module()
-        p, geo = self.p, self.geo
         s = self._parts(m)
         self._memories(m, s)
         self._phases(m, s)
@@ -86,7 +102,7 @@ class BandControl(wiring.Component):
 
     def _parts(self, m):
         p, geo = self.p, self.geo
-        s = type("Parts", (), {})()
+        s = SimpleNamespace()
         m.submodules.ret = s.ret = ReturnPort(geo)
         m.submodules.rays = s.rq = RayRequests(geo)
         m.submodules.tester = s.t = CellTester(geo)
@@ -159,7 +175,8 @@ class BandControl(wiring.Component):
         m.d.comb += s.q_data.eq(s.q.r_data)
         last_band = s.bot == p.height - 1
         xn = Signal(p.xw)
-        m.d.comb += xn.eq(Mux(gx + p.step >= p.width - 1, p.width - 1, gx + p.step))
+        if p.width > 1:           # (W = 1: the one grid pixel; no compare with 0 for Verilator)
+            m.d.comb += xn.eq(Mux(gx + p.step >= p.width - 1, p.width - 1, gx + p.step))
         is_last_x = gx == p.width - 1
         # children and INIT's cells go to the queue; each counts for the next level
         push_cell = Signal()
@@ -168,60 +185,64 @@ class BandControl(wiring.Component):
             m.d.sync += lvl_next.eq(lvl_next + 1)
         # default readers: the dedupe reads the flags, the tester the pixels
         m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.pr.addr.eq(s.t.c_addr)]
-        with m.FSM() as self.fsm:
-            with m.State("START"):
-                with m.If(self.run):
-                    m.d.sync += [s.top.eq(0), s.bot.eq(min(p.step_y, p.height - 1)),
-                                 s.ptop.eq(0), s.pbot.eq(min(p.step_y, p.height - 1)),
-                                 first.eq(1), s.clear_addr.eq(0), gx.eq(0), kstep.eq(0)]
-                    m.next = "CLEAR"
-                    with m.If(~self.need_clear):
-                        m.next = "INIT"
-            with m.State("CLEAR"):
-                m.d.comb += s.clear.eq(~s.ret.busy)
-                with m.If(~s.ret.busy):
-                    m.d.sync += s.clear_addr.eq(s.clear_addr + 1)
-                    with m.If(s.clear_addr == self.geo.depth - 1):
-                        m.d.sync += [gx.eq(0), kstep.eq(0)]
-                        m.next = "INIT"
-            with m.State("INIT"):
-                self._init(m, s, first, gx, kstep, xn, is_last_x)
-            with m.State("WAIT"):
-                with m.If(~s.cq.r.valid & s.rq.idle & (s.rq.outstanding == 0)):
-                    m.d.sync += [lvl_left.eq(lvl_next), lvl_next.eq(0)]
-                    with m.If(lvl_next == 0):
-                        m.next = "DRAIN"
-                    with m.Else():
-                        m.next = "TEST"
-            with m.State("TEST"):
-                self._test(m, s, lvl_left)
-            with m.State("DRAIN"):
-                with m.If(~s.jq.r.valid & s.f.idle):
-                    m.d.comb += [s.rp.go.eq(1), s.rp.dy.eq(0)]
-                    m.next = "PASS_TOP"
-            with m.State("PASS_TOP"):
-                self._pass(m, s, last_band)
-            with m.State("PASS_BOT"):
-                self._wire_pass(m, s)
-                with m.If(s.rp.idle & ~s.jq.r.valid & s.f.idle):
-                    m.d.comb += [s.o.go.eq(1), s.o.last.eq(s.dbot)]
-                    m.next = "OUT"
-            with m.State("OUT"):
-                m.d.comb += s.pr.addr.eq(s.o.addr)
-                with m.If(s.o.idle):
-                    with m.If(last_band):
-                        m.d.comb += self.frame_done.eq(1)
-                        m.next = "END"
-                    with m.Else():
-                        nb = Mux(s.bot + p.step_y >= p.height - 1, p.height - 1, s.bot + p.step_y)
-                        m.d.sync += [s.top.eq(s.bot), s.ptop.eq(s.pbot), s.bot.eq(nb),
-                                     first.eq(0), gx.eq(0), kstep.eq(0)]
-                        pb = s.pbot + (nb - s.bot)
-                        m.d.sync += s.pbot.eq(Mux(pb >= self.geo.rows, pb - self.geo.rows, pb))
-                        m.next = "INIT"
-            with m.State("END"):
-                pass
-        return m
+        # an If chain ending in END (so every code of the register is covered, and
+        # Verilator's CASEINCOMPLETE has nothing to say)
+        self.phase = phase = Signal(range(len(Phase)))
+        with m.If(phase == Phase.START):
+            with m.If(self.run):
+                m.d.sync += [s.top.eq(0), s.bot.eq(min(p.step_y, p.height - 1)),
+                             s.ptop.eq(0), s.pbot.eq(min(p.step_y, p.height - 1)),
+                             first.eq(1), s.clear_addr.eq(0), gx.eq(0), kstep.eq(0)]
+                m.d.sync += self.phase.eq(Phase.CLEAR)
+                with m.If(~self.need_clear):
+                    m.d.sync += self.phase.eq(Phase.INIT)
+        with m.Elif(phase == Phase.CLEAR):
+            m.d.comb += s.clear.eq(~s.ret.busy)
+            with m.If(~s.ret.busy):
+                m.d.sync += s.clear_addr.eq(s.clear_addr + 1)
+                with m.If(s.clear_addr == self.geo.depth - 1):
+                    m.d.sync += [gx.eq(0), kstep.eq(0)]
+                    m.d.sync += self.phase.eq(Phase.INIT)
+        with m.Elif(phase == Phase.INIT):
+            self._init(m, s, first, gx, kstep, xn, is_last_x)
+        with m.Elif(phase == Phase.WAIT):
+            with m.If(~s.cq.r.valid & s.rq.idle & (s.rq.outstanding == 0)):
+                m.d.sync += [lvl_left.eq(lvl_next), lvl_next.eq(0)]
+                with m.If(lvl_next == 0):
+                    m.d.sync += self.phase.eq(Phase.DRAIN)
+                with m.Else():
+                    m.d.sync += self.phase.eq(Phase.TEST)
+        with m.Elif(phase == Phase.TEST):
+            self._test(m, s, lvl_left)
+        with m.Elif(phase == Phase.DRAIN):
+            with m.If(~s.jq.r.valid & s.f.idle):
+                m.d.comb += [s.rp.go.eq(1), s.rp.dy.eq(0)]
+                m.d.sync += self.phase.eq(Phase.PASS_TOP)
+        with m.Elif(phase == Phase.PASS_TOP):
+            self._pass(m, s, last_band)
+        with m.Elif(phase == Phase.PASS_BOT):
+            self._wire_pass(m, s)
+            with m.If(s.rp.idle & ~s.jq.r.valid & s.f.idle):
+                m.d.comb += [s.o.go.eq(1), s.o.last.eq(s.dbot)]
+                m.d.sync += self.phase.eq(Phase.OUT)
+        with m.Elif(phase == Phase.OUT):
+            m.d.comb += s.pr.addr.eq(s.o.addr)
+            with m.If(s.o.idle):
+                with m.If(last_band):
+                    m.d.comb += self.frame_done.eq(1)
+                    m.d.sync += self.phase.eq(Phase.END)
+                with m.Else():
+                    nb = (Mux(s.bot + p.step_y >= p.height - 1, p.height - 1, s.bot + p.step_y)
+                          if p.height > 1 else 0)
+                    m.d.sync += [s.top.eq(s.bot), s.ptop.eq(s.pbot), s.bot.eq(nb),
+                                 first.eq(0), gx.eq(0), kstep.eq(0)]
+                    d = Signal(self.geo.dyw)
+                    pb = Signal(self.geo.prw + 1)
+                    m.d.comb += [d.eq(nb - s.bot), pb.eq(s.pbot + d)]
+                    m.d.sync += s.pbot.eq(Mux(pb >= self.geo.rows, pb - self.geo.rows, pb))
+                    m.d.sync += self.phase.eq(Phase.INIT)
+        with m.Else():
+            pass
 
     def _wire_pass(self, m, s):
         wiring.connect(m, s.rp.job, s.jq.w)
@@ -233,10 +254,10 @@ class BandControl(wiring.Component):
         with m.If(s.rp.idle):
             with m.If(last_band & (s.dbot != 0)):
                 m.d.comb += [s.rp.go.eq(1), s.rp.dy.eq(s.dbot)]
-                m.next = "PASS_BOT"
+                m.d.sync += self.phase.eq(Phase.PASS_BOT)
             with m.Elif(~s.jq.r.valid & s.f.idle):
                 m.d.comb += [s.o.go.eq(1), s.o.last.eq(Mux(last_band, s.dbot, s.dbot - 1))]
-                m.next = "OUT"
+                m.d.sync += self.phase.eq(Phase.OUT)
 
     def _init(self, m, s, first, gx, kstep, xn, is_last_x):
         """One grid pixel after another: its request candidates, then its cell."""
@@ -255,7 +276,7 @@ class BandControl(wiring.Component):
             with m.If(kstep == 2):
                 m.d.sync += [kstep.eq(0), gx.eq(xn)]
                 with m.If(is_last_x):
-                    m.next = "WAIT"
+                    m.d.sync += self.phase.eq(Phase.WAIT)
 
     def _test(self, m, s, lvl_left):
         """The level's cells through the tester; their children and candidates queued."""
@@ -268,4 +289,4 @@ class BandControl(wiring.Component):
         with m.If(s.t.cell.valid & s.t.cell.ready):
             m.d.sync += lvl_left.eq(lvl_left - 1)
         with m.If((lvl_left == 0) & s.t.idle):
-            m.next = "WAIT"
+            m.d.sync += self.phase.eq(Phase.WAIT)

@@ -20,7 +20,7 @@ of the position waiting to be written is read again, so a pixel requested meanwh
 (its return may be written any cycle after) is never overwritten by a fill.
 """
 
-from amaranth import Module, Signal, Mux, C
+from amaranth import Module, Signal, Mux
 from amaranth.lib import wiring, data, stream
 from amaranth.lib.wiring import In, Out
 
@@ -174,10 +174,10 @@ class CellFill(wiring.Component):
         if fill == "linear":
             area, recip = Signal(ww), Signal(rw)
             m.d.comb += area.eq(nx * ny)
-            with m.Switch(area):
-                for a, r in table.items():
-                    with m.Case(a):
-                        m.d.comb += recip.eq(r)
+            # an If chain (not a Switch: every code covered for Verilator's CASEINCOMPLETE)
+            for n, (a, r) in enumerate(table.items()):
+                with (m.If if n == 0 else m.Elif)(area == a):
+                    m.d.comb += recip.eq(r)
             for port, v, n in ((ins.half, area >> 1, "half"), (ins.recip, recip, "recip"),
                                (ins.wa, (nx - i) * (ny - jj), "wa"), (ins.wb, i * (ny - jj), "wb"),
                                (ins.wc, (nx - i) * jj, "wc"), (ins.wd, i * jj, "wd")):

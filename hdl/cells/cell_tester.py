@@ -10,7 +10,7 @@ with both sides at most 1 has no pixel to fill and is left out) back to the queu
 one of each per cycle.
 """
 
-from amaranth import Module, Signal, Mux, Array
+from amaranth import Module, Signal, Mux, Array, C
 from amaranth.lib import wiring, data, stream
 from amaranth.lib.wiring import In, Out
 
@@ -96,26 +96,30 @@ class CellTester(wiring.Component):
         with m.If(e_full & ~e_ok):
             self._emit(m, c, ek, e_done)
         self._job(m, c, ecols, e_full & e_ok, e_done)
-        with m.FSM():
-            with m.State("IDLE"):
-                m.d.comb += [self.cell.ready.eq(1), r_idle.eq(1)]
-                with m.If(self.cell.valid):
-                    m.d.sync += [rc.eq(self.cell.payload), k.eq(0)]
-                    m.next = "READ"
-            with m.State("READ"):
-                # address of corner k this cycle, its pixel the next; k = 4: the last pixel
-                m.d.sync += k.eq(k + 1)
-                with m.If(k != 0):
-                    m.d.comb += [t.en.eq(1), t.first.eq(k == 1), t.pix.eq(self.c_data)]
-                    m.d.sync += Array(cols)[k - 1].eq(self.c_data[:24])
-                with m.If(k == 4):
-                    m.next = "TESTED"
-            with m.State("TESTED"):
-                with m.If(~e_full | e_done):
-                    m.d.sync += [e_full.eq(1), e_ok.eq(t.ok), ek.eq(0), c.eq(rc)]
-                    m.d.sync += [ec.eq(col) for ec, col in zip(ecols, cols)]
-                    m.d.comb += [self.ok_inc.eq(t.ok), self.fail_inc.eq(~t.ok)]
-                    m.next = "IDLE"
+        # read stage: 0 idle, 1 reading, 2 tested (an If chain: every code of the
+        # state register covered)
+        state = Signal(2)
+        with m.If(state == 0):
+            m.d.comb += [self.cell.ready.eq(1), r_idle.eq(1)]
+            with m.If(self.cell.valid):
+                m.d.sync += [rc.eq(self.cell.payload), k.eq(0)]
+                m.d.sync += state.eq(1)
+        with m.Elif(state == 1):
+            # address of corner k this cycle, its pixel the next; k = 4: the last pixel
+            m.d.sync += k.eq(k + 1)
+            with m.If(k != 0):
+                m.d.comb += [t.en.eq(1), t.first.eq(k == 1), t.pix.eq(self.c_data)]
+                for n, col in enumerate(cols):
+                    with m.If(k == n + 1):
+                        m.d.sync += col.eq(self.c_data[:24])
+            with m.If(k == 4):
+                m.d.sync += state.eq(2)
+        with m.Else():
+            with m.If(~e_full | e_done):
+                m.d.sync += [e_full.eq(1), e_ok.eq(t.ok), ek.eq(0), c.eq(rc)]
+                m.d.sync += [ec.eq(col) for ec, col in zip(ecols, cols)]
+                m.d.comb += [self.ok_inc.eq(t.ok), self.fail_inc.eq(~t.ok)]
+                m.d.sync += state.eq(0)
         m.d.comb += self.idle.eq(r_idle & ~self.cell.valid & ~e_full)
         return m
 
@@ -135,9 +139,11 @@ class CellTester(wiring.Component):
         xcut, ycut = Signal(), Signal()
         m.d.comb += [xm.eq((c.x0 + c.x1) >> 1), ym.eq((c.dy0 + c.dy1) >> 1),
                      xcut.eq(c.x1 - c.x0 > 1), ycut.eq(c.dy1 - c.dy0 > 1)]
-        want_c = Array([xcut, xcut, ycut, ycut, xcut & ycut])[k]
-        cx = Array([xm, xm, c.x0, c.x1, xm])[k]
-        cy = Array([c.dy0, c.dy1, ym, ym, ym])[k]
+        # tables padded to every code of k (Verilator: no CASEINCOMPLETE)
+        pad = (1 << len(k)) - 5
+        want_c = Array([xcut, xcut, ycut, ycut, xcut & ycut] + [C(0, 1)] * pad)[k]
+        cx = Array([xm, xm, c.x0, c.x1] + [xm] * (pad + 1))[k]
+        cy = Array([c.dy0, c.dy1] + [ym] * (pad + 3))[k]
         # candidate k and child k are two streams: each is offered until it transfers
         sent_c, sent_k = Signal(), Signal()
         m.d.comb += [self.cand.valid.eq(want_c & ~sent_c), self.cand.payload.x.eq(cx),

@@ -154,6 +154,9 @@ def _verilator():
     dict(width=40, height=6, step=7, eps=None, fill="linear", pending=4, id_bits=11),
     dict(width=64, height=64, step=5, eps=8, fill="linear", stagger=1),
     dict(width=3, height=6, step=5, eps=None, fill="average", lanes=1, pending=2, stagger=1),
+    dict(width=64, height=24, step=8, eps=8, fill="linear", step_y=8),
+    dict(width=40, height=9, step=5, eps=None, fill="average", step_y=4, id_bits=3),
+    dict(width=1, height=1, step=1, eps=0, fill="linear", step_y=1),
 ])
 def test_verilator_lint_wall_passes(cfg, tmp_path):
     text, _ = generate(UnitParams(**cfg))
