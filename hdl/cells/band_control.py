@@ -113,6 +113,10 @@ class BandControl(wiring.Component):
         m.submodules.cands = s.cq = StreamQueue(candidate_layout(geo), 4)
         m.submodules.cellq = s.q = fifo.SyncFIFOBuffered(
             width=cell_layout(geo).size, depth=self.cells.queue_depth)
+        # returns are taken from the first band on: before (START, the flag clear) every
+        # return is an error, as the flags may still hold an abandoned frame's requests
+        s.taking = Signal()
+        m.d.comb += s.ret.run.eq(self.run & s.taking)
         s.top, s.bot = Signal(p.yw), Signal(p.yw)
         s.ptop, s.pbot = Signal(geo.prw), Signal(geo.prw)
         s.dbot = Signal(geo.dyw)
@@ -121,7 +125,7 @@ class BandControl(wiring.Component):
             m.d.comb += s.t.eps.eq(self.eps)
         r = s.ret
         m.d.comb += [r.valid.eq(self.pix_valid), r.x.eq(self.pix_x), r.y.eq(self.pix_y),
-                     r.data.eq(self.pix_data), r.pad_ok.eq(self.pix_pad_ok), r.run.eq(self.run),
+                     r.data.eq(self.pix_data), r.pad_ok.eq(self.pix_pad_ok),
                      r.top.eq(s.top), r.bot.eq(s.bot), r.ptop.eq(s.ptop),
                      s.rq.top.eq(s.top), s.rq.ptop.eq(s.ptop), s.rq.stall.eq(r.busy),
                      s.rq.ret.eq(r.accept),
@@ -130,6 +134,8 @@ class BandControl(wiring.Component):
                      s.o.stall.eq(r.busy),
                      self.ok_inc.eq(s.t.ok_inc), self.fail_inc.eq(s.t.fail_inc),
                      self.err.eq(r.err)]
+        m.d.comb += [r.q_valid.eq(s.rq.ray.valid), r.q_x.eq(s.rq.ray.payload.x),
+                     r.q_y.eq(s.rq.ray.payload.y)]
         wiring.connect(m, s.rq.ray, wiring.flipped(self.ray))
         wiring.connect(m, s.o.fb, wiring.flipped(self.fb))
         wiring.connect(m, s.jq.r, s.f.job)
@@ -196,6 +202,7 @@ class BandControl(wiring.Component):
                 m.d.sync += self.phase.eq(Phase.CLEAR)
                 with m.If(~self.need_clear):
                     m.d.sync += self.phase.eq(Phase.INIT)
+                    m.d.sync += s.taking.eq(1)
         with m.Elif(phase == Phase.CLEAR):
             m.d.comb += s.clear.eq(~s.ret.busy)
             with m.If(~s.ret.busy):
@@ -203,6 +210,7 @@ class BandControl(wiring.Component):
                 with m.If(s.clear_addr == self.geo.depth - 1):
                     m.d.sync += [gx.eq(0), kstep.eq(0)]
                     m.d.sync += self.phase.eq(Phase.INIT)
+                    m.d.sync += s.taking.eq(1)
         with m.Elif(phase == Phase.INIT):
             self._init(m, s, first, gx, kstep, xn, is_last_x)
         with m.Elif(phase == Phase.WAIT):

@@ -58,27 +58,31 @@ class BandOutput(wiring.Component):
         w = p.width
         run = Signal()
         x, dy, last = Signal(geo.xw), Signal(geo.dyw), Signal(geo.dyw)
+        # data stage: a pixel read (its value on ``pix`` from the cycle after its read)
         dv, d_last = Signal(), Signal()
         fa = Signal(p.addr_width, init=p.base)       # address of the next pixel read
         d_addr = Signal(p.addr_width)
-        adv = (~self.fb.valid | self.fb.ready) & ~self.stall
-        rd = adv & run
+        take = ~self.fb.valid | self.fb.ready        # the output register is free now
+        # a new read while the data stage is free or moves out; never while a return
+        # writes the flags (the clear would collide)
+        rd = run & ~self.stall & (~dv | take)
         pr = geo.prow(m, self.ptop, dy, "out_prow")
         here = geo.addr(x, pr)
-        held = Signal.like(self.addr)
+        held = Signal.like(self.addr)                # the data stage's pixel, read again
         m.d.comb += [self.addr.eq(Mux(rd, here, held)), self.fw_en.eq(rd),
                      self.fw_addr.eq(here), self.idle.eq(~run & ~dv & ~self.fb.valid)]
         with m.If(self.go & ~run):
             m.d.sync += [run.eq(1), x.eq(0), dy.eq(0), last.eq(self.last)]
-        with m.If(adv):
-            m.d.sync += [dv.eq(rd), d_last.eq(x == w - 1), d_addr.eq(fa), held.eq(here),
-                         self.fb.valid.eq(dv), self.fb.payload.data.eq(self.pix[:24]),
+        with m.If(take):
+            m.d.sync += [self.fb.valid.eq(dv), self.fb.payload.data.eq(self.pix[:24]),
                          self.fb.payload.last.eq(d_last), self.fb.payload.addr.eq(d_addr),
                          self.fb.payload.first.eq(d_addr == p.base)]
-            with m.If(rd):
-                m.d.sync += [fa.eq(fa + 1), x.eq(x + 1)]
-                with m.If(x == w - 1):
-                    m.d.sync += [x.eq(0), dy.eq(dy + 1)]
-                    with m.If(dy == last):
-                        m.d.sync += run.eq(0)
+        m.d.sync += dv.eq(rd | (dv & ~take))
+        with m.If(rd):
+            m.d.sync += [d_last.eq(x == w - 1), d_addr.eq(fa), held.eq(here),
+                         fa.eq(fa + 1), x.eq(x + 1)]
+            with m.If(x == w - 1):
+                m.d.sync += [x.eq(0), dy.eq(dy + 1)]
+                with m.If(dy == last):
+                    m.d.sync += run.eq(0)
         return m

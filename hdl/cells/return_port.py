@@ -3,7 +3,8 @@
 A return is taken every cycle (``s_pix_tready`` stays high). In its first cycle
 its band row and address are formed and its flags are read; in the second it is
 accepted when it is in the band being processed (``top <= y <= bot``, ``x < W``,
-zero padding), was requested and has not been returned yet (the return accepted in
+zero padding), was requested and its request has left (it is not the one still on
+offer on ``m_ray``), and has not been returned yet (the return accepted in
 the cycle before, whose flag write is not visible yet, is compared by address).
 An accepted return writes its pixel and sets its return flag; any other is counted
 (``err``) and dropped. ``busy`` (the second cycle holds a return) is a register,
@@ -31,7 +32,11 @@ class ReturnPort(wiring.Component):
     valid, x, y, data, pad_ok : in
         The return on ``s_pix`` this cycle.
     run : in
-        A frame is running (returns outside one are errors).
+        The frame takes returns (from its first band on: before that, and outside a
+        frame, every return is an error).
+    q_valid, q_x, q_y : in
+        The request on offer on ``m_ray`` (not transferred yet: a return naming it
+        is never-requested).
     top, bot, ptop : in
         The band: first and last row, the first row's physical row.
     f_addr : out; f_req, f_ret : in
@@ -48,7 +53,7 @@ class ReturnPort(wiring.Component):
         aw = bits_for(geo.depth - 1)
         super().__init__({
             "valid": In(1), "x": In(p.xw), "y": In(p.yw), "data": In(p.pixel_width),
-            "pad_ok": In(1), "run": In(1),
+            "pad_ok": In(1), "run": In(1), "q_valid": In(1), "q_x": In(p.xw), "q_y": In(p.yw),
             "top": In(p.yw), "bot": In(p.yw), "ptop": In(geo.prw),
             "f_addr": Out(aw), "f_req": In(1), "f_ret": In(1), "busy": Out(1),
             "w_en": Out(1), "w_addr": Out(aw), "w_data": Out(p.pixel_width),
@@ -64,7 +69,8 @@ class ReturnPort(wiring.Component):
         in_band = Signal()
         m.d.comb += [
             in_band.eq(self.run & self.pad_ok & (self.x < p.width) & (self.y >= self.top)
-                       & (self.y <= self.bot)),
+                       & (self.y <= self.bot)
+                       & ~(self.q_valid & (self.q_x == self.x) & (self.q_y == self.y))),
             self.f_addr.eq(geo.addr(self.x, pr)),
         ]
         r_band = Signal()

@@ -94,10 +94,11 @@ class Refine2dUnit(wiring.Component):
                 m.d.sync += self.stat_rays.eq(self.stat_rays + 1)
             m.d.sync += [self.stat_ok_segments.eq(self.stat_ok_segments + bc.ok_inc),
                          self.stat_failed_tests.eq(self.stat_failed_tests + bc.fail_inc)]
-        # a return while idle (never requested) is an error as well
-        stray = (self.s_pix_tvalid & ~self.busy & ~accept) | bc.err
-        with m.If(stray | (accept & self.s_pix_tvalid)):
+        # a return while idle (never requested) is an error as well; it may meet the
+        # band control's error of a return one cycle older (the last busy cycle): both count
+        idle_stray = self.s_pix_tvalid & ~self.busy & ~accept
+        with m.If(idle_stray | bc.err | (accept & self.s_pix_tvalid)):
             m.d.sync += self.error.eq(1)
             with m.If(~accept):
-                m.d.sync += self.stat_errors.eq(self.stat_errors + 1)
+                m.d.sync += self.stat_errors.eq(self.stat_errors + idle_stray + bc.err)
         return m
