@@ -98,7 +98,8 @@ MAX_PIXELS = 256
 
 
 def expected_frame(colours, params, ids=None):
-    """The golden model's frame for a traced frame ``colours`` (refine mode, the unit's ``stagger``).
+    """The golden model's frame for a traced frame ``colours`` (the unit's algorithm:
+    ``UnitParams.golden_kwargs``, refine with its ``stagger`` or refine2d with its ``step_y``).
 
     Parameters
     ----------
@@ -119,9 +120,7 @@ def expected_frame(colours, params, ids=None):
     import golden
     frame = np.array(colours, dtype=np.uint32).reshape(params.height, params.width)
     id_bits = params.id_bits if ids is not None else 0
-    gp = golden.Params(width=params.width, height=params.height, step=params.step,
-                       eps=params.eps, fill=params.fill, mode="refine", stagger=params.stagger,
-                       id_bits=id_bits)
+    gp = golden.Params(**{**params.golden_kwargs(), "id_bits": id_bits})
     id_map = (np.array(ids, dtype=np.uint16).reshape(params.height, params.width)
               if id_bits else None)
     result = golden.interpolate(frame, gp, ids=id_map)

@@ -23,6 +23,9 @@ lanes       segments compared in parallel, 1..2 (default 2)
 fill_fifo   fill-job queue depth, 2..64 (default 4)
 stagger     staggered grid, 0 or 1 (default 0: the paper's grid)
 id_bits     geometry-aware test: ID bits on ``s_pix_tuser``, 0..16 (default 0: none)
+step_y      2D adaptive step refine2d: cells of step x step_y pixels, 0..16 (default 0:
+            the paper's row unit); not with stagger, rows/pending/lanes/fill_fifo at their
+            defaults
 ==========  =========================================================================
 
 An unknown parameter or a value out of range ends the generator with status 2 and a message
@@ -48,7 +51,7 @@ DEFAULTS = {"width": 1024, "height": 768, "step": 5, "eps": "port", "fill": "lin
 
 #: Every parameter the generator takes.
 PARAMETERS = ("width", "height", "step", "eps", "fill", "base", "rows", "pending", "lanes",
-              "fill_fifo", "stagger", "id_bits")
+              "fill_fifo", "stagger", "id_bits", "step_y")
 
 
 def unit_params(parameters):

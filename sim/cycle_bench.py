@@ -16,6 +16,10 @@ pixel ``a = (cycles(2H) - cycles(H)) / (W*H)`` and the per-frame constant
 tracer's ID words (``Tracer.render_ids``; for ``synthetic``, the checkerboard's
 squares) on ``s_pix_tuser``; the frame is checked against
 ``golden.interpolate(..., id_bits=N, ids=...)``.
+
+``--step-y N`` builds the 2D unit (``refine2d`` with cells of ``5 x N`` pixels); every frame
+is checked against golden at the unit's parameters (``UnitParams.golden_kwargs``), so a
+``step_y`` unit against ``refine2d``.
 """
 
 import argparse
@@ -71,7 +75,8 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
     """Simulate one frame; returns a dict of the measurement.
 
     With ``id_bits`` in ``unit_kw`` the ID words ``ids`` (traced with the frame
-    when not given) go on ``s_pix_tuser`` and the model runs with them.
+    when not given) go on ``s_pix_tuser`` and the model runs with them. The model runs
+    the unit's algorithm (``UnitParams.golden_kwargs``: ``refine2d`` with ``step_y``).
     """
     import golden
     from hdl.top import InterpUnit
@@ -84,9 +89,7 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
         raise ValueError("id_bits needs the frame's ids (measure(..., ids=...))")
     unit = InterpUnit(width, height, step, eps, fill, **unit_kw)
     run = simulate_frame(unit, frame, latency=latency, reorder=False, ids=ids if m else None)
-    ref = golden.interpolate(frame, golden.Params(width=width, height=height, step=step,
-                                                  eps=eps, fill=fill, id_bits=m,
-                                                  stagger=unit.params.stagger),
+    ref = golden.interpolate(frame, golden.Params(**unit.params.golden_kwargs(eps)),
                              ids=ids if m else None)
     return {
         "W": width, "H": height, "latency": latency, "cycles": run.stats["stat_cycles"],
@@ -99,6 +102,7 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
 
 def main(argv=None):
     """Command-line entry point."""
+    from gen.verilog import STEP_Y_HELP
     ap = argparse.ArgumentParser(prog="python -m sim.cycle_bench", description=__doc__.split("\n")[0])
     scenes = scene_names()
     ap.add_argument("--scene", default="cornell", choices=scenes, metavar="SCENE",
@@ -116,6 +120,7 @@ def main(argv=None):
     ap.add_argument("--id-bits", type=int, default=0, metavar="N",
                     help="geometry-aware test with N ID bits, 0..16, fed the tracer's IDs "
                          "(default 0: off)")
+    ap.add_argument("--step-y", type=int, default=0, metavar="N", help=STEP_Y_HELP)
     ap.add_argument("--fit", action="store_true",
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
     a = ap.parse_args(argv)
@@ -136,18 +141,19 @@ def main(argv=None):
     for w, h in sizes:
         try:
             UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, rows=a.rows,
-                       pending=a.pending, lanes=a.lanes, stagger=a.stagger, id_bits=a.id_bits)
+                       pending=a.pending, lanes=a.lanes, stagger=a.stagger, id_bits=a.id_bits,
+                       step_y=a.step_y)
         except (ValueError, TypeError) as e:
             ap.error(str(e))
     print(f"scene={a.scene} s=5 eps=8 fill={a.fill} stagger={a.stagger} id_bits={a.id_bits} "
-          f"one ray/clock, no FB back-pressure")
+          f"step_y={a.step_y} one ray/clock, no FB back-pressure")
     print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} exact")
     ok = True
     for w, h in sizes:
         frame, ids = (scene_frame_ids(a.scene, w, h) if a.id_bits
                       else (scene_frame(a.scene, w, h), None))
         kw = dict(rows=a.rows, pending=a.pending, lanes=a.lanes, id_bits=a.id_bits,
-                  stagger=a.stagger)
+                  stagger=a.stagger, step_y=a.step_y)
         for lat in lats:
             t = time.time()
             r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame, ids=ids, **kw)

@@ -4,7 +4,8 @@ Usage::
 
     python -m tb.bench_frame [--scene cornell] [--size 1024x768] [--latency 128]
                              [--sim verilator] [--step 5] [--eps 8] [--fill linear]
-                             [--rows R] [--pending P] [--out out/]
+                             [--rows R] [--pending P] [--stagger 0|1] [--step-y N]
+                             [--out out/]
 
 Builds the unit (default configuration of the resource report: eps port,
 ``fill = linear``, ``s = 5``; ``rows`` / ``pending`` at their defaults unless
@@ -15,7 +16,8 @@ frame-buffer back-pressure, and prints the cycles from ``start`` to ``done``,
 cycles per pixel, the ray count, whether the frame is bit-exact against the
 golden model (the cocotb test checks the frame, the ray set and the
 statistics) and the wall time. This is a measurement, not a test; the result
-is also written to ``<out>/bench_frame_<scene>_<W>x<H>_lat<L>.json``.
+is also written to ``<out>/bench_frame_<scene>_<W>x<H>_lat<L>.json`` (``_stagger`` /
+``_sy<N>`` before ``.json`` with ``--stagger 1`` / ``--step-y N``).
 Exit status 0 when bit-exact, 1 otherwise, 2 on bad arguments.
 """
 
@@ -70,6 +72,8 @@ def run_frame(unit, scene: str, latency: int, sim: str, eps: int) -> dict:
 @guarded
 def main(argv=None) -> int:
     """Run the benchmark; returns the exit status (0 bit-exact, 1 not, 2 bad arguments)."""
+    from contract.limits import MAX_STEP_Y
+    from gen.verilog import STEP_Y_HELP
     from tb.runner import SIMULATORS, UnitConfig
     from tracer.scenes import ALL_SCENE_NAMES
 
@@ -88,11 +92,14 @@ def main(argv=None) -> int:
     ap.add_argument("--pending", type=int, default=None, help="PE entries (default: the unit's)")
     ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
                     help="staggered grid (generation option), 0 (default) or 1")
+    ap.add_argument("--step-y", type=int_in(0, MAX_STEP_Y, "--step-y"), default=0, metavar="N",
+                    help=STEP_Y_HELP)
     ap.add_argument("--out", default="out", help="output folder of the JSON (default out/)")
     a = ap.parse_args(argv)
     extra = {k: v for k, v in (("rows", a.rows), ("pending", a.pending)) if v is not None}
-    if a.stagger:
-        extra["stagger"] = a.stagger
+    for name in ("stagger", "step_y"):      # generation options, passed only when set
+        if getattr(a, name):
+            extra[name] = getattr(a, name)
     try:
         from hdl.params import UnitParams
         params = UnitParams(a.size[0], a.size[1], a.step, None, a.fill, **extra)
@@ -100,9 +107,10 @@ def main(argv=None) -> int:
     except (ValueError, TypeError) as exc:
         ap.error(str(exc))
     name = (f"bench_frame_{a.scene}_{a.size[0]}x{a.size[1]}_lat{a.latency}"
-            f"{'_stagger' if a.stagger else ''}.json")
+            f"{'_stagger' if a.stagger else ''}{f'_sy{a.step_y}' if a.step_y else ''}.json")
     print(f"bench_frame: {a.scene} {a.size[0]}x{a.size[1]} s={a.step} eps={a.eps} (port) "
-          f"fill={a.fill} rows={params.rows} pending={params.pending}, latency {a.latency}, "
+          f"fill={a.fill} rows={params.rows} pending={params.pending}"
+          f"{f' step_y={a.step_y}' if a.step_y else ''}, latency {a.latency}, "
           f"1 ray/clock, {a.sim}", flush=True)
     with Outputs() as outputs:
         out = outputs.folder(a.out, "--out", [name])

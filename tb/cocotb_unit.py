@@ -165,7 +165,7 @@ async def test_reset_mid_frame(dut):
     results = []
     for trial in range(3):
         source, frame = frames[trial % len(frames)]
-        golden = golden_result(frame, env.step, eps, env.fill, env.stagger)
+        golden = golden_result(frame, env.params, eps)
         env.tracer.set_frame(frame)
         if hasattr(dut, "eps"):
             dut.eps.value = eps

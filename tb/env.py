@@ -28,6 +28,7 @@ from cocotbext.axi import AxiStreamBus, AxiStreamSink
 
 from golden.refine import row_grid
 from tb import coverage
+from tb.generator_adapter import unit_params
 from tb.scoreboard import (FbBeat, check_frame_buffer, check_rays, check_returns, check_stats,
                            golden_result, segment_outcomes)
 from tb.tracer_model import TracerModel, TracerTiming, pause_pattern
@@ -80,10 +81,13 @@ class TB:
         self.width, self.height = unit["width"], unit["height"]
         self.step, self.fill, self.base = unit["step"], unit["fill"], unit["base"]
         self.eps_fixed = unit["eps"]
-        self.stagger = int(dict(unit.get("extra") or {}).get("stagger", 0))
+        # the unit as built (the JSON beside the Verilog): the scoreboard's golden model runs
+        # its algorithm (UnitParams.golden_kwargs: refine + stagger, or refine2d + step_y)
+        self.params = unit_params(cfg["info"])
+        self.stagger, self.step_y = self.params.stagger, self.params.step_y
         self.xw, self.yw = int(cfg["info"]["XW"]), int(cfg["info"]["YW"])
         # id_bits: the tracer model puts the ID bits of its pixel words on s_pix_tuser
-        self.id_bits = int(cfg["info"].get("params", {}).get("id_bits", 0))
+        self.id_bits = self.params.id_bits
         id_shift = int(cfg["info"].get("m_ray_tdata_width", 8 * ((self.xw + self.yw + 7) // 8)))
         self.rng = random.Random(cfg.get("seed", 1))
         self.log = logging.getLogger("cocotb.tb")
@@ -262,8 +266,7 @@ class TB:
 
     def _begin(self, frame: np.ndarray, eps: int) -> dict:
         """Set up the tracer for ``frame``; the golden result and the counters now."""
-        golden = golden_result(frame, self.step, eps, self.fill, stagger=self.stagger,
-                               id_bits=self.id_bits)
+        golden = golden_result(frame, self.params, eps)
         self.tracer.set_frame(frame)
         self.tracer.requests = []
         self.tracer.returned()
@@ -326,11 +329,12 @@ class TB:
             errors.append("the unit's sticky error output is set")
         if errors:
             raise AssertionError(f"{label}: {len(errors)} errors:\n  " + "\n  ".join(errors[:40]))
-        for row in range(self.height):
-            grid = row_grid(self.width, self.step, row, self.stagger).tolist()
-            for _, _, outcome, depth in segment_outcomes(golden.traced[row], self.step, grid):
-                coverage.sample_segment(outcome, depth)
-        coverage.sample_last_segment(self.width, self.step)
+        if not self.step_y:     # segment coverage: the row unit's segments only
+            for row in range(self.height):
+                grid = row_grid(self.width, self.step, row, self.stagger).tolist()
+                for _, _, outcome, depth in segment_outcomes(golden.traced[row], self.step, grid):
+                    coverage.sample_segment(outcome, depth)
+            coverage.sample_last_segment(self.width, self.step)
         self.flush_coverage()
         pixels = self.width * self.height
         self.log.info("%s: eps=%d %d cycles for %d pixels (%.2f per pixel), %d rays (%.1f%%)",

@@ -9,13 +9,26 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["make_params", "generate", "normalise_info"]
+__all__ = ["make_params", "generate", "normalise_info", "unit_params"]
 
 
 def make_params(config) -> dict:
     """Parameters for :func:`gen.verilog.generate` from a ``UnitConfig``."""
     return {"width": config.width, "height": config.height, "step": config.step,
             "eps": config.eps, "fill": config.fill, "base": config.base, **dict(config.extra)}
+
+
+def unit_params(info: dict):
+    """The :class:`hdl.params.UnitParams` of a built unit from its (normalised) info.
+
+    ``info["params"]`` is the generator's ``UnitParams.as_dict()``, the JSON beside the
+    Verilog: every generation parameter, the options (``stagger``, ``id_bits``,
+    ``step_y``) only when set, so the result is the unit as built.
+    """
+    from hdl.params import UnitParams
+    if "params" not in info:
+        raise ValueError("the generator's info has no 'params' (the JSON beside the Verilog)")
+    return UnitParams(**info["params"])
 
 
 def normalise_info(config, info: dict) -> dict:

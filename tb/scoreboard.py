@@ -33,26 +33,42 @@ class FbBeat:
     eol: int
 
 
-def golden_result(frame: np.ndarray, step: int, eps: int, fill: str, stagger: int = 0,
-                  id_bits: int = 0):
-    """The golden model's result for ``frame`` in ``refine`` mode (staggered grid with ``stagger=1``).
+def golden_result(frame: np.ndarray, unit, eps: int):
+    """The golden model's result for ``frame`` run with the algorithm the unit runs.
 
+    The model's parameters are ``unit.golden_kwargs(eps)``: ``refine`` with the unit's
+    ``stagger``, or ``refine2d`` with its ``step_y``; the unit's ``id_bits`` in either.
     ``frame`` holds colours, or pixel words ``colour | id << 24``
     (:func:`tb.frames.pixel_words`); with ``id_bits > 0`` the model runs the
     geometry-aware test on those IDs (``golden.interpolate(..., ids=...)``).
+
+    Parameters
+    ----------
+    frame : numpy.ndarray
+        (H, W) colours or pixel words, the unit's frame size.
+    unit : hdl.params.UnitParams
+        The unit's generation parameters (:func:`tb.generator_adapter.unit_params`).
+    eps : int
+        The tolerance driven on the ``eps`` port (a fixed-eps unit uses its own).
 
     Returns
     -------
     golden.Result
         With ``.frame`` (H, W) uint32, ``.traced`` (H, W) bool and ``.accounting``.
+
+    Raises
+    ------
+    ValueError
+        ``frame`` is not ``unit``'s size, or the unit has an ``eps`` port and ``eps`` is None.
     """
     import golden
     from tb.frames import split_pixel_words
-    height, width = frame.shape
+    if frame.shape != (unit.height, unit.width):
+        raise ValueError(f"frame is {frame.shape[1]}x{frame.shape[0]}, the unit "
+                         f"{unit.width}x{unit.height}")
     colours, ids = split_pixel_words(frame)
-    params = golden.Params(width=width, height=height, step=step, eps=eps, fill=fill, mode="refine",
-                           stagger=stagger, id_bits=id_bits)
-    return golden.interpolate(colours, params, ids=ids if id_bits else None)
+    params = golden.Params(**unit.golden_kwargs(eps))
+    return golden.interpolate(colours, params, ids=ids if unit.id_bits else None)
 
 
 def check_frame_buffer(beats: list[FbBeat], expected: np.ndarray, base: int,

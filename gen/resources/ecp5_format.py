@@ -18,8 +18,9 @@ def _config_line(config):
         if k in config:
             v = config[k]
             parts.append(f"{k}={'port' if k == 'eps' and v is None else v}")
-    if config.get("stagger"):
-        parts.append(f"stagger={config['stagger']}")
+    for k in ("stagger", "step_y"):    # generation options, named only when set
+        if config.get(k):
+            parts.append(f"{k}={config[k]}")
     return ", ".join(parts)
 
 

@@ -53,6 +53,8 @@ def test_cli_is_deterministic_and_writes_json(tmp_path):
     (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--base", "-5"], "0..4294967295"),
     (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--id-bits", "17"], "0..16"),
     (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--id-bits", "-1"], "0..16"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--step-y", "17"], "0..16"),
+    (["--width", "8", "--height", "4", "--step", "5", "--eps", "8", "--step-y", "-1"], "0..16"),
 ])
 def test_bad_parameters_exit_nonzero_naming_the_range(args, word, tmp_path):
     r = _cli(*args, "--fill", "average", "-o", str(tmp_path / "x.v"))

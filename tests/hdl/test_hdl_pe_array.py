@@ -75,8 +75,7 @@ def check_rows(W, s, lanes, pending, eps, fill, m=0):
     # the other way traces another pixel)
     frame[0] = 0x010101 * (3 * np.arange(W))
     ids = _run_ids(H, W, m, rng) if m else None
-    ref = golden.interpolate(frame, golden.Params(width=W, height=H, step=s, eps=eps, fill=fill,
-                                                  id_bits=m), ids=ids)
+    ref = golden.interpolate(frame, golden.Params(**p.golden_kwargs()), ids=ids)
     # the pixels the PE array sees: colour, the m low ID bits above it
     pix = frame.astype(np.int64) | ((ids.astype(np.int64) & ((1 << m) - 1)) << 24 if m else 0)
     if m:

@@ -37,13 +37,11 @@ def adversarial_frame(width, height, seed=0):
 def check_against_golden(unit, frame, *, eps_value=None, ids=None, **sim_kw):
     """Simulate ``unit`` on ``frame`` (with the ID words ``ids`` on ``s_pix_tuser`` when
     given); assert frame, ray set and counters bit-exact against the golden model at the
-    unit's options (``stagger``, ``id_bits``). Returns ``(run, ref)``."""
+    unit's parameters (``UnitParams.golden_kwargs``: ``stagger``, ``id_bits``, ``step_y``).
+    Returns ``(run, ref)``."""
     p = unit.params
-    eps = p.eps if p.eps is not None else eps_value
     run = simulate_frame(unit, frame, eps=eps_value, ids=ids, **sim_kw)
-    ref = golden.interpolate(frame, golden.Params(width=p.width, height=p.height, step=p.step,
-                                                  eps=eps, fill=p.fill, stagger=p.stagger,
-                                                  id_bits=p.id_bits),
+    ref = golden.interpolate(frame, golden.Params(**p.golden_kwargs(eps_value)),
                              ids=ids if p.id_bits else None)
     assert run.fb_writes == p.width * p.height
     assert len(run.requests) == len(set(run.requests)), "a pixel was requested twice"

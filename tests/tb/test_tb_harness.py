@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import golden
+from hdl.params import UnitParams
 from tb import coverage
 from tb.frames import random_rows_frame
 from tb.scoreboard import (FbBeat, check_frame_buffer, check_rays, check_returns, check_stats,
@@ -190,12 +191,42 @@ def test_pixel_words_and_the_model_with_ids():
     assert np.array_equal(colours, frame) and np.array_equal(back, ids)
     for m in (1, 8, 11, 16):
         want = golden.interpolate(frame, golden.Params(23, 4, 5, 8, "linear", id_bits=m), ids=ids)
-        got = golden_result(words, 5, 8, "linear", id_bits=m)
+        got = golden_result(words, UnitParams(23, 4, 5, None, "linear", id_bits=m), 8)
         assert np.array_equal(got.traced, want.traced) and got.accounting == want.accounting
         assert want.accounting.failed_tests > 0
-    plain = golden_result(words, 5, 8, "linear")            # id_bits 0: the paper's test
+    plain = golden_result(words, UnitParams(23, 4, 5, 8, "linear"), None)   # the paper's test
     assert plain.accounting.failed_tests == 0 and np.array_equal(plain.frame, frame)
     with pytest.raises(ValueError, match="shape"):
         pixel_words(frame, ids[:2])
     with pytest.raises(ValueError, match="24 bits"):
         pixel_words(words, ids)
+
+
+def test_a_step_y_build_reaches_the_scoreboard_as_refine2d():
+    """UnitConfig extra step_y -> generator -> the info's params (the JSON beside the
+    Verilog) -> TB's UnitParams -> golden_result runs refine2d with that s_y; without
+    step_y the row unit's refine, and the JSON has no step_y."""
+    from tb.generator_adapter import generate, unit_params
+    from tb.runner import UnitConfig
+    from tb.scoreboard import golden_result
+    frame = random_rows_frame(13, 7, seed=4)
+    _, info = generate(UnitConfig(13, 7, 4, None, "linear", extra={"step_y": 3}))
+    assert info["params"]["step_y"] == 3
+    unit = unit_params(info)
+    assert unit.step_y == 3
+    got = golden_result(frame, unit, 9)
+    want = golden.interpolate(frame, golden.Params(13, 7, 4, 9, "linear", "refine2d", step_y=3))
+    assert np.array_equal(got.frame, want.frame) and np.array_equal(got.traced, want.traced)
+    assert got.accounting == want.accounting
+    row = golden.interpolate(frame, golden.Params(13, 7, 4, 9, "linear"))
+    assert not np.array_equal(row.traced, want.traced)       # the check above can fail
+    plain = UnitParams(13, 7, 4, None, "linear")
+    assert "step_y" not in plain.as_dict()
+    assert unit_params({"params": plain.as_dict()}) == plain
+    assert golden_result(frame, plain, 9).accounting == row.accounting
+    with pytest.raises(ValueError, match="13x7"):
+        golden_result(frame[:, :12], unit, 9)
+    with pytest.raises(ValueError, match="eps port"):
+        golden_result(frame, unit, None)
+    with pytest.raises(ValueError, match="params"):
+        unit_params({"top": "interp_unit"})
