@@ -145,6 +145,24 @@ DEFAULT_CASES = (
          frames=("cornell", "spheres", "random"),
          tests=BASIC + ("test_stress", "test_reset_mid_frame"), seed=4,
          timing={"latency": "random", "rate": "random", "reorder": True}),
+    # step_y (the 2D adaptive step refine2d, docs/CONTRACT.md "Generation options"): cells of
+    # s x s_y pixels, a band buffer of s_y + 1 rows. Every test (random latency, reordering,
+    # back-pressure, idle, resets mid-frame, starts while busy) on an eps port; H = 9 is two
+    # bands, W not a multiple of s.
+    Case("cornell_w21_h9_s4_sy4_epsport_linear_2d",
+         UnitConfig(21, 9, 4, None, "linear", extra={"step_y": 4}),
+         frames=("cornell", "spheres", "thin", "random"), eps_values=(0, 8, 256), tests=ALL_TESTS,
+         seed=5),
+    # s_y = 8 with its last band short (H = 11), average fill, a real mesh, every timing.
+    Case("duck_w24_h11_s8_sy8_eps16_2d", UnitConfig(24, 11, 8, 16, "average", extra={"step_y": 8}),
+         frames=("duck", "cornell", "random"), tests=BASIC + ("test_tracer_timing", "test_stress"),
+         seed=6, timing={"latency": "random", "reorder": True}),
+    # With the ID test (the report's refine2d+sy8+ids11): the Embree IDs in s_pix_tuser.
+    Case("cornell_duck_w20_h9_s4_sy8_eps16_ids11_2d",
+         UnitConfig(20, 9, 4, 16, "linear", extra={"step_y": 8, "id_bits": 11}),
+         frames=("cornell", "duck", "random"),
+         tests=BASIC + ("test_reset_mid_frame", "test_tracer_timing"), seed=7,
+         timing={"latency": "random", "rate": "random", "reorder": True}),
 )
 """The default regression."""
 
