@@ -88,6 +88,7 @@ class CellTester(wiring.Component):
         ky = Mux(k[1], rc.dy1, rc.dy0)
         pr = geo.prow(m, self.ptop, ky, "corner_prow")
         m.d.comb += self.c_addr.eq(geo.addr(kx, pr))
+        self.cut, cut_loads = self._cut(m, rc)
         e_done = Signal()                         # the emit stage finishes its cell now
         r_idle = Signal()
         # the emit stage first: a cell moved into it below overrides its updates
@@ -116,7 +117,7 @@ class CellTester(wiring.Component):
                 m.d.sync += state.eq(2)
         with m.Else():
             with m.If(~e_full | e_done):
-                m.d.sync += [e_full.eq(1), e_ok.eq(t.ok), ek.eq(0), c.eq(rc)]
+                m.d.sync += [e_full.eq(1), e_ok.eq(t.ok), ek.eq(0), c.eq(rc)] + cut_loads
                 m.d.sync += [ec.eq(col) for ec, col in zip(ecols, cols)]
                 m.d.comb += [self.ok_inc.eq(t.ok), self.fail_inc.eq(~t.ok)]
                 m.d.sync += state.eq(0)
@@ -131,14 +132,35 @@ class CellTester(wiring.Component):
         with m.If(want & self.job.ready):
             m.d.comb += e_done.eq(1)
 
-    def _emit(self, m, c, k, e_done):
-        """A failed cell: candidate ``k`` (top and bottom midpoints, left and right
-        midpoints, centre) and child ``k`` ((left, top), (right, top), (left, bottom),
-        (right, bottom)) in the same cycle, ``k = 0..4``."""
+    def _cut(self, m, c):
+        """The cut of cell ``c`` as registers loaded with the emit stage (so the emit
+        stage's streams hang on registers only): centre ``xm``, ``ym``, the sides cut,
+        and which of the four children have a pixel to fill."""
         xm, ym = Signal(self.geo.xw), Signal(self.geo.dyw)
         xcut, ycut = Signal(), Signal()
         m.d.comb += [xm.eq((c.x0 + c.x1) >> 1), ym.eq((c.dy0 + c.dy1) >> 1),
                      xcut.eq(c.x1 - c.x0 > 1), ycut.eq(c.dy1 - c.dy0 > 1)]
+        bits = []
+        for n in range(4):
+            a, b = n & 1, n >> 1
+            x0 = xm if a else c.x0
+            x1 = c.x1 if a else Mux(xcut, xm, c.x1)
+            y0 = ym if b else c.dy0
+            y1 = c.dy1 if b else Mux(ycut, ym, c.dy1)
+            bits.append((xcut if a else 1) & (ycut if b else 1) & live(x0, x1, y0, y1))
+        now = (xm, ym, xcut, ycut, bits)
+        regs = (Signal(self.geo.xw, name="e_xm"), Signal(self.geo.dyw, name="e_ym"),
+                Signal(name="e_xcut"), Signal(name="e_ycut"),
+                [Signal(name=f"e_child{n}") for n in range(4)])
+        loads = [r.eq(v) for r, v in zip(regs[:4], now[:4])] + \
+                [r.eq(v) for r, v in zip(regs[4], now[4])]
+        return regs, loads
+
+    def _emit(self, m, c, k, e_done):
+        """A failed cell: candidate ``k`` (top and bottom midpoints, left and right
+        midpoints, centre) and child ``k`` ((left, top), (right, top), (left, bottom),
+        (right, bottom)) in the same cycle, ``k = 0..4``."""
+        xm, ym, xcut, ycut, kmask = self.cut
         # tables padded to every code of k (Verilator: no CASEINCOMPLETE)
         pad = (1 << len(k)) - 5
         want_c = Array([xcut, xcut, ycut, ycut, xcut & ycut] + [C(0, 1)] * pad)[k]
@@ -153,7 +175,7 @@ class CellTester(wiring.Component):
         x1 = Mux(a, c.x1, Mux(xcut, xm, c.x1))
         y0 = Mux(b, ym, c.dy0)
         y1 = Mux(b, c.dy1, Mux(ycut, ym, c.dy1))
-        want_k = (k != 4) & (xcut | ~a) & (ycut | ~b) & live(x0, x1, y0, y1)
+        want_k = Array(list(kmask) + [C(0, 1)] * (pad + 1))[k]
         ch = self.child.payload
         m.d.comb += [self.child.valid.eq(want_k & ~sent_k), ch.x0.eq(x0), ch.x1.eq(x1),
                      ch.dy0.eq(y0), ch.dy1.eq(y1)]
