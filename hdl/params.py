@@ -273,7 +273,11 @@ class UnitParams:
         return self.rows << self.kw
 
     def derived(self):
-        """Every derived width and size as a plain dict (for the JSON beside the Verilog)."""
+        """Every derived width and size as a plain dict (for the JSON beside the Verilog);
+        with :attr:`step_y` the band buffer and cell queue of :mod:`hdl.cells` in place of
+        the row unit's line buffer and grid store."""
+        if self.step_y:
+            return self._derived_cells()
         return {
             "xw": self.xw, "yw": self.yw, "coord_width": self.coord_width,
             "m_ray_tdata_width": self.coord_bytes_width,
@@ -285,6 +289,22 @@ class UnitParams:
             "stat_count_width": self.count_width, "stat_cycles_width": self.cycle_width,
             "line_buffer_depth": self.lb_depth, "line_buffer_width": 24,
             "grid_store_depth": self.grid_store_depth, "grid_store_width": self.pixel_width,
+            "eps_port": self.eps is None,
+        }
+
+    def _derived_cells(self):
+        from .cells.geometry import CellGeometry
+        g = CellGeometry(self.width, self.height, self.step, self.step_y)
+        return {
+            "xw": self.xw, "yw": self.yw, "coord_width": self.coord_width,
+            "m_ray_tdata_width": self.coord_bytes_width,
+            "s_pix_tuser_width": self.tuser_width,
+            "s_pix_tdata_width": 24, "m_fb_tdata_width": 24,
+            "m_fb_addr_width": self.addr_width,
+            "stat_count_width": self.count_width, "stat_cycles_width": self.cycle_width,
+            "band_rows": g.rows, "band_buffer_depth": g.rows << self.xw,
+            "band_buffer_width": self.pixel_width, "cell_queue_depth": g.queue_depth,
+            "cell_levels": g.levels, "cell_widths": g.sizes_x, "cell_heights": g.sizes_y,
             "eps_port": self.eps is None,
         }
 
