@@ -1,0 +1,73 @@
+"""Testbench pieces shared by the tests of the parts of :mod:`hdl.cells` on their own.
+
+:class:`SyncMemory` models a block RAM the way the band control instantiates its
+memories (``amaranth.lib.memory.Memory`` read ports without transparency): the data
+of the address presented in a cycle is visible in the next cycle, and a write lands
+at the clock edge (a read of the address written in the same cycle sees the old word).
+"""
+
+from amaranth.sim import Simulator
+
+from hdl.cells.band_geometry import BandGeometry
+from hdl.cells.geometry import CellGeometry
+from hdl.params import UnitParams
+
+__all__ = ["SyncMemory", "build", "phys_addr", "run_bench", "StableCheck"]
+
+
+class SyncMemory:
+    """A synchronous-read memory of the testbench.
+
+    Parameters
+    ----------
+    words : list of int
+        Initial contents (copied).
+    """
+
+    def __init__(self, words):
+        self.words = list(words)
+        self.out = 0                   # read data visible in this cycle
+
+    def edge(self, addr, writes=()):
+        """Clock edge: latch the word at ``addr`` (before the writes), then write.
+
+        ``writes`` is a list of ``(addr, data)``.
+        """
+        self.out = self.words[addr]
+        for a, d in writes:
+            self.words[a] = d
+
+
+def build(width, height, step, step_y, **kw):
+    """``(params, cells, geo)`` of a unit, as :class:`hdl.cells.band_control.BandControl`
+    builds them."""
+    p = UnitParams(width, height, step, step_y=step_y, **kw)
+    cells = CellGeometry(p.width, p.height, p.step, p.step_y)
+    return p, cells, BandGeometry(p, cells.rows)
+
+
+def phys_addr(geo, x, dy, ptop):
+    """Band-buffer address of band row ``dy``, column ``x``: ``{(ptop + dy) mod R, x}``
+    (``hdl.cells.band_geometry``)."""
+    return (((ptop + dy) % geo.rows) << geo.xw) | x
+
+
+def run_bench(dut, bench):
+    sim = Simulator(dut)
+    sim.add_clock(1e-8)
+    sim.add_testbench(bench)
+    sim.run()
+
+
+class StableCheck:
+    """The AXI4-Stream rule on a stream: once ``valid`` is high and ``ready`` low, the
+    next cycle still has ``valid`` high and the same payload."""
+
+    def __init__(self, name):
+        self.name, self.held = name, None
+
+    def cycle(self, n, valid, ready, payload):
+        if self.held is not None:
+            assert valid, f"{self.name}: valid dropped before ready (cycle {n})"
+            assert payload == self.held, f"{self.name}: payload changed while held (cycle {n})"
+        self.held = payload if valid and not ready else None
