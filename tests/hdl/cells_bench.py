@@ -22,10 +22,13 @@ class SyncMemory:
     ----------
     words : list of int
         Initial contents (copied).
+    junk : int or None
+        What a read of an address past the end returns (the contents of a block RAM
+        there are undefined); ``None``: such a read fails the test.
     """
 
-    def __init__(self, words):
-        self.words = list(words)
+    def __init__(self, words, junk=None):
+        self.words, self.junk = list(words), junk
         self.out = 0                   # read data visible in this cycle
 
     def edge(self, addr, writes=()):
@@ -33,7 +36,11 @@ class SyncMemory:
 
         ``writes`` is a list of ``(addr, data)``.
         """
-        self.out = self.words[addr]
+        if addr >= len(self.words):
+            assert self.junk is not None, f"read of address {addr} past the end"
+            self.out = self.junk
+        else:
+            self.out = self.words[addr]
         for a, d in writes:
             self.words[a] = d
 
