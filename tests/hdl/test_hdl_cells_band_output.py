@@ -66,6 +66,7 @@ def _run(w, h, sy, base, seed, ready_p=0.6, stall_p=0.3, stall_on_transfer=True)
                 ctx.set(dut.fb.ready, rd)
                 idle = ctx.get(dut.idle)
                 if started and idle:
+                    assert len(beats) == (top + last + 1) * w, "idle before the band went out"
                     break
                 go = idle and not started
                 ctx.set(dut.go, go)
@@ -141,3 +142,20 @@ def test_stall_in_a_transfer_cycle():
 @pytest.mark.parametrize("seed", range(2))
 def test_frame_of_bands_random_stall(seed):
     _run(13, 12, 4, 1000, seed)
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=STALL_BUG)
+def test_stray_returns_during_output_at_the_unit_ports():
+    """The same defect at the unit's ports: never-requested returns (``x >= W``, counted
+    errors) arriving while a band is written out with ``m_fb`` always ready; the frame
+    simulation must see every m_fb address once, in raster order."""
+    import numpy as np
+    from hdl import InterpUnit
+    from sim.amaranth_frame import simulate_frame
+    w, h = 20, 9
+    unit = InterpUnit(w, h, 5, 40, "average", step_y=4)
+    frame = np.full((h, w), 0x202020, dtype=np.uint32)
+    strays = [(c, 0, 25, 0x777777) for c in range(20, 600, 7)]
+    run = simulate_frame(unit, frame, latency=3, reorder=False, seed=1, inject=strays,
+                         fb_rate=1.0)
+    assert run.fb_writes == w * h and run.stats["stat_errors"] == len(strays)

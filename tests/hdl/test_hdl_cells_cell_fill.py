@@ -96,6 +96,8 @@ def _run(geo_key, fill, seed, n_jobs=25, stall_p=0.3, gap_p=0.3, traced_p=0.2, d
             if ctx.get(dut.w_en):
                 assert not st, f"write while stall is high (cycle {n})"
                 writes.append((ctx.get(dut.w_addr), ctx.get(dut.w_data)))
+            if st:
+                assert not ctx.get(dut.job.ready), f"job taken while stall is high (cycle {n})"
             if jv and ctx.get(dut.job.ready):
                 todo.pop(0)
             quiet = quiet + 1 if not todo and ctx.get(dut.idle) else 0
