@@ -147,3 +147,10 @@ def test_row_jobs_on_band_rows():
         jobs, dbot = _run("23x20s5y6", "linear", 20 + seed, n_jobs=15, traced_p=0.0, dbot=6)
         rng_jobs += [j for j in jobs if j[4] and j[2] in (0, dbot)]
     assert rng_jobs
+
+
+def test_two_row_band():
+    """A band of two rows (``dbot = 1``): a cell's rows are both band rows, so only
+    row jobs write (the cell jobs walk nothing)."""
+    jobs, dbot = _run("23x20s5y6", "linear", 11, n_jobs=20, dbot=1)
+    assert dbot == 1 and any(not j[4] for j in jobs) and any(j[4] for j in jobs)
