@@ -105,15 +105,10 @@ def _run(w, h, sy, base, seed, ready_p=0.6, stall_p=0.3, stall_on_transfer=True)
     return bands
 
 
-STALL_BUG = ("BandOutput: a beat transferred (fb valid and ready) in a cycle with stall "
-             "high is not retired (adv includes ~stall), so it is transferred again: a return "
-             "arriving during OUT (a stray or duplicate) duplicates an m_fb beat")
-
-
 @pytest.mark.parametrize("seed", range(2))
 def test_frame_of_bands(seed):
     """Several bands, the physical rows wrapping (R = 5), random back-pressure and
-    stall (kept low in the cycles a beat is transferred: see the xfail below)."""
+    stall (kept low in the cycles a beat is transferred)."""
     bands = _run(13, 12, 4, 1000, seed, stall_on_transfer=False)
     assert len(bands) >= 3 and any(ptop + last >= 5 for _, ptop, last in bands)
 
@@ -131,20 +126,17 @@ def test_one_row_bands():
     _run(6, 5, 1, 12345, 5, stall_on_transfer=False)
 
 
-@pytest.mark.xfail(strict=True, reason=STALL_BUG)
 def test_stall_in_a_transfer_cycle():
     """``m_fb`` always ready, one stall pulse while beats are going out: every beat
-    must still go out once."""
+    must still go out once (a beat transferred in a stall cycle once went out twice)."""
     _run(9, 5, 2, 0, 3, ready_p=1.0, stall_p=0.05)
 
 
-@pytest.mark.xfail(strict=True, reason=STALL_BUG)
 @pytest.mark.parametrize("seed", range(2))
 def test_frame_of_bands_random_stall(seed):
     _run(13, 12, 4, 1000, seed)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=STALL_BUG)
 def test_stray_returns_during_output_at_the_unit_ports():
     """The same defect at the unit's ports: never-requested returns (``x >= W``, counted
     errors) arriving while a band is written out with ``m_fb`` always ready; the frame
