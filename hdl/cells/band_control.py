@@ -277,13 +277,17 @@ class BandControl(wiring.Component):
         cell = Signal(cell_layout(self.geo))
         m.d.comb += [cell.x0.eq(gx), cell.x1.eq(x1), cell.dy0.eq(0), cell.dy1.eq(s.dbot)]
         has_cell = (~is_last_x | (p.width == 1)) & live(cell.x0, cell.x1, cell.dy0, cell.dy1)
+        # the cell and whether it has a pixel are registered (gx holds from step 0 to 2),
+        # so the cell queue's write and level do not wait on the grid adder and compares
+        cell_r, has_r, last_r = Signal.like(cell), Signal(), Signal()
+        m.d.sync += [cell_r.eq(cell), has_r.eq(has_cell), last_r.eq(is_last_x)]
         with m.If(kstep == 2):
-            m.d.comb += [s.q.w_en.eq(has_cell), s.q.w_data.eq(cell)]
-        with m.If((kstep != 2) & (~want | s.cq.w.ready) | (kstep == 2) & (~has_cell | s.q.w_rdy)):
+            m.d.comb += [s.q.w_en.eq(has_r), s.q.w_data.eq(cell_r)]
+        with m.If((kstep != 2) & (~want | s.cq.w.ready) | (kstep == 2) & (~has_r | s.q.w_rdy)):
             m.d.sync += kstep.eq(kstep + 1)
             with m.If(kstep == 2):
                 m.d.sync += [kstep.eq(0), gx.eq(xn)]
-                with m.If(is_last_x):
+                with m.If(last_r):
                     m.d.sync += self.phase.eq(Phase.WAIT)
 
     def _test(self, m, s, lvl_left):
