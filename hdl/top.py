@@ -13,13 +13,14 @@ a frame never sees state left over from the one before.
 
 from amaranth import Module, Signal, Cat, ResetInserter
 from amaranth.lib import wiring
-from amaranth.lib.wiring import In, Out
+from amaranth.lib.wiring import In
 
 from .params import UnitParams
 from .row_control import RowControl
 from .pe_array import PEArray
 from .fill_engine import FillEngine
 from .fb_writer import FrameBufferWriter
+from .unit_ports import unit_signature, frame_statistics
 
 __all__ = ["InterpUnit"]
 
@@ -71,21 +72,7 @@ class InterpUnit(wiring.Component):
         elif not isinstance(params, UnitParams):
             raise TypeError(f"params must be a UnitParams, not {params!r}")
         self.params = p = params
-        cw = p.coord_bytes_width
-        sig = {
-            "start": In(1), "busy": Out(1), "done": Out(1),
-            "m_ray_tvalid": Out(1), "m_ray_tready": In(1), "m_ray_tdata": Out(cw),
-            "s_pix_tvalid": In(1), "s_pix_tready": Out(1), "s_pix_tdata": In(24),
-            "s_pix_tuser": In(p.tuser_width),
-            "m_fb_tvalid": Out(1), "m_fb_tready": In(1), "m_fb_tdata": Out(24),
-            "m_fb_tuser": Out(1), "m_fb_tlast": Out(1), "m_fb_addr": Out(p.addr_width),
-            "stat_rays": Out(p.count_width), "stat_ok_segments": Out(p.count_width),
-            "stat_failed_tests": Out(p.count_width), "stat_cycles": Out(p.cycle_width),
-            "stat_errors": Out(p.count_width), "error": Out(1),
-        }
-        if p.eps is None:
-            sig = {"eps": In(9), **sig}
-        super().__init__(sig)
+        super().__init__(unit_signature(p))
 
     def elaborate(self, platform):
         if self.params.step_y:
@@ -134,25 +121,7 @@ class InterpUnit(wiring.Component):
         wiring.connect(m, fe.fill, fb.fill)           # interior pixels -> line buffer
 
         # frame control
-        cycles = Signal(p.cycle_width)
-        m.d.sync += self.done.eq(0)
-        with m.If(accept):
-            # a return in the cycle a start is accepted was never requested by the new
-            # frame, and the inserted reset clears RowControl's return register: count
-            # it here (tready is always 1, so tvalid is a transfer)
-            m.d.sync += [self.busy.eq(1), cycles.eq(1), self.stat_rays.eq(0),
-                         self.stat_ok_segments.eq(0), self.stat_failed_tests.eq(0),
-                         self.stat_errors.eq(self.s_pix_tvalid)]
-        with m.Elif(self.busy):
-            m.d.sync += cycles.eq(cycles + 1)
-            with m.If(fb.frame_done):
-                m.d.sync += [self.busy.eq(0), self.done.eq(1), self.stat_cycles.eq(cycles)]
-            with m.If(self.m_ray_tvalid & self.m_ray_tready):
-                m.d.sync += self.stat_rays.eq(self.stat_rays + 1)
-            m.d.sync += [
-                self.stat_ok_segments.eq(self.stat_ok_segments + pe.ok_inc),
-                self.stat_failed_tests.eq(self.stat_failed_tests + pe.fail_inc),
-            ]
+        frame_statistics(m, self, accept, fb.frame_done, pe.ok_inc, pe.fail_inc)
         # stat_errors + 1 is kept in its own register, so a dropped return only
         # selects it (the increment's carry chain is off the return router's path)
         errors_next = Signal(p.count_width, init=1)

@@ -3,8 +3,8 @@ CONTRACT section 4 and the frame control of :class:`hdl.top.InterpUnit`."""
 
 from amaranth import Module, Signal, Cat, ResetInserter
 from amaranth.lib import wiring
-from amaranth.lib.wiring import In, Out
 
+from ..unit_ports import unit_signature, frame_statistics
 from .band_control import BandControl
 
 __all__ = ["Refine2dUnit"]
@@ -25,21 +25,7 @@ class Refine2dUnit(wiring.Component):
         if not params.step_y:
             raise ValueError("Refine2dUnit needs step_y in 1..16 (step_y = 0 is the row unit)")
         self.params = p = params
-        cw = p.coord_bytes_width
-        sig = {
-            "start": In(1), "busy": Out(1), "done": Out(1),
-            "m_ray_tvalid": Out(1), "m_ray_tready": In(1), "m_ray_tdata": Out(cw),
-            "s_pix_tvalid": In(1), "s_pix_tready": Out(1), "s_pix_tdata": In(24),
-            "s_pix_tuser": In(p.tuser_width),
-            "m_fb_tvalid": Out(1), "m_fb_tready": In(1), "m_fb_tdata": Out(24),
-            "m_fb_tuser": Out(1), "m_fb_tlast": Out(1), "m_fb_addr": Out(p.addr_width),
-            "stat_rays": Out(p.count_width), "stat_ok_segments": Out(p.count_width),
-            "stat_failed_tests": Out(p.count_width), "stat_cycles": Out(p.cycle_width),
-            "stat_errors": Out(p.count_width), "error": Out(1),
-        }
-        if p.eps is None:
-            sig = {"eps": In(9), **sig}
-        super().__init__(sig)
+        super().__init__(unit_signature(p))
 
     def elaborate(self, platform):
         m = Module()
@@ -79,21 +65,7 @@ class Refine2dUnit(wiring.Component):
         return m
 
     def _frame_control(self, m, bc, accept):
-        p = self.params
-        cycles = Signal(p.cycle_width)
-        m.d.sync += self.done.eq(0)
-        with m.If(accept):
-            m.d.sync += [self.busy.eq(1), cycles.eq(1), self.stat_rays.eq(0),
-                         self.stat_ok_segments.eq(0), self.stat_failed_tests.eq(0),
-                         self.stat_errors.eq(self.s_pix_tvalid)]
-        with m.Elif(self.busy):
-            m.d.sync += cycles.eq(cycles + 1)
-            with m.If(bc.frame_done):
-                m.d.sync += [self.busy.eq(0), self.done.eq(1), self.stat_cycles.eq(cycles)]
-            with m.If(self.m_ray_tvalid & self.m_ray_tready):
-                m.d.sync += self.stat_rays.eq(self.stat_rays + 1)
-            m.d.sync += [self.stat_ok_segments.eq(self.stat_ok_segments + bc.ok_inc),
-                         self.stat_failed_tests.eq(self.stat_failed_tests + bc.fail_inc)]
+        frame_statistics(m, self, accept, bc.frame_done, bc.ok_inc, bc.fail_inc)
         # a return while idle (never requested) is an error as well; it may meet the
         # band control's error of a return one cycle older (the last busy cycle): both count
         idle_stray = self.s_pix_tvalid & ~self.busy & ~accept
