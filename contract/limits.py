@@ -27,8 +27,9 @@ PAPER_MODES: tuple[str, ...] = ("refine", "fixed", "variable")
 MODES: tuple[str, ...] = PAPER_MODES + ("refine2d",)
 #: Modes that take the coherence-across-rows options ``coherence`` and ``stagger``.
 COHERENCE_MODES: tuple[str, ...] = ("refine",)
-#: Algorithms the hardware unit implements.
-HW_MODES: tuple[str, ...] = ("refine",)
+#: Algorithms the hardware unit implements: the paper's row unit and, with the generation
+#: option ``step_y``, the 2D adaptive step (``docs/METHODS.md``, section 2).
+HW_MODES: tuple[str, ...] = ("refine", "refine2d")
 #: Transfer curves of the tracer's 8-bit output.
 ENCODINGS: tuple[str, ...] = ("srgb", "linear")
 #: Largest frame-buffer base address of the hardware unit.
@@ -42,13 +43,16 @@ MAX_ID_BITS: int = ID_WORD_BITS
 #: What the hardware builds beyond the paper's unit: its generation options (keyword
 #: arguments of ``hdl.params.UnitParams`` and flags of ``python -m gen.verilog``), each with
 #: its inclusive range; at 0 an option is left out and the unit is the paper's. The unit runs
-#: :data:`HW_MODES` (``refine``) with the paper's test (``test = "abs"``), and these options
-#: alone or together: ``stagger`` the staggered grid (``docs/METHODS.md`` section 3, without
-#: ``coherence``), ``id_bits`` the ID test on that many low bits of the ID word (section 4;
-#: the tracer returns them in ``s_pix_tuser`` above ``{y, x}``). Everything else of
-#: ``docs/METHODS.md`` (``refine2d``, ``step_y``, ``coherence``, the contrast test) the
-#: hardware does not build.
-HW_OPTIONS: dict[str, tuple[int, int]] = {"stagger": (0, 1), "id_bits": (0, MAX_ID_BITS)}
+#: :data:`HW_MODES` with the paper's test (``test = "abs"``, no ``coherence``): ``refine``
+#: alone or with ``stagger`` (the staggered grid, ``docs/METHODS.md`` section 3) and/or
+#: ``id_bits`` (the ID test on that many low bits of the ID word, section 4; the tracer
+#: returns them in ``s_pix_tuser`` above ``{y, x}``), and ``refine2d`` with ``step_y`` =
+#: its cell height ``s_y`` (1..``MAX_STEP_Y``; 0 = the row unit, ``refine``), alone or with
+#: ``id_bits``, never with ``stagger``. Everything else of ``docs/METHODS.md``
+#: (``coherence``, the contrast test, the modes ``fixed`` and ``variable``) the hardware
+#: does not build.
+HW_OPTIONS: dict[str, tuple[int, int]] = {"stagger": (0, 1), "id_bits": (0, MAX_ID_BITS),
+                                          "step_y": (0, MAX_STEP_Y)}
 #: The segment tests: the paper's absolute test, Mitchell's (1987) contrast test
 #: (``docs/METHODS.md`` section 5).
 TESTS: tuple[str, ...] = ("abs", "contrast")

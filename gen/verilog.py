@@ -230,8 +230,9 @@ def generate(params):
 #: Parameters ``--from-report`` takes from the recommendation file.
 REPORT_PARAMS = ("width", "height", "step", "eps", "fill")
 #: Hardware options ``--from-report`` takes from the file when the recommendation has them
-#: (``contract.HW_OPTIONS``; ``gen.report.hw_builds.unit_kwargs``).
-REPORT_OPTIONS = ("stagger", "id_bits")
+#: (``contract.HW_OPTIONS``; ``gen.report.hw_builds.unit_kwargs``): ``step_y`` is the cell
+#: height of a ``refine2d`` entry (0 or absent: the row unit).
+REPORT_OPTIONS = ("stagger", "id_bits", "step_y")
 
 _OUTPUTS_HELP = ("output Verilog file FILE.v; FILE.json (the parameters, every derived width and "
                  "the port list) and FILE.vlt (Verilator waivers for Amaranth's unread internal "
@@ -319,10 +320,11 @@ def _settings(ap, a):
 
 
 def _report_options(a, rec):
-    """The recommendation's hardware options (``stagger``, ``id_bits``) as ``UnitParams``
-    keywords, each only when not at its default; a ``--stagger`` / ``--id-bits`` flag given
-    with a non-default value overrides the file's (reported on stderr) and is in the result,
-    so the result is every option of a ``--from-report`` run."""
+    """The recommendation's hardware options (``stagger``, ``id_bits``, ``step_y`` of a
+    ``refine2d`` entry) as ``UnitParams`` keywords, each only when not at its default (0); a
+    ``--stagger`` / ``--id-bits`` / ``--step-y`` flag given with a non-default value overrides
+    the file's (reported on stderr) and is in the result, so the result is every option of a
+    ``--from-report`` run."""
     out = {}
     for name in REPORT_OPTIONS:
         flag = getattr(a, name, None)

@@ -11,7 +11,8 @@ paper's literal Fig. 1 fill), and writes to ``build/report/``:
 * ``recommendation.json`` -- per scene the setting with the fewest rays
   meeting the quality target (``overall``), the best setting the hardware
   builds (``hardware``: refine with the paper's test and the options
-  ``stagger``, ``id_bits`` of :data:`contract.HW_OPTIONS`) and the paper's
+  ``stagger``, ``id_bits`` of :data:`contract.HW_OPTIONS`, or refine2d with the
+  paper's test, its cell height ``step_y`` and ``id_bits``) and the paper's
   refine (``paper``); ``python -m gen.verilog --from-report FILE --scene NAME``
   reads it, see :func:`gen.report.recommend.load_recommendation`, and ``make
   demo`` shows the hardware entry beside the paper's;

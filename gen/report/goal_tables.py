@@ -167,7 +167,8 @@ def goal_sections(cfg, rows) -> list:
           "`docs/METHODS.md`), the swept point with the fewest rays that meets the target, or "
           "`not met` and the point closest to it (largest ratio of a share to its bound). "
           "`in hw`: `yes` when the generated hardware unit builds the method (refine with the "
-          "paper's test, `stag` and `idsN` alone or together; see the legend at the top).", ""]
+          "paper's test, `stag` and `idsN` alone or together; refine2d with the paper's test, "
+          "with or without `syN` and `idsN`; see the legend at the top).", ""]
     for spec in cfg.scenes:
         L += _scene_table(rows, spec.name, t)
     return L

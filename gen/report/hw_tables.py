@@ -30,7 +30,8 @@ def in_hardware(row: dict) -> str:
 #: What the ``in hw`` marker of the tables means.
 LEGEND = ("**in hw** (a column of the tables below): `yes` when the generated hardware unit "
           f"builds the setting: {describe_hardware()} (`contract.HW_MODES`, "
-          "`contract.HW_OPTIONS`; `stag` is `stagger = 1`, `idsN` is `id_bits = N`; naive is "
+          "`contract.HW_OPTIONS`; `stag` is `stagger = 1`, `idsN` is `id_bits = N`, `syN` is "
+          "`step_y = N`, refine2d without `syN` has the cell height min(s, 16); naive is "
           "refine at eps 256); `no` for every other method of `docs/METHODS.md`, which only the "
           "golden model runs (`-`: full tracing, the reference).")
 

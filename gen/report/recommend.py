@@ -11,16 +11,18 @@ channel error above 2.55) and at most 0.01% off by more than 25% (above
   parameters;
 * ``hardware`` -- the best setting the hardware can build: the fewest rays
   among the settings the generated unit implements
-  (:func:`gen.report.hw_builds.hardware_builds`: :data:`contract.HW_MODES` =
-  ``refine`` with the paper's test and the options of :data:`contract.HW_OPTIONS`,
-  ``stagger`` and ``id_bits``; the naive baseline is ``refine`` at ``eps = 256``
-  and counts too);
+  (:func:`gen.report.hw_builds.hardware_builds`: :data:`contract.HW_MODES` with
+  the paper's test and the options of :data:`contract.HW_OPTIONS`: ``refine`` with
+  ``stagger`` and/or ``id_bits``, ``refine2d`` with ``step_y`` = its cell height and
+  ``id_bits``; the naive baseline is ``refine`` at ``eps = 256`` and counts too);
 * ``paper`` -- the paper's ``refine`` (no option beyond the paper) with the
   fewest rays, the setting the other two are measured against.
 
 Ties go to the lower share of pixels off by more than 1%, then 25%, then the
 lower mean FLIP, then fewer options beyond the paper (an option that changes
-nothing is left out: less hardware), then the point key. :func:`write_recommendation` writes the JSON
+nothing is left out: less hardware; ``refine2d`` counts its cell height ``step_y``
+as one even when the point takes the default ``min(step, 16)``, as its unit is
+generated with ``step_y``), then the point key. :func:`write_recommendation` writes the JSON
 that ``python -m gen.verilog --from-report FILE --scene NAME`` reads through
 :func:`load_recommendation` (``--scene NAME/hardware`` for the hardware entry,
 ``NAME/paper`` for the paper's); it gives the generator the entry's options too
@@ -168,9 +170,15 @@ class QualityTarget:
         return True
 
 
+def _option_count(row: dict) -> int:
+    """Options beyond the paper a row has; a ``refine2d`` row's cell height always counts."""
+    n = sum(1 for k, d in _OPTIONS.items() if row.get(k, d) not in (d, None))
+    return n + (row["method"] == "refine2d" and row.get("step_y") is None)
+
+
 def _sort_key(row: dict):
     flip = row.get("flip_mean")
-    options = sum(1 for k, d in _OPTIONS.items() if row.get(k, d) not in (d, None))
+    options = _option_count(row)
     return (int(row["rays"]), float(row.get("share_over_1pct") or 0.0),
             float(row.get("share_over_25pct") or 0.0), math.inf if flip is None else float(flip),
             options, row["key"])
@@ -186,10 +194,12 @@ def variant_of(row: dict) -> str:
 
 
 def _hardware_params(row: dict) -> dict:
-    """Generator parameters of a point the hardware builds (refine or naive, with its options)."""
+    """Generator parameters of a point the hardware builds (refine or naive, or refine2d with
+    its cell height ``step_y`` given explicitly, with its options)."""
     eps = 256 if row["method"] == "naive" else int(row["eps"])
+    mode = "refine2d" if row["method"] == "refine2d" else "refine"
     return {"width": int(row["width"]), "height": int(row["height"]), "step": int(row["step"]),
-            "eps": eps, "fill": row["fill"], "mode": "refine", **hardware_options(row)}
+            "eps": eps, "fill": row["fill"], "mode": mode, **hardware_options(row)}
 
 
 def _is_paper_refine(row: dict) -> bool:
@@ -302,8 +312,9 @@ def write_recommendation(path: str | Path, recommendations: dict, target: Qualit
                    "its parameters (python -m gen.verilog --from-report FILE --scene NAME reads it "
                    "and refuses a method the hardware does not build); 'hardware' is the best "
                    "setting the hardware builds (refine with the paper's test and the options "
-                   "stagger and id_bits; --scene NAME/hardware; 'unit_kwargs' are its generator "
-                   "options); 'paper' is the paper's refine with the fewest rays (--scene "
+                   "stagger and id_bits, or refine2d with the paper's test, step_y and id_bits; "
+                   "--scene NAME/hardware; 'unit_kwargs' are its generator options, step_y "
+                   "always for refine2d); 'paper' is the paper's refine with the fewest rays (--scene "
                    "NAME/paper); 'hardware_vs_paper' is the hardware entry's rays over the "
                    "paper's.",
            "scenes": recommendations}
@@ -398,10 +409,11 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
     -------
     dict
         ``width``, ``height``, ``step``, ``eps`` (0..256) and ``fill``
-        (``'average'`` or ``'linear'``) of a ``refine``-mode setting with the
-        paper's test, plus its hardware options (:func:`unit_kwargs`:
-        ``stagger``, ``id_bits``), each only when not at its default, so that
-        the dict is a set of ``hdl.params.UnitParams`` keyword arguments.
+        (``'average'`` or ``'linear'``) of a setting the hardware builds, plus
+        its hardware options (:func:`unit_kwargs`: for ``refine`` ``stagger`` and
+        ``id_bits``, each only when not at its default; for ``refine2d``
+        ``step_y``, its cell height, and ``id_bits`` when set), so that the dict
+        is a set of ``hdl.params.UnitParams`` keyword arguments.
 
     Raises
     ------

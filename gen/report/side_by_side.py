@@ -130,7 +130,8 @@ def summary_markdown(scene: str, entries: dict, results: dict, target_text: str,
         ]) + " |")
     if len(entries) > 1 and len({e["key"] for e in entries.values()}) == 1:
         L += ["", f"On {scene} the best setting the hardware builds is the paper's refine itself: "
-              "no setting with the hardware's options (`stagger`, `id_bits`) meets the target "
+              "no setting with the hardware's options (`stagger`, `id_bits`; refine2d with "
+              "`step_y`) meets the target "
               "with fewer rays."]
     L += ["", "Images: `reference.png`; per setting `NAME.png` (its frame), `NAME_error.png` "
           "(largest channel error, black = exact, bright = 16 levels or more), "

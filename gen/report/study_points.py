@@ -115,10 +115,13 @@ LOW_EPS_VARIANTS: tuple[tuple[str, tuple], ...] = (
 LOW_EPS_STEPS: tuple[int, ...] = (2, 4, 8, 12, 16)
 LOW_EPS: tuple[int, ...] = (1, 2)
 LOW_EPS_FILLS: tuple[str, ...] = ("average", "linear")
-#: The settings the hardware builds (``contract.HW_MODES`` with ``contract.HW_OPTIONS``:
+#: The row-unit settings the hardware builds (``contract.HW_MODES`` with ``contract.HW_OPTIONS``:
 #: ``refine`` with the staggered grid and/or the ID test), the paper's ``refine`` among them,
 #: swept with ``beyond`` on one grid with both fills, so that the report's ``hardware``
-#: recommendation is chosen among them and the paper's refine on the same steps.
+#: recommendation is chosen among them and the paper's refine on the same steps. The
+#: hardware builds ``refine2d`` (with ``step_y``, ``id_bits``) too: its points of the default
+#: grid, :data:`BEYOND_VARIANTS` and :data:`LOW_EPS_VARIANTS` with the paper's test are
+#: candidates of the ``hardware`` recommendation as well.
 HARDWARE_VARIANTS: tuple[tuple[str, tuple], ...] = (
     ("refine", ()),
     ("refine", (("stagger", 1),)),

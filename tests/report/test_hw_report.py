@@ -3,9 +3,11 @@
 import argparse
 import json
 
+import numpy as np
 import pytest
 
 import contract
+import golden
 from gen import verilog
 from gen.report.hw_builds import (HardwareOptionError, describe_hardware, hardware_builds,
                                   unit_kwargs)
@@ -28,10 +30,13 @@ def _row(scene, method, rays, step=8, eps=4, fill="linear", share1=0.0, share25=
 
 # ------------------------------------------------------------ what the hardware builds
 def test_hw_options_describe_the_generation_options():
-    assert contract.HW_MODES == ("refine",)
-    assert contract.HW_OPTIONS == {"stagger": (0, 1), "id_bits": (0, contract.limits.MAX_ID_BITS)}
+    assert contract.HW_MODES == ("refine", "refine2d")
+    assert contract.HW_OPTIONS == {"stagger": (0, 1), "id_bits": (0, contract.limits.MAX_ID_BITS),
+                                   "step_y": (0, contract.limits.MAX_STEP_Y)}
     text = describe_hardware()
     assert "stagger 0..1" in text and "id_bits 0..16" in text and "no coherence" in text
+    assert "mode refine2d with the paper's test, step_y 1..16" in text and "no stagger" in text
+    assert "no contrast test" in text and "no step_y" not in text
 
 
 @pytest.mark.parametrize("setting, builds", [
@@ -46,7 +51,19 @@ def test_hw_options_describe_the_generation_options():
     ({"method": "refine", "test": "contrast"}, False),
     ({"method": "refine", "id_bits": 17}, False),
     ({"method": "refine", "stagger": 2}, False),
-    ({"method": "refine2d", "step_y": 8}, False),
+    ({"method": "refine2d", "step_y": 8}, True),
+    ({"method": "refine2d", "step": 12}, True),                      # cell height min(s, 16)
+    ({"mode": "refine2d", "step": 40, "step_y": None, "id_bits": 11}, True),
+    ({"method": "refine2d", "step_y": 16, "stagger": 0, "coherence": 0, "test": "abs"}, True),
+    ({"method": "refine2d", "step_y": 8, "test": "contrast"}, False),
+    ({"method": "refine2d", "step": 8, "test": "contrast"}, False),
+    ({"method": "refine2d", "step_y": 8, "coherence": 1}, False),
+    ({"method": "refine2d", "step_y": 8, "stagger": 1}, False),      # stagger is the row unit's
+    ({"method": "refine2d", "step_y": 8, "id_bits": 17}, False),
+    ({"method": "refine2d", "step_y": 17}, False),
+    ({"method": "refine2d", "step_y": 0}, False),                    # 0 is the row unit
+    ({"method": "refine2d"}, False),                                 # no step, no step_y
+    ({"method": "refine", "step_y": 8}, False),                      # step_y is refine2d's
     ({"method": "fixed"}, False),
     ({"method": "variable"}, False),
 ])
@@ -63,8 +80,44 @@ def test_unit_kwargs_gives_only_options_away_from_their_defaults():
         unit_kwargs({"params": {"mode": "refine", "coherence": 1, "stagger": 1}})
     with pytest.raises(ValueError, match=r"id_bits=20 \(the hardware takes 0\.\.16\)"):
         unit_kwargs({"params": {"mode": "refine", "id_bits": 20}})
-    with pytest.raises(ValueError, match="mode 'refine2d', step_y=8"):
-        unit_kwargs({"params": {"mode": "refine2d", "step_y": 8}})
+    with pytest.raises(ValueError, match="does not build test='contrast'"):
+        unit_kwargs({"params": {"mode": "refine2d", "step_y": 8, "test": "contrast"}})
+    with pytest.raises(ValueError, match="does not build coherence=1"):
+        unit_kwargs({"params": {"mode": "refine2d", "step": 8, "coherence": 1}})
+    with pytest.raises(ValueError, match="stagger=1 with mode 'refine2d'"):
+        unit_kwargs({"params": {"mode": "refine2d", "step_y": 4, "stagger": 1}})
+
+
+@pytest.mark.parametrize("params, kwargs", [
+    ({"mode": "refine2d", "step": 12, "step_y": 8}, {"step_y": 8}),           # explicit
+    ({"mode": "refine2d", "step": 12, "step_y": None}, {"step_y": 12}),       # min(s, 16)
+    ({"mode": "refine2d", "step": 40}, {"step_y": 16}),
+    ({"mode": "refine2d", "step": 6, "step_y": 1, "id_bits": 11}, {"step_y": 1, "id_bits": 11}),
+    ({"mode": "refine2d", "step": 6, "id_bits": 0, "stagger": 0}, {"step_y": 6}),
+])
+def test_unit_kwargs_of_refine2d_give_its_cell_height(params, kwargs):
+    assert unit_kwargs({"params": params}) == kwargs
+    golden_p = SweepPoint("s", "refine2d", "linear", params["step"], 4,
+                          **{k: params[k] for k in ("step_y", "id_bits") if params.get(k)})
+    assert kwargs["step_y"] == golden_p.params(64, 32).cell_height
+
+
+def test_unit_kwargs_of_refine2d_run_the_golden_setting():
+    """The unit of a refine2d setting runs that setting: ``UnitParams.golden_kwargs`` of its
+    generator keywords gives the same frame and ray set as the swept point's golden run."""
+    from hdl.params import UnitParams
+
+    rng = np.random.default_rng(7)
+    frame = (rng.integers(0, 3, size=(32, 64)) * 0x303030).astype(np.uint32)   # flat regions
+    ids = rng.integers(0, 2, size=(32, 64)).astype(np.uint16) * 0x0f00
+    for step, step_y, id_bits in ((12, None, 0), (5, 3, 12), (40, None, 11)):
+        p = SweepPoint("s", "refine2d", "average", step, 8, step_y=step_y, id_bits=id_bits)
+        kw = unit_kwargs({"mode": "refine2d", "step": step, "step_y": step_y, "id_bits": id_bits})
+        unit = UnitParams(width=64, height=32, step=step, eps=8, fill="average", **kw)
+        want = golden.interpolate(frame, p.params(64, 32), ids=ids)
+        got = golden.interpolate(frame, golden.Params(**unit.golden_kwargs()), ids=ids)
+        assert np.array_equal(got.traced, want.traced) and np.array_equal(got.frame, want.frame)
+        assert got.params.cell_height == want.params.cell_height == kw["step_y"]
 
 
 # ------------------------------------------------------------ the hardware recommendation
@@ -84,6 +137,24 @@ def _rows():
         _row("fail", "refine", 1200),
         _row("fail", "refine", 500, id_bits=8, share1=0.01),
         _row("fail", "refine", 600, id_bits=8, share25=0.001, step=4),
+        # 2d: the 2D step beats every row-unit setting; with the contrast test it is the
+        # overall recommendation, which the hardware does not build
+        _row("2d", "refine", 1000),
+        _row("2d", "refine", 800, stagger=1, id_bits=8),
+        _row("2d", "refine2d", 600, step=12, step_y=8),
+        _row("2d", "refine2d", 650, step=12),                        # cell height 12, more rays
+        _row("2d", "refine2d", 300, step=12, step_y=8, test="contrast"),
+        _row("2d", "refine2d", 500, step=16, step_y=8, share1=0.01),  # misses the target
+        # tie2d: a tie between the 2D unit and row units goes to fewer options, the 2D unit's
+        # cell height counting as one even when it is the default min(s, 16)
+        _row("tie2d", "refine", 800, eps=2),
+        _row("tie2d", "refine2d", 800, eps=2),
+        _row("tie2d", "refine", 700, eps=2, id_bits=8, step=6),
+        _row("tie2d", "refine2d", 700, eps=2, step=6),
+        _row("tie2d", "refine", 600, eps=2, id_bits=8, stagger=1, step=4),
+        _row("tie2d", "refine2d", 600, eps=2, step=4, id_bits=8),
+        _row("tie2d", "refine", 500, eps=2, id_bits=8, stagger=1, step=3),
+        _row("tie2d", "refine2d", 500, eps=2, step=3, step_y=2),
     ]
 
 
@@ -107,12 +178,52 @@ def test_hardware_entry_is_the_fewest_rays_the_hardware_builds_under_the_target(
     assert fail["candidates"]["hardware"] == 1
 
 
+def test_hardware_entry_is_a_refine2d_setting_when_it_needs_fewer_rays():
+    recs = recommend(_rows(), QualityTarget())
+    two = recs["2d"]
+    hw = two["hardware"]
+    assert hw["key"] == "2d/refine2d+sy8/linear/s12/e4" and hw["hardware_builds"] is True
+    assert hw["mode"] == "refine2d" and hw["unit_kwargs"] == {"step_y": 8}
+    assert hw["params"] == {"width": 64, "height": 32, "step": 12, "eps": 4, "fill": "linear",
+                            "mode": "refine2d", "step_y": 8}
+    assert two["overall"]["method"] == "refine2d+sy8+ctr" and two["overall"]["unit_kwargs"] is None
+    assert two["overall"]["hardware_builds"] is False
+    assert two["paper"]["rays"] == 1000 and two["hardware_vs_paper"] == pytest.approx(0.6)
+    assert two["candidates"] == {"hardware": 4, "overall": 5, "paper": 1}
+    rows = [r for r in _rows() if r["key"] != hw["key"]]     # the default cell height is next
+    hw = recommend(rows, QualityTarget())["2d"]["hardware"]
+    assert hw["key"] == "2d/refine2d/linear/s12/e4" and hw["unit_kwargs"] == {"step_y": 12}
+    assert hw["params"]["step_y"] == 12
+
+
+def test_a_tie_with_a_refine2d_setting_goes_to_fewer_options():
+    recs = recommend(_rows(), QualityTarget())
+    hw = recs["tie2d"]["hardware"]
+    assert hw["key"] == "tie2d/refine2d+sy2/linear/s3/e2"            # 1 option, the row unit's 2
+    assert hw["unit_kwargs"] == {"step_y": 2}
+    rows = [r for r in _rows() if r["scene"] == "tie2d" and r["step"] != 3]
+    hw = recommend(rows, QualityTarget())["tie2d"]["hardware"]
+    assert hw["key"] == "tie2d/refine+stag+ids8/linear/s4/e2"        # 2 options each: the key
+    assert hw["unit_kwargs"] == {"stagger": 1, "id_bits": 8}
+    rows = [r for r in rows if r["step"] != 4]
+    assert recommend(rows, QualityTarget())["tie2d"]["hardware"]["key"] == \
+        "tie2d/refine+ids8/linear/s6/e2"                             # 1 option each: the key
+    rows = [r for r in rows if r["step"] != 6]
+    assert recommend(rows, QualityTarget())["tie2d"]["hardware"]["key"] == \
+        "tie2d/refine/linear/s8/e2"                                  # the paper's: none
+
+
 def test_recommendation_file_carries_the_options_and_load_recommendation_returns_them(tmp_path):
     target = QualityTarget()
     path = write_recommendation(tmp_path / "rec.json", recommend(_rows(), target), target, (64, 32))
     doc = json.loads(path.read_text())
     assert doc["format"] == FORMAT and doc["hardware_options"] == {"stagger": [0, 1],
-                                                                   "id_bits": [0, 16]}
+                                                                   "id_bits": [0, 16],
+                                                                   "step_y": [0, 16]}
+    assert doc["hardware_modes"] == ["refine", "refine2d"]
+    assert doc["scenes"]["2d"]["hardware"]["unit_kwargs"] == {"step_y": 8}
+    assert load_recommendation(path, "2d/hardware") == {
+        "width": 64, "height": 32, "step": 12, "eps": 4, "fill": "linear", "step_y": 8}
     assert doc["scenes"]["win"]["hardware"]["unit_kwargs"] == {"stagger": 1, "id_bits": 11}
     assert load_recommendation(path, "win/hardware") == {
         "width": 64, "height": 32, "step": 8, "eps": 4, "fill": "linear", "stagger": 1,
@@ -230,3 +341,45 @@ def test_from_report_builds_an_id_bits_entry_with_the_wider_tuser(tmp_path, caps
     info = json.loads(out.with_suffix(".json").read_text())
     assert info["params"]["id_bits"] == 8 and "stagger" not in info["params"]
     assert info["derived"]["s_pix_tuser_width"] == info["derived"]["m_ray_tdata_width"] + 8
+
+
+def _refine2d_report(tmp_path, scene, **options):
+    """recommendation.json of a 16x8 scene where a refine2d setting (600 rays) beats the
+    paper's refine (1000 rays)."""
+    rows = [_row(scene, "refine", 1000, step=4), _row(scene, "refine2d", 600, step=4, **options)]
+    for r in rows:
+        r["width"], r["height"] = 16, 8
+    target = QualityTarget()
+    return write_recommendation(tmp_path / "rec.json", recommend(rows, target), target, (16, 8))
+
+
+@pytest.mark.parametrize("options, step_y", [({"step_y": 2}, 2), ({}, 4),
+                                             ({"step_y": 3, "id_bits": 8}, 3)])
+def test_from_report_gives_a_refine2d_entry_its_step_y(tmp_path, options, step_y):
+    from hdl.params import UnitParams
+
+    path = _refine2d_report(tmp_path, "cells", **options)
+    ap = verilog._cli_parser()
+    a = ap.parse_args(["--from-report", str(path), "--scene", "cells/hardware",
+                       "-o", str(tmp_path / "u.v")])
+    given = verilog._settings(ap, a)
+    want = {"step_y": step_y, **({"id_bits": options["id_bits"]} if "id_bits" in options else {})}
+    assert given["options"] == want
+    unit = UnitParams(width=given["width"], height=given["height"], step=given["step"],
+                      eps=given["eps"], fill=given["fill"], **given["options"])
+    assert (unit.width, unit.height, unit.step, unit.step_y) == (16, 8, 4, step_y)
+    assert unit.golden_kwargs()["mode"] == "refine2d"
+    assert unit.golden_kwargs()["step_y"] == step_y
+    assert "step_y" not in verilog._settings(ap, ap.parse_args(
+        ["--from-report", str(path), "--scene", "cells/paper", "-o", str(tmp_path / "u.v")]))[
+        "options"]
+
+
+def test_from_report_step_y_flag_overrides_the_file(capsys):
+    a = argparse.Namespace(scene="cells", step_y=8)                 # the --step-y flag
+    assert verilog._report_options(a, {"step": 4, "step_y": 2}) == {"step_y": 8}
+    assert "--step-y 8 overrides the report's step_y = 2" in capsys.readouterr().err
+    a = argparse.Namespace(scene="cells", step_y=0)                 # not given
+    assert verilog._report_options(a, {"step": 4, "step_y": 2, "id_bits": 8}) == {
+        "step_y": 2, "id_bits": 8}
+    assert "overrides" not in capsys.readouterr().err

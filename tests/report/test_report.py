@@ -132,10 +132,13 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
         hw_ok = [r for r in mine if (r["method"] == "naive" or r in ok) and hardware_builds(r)
                  and target.met_by({k: _num(v) for k, v in r.items()})]
         assert all(r["variant"] in ("refine", "naive", "refine+stag", "refine+ids8", "refine+ids11",
-                                    "refine+stag+ids8", "refine+stag+ids11") for r in hw_ok)
-        assert all(r["variant"] not in ("refine", "naive") and not hardware_builds(r)
+                                    "refine+stag+ids8", "refine+stag+ids11", "refine2d",
+                                    "refine2d+sy4", "refine2d+sy8", "refine2d+sy8+ids11")
+                   for r in hw_ok)
+        assert any(r["method"] == "refine2d" for r in mine if hardware_builds(r))
+        assert all(r["variant"] not in ("refine", "naive", "refine2d") and not hardware_builds(r)
                    for r in mine if r["method"] in golden.MODES and r not in hw_ok
-                   and r["coherence"] + (r["test"] != "abs") + (r["step_y"] is not None))
+                   and r["coherence"] + (r["test"] != "abs"))
         entry = tiny["recs"][scene]["hardware"]
         if not hw_ok:
             assert entry is None
@@ -149,6 +152,10 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
         assert (params["width"], params["height"]) == (W, H)
         assert params.get("stagger", 0) == chosen["stagger"]
         assert params.get("id_bits", 0) == chosen["id_bits"]
+        cell = golden.Params(W, H, chosen["step"], chosen["eps"], mode="refine2d",
+                             step_y=chosen["step_y"]).cell_height if chosen["method"] == "refine2d" \
+            else 0
+        assert params.get("step_y", 0) == cell
         paper = tiny["recs"][scene]["paper"]
         refine_ok = [r for r in hw_ok if r["variant"] == "refine"]
         assert (paper is None) == (not refine_ok)

@@ -287,7 +287,7 @@ def test_recommend_picks_fewest_rays_meeting_the_target(tmp_path):
 
 
 @pytest.mark.parametrize("mode, options, needle", [
-    ("refine2d", {"step_y": 8}, "mode 'refine2d', step_y=8"),
+    ("refine2d", {"step_y": 8, "test": "contrast"}, "mode 'refine2d', step_y=8, test=contrast"),
     ("fixed", {}, "mode 'fixed'"),
     ("refine", {"coherence": 1}, "mode 'refine', coherence=1"),
     ("refine", {"coherence": 1, "id_bits": 11}, "mode 'refine', coherence=1, id_bits=11"),
