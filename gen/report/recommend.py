@@ -57,7 +57,10 @@ __all__ = [
     "KINDS",
 ]
 
-#: Value of the ``format`` field of the recommendation JSON.
+#: Value of the ``format`` field of the recommendation JSON. Its fields are unchanged since
+#: the hardware builds ``refine2d``: a ``hardware`` entry may now have ``mode`` ``refine2d``
+#: with ``params["step_y"]`` (its cell height) and ``unit_kwargs["step_y"]``; a ``/3`` file
+#: written before that has ``refine`` hardware entries only and reads as it did.
 FORMAT = "interpix-recommendation/3"
 #: Formats :func:`load_recommendation` reads (``/1``: hardware entries only, refine mode;
 #: ``/2``: hardware entries without options, no ``paper`` entry: the hardware entry, the
