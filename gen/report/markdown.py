@@ -120,13 +120,12 @@ def _recommendations(cfg, recs) -> list:
           "implements (refine with the paper's test, with or without the staggered grid and the ID "
           "test, and refine2d with the paper's test, its cell height `step_y` and with or without "
           "the ID test: `contract.HW_MODES`, `contract.HW_OPTIONS`; naive = refine at eps 256). "
-          "`paper` "
-          "is the paper's refine with the fewest rays; *of the paper's* is a setting's rays over "
+          "`paper` is the paper's refine with the fewest rays; *of the paper's* is a setting's rays over "
           "it. `python -m gen.verilog --from-report build/report/recommendation.json --scene NAME` "
           "builds the recommendation and refuses, naming the method, one the hardware does not "
           "build; `--scene NAME/hardware` builds the hardware entry with its options (`stagger`, "
-          "`id_bits`, `step_y`), `--scene NAME/paper` the paper's. `make demo` shows the hardware entry of "
-          "cornell beside the paper's.", ""]
+          "`id_bits`, `step_y`), `--scene NAME/paper` the paper's. `make demo` shows the hardware "
+          "entry of cornell beside the paper's.", ""]
     L += hardware_goal_section(recs, [s.name for s in cfg.scenes])
     return L
 

@@ -176,7 +176,7 @@ class QualityTarget:
 def _option_count(row: dict) -> int:
     """Options beyond the paper a row has; a ``refine2d`` row's cell height always counts."""
     n = sum(1 for k, d in _OPTIONS.items() if row.get(k, d) not in (d, None))
-    return n + (row["method"] == "refine2d" and row.get("step_y") is None)
+    return n + int(row["method"] == "refine2d" and row.get("step_y") is None)
 
 
 def _sort_key(row: dict):
@@ -317,9 +317,9 @@ def write_recommendation(path: str | Path, recommendations: dict, target: Qualit
                    "setting the hardware builds (refine with the paper's test and the options "
                    "stagger and id_bits, or refine2d with the paper's test, step_y and id_bits; "
                    "--scene NAME/hardware; 'unit_kwargs' are its generator options, step_y "
-                   "always for refine2d); 'paper' is the paper's refine with the fewest rays (--scene "
-                   "NAME/paper); 'hardware_vs_paper' is the hardware entry's rays over the "
-                   "paper's.",
+                   "always for refine2d); 'paper' is the paper's refine with the fewest rays "
+                   "(--scene NAME/paper); 'hardware_vs_paper' is the hardware entry's rays over "
+                   "the paper's.",
            "scenes": recommendations}
     p.write_text(json.dumps(_json_safe(doc), indent=1, sort_keys=False) + "\n")
     return p

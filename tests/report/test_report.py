@@ -152,9 +152,8 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
         assert (params["width"], params["height"]) == (W, H)
         assert params.get("stagger", 0) == chosen["stagger"]
         assert params.get("id_bits", 0) == chosen["id_bits"]
-        cell = golden.Params(W, H, chosen["step"], chosen["eps"], mode="refine2d",
-                             step_y=chosen["step_y"]).cell_height if chosen["method"] == "refine2d" \
-            else 0
+        cell = 0 if chosen["method"] != "refine2d" else golden.Params(
+            W, H, chosen["step"], chosen["eps"], mode="refine2d", step_y=chosen["step_y"]).cell_height
         assert params.get("step_y", 0) == cell
         paper = tiny["recs"][scene]["paper"]
         refine_ok = [r for r in hw_ok if r["variant"] == "refine"]
