@@ -25,6 +25,11 @@ W x H   r      rays  simulated   model
 
 so the model is within about 7% on these small frames, where the startup
 term is a large share; at 512x512 it is under 1% of the frame.
+
+The 2D adaptive step (``refine2d``, generation option ``step_y``, :mod:`hdl.cells`) is
+not one pixel per clock: it writes ``W * H`` pixels in about
+:data:`CELLS_CYCLES_PER_PIXEL` ``* W * H`` cycles, so for it the model is
+``max(CELLS_CYCLES_PER_PIXEL * W * H, ceil(rays / r)) + startup(W)``.
 :func:`simulate_cycles` runs such a simulation again, so the report can show
 the model against fresh measurements.
 """
@@ -37,7 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CLOCK_HZ", "DEFAULT_TRACER_RATE", "CycleModel", "simulate_cycles"]
+__all__ = ["CLOCK_HZ", "DEFAULT_TRACER_RATE", "CELLS_CYCLES_PER_PIXEL", "CycleModel",
+           "pixel_cycles_of", "simulate_cycles"]
 
 #: SaarCOR's clock (the paper): 90 MHz.
 CLOCK_HZ: float = 90e6
@@ -46,6 +52,18 @@ CLOCK_HZ: float = 90e6
 #: report (not a figure of the paper): a SaarCOR-class tracer delivering
 #: about 4.5 M rays/s at 90 MHz.
 DEFAULT_TRACER_RATE: float = 0.05
+
+
+#: Cycles per frame-buffer pixel of the refine2d unit (``hdl.cells``): the slope ``a`` of
+#: ``cycles = a * W*H + c`` measured with ``python -m sim.cycle_bench --scene cornell
+#: --sizes 1024x17 --latencies 0,128 --fill linear --step-y 8 --fit`` (s = 5, eps 8;
+#: bit-exact runs; see hdl/ARCHITECTURE.md, "The 2D adaptive step").
+CELLS_CYCLES_PER_PIXEL: float = 2.3
+
+
+def pixel_cycles_of(method: str) -> float:
+    """Cycles per frame-buffer pixel of the unit that runs ``method`` (1 for the row unit)."""
+    return CELLS_CYCLES_PER_PIXEL if method == "refine2d" else 1.0
 
 
 def _check_rate(rate: float) -> float:
@@ -82,7 +100,8 @@ class CycleModel:
         if not isinstance(self.clock_hz, (int, float)) or not self.clock_hz > 0:
             raise ValueError(f"clock_hz must be > 0, got {self.clock_hz!r}")
 
-    def cycles(self, width: int, height: int, rays: int, rate: float) -> int:
+    def cycles(self, width: int, height: int, rays: int, rate: float,
+               pixel_cycles: float = 1.0) -> int:
         """Estimated cycles of one frame.
 
         Parameters
@@ -93,19 +112,24 @@ class CycleModel:
             Rays the frame traces, ``0..W*H``.
         rate : float
             Rays the tracer accepts per clock, ``(0, 1]``.
+        pixel_cycles : float
+            Cycles per frame-buffer pixel of the unit, ``>= 1`` (:func:`pixel_cycles_of`).
         """
+        if not isinstance(pixel_cycles, (int, float)) or not pixel_cycles >= 1:
+            raise ValueError(f"pixel_cycles must be a real number >= 1, got {pixel_cycles!r}")
         for name, v in (("width", width), ("height", height)):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 1 <= v <= 8192:
                 raise ValueError(f"{name} must be an integer in 1..8192, got {v!r}")
         if not 0 <= int(rays) <= width * height:
             raise ValueError(f"rays must be in 0..W*H = 0..{width * height}, got {rays}")
         r = _check_rate(rate)
-        body = max(width * height, math.ceil(int(rays) / r))
+        body = max(math.ceil(pixel_cycles * width * height), math.ceil(int(rays) / r))
         return int(round(body + self.c0 + self.c1 * width))
 
-    def seconds(self, width: int, height: int, rays: int, rate: float) -> float:
+    def seconds(self, width: int, height: int, rays: int, rate: float,
+                pixel_cycles: float = 1.0) -> float:
         """Estimated frame time in seconds at :attr:`clock_hz`."""
-        return self.cycles(width, height, rays, rate) / self.clock_hz
+        return self.cycles(width, height, rays, rate, pixel_cycles) / self.clock_hz
 
     @classmethod
     def fit(cls, runs: list, clock_hz: float = CLOCK_HZ) -> "CycleModel":

@@ -13,6 +13,7 @@ from contract import MODES
 
 from .hw_tables import LEGEND, entry_setting, hardware_goal_section, in_hardware
 from .phases import middle
+from .hw_cycles import CELLS_CYCLES_PER_PIXEL
 
 __all__ = ["write_markdown", "fmt", "pct"]
 
@@ -86,7 +87,9 @@ def _intro(cfg, rows, hw, elapsed, sweep_stats) -> list:
           f"{hw['model']['clock_hz'] / 1e6:.0f} MHz with a tracer accepting **r = {hw['rate']:g} rays per "
           "clock** (an assumption: a SaarCOR-class tracer of about 4.5 M rays/s; not a figure of the "
           "paper). `hw_frame_ms_r1` in the CSV is the same at r = 1, where the unit's one "
-          "frame-buffer write per clock bounds the frame.",
+          "frame-buffer write per clock bounds the frame. The refine2d unit (`--step-y`) is not "
+          f"one pixel per clock: its rows use `max({CELLS_CYCLES_PER_PIXEL:g} * W*H, rays / r)` "
+          "(the measured cycles per pixel, `gen.report.hw_cycles.CELLS_CYCLES_PER_PIXEL`).",
           "* Naive subsampling is the golden `refine` mode at `eps = 256` with linear fill (every "
           "test passes, no centre pixel is traced); the literal Fig. 1 fill uses the golden `fixed` "
           "walk (same rays) and writes ColAvrg over the segment's end pixels too (`gen/baselines.py`).",

@@ -147,14 +147,16 @@ def run_timing(cfg: ReportConfig, rows: list, log) -> dict:
 
 
 def add_hw_times(rows: list, width: int, height: int, rate: float, model=None) -> None:
-    """Give each row its hardware cycles and frame times (the cycle model at ``rate`` and 1)."""
-    from .hw_cycles import CycleModel
+    """Give each row its hardware cycles and frame times (the cycle model at ``rate`` and 1;
+    a refine2d row at the refine2d unit's cycles per pixel)."""
+    from .hw_cycles import CycleModel, pixel_cycles_of
 
     model = CycleModel() if model is None else model
     for r in rows:
-        r["hw_cycles"] = model.cycles(width, height, r["rays"], rate)
+        pc = pixel_cycles_of(r.get("method", ""))
+        r["hw_cycles"] = model.cycles(width, height, r["rays"], rate, pc)
         r["hw_frame_ms"] = 1e3 * r["hw_cycles"] / model.clock_hz
-        r["hw_frame_ms_r1"] = 1e3 * model.seconds(width, height, r["rays"], 1.0)
+        r["hw_frame_ms_r1"] = 1e3 * model.seconds(width, height, r["rays"], 1.0, pc)
 
 
 def run_hardware(cfg: ReportConfig, rows: list, refs: dict, log) -> dict:

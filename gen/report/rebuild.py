@@ -147,4 +147,7 @@ def rebuild_report(cfg: ReportConfig, folder: str | Path, log=print) -> dict:
     refs, ids = references(cfg, log)
     log(f"rebuilding from {len(study['rows'])} stored points of {folder}")
     complete_study(cfg, study, refs, ids, log)
+    # the hardware times come from the current cycle model (not the stored run's)
+    from .phases import add_hw_times
+    add_hw_times(study["rows"], cfg.width, cfg.height, float(study["hardware"]["rate"]))
     return write_outputs(cfg, study, refs, ids, log)

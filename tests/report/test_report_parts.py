@@ -419,3 +419,22 @@ def test_contrast_points_are_named_and_round_trip():
         SweepPoint("x", "fixed", "linear", 4, 8, test="contrast")
     with pytest.raises(ValueError, match="takes no option beyond the paper"):
         SweepPoint("x", "naive", "linear", 4, None, test="contrast")
+
+
+def test_cycle_model_of_the_refine2d_unit():
+    """A refine2d row is bound by the refine2d unit's cycles per pixel where its rays
+    are few, and by the tracer where they are many; the row unit by one per pixel."""
+    import math
+    from gen.report.hw_cycles import CycleModel, CELLS_CYCLES_PER_PIXEL, pixel_cycles_of
+    m = CycleModel()
+    start = m.c0 + m.c1 * 64
+    assert pixel_cycles_of("refine") == 1.0
+    assert pixel_cycles_of("refine2d") == CELLS_CYCLES_PER_PIXEL > 1
+    few = m.cycles(64, 16, 10, 1.0, pixel_cycles_of("refine2d"))
+    assert few == int(round(math.ceil(CELLS_CYCLES_PER_PIXEL * 1024) + start))
+    assert m.cycles(64, 16, 10, 1.0) == int(round(1024 + start))
+    many = m.cycles(64, 16, 900, 0.05, pixel_cycles_of("refine2d"))
+    assert many == m.cycles(64, 16, 900, 0.05) == int(round(900 / 0.05 + start))
+    import pytest
+    with pytest.raises(ValueError, match="pixel_cycles"):
+        m.cycles(64, 16, 10, 1.0, 0.5)
