@@ -191,6 +191,16 @@ class BandControl(wiring.Component):
             m.d.sync += lvl_next.eq(lvl_next + 1)
         # default readers: the dedupe reads the flags, the tester the pixels
         m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.pr.addr.eq(s.t.c_addr)]
+        # the next band's last row and its physical row, computed over three registered
+        # steps from bot and pbot (they stay put for far longer: a band takes more than
+        # three cycles), so that the band switch is a plain load
+        nb_r, d_r = Signal(p.yw), Signal(self.geo.dyw)
+        pbn_r, pb = Signal(self.geo.prw), Signal(self.geo.prw + 1)
+        m.d.sync += nb_r.eq(Mux(s.bot + p.step_y >= p.height - 1, p.height - 1, s.bot + p.step_y)
+                            if p.height > 1 else 0)
+        m.d.sync += d_r.eq(nb_r - s.bot)
+        m.d.comb += pb.eq(s.pbot + d_r)
+        m.d.sync += pbn_r.eq(Mux(pb >= self.geo.rows, pb - self.geo.rows, pb))
         # an If chain ending in END (so every code of the register is covered, and
         # Verilator's CASEINCOMPLETE has nothing to say)
         self.phase = phase = Signal(range(len(Phase)))
@@ -240,14 +250,8 @@ class BandControl(wiring.Component):
                     m.d.comb += self.frame_done.eq(1)
                     m.d.sync += self.phase.eq(Phase.END)
                 with m.Else():
-                    nb = (Mux(s.bot + p.step_y >= p.height - 1, p.height - 1, s.bot + p.step_y)
-                          if p.height > 1 else 0)
-                    m.d.sync += [s.top.eq(s.bot), s.ptop.eq(s.pbot), s.bot.eq(nb),
-                                 first.eq(0), gx.eq(0), kstep.eq(0)]
-                    d = Signal(self.geo.dyw)
-                    pb = Signal(self.geo.prw + 1)
-                    m.d.comb += [d.eq(nb - s.bot), pb.eq(s.pbot + d)]
-                    m.d.sync += s.pbot.eq(Mux(pb >= self.geo.rows, pb - self.geo.rows, pb))
+                    m.d.sync += [s.top.eq(s.bot), s.ptop.eq(s.pbot), s.bot.eq(nb_r),
+                                 s.pbot.eq(pbn_r), first.eq(0), gx.eq(0), kstep.eq(0)]
                     m.d.sync += self.phase.eq(Phase.INIT)
         with m.Else():
             pass
