@@ -10,7 +10,8 @@ no property holds only because its precondition never happened.
 from dataclasses import dataclass, field
 
 __all__ = ["Check", "SMALL", "TINY", "TINY_IDS", "COLOUR", "COLOUR_FRAME", "COLOUR_IDS",
-           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "STAGGER", "STAGGER_FRAME", "CHECKS",
+           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "STAGGER", "STAGGER_FRAME", "CELLS",
+           "CELLS_COLOUR", "CELLS_FRAME", "COLUMN", "COLUMN_FRAME", "CHECKS",
            "LONG_CHECKS", "BMC", "checks_named"]
 
 BMC = "smtbmc yices"
@@ -103,6 +104,36 @@ STAGGER_FRAME = (0x204010, 0x000000, 0x000000, 0x2C431F,
                  0x0A0A0A, 0x000000, 0x121409, 0x7F7F7F)
 
 
+#: The tiny ``refine2d`` configuration (``step_y = 2``): W=3, H=3, s_x = s_y = 2 (grid
+#: x 0, 2 and y 0, 2: one band, one 3x3 cell), eps a free input, average fill. The unit
+#: clears its flag memory for R * 2**XW = 3 * 4 = 12 cycles at every start.
+CELLS = dict(width=3, height=3, step=2, step_y=2, eps=None, fill="average")
+
+#: The ``refine2d`` colour configuration: CELLS with eps fixed at 16 and the linear
+#: (bilinear) fill.
+CELLS_COLOUR = dict(width=3, height=3, step=2, step_y=2, eps=16, fill="linear")
+
+#: Its traced frame: the corners 0x10F000, 0x1FEF0A, 0x14E80C, 0x1AF20F differ by at
+#: most 15, 10 and 15 per channel, so the one cell passes with eps = 16: only the four
+#: corners are traced, the edges (1, 0), (0, 1), (2, 1), (1, 2) are filled 1D over n = 2
+#: and the centre (1, 1) bilinearly. The five other entries are never returned (0); the
+#: row algorithm would trace (0, 1) and (2, 1) and so write 0 there (the ``row_model``
+#: mutant).
+CELLS_FRAME = (0x10F000, 0x000000, 0x1FEF0A,
+               0x000000, 0x000000, 0x000000,
+               0x14E80C, 0x000000, 0x1AF20F)
+
+#: The smallest ``refine2d`` configuration with a cell: W=1, H=3, s=1, s_y=2 (one band,
+#: one cell x 0..0, y 0..2 with the corners (0, 0) and (0, 2)), eps fixed at 16, linear
+#: fill; the flag memory is cleared for 3 * 2 = 6 cycles at every start.
+COLUMN = dict(width=1, height=3, step=1, step_y=2, eps=16, fill="linear")
+
+#: Its traced frame: the corners differ by 15, 1 and 10, so the cell passes and (0, 1),
+#: on its left edge, is filled 1D over n = 2 (0x18F005, a rounding tie in red and blue);
+#: its entry here is never returned.
+COLUMN_FRAME = (0x10F000, 0x000000, 0x1FEF0A)
+
+
 def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **kw):
     """A property task and the cover task of the same groups at the same depth."""
     return Check(name, unit, strays=strays, groups=groups,
@@ -122,6 +153,8 @@ CHECKS = (
     _pair("colour", COLOUR, ("colour", "fb_order", "done"), 30, colours=COLOUR_FRAME),
     _pair("stagger_stray_errors", STAGGER, ("errors",), 16, strays=True),
     _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 26),
+    _pair("cells_stray_errors", CELLS_COLOUR, ("errors",), 24, strays=True,
+          exclude_known_defects=True, colours=CELLS_FRAME),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray

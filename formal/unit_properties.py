@@ -91,14 +91,16 @@ GROUPS = ("reset", "stable", "rays", "fb_order", "idle", "done", "errors", "colo
 
 #: Deliberate perturbations of what the properties see (each must be found false);
 #: ``None`` (the default) is the real property set.
-MUTATIONS = (None, "rays", "errors", "fb_addr", "colour", "ids")
+MUTATIONS = (None, "rays", "errors", "fb_addr", "colour", "ids", "row_model")
 
 #: Largest frame the wrapper accepts (``W*H`` bits of scoreboard state per table).
 MAX_PIXELS = 256
 
 
-def expected_frame(colours, params, ids=None):
-    """The golden model's frame for a traced frame ``colours`` (refine mode, the unit's ``stagger``).
+def expected_frame(colours, params, ids=None, row_model=False):
+    """The golden model's frame for a traced frame ``colours`` (the algorithm the unit runs:
+    ``refine`` with its ``stagger``, or ``refine2d`` with its ``step_y``; see
+    :meth:`hdl.UnitParams.golden_kwargs`).
 
     Parameters
     ----------
@@ -109,6 +111,9 @@ def expected_frame(colours, params, ids=None):
     ids : sequence of int or None
         ``W*H`` ID words (raster order): the model runs with ``params.id_bits`` on
         them; ``None``: the paper's test (``id_bits = 0``).
+    row_model : bool
+        For a ``step_y`` unit: the frame of the row algorithm (``refine``) instead (the
+        ``row_model`` mutant).
 
     Returns
     -------
@@ -119,9 +124,11 @@ def expected_frame(colours, params, ids=None):
     import golden
     frame = np.array(colours, dtype=np.uint32).reshape(params.height, params.width)
     id_bits = params.id_bits if ids is not None else 0
-    gp = golden.Params(width=params.width, height=params.height, step=params.step,
-                       eps=params.eps, fill=params.fill, mode="refine", stagger=params.stagger,
-                       id_bits=id_bits)
+    kw = params.golden_kwargs()
+    if row_model and params.step_y:
+        kw = {k: v for k, v in kw.items() if k != "step_y"}
+        kw.update(mode="refine", stagger=0)
+    gp = golden.Params(**{**kw, "id_bits": id_bits})
     id_map = (np.array(ids, dtype=np.uint16).reshape(params.height, params.width)
               if id_bits else None)
     result = golden.interpolate(frame, gp, ids=id_map)
@@ -201,9 +208,12 @@ class UnitProperties(Elaboratable):
         self.ids = self._check_ids(ids, colours, p)
         if mutate == "ids" and self.ids is None:
             raise ValueError("mutate='ids' needs ids= (and colours=)")
+        if mutate == "row_model" and (colours is None or not p.step_y):
+            raise ValueError("mutate='row_model' needs colours= and a unit with step_y > 0")
         self.mutate = mutate
         self.expected, self.traced = (
-            expected_frame(self.colours, p, None if mutate == "ids" else self.ids)
+            expected_frame(self.colours, p, None if mutate == "ids" else self.ids,
+                           row_model=mutate == "row_model")
             if colours is not None else (None, None))
         #: The clock domain; its ``clk`` and ``rst`` are the wrapper's only ports.
         self.domain = ClockDomain("sync")
@@ -371,6 +381,7 @@ class UnitProperties(Elaboratable):
         c.req = req = Signal(npix, name="outstanding")  # transferred, not yet returned
         c.pix_fire = u.s_pix_tvalid & u.s_pix_tready
         q_idx, q_inside = self._pixel(m, u.s_pix_tuser)
+        c.q_idx, c.q_inside = q_idx, q_inside
         c.legit = legit = Signal(name="legit")
         m.d.comb += legit.eq(q_inside & req.bit_select(q_idx, 1))
         c.pix_tag = pix_tag = u.s_pix_tuser[:p.coord_bytes_width]    # without the ID bits
@@ -386,7 +397,7 @@ class UnitProperties(Elaboratable):
             id_table = Array(C(v & mask, p.id_bits) for v in self.ids)
             m.d.comb += Assume(~(u.s_pix_tvalid & legit)
                                | (u.s_pix_tuser[p.coord_bytes_width:] == id_table[q_idx]))
-        if self.strays and self.exclude_known_defects:
+        if self.strays and self.exclude_known_defects and not p.step_y:
             m.d.comb += Assume(~(c.accept & u.s_pix_tvalid))                       # D1
             p_stray = self._past(m, c.pix_fire & ~legit & q_inside, "stray_inside")
             p_stray_tag = self._past(m, pix_tag, "stray_tag")
@@ -443,13 +454,36 @@ class UnitProperties(Elaboratable):
         with m.If(c.fb_fire & (c.fbn < npix)):
             m.d.comb += A(data == table[c.fbn], "colour: write n carries the golden colour of n")
         m.d.comb += V(c.fb_fire & (c.fbn == npix - 1), "colour: the last pixel is written")
+        # the ray set: exactly the pixels the golden model traces on this frame
+        traced = C(sum(1 << i for i, t in enumerate(self.traced) if t), npix)
+        with m.If(c.ray_fire):
+            m.d.comb += A(c.r_inside & traced.bit_select(c.r_idx, 1),
+                          "colour: a request names a pixel the golden model traces")
+        with m.If(u.done):
+            m.d.comb += A(c.seen == traced, "colour: at done every golden-traced pixel was requested")
+        m.d.comb += V(u.done, "colour: done")
 
     def _strays(self, m, u, c):
         A, V = self._assert, self._cover
-        stray_d1 = Signal(name="stray_d1")
-        stray_d2 = Signal(name="stray_d2")
         exp_errors = Signal(len(u.stat_errors), name="exp_errors")
         exp_flag = Signal(name="exp_error_flag")
+        if u.params.step_y:
+            counted = self._strays_cells(m, u, c, exp_errors, exp_flag)
+        else:
+            counted = self._strays_rows(m, u, c, exp_errors, exp_flag)
+        m.d.comb += A(u.stat_errors == exp_errors, "errors: stat_errors counts the stray returns")
+        m.d.comb += A(u.error == exp_flag, "errors: error is high exactly after a stray return")
+        if self.strays:
+            m.d.comb += V(counted & ~ResetSignal(), "errors: a stray is counted")
+            m.d.comb += V(u.done & (exp_errors != 0), "done: a frame completes after a stray")
+            if u.params.step_y:
+                busy_count = counted & ~ResetSignal() & (c.req != 0)
+                m.d.comb += V(busy_count, "errors: a stray counted with a ray outstanding")
+
+    def _strays_rows(self, m, u, c, exp_errors, exp_flag):
+        """The row unit's count: every stray three cycles after it arrives."""
+        stray_d1 = Signal(name="stray_d1")
+        stray_d2 = Signal(name="stray_d2")
         stray_now = c.pix_fire & ~c.legit
         # a stray is counted three cycles after it arrives (the unit registers it
         # twice, classifies it, then counts it); one in the cycle a start is accepted
@@ -462,8 +496,38 @@ class UnitProperties(Elaboratable):
             m.d.sync += exp_errors.eq(Mux(self.mutate != "errors", stray_now, 0))
         with m.Elif(stray_d2 & (self.mutate != "errors")):
             m.d.sync += exp_errors.eq(exp_errors + 1)
-        m.d.comb += A(u.stat_errors == exp_errors, "errors: stat_errors counts the stray returns")
-        m.d.comb += A(u.error == exp_flag, "errors: error is high exactly after a stray return")
-        if self.strays:
-            m.d.comb += V(stray_d2, "errors: a stray is counted")
-            m.d.comb += V(u.done & (exp_errors != 0), "done: a frame completes after a stray")
+        return stray_d2
+
+    def _strays_cells(self, m, u, c, exp_errors, exp_flag):
+        """The ``refine2d`` unit's count: a stray while busy two cycles after it arrives
+        (the return port registers it and classifies it), one while idle in the next
+        cycle; one in the cycle a start is accepted counts for the new frame; one in the
+        cycle before an accepted start sets ``error`` but is cleared with the old frame."""
+        p = u.params
+        npix = p.width * p.height
+        stray_now = c.pix_fire & ~c.legit
+        idle_stray = Signal(name="idle_stray")
+        busy_d1 = Signal(name="busy_stray_d1")
+        m.d.comb += idle_stray.eq(stray_now & ~u.busy & ~c.accept)
+        m.d.sync += busy_d1.eq(stray_now & u.busy)
+        with m.If(busy_d1 | idle_stray | (c.accept & stray_now)):
+            m.d.sync += exp_flag.eq(1)
+        with m.If(c.accept):
+            m.d.sync += exp_errors.eq(Mux(self.mutate != "errors", stray_now, 0))
+        with m.Else():
+            if self.mutate != "errors":
+                m.d.sync += exp_errors.eq(exp_errors + busy_d1 + idle_stray)
+        if self.strays and self.exclude_known_defects:
+            # D9: two strays counted in one cycle (the last busy one and the first idle one)
+            m.d.comb += Assume(~(busy_d1 & idle_stray))
+            # L1 (a stray naming a pixel whose ray is queued: its request flag is set when
+            # it is queued, before the transfer) and D10 (after a reset while busy, the
+            # flags of the abandoned frame stay until the next frame has cleared them):
+            # a stray names a pixel inside the frame only if the frame never traces it
+            # (golden, with colours); without colours, only tags outside the frame
+            untraced = 0
+            if self.traced is not None:
+                untraced = C(sum(1 << i for i, t in enumerate(self.traced) if not t), npix)
+                untraced = untraced.bit_select(c.q_idx, 1)
+            m.d.comb += Assume(~(stray_now & c.q_inside) | untraced)
+        return busy_d1 | idle_stray

@@ -17,8 +17,9 @@ from pathlib import Path
 import pytest
 
 from formal import GROUPS, UnitProperties, expected_frame
-from formal.checks import (BMC, CHECKS, COLOUR, COLOUR_FRAME, COLOUR_IDS, COLOUR_IDS_FRAME,
-                           COLOUR_IDS_WORDS, LONG_CHECKS, TINY, TINY_IDS, Check)
+from formal.checks import (BMC, CELLS, CELLS_COLOUR, CELLS_FRAME, CHECKS, COLOUR, COLOUR_FRAME,
+                           COLOUR_IDS, COLOUR_IDS_FRAME, COLOUR_IDS_WORDS, COLUMN, COLUMN_FRAME,
+                           LONG_CHECKS, TINY, TINY_IDS, Check)
 from formal.processes import session_members
 from formal.runner import cover_steps, run_check, write_check
 from hdl import UnitParams
@@ -30,6 +31,17 @@ def _run(tmp_path, name, unit, depth, mode="bmc", **kw):
     check = Check(name, unit, tasks=((mode, mode, depth, BMC),), **kw)
     job = write_check(check, str(tmp_path))
     return run_check(job, mode, timeout=600)
+
+
+def _failed_groups(log):
+    """The groups of the assertions a BMC log names as failed (read from the wrapper's source)."""
+    import inspect
+    import re
+    from formal import unit_properties
+    lines = inspect.getsource(unit_properties).splitlines()
+    found = re.findall(r"Assert failed in top: \S*unit_properties\.py:(\d+)", log)
+    # the message is on the line of the call or on the next
+    return {re.search(r'"([a-z_]+): ', lines[int(n) - 1] + lines[int(n)]).group(1) for n in found}
 
 
 def test_every_property_holds_to_a_shallow_depth(tmp_path):
@@ -92,6 +104,59 @@ def test_id_expectation_comes_from_the_golden_model_with_ids():
         UnitProperties(colours=COLOUR_FRAME, ids=(0,) * 5, **COLOUR)
     with pytest.raises(ValueError, match="needs ids"):
         UnitProperties(colours=COLOUR_IDS_FRAME, mutate="ids", **COLOUR_IDS)
+
+
+def test_refine2d_stray_properties_hold_to_a_shallow_depth(tmp_path):
+    """The ``refine2d`` count model (two cycles while busy, one while idle) with strays on
+    the pixels the frame never traces and outside it, from reset through the flag clear."""
+    status, _, log = _run(tmp_path, "shallow_cells_strays", CELLS_COLOUR, 12, strays=True,
+                          exclude_known_defects=True, colours=CELLS_FRAME, groups=("errors",))
+    assert status == "PASS", log
+
+
+@pytest.mark.parametrize("mutate, strays, group, depth", [
+    ("errors", True, "errors", 8),
+    ("rays", False, "rays", 20),
+])
+def test_refine2d_mutants_are_caught(tmp_path, mutate, strays, group, depth):
+    """On the ``refine2d`` unit (CELLS, ``step_y = 2``): strays not counted (caught at the
+    first stray) and no ray transfer expected (caught at the first request, after the
+    12-cycle flag clear)."""
+    status, _, log = _run(tmp_path, f"cells_mutant_{mutate}", CELLS, depth, strays=strays,
+                          exclude_known_defects=strays, groups=(group,), mutate=mutate)
+    assert status == "FAIL", log
+    assert _failed_groups(log) == {group}, log
+
+
+def test_refine2d_stray_limits_are_found_without_their_exclusion(tmp_path):
+    """Without ``exclude_known_defects`` a stray naming a pixel of the frame may name one whose
+    request flag is set (queued, L1; or left by a reset, D10): it is taken as an answer and
+    not counted, and the count check fails within 22 steps."""
+    status, _, log = _run(tmp_path, "cells_limits", CELLS, 22, strays=True, groups=("errors",))
+    assert status == "FAIL", log
+    assert _failed_groups(log) == {"errors"}, log
+
+
+def test_refine2d_expectation_comes_from_golden_refine2d():
+    import golden
+    import numpy as np
+    for unit, frame, shape in ((CELLS_COLOUR, CELLS_FRAME, (3, 3)), (COLUMN, COLUMN_FRAME, (3, 1))):
+        p = UnitParams(**unit)
+        expected, traced = expected_frame(frame, p)
+        ref = golden.interpolate(np.array(frame, dtype=np.uint32).reshape(shape),
+                                 golden.Params(width=shape[1], height=shape[0], step=unit["step"],
+                                               eps=16, fill="linear", mode="refine2d",
+                                               step_y=2))
+        assert expected == [int(v) for v in ref.frame.reshape(-1)]
+        assert traced == [bool(t) for t in ref.traced.reshape(-1)]
+        row, row_traced = expected_frame(frame, p, row_model=True)
+        assert row != expected and row_traced != traced
+    # the 3x3 cell passes: only its corners are traced, its edges and centre are filled
+    expected, traced = expected_frame(CELLS_FRAME, UnitParams(**CELLS_COLOUR))
+    assert traced == [True, False, True, False, False, False, True, False, True]
+    assert all(expected[i] != 0 for i in (1, 3, 4, 5, 7))
+    with pytest.raises(ValueError, match="step_y"):
+        UnitProperties(colours=COLOUR_FRAME, mutate="row_model", **COLOUR)
 
 
 def test_an_unreached_cover_fails_its_task(tmp_path):
