@@ -146,7 +146,10 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **
 #: one before); the colours of a linear fill past ``done`` (step 28); the stray-return
 #: count of the staggered grid (``stagger = 1``: the router classifies by each row's own
 #: grid) to depth 16; the properties of the tiny check with ``id_bits = 2`` and the ID
-#: bits free (:data:`TINY_IDS`, ``done`` at step 24, the next ``start`` at 25).
+#: bits free (:data:`TINY_IDS`, ``done`` at step 24, the next ``start`` at 25); the stray
+#: count of the ``refine2d`` unit (:data:`CELLS_COLOUR`, strays on the pixels golden
+#: never traces and outside the frame) to depth 24, past its flag clear and its first
+#: requests (a stray counted while a ray is outstanding at step 19).
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
@@ -161,7 +164,11 @@ CHECKS = (
 #: returns past ``done`` of the tiny configuration, the small configuration (W=8,
 #: H=2, s=3, two rows in flight) to a depth past its first frame; the colours of the
 #: staggered configuration past its ``done`` (step 30) and the next ``start`` (31), and
-#: the ID-decided colours of :data:`COLOUR_IDS` (its ``ids`` mutant runs in the unit tests).
+#: the ID-decided colours of :data:`COLOUR_IDS` (its ``ids`` mutant runs in the unit tests);
+#: the ``refine2d`` unit: every group with the colours of :data:`COLUMN` past its ``done``,
+#: and the 3x3 cell (:data:`CELLS` with every non-stray group, :data:`CELLS_COLOUR` with
+#: the bilinear colours) to depth 70, past ``done`` (cycle 68 after ``start`` in
+#: simulation).
 LONG_CHECKS = (
     _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
@@ -169,6 +176,10 @@ LONG_CHECKS = (
     _pair("stagger", STAGGER, ("colour", "fb_order", "done"), 32, colours=STAGGER_FRAME),
     _pair("colour_ids", COLOUR_IDS, ("colour", "fb_order", "done"), 28,
           colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS),
+    _pair("column", COLUMN, ("colour", "reset", "stable", "idle", "fb_order", "done", "rays"),
+          43, colours=COLUMN_FRAME),
+    _pair("cells", CELLS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 70),
+    _pair("cells_colour", CELLS_COLOUR, ("colour", "fb_order", "done"), 70, colours=CELLS_FRAME),
 )
 
 

@@ -21,6 +21,11 @@ Environment (assumptions)
   Duplicates of a tag already returned are excluded. ``exclude_known_defects``
   also leaves out a return in the cycle a ``start`` is accepted and a stray
   whose tag goes on offer in the next cycle (defects D1, D2, fixed in d4bb6e4).
+  On a ``refine2d`` unit (``step_y > 0``) it instead lets a stray name a pixel
+  of the frame only if the golden model never traces it (with ``colours``; no
+  pixel of the frame without) and leaves out a stray in the first idle cycle
+  after one in the last busy cycle (limit L1, defects D9, D10 of
+  ``docs/STABILITY.md``).
 - ``colours`` given: a legal return of pixel ``p`` carries ``colours[p]`` (a
   fixed traced frame known to the wrapper).
 - A unit with ``id_bits = m > 0`` (docs/CONTRACT.md "Generation options"): the
@@ -52,11 +57,15 @@ when ``done`` pulses no request is still unanswered.
 
 ``colour`` (needs ``colours``): write ``n`` of a frame carries the golden
 model's colour of pixel ``n`` (computed in Python by :func:`golden.interpolate`
-when the wrapper is built, never from the hardware).
+when the wrapper is built, never from the hardware, for the algorithm the unit
+runs: ``UnitParams.golden_kwargs``); every ray transfer names a pixel the
+golden model traces, and at ``done`` every pixel it traces was requested (the
+ray set is golden's).
 
 ``errors`` (``strays=True``): ``stat_errors`` equals the number of stray
-returns of this frame (three cycles later) and ``error`` is high exactly
-when a stray has been seen since reset.
+returns of this frame (three cycles later; on a ``refine2d`` unit two cycles
+later while busy, one while idle) and ``error`` is high exactly when a stray
+has been seen since reset.
 
 Covers
 ------
@@ -73,8 +82,9 @@ Mutants
 expects no ray transfer; ``"errors"`` expects strays not to be counted;
 ``"fb_addr"`` shows the properties ``m_fb_addr + 1``; ``"colour"`` flips the
 lowest bit of ``m_fb_tdata`` on the first interpolated pixel; ``"ids"``
-expects the golden frame computed without the IDs (``id_bits = 0``). Each must
-be found false.
+expects the golden frame computed without the IDs (``id_bits = 0``);
+``"row_model"`` (a ``step_y`` unit) expects the frame and ray set of the row
+algorithm (``refine``) instead of ``refine2d``'s. Each must be found false.
 """
 
 from amaranth import Elaboratable, Module, Signal, Cat, C, Mux, Array, ResetSignal, ClockDomain
