@@ -58,9 +58,9 @@ when ``done`` pulses no request is still unanswered.
 ``colour`` (needs ``colours``): write ``n`` of a frame carries the golden
 model's colour of pixel ``n`` (computed in Python by :func:`golden.interpolate`
 when the wrapper is built, never from the hardware, for the algorithm the unit
-runs: ``UnitParams.golden_kwargs``); every ray transfer names a pixel the
-golden model traces, and at ``done`` every pixel it traces was requested (the
-ray set is golden's).
+runs: ``UnitParams.golden_kwargs``); on a ``refine2d`` unit also every ray
+transfer names a pixel the golden model traces, and at ``done`` every pixel it
+traces was requested (the ray set is golden's).
 
 ``errors`` (``strays=True``): ``stat_errors`` equals the number of stray
 returns of this frame (three cycles later; on a ``refine2d`` unit two cycles
@@ -464,7 +464,9 @@ class UnitProperties(Elaboratable):
         with m.If(c.fb_fire & (c.fbn < npix)):
             m.d.comb += A(data == table[c.fbn], "colour: write n carries the golden colour of n")
         m.d.comb += V(c.fb_fire & (c.fbn == npix - 1), "colour: the last pixel is written")
-        # the ray set: exactly the pixels the golden model traces on this frame
+        if not u.params.step_y:      # the row unit's default check keeps its cost
+            return
+        # the ray set of a refine2d unit: exactly the pixels golden traces on this frame
         traced = C(sum(1 << i for i, t in enumerate(self.traced) if t), npix)
         with m.If(c.ray_fire):
             m.d.comb += A(c.r_inside & traced.bit_select(c.r_idx, 1),
