@@ -57,8 +57,9 @@ DEFAULT_TRACER_RATE: float = 0.05
 #: Cycles per frame-buffer pixel of the refine2d unit (``hdl.cells``): the slope ``a`` of
 #: ``cycles = a * W*H + c`` measured with ``python -m sim.cycle_bench --scene cornell
 #: --sizes 1024x17 --latencies 0,128 --fill linear --step-y 8 --fit`` (s = 5, eps 8;
-#: bit-exact runs; see hdl/ARCHITECTURE.md, "The 2D adaptive step").
-CELLS_CYCLES_PER_PIXEL: float = 2.3
+#: bit-exact runs: a = 2.434 at latency 0, 2.498 at 128; hdl/ARCHITECTURE.md, "The 2D
+#: adaptive step").
+CELLS_CYCLES_PER_PIXEL: float = 2.5
 
 
 def pixel_cycles_of(method: str) -> float:

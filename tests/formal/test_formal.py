@@ -128,13 +128,13 @@ def test_refine2d_mutants_are_caught(tmp_path, mutate, strays, group, depth):
     assert _failed_groups(log) == {group}, log
 
 
-def test_refine2d_stray_limits_are_found_without_their_exclusion(tmp_path):
-    """Without ``exclude_known_defects`` a stray naming a pixel of the frame may name one whose
-    request flag is set (queued, L1; or left by a reset, D10): it is taken as an answer and
-    not counted, and the count check fails within 22 steps."""
+def test_refine2d_strays_hold_without_their_exclusion_since_the_fixes(tmp_path):
+    """Without ``exclude_known_defects`` a stray may name any pixel of the frame. Before the
+    fixes of L1 (a request still queued) and D10 (flags left by a reset) the count check
+    failed at step 21; with them it holds to depth 22 (the strays' cover of the default
+    check, reached at step 19, is within that depth)."""
     status, _, log = _run(tmp_path, "cells_limits", CELLS, 22, strays=True, groups=("errors",))
-    assert status == "FAIL", log
-    assert _failed_groups(log) == {"errors"}, log
+    assert status == "PASS", log
 
 
 def test_refine2d_expectation_comes_from_golden_refine2d():

@@ -1,9 +1,9 @@
 """The stray-return defects the formal checks found in the ``refine2d`` unit (``step_y > 0``),
 reproduced in Amaranth simulation (``docs/STABILITY.md`` section 4, D9 and D10).
 
-Both are open (``hdl/cells/`` belongs to the lead): the tests are strict ``xfail`` and
-turn into failures (XPASS) once the unit is fixed, so that their exclusions in the
-formal environment (``exclude_known_defects``) can be dropped.
+Both are fixed (commit df56a20): these tests failed before the fix. The formal
+environment still leaves their timings out (``exclude_known_defects``): the checks with
+those exclusions dropped have not been rerun to their depths.
 """
 
 import pytest
@@ -79,8 +79,6 @@ def test_the_ideal_run_completes_without_errors():
     assert len(done) == 1 and rec[-1][3] == 0 and rec[-1][4] == 0
 
 
-@pytest.mark.xfail(strict=True, reason="D9 (open): the last busy and the first idle stray "
-                                       "are counted once")
 def test_strays_in_the_last_busy_and_the_first_idle_cycle_count_twice():
     done = [c for c, _, d, _, _ in _run(_passing) if d][0]
     # the same run (the strays carry tags outside the frame: x = 3 >= W)
@@ -89,8 +87,6 @@ def test_strays_in_the_last_busy_and_the_first_idle_cycle_count_twice():
     assert rec[done + 4][3] == 2
 
 
-@pytest.mark.xfail(strict=True, reason="D10 (open): flags left by a reset take a stray as "
-                                       "an answer; the frame never completes")
 @pytest.mark.parametrize("delay", [4, 6])
 def test_a_stray_after_a_reset_while_busy_is_counted_and_the_frame_completes(delay):
     reset = 45           # the first frame's cell failed; its cut points are being requested
