@@ -114,35 +114,32 @@ def test_start_while_busy_is_ignored():
 
 # ------------------------------------------------------- frames after frames, resets, errors
 
-async def _whole_frame(ctx, dut, frame, xw):
-    """Run one complete frame of ``frame`` on ``dut`` (tracer answering in order after two
-    cycles, frame buffer always ready), up to ``done``."""
+async def _answer_rays(ctx, dut, frame, xw, *, cycles=100000, every=1, until_done=True):
+    """Start a frame on ``dut`` and answer its rays from ``frame`` in order, each from the
+    cycle after its transfer on (a return every ``every`` cycles at most; ``m_ray_tready``
+    is always high), the frame buffer always ready, for ``cycles`` cycles or up to
+    ``done``; the return valid is low at the end."""
     ctx.set(dut.start, 1)
     await ctx.tick()
     ctx.set(dut.start, 0)
     ctx.set(dut.m_ray_tready, 1)
     ctx.set(dut.m_fb_tready, 1)
     queue = []
-    for _ in range(100000):
-        if ctx.get(dut.m_ray_tvalid):
-            queue.append(ctx.get(dut.m_ray_tdata))
-        if len(queue) > 2:
-            d = queue.pop(0)
-            ctx.set(dut.s_pix_tvalid, 1)
-            ctx.set(dut.s_pix_tuser, d)
-            ctx.set(dut.s_pix_tdata, int(frame[d >> xw, d & ((1 << xw) - 1)]))
-        elif queue and not ctx.get(dut.m_ray_tvalid):
+    for cyc in range(cycles):
+        # a ray transferred in an earlier cycle (never one still on offer)
+        if queue and cyc % every == 0:
             d = queue.pop(0)
             ctx.set(dut.s_pix_tvalid, 1)
             ctx.set(dut.s_pix_tuser, d)
             ctx.set(dut.s_pix_tdata, int(frame[d >> xw, d & ((1 << xw) - 1)]))
         else:
             ctx.set(dut.s_pix_tvalid, 0)
+        if ctx.get(dut.m_ray_tvalid):
+            queue.append(ctx.get(dut.m_ray_tdata))
         await ctx.tick()
-        if ctx.get(dut.done):
+        if until_done and ctx.get(dut.done):
             break
     ctx.set(dut.s_pix_tvalid, 0)
-    await ctx.tick()
 
 
 def test_second_frame_after_a_complete_one():
@@ -154,7 +151,8 @@ def test_second_frame_after_a_complete_one():
     done = {}
 
     async def one_frame_first(ctx, dut, rst):
-        await _whole_frame(ctx, dut, first, unit.params.xw)
+        await _answer_rays(ctx, dut, first, unit.params.xw)
+        await ctx.tick()
         done["cycles"] = ctx.get(dut.stat_cycles)
 
     run, _ = check_against_golden(unit, blocky_frame(w, h, seed=12), before_start=one_frame_first,
@@ -176,27 +174,10 @@ def test_reset_mid_frame_then_clean_frame():
     seen = {}
 
     async def partial_frame_then_reset(ctx, dut, rst):
-        ctx.set(dut.start, 1)
-        await ctx.tick()
-        ctx.set(dut.start, 0)
-        ctx.set(dut.m_ray_tready, 1)
-        ctx.set(dut.m_fb_tready, 1)
-        queue = []
-        xw = unit.params.xw
-        for cyc in range(400):                    # past the clear, into the first band
-            if ctx.get(dut.m_ray_tvalid):
-                queue.append(ctx.get(dut.m_ray_tdata))
-            if queue and cyc % 2 == 0:
-                d = queue.pop(0)
-                ctx.set(dut.s_pix_tvalid, 1)
-                ctx.set(dut.s_pix_tuser, d)
-                ctx.set(dut.s_pix_tdata, int(junk[d >> xw, d & ((1 << xw) - 1)]))
-            else:
-                ctx.set(dut.s_pix_tvalid, 0)
-            await ctx.tick()
+        # past the clear, into the first band, then a reset
+        await _answer_rays(ctx, dut, junk, unit.params.xw, cycles=400, every=2, until_done=False)
         seen["rays"] = ctx.get(dut.stat_rays)
         seen["busy_before"] = ctx.get(dut.busy)
-        ctx.set(dut.s_pix_tvalid, 0)
         ctx.set(rst, 1)
         await ctx.tick()
         ctx.set(rst, 0)
