@@ -11,7 +11,7 @@ import math
 
 from contract import MAX_BASE, MAX_SIDE
 
-__all__ = ["int_in", "real_in", "size", "int_list", "name_list", "address"]
+__all__ = ["int_in", "real_in", "size", "int_list", "name_list", "address", "endpoint", "size_list"]
 
 
 def _whole(text: str, what: str, lo: int, hi: int, values: bool = False) -> int:
@@ -77,6 +77,20 @@ def size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def size_list(what: str):
+    """An ``argparse`` type: comma-separated sizes ``WxH,...`` (each as :func:`size`)."""
+    def conv(text: str) -> list:
+        out = []
+        for part in text.split(","):
+            try:
+                out.append(size(part.strip()))
+            except argparse.ArgumentTypeError as exc:
+                raise argparse.ArgumentTypeError(f"{exc} in {text!r}") from None
+        return out
+    conv.__name__ = what
+    return conv
+
+
 def int_list(lo: int, hi: int, what: str):
     """An ``argparse`` type: comma-separated whole numbers and ranges ``a-b``, each in ``lo..hi``.
 
@@ -139,5 +153,27 @@ def address(what: str, hi: int = MAX_BASE):
         if not 0 <= v <= hi:
             raise argparse.ArgumentTypeError(f"{what} must be in 0..{hi} (got {v})")
         return v
+    conv.__name__ = what
+    return conv
+
+
+def endpoint(what: str, schemes=("tcp", "tls")):
+    """An ``argparse`` type: a network address ``[SCHEME://]HOST:PORT``, port in 1..65535.
+
+    Returns ``(text, host, port)``: the text as given (what the client library takes)
+    and its host and port (what :func:`cmdline.inputs.check_reachable` tries).
+    """
+    def conv(text: str) -> tuple:
+        scheme, sep, rest = text.partition("://")
+        if not sep:
+            scheme, rest = schemes[0], text
+        host, colon, port = rest.rpartition(":")
+        host = host.strip("[]")
+        ok = scheme in schemes and colon and host and port.isdigit() and 1 <= int(port) <= 65535
+        if not ok:
+            raise argparse.ArgumentTypeError(
+                f"{what} must be an address {'|'.join(schemes)}://HOST:PORT with a port in "
+                f"1..65535, e.g. tcp://127.0.0.1:8786 (got {text!r})")
+        return text, host, int(port)
     conv.__name__ = what
     return conv

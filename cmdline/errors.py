@@ -4,14 +4,22 @@ from __future__ import annotations
 
 import argparse
 import functools
+import os
 import signal
 import sys
 import threading
 
-__all__ = ["EXIT_USAGE", "CommandError", "ArgumentParser", "guarded"]
+__all__ = ["EXIT_USAGE", "EXIT_INTERRUPTED", "READY_ENV", "CommandError", "ArgumentParser",
+           "guarded", "ignore_interrupts"]
 
 #: Exit status of a command refused for a bad argument, input or output path.
 EXIT_USAGE = 2
+#: Exit status of a command stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
+EXIT_INTERRUPTED = 128 + signal.SIGINT
+#: When this environment variable is set, :func:`guarded` prints ``cmdline: ready`` on stderr
+#: as the command starts (once per process), so a test can interrupt it at a known point.
+READY_ENV = "INTERPIX_CMDLINE_READY"
+_announced = []
 
 
 class CommandError(Exception):
@@ -44,16 +52,23 @@ def guarded(main):
     written, a disk that is full, ...) is printed as one line
     ``error: ...`` on stderr and the wrapper returns :data:`EXIT_USAGE`;
     the command's :class:`~cmdline.outputs.Outputs` have already removed
-    what they staged by then. While the command runs, SIGTERM unwinds it
-    like Ctrl-C does (exit status 143), so that staged files are removed and
-    child tools are stopped.
+    what they staged by then. Ctrl-C (``KeyboardInterrupt``) is the one line
+    ``interrupted`` and :data:`EXIT_INTERRUPTED` (130), after the same clean-up.
+    While the command runs, SIGTERM unwinds it like Ctrl-C does (exit status
+    143), so that staged files are removed and child tools are stopped.
     """
     @functools.wraps(main)
     def wrapper(argv=None):
         main_thread = threading.current_thread() is threading.main_thread()
         previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
         try:
+            if os.environ.get(READY_ENV) and not _announced:
+                _announced.append(True)
+                print("cmdline: ready", file=sys.stderr, flush=True)
             return main(argv)
+        except KeyboardInterrupt:
+            print("interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
         except CommandError as exc:
             print(f"error: {_one_line(exc)}", file=sys.stderr)
         except OSError as exc:
@@ -68,3 +83,13 @@ def guarded(main):
 
 def _terminate(signum, frame):
     raise SystemExit(128 + signum)
+
+
+def ignore_interrupts(*_args) -> None:
+    """Ignore Ctrl-C in this process: the initializer of a command's worker processes.
+
+    Ctrl-C reaches every process of the terminal's group; the command itself
+    stops its workers and says ``interrupted`` once, instead of each worker
+    printing a ``KeyboardInterrupt`` traceback.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -1,7 +1,9 @@
 """Output paths of a command: checked before any long work, written all or nothing.
 
 A command declares its outputs first (:meth:`Outputs.file`,
-:meth:`Outputs.folder`); each is checked at once, and a hidden staging folder
+:meth:`Outputs.folder`); each is checked at once (also against the outputs declared
+before it: two outputs of one path, or a file output where an output folder goes, are
+refused as a clash), and a hidden staging folder
 is made in the nearest existing folder above it, which proves it writable.
 The work then writes every file under its staged name (:meth:`Outputs.stage`),
 and :meth:`Outputs.commit` renames them all into place at the end. When the
@@ -11,6 +13,7 @@ nothing is left behind, no folder is created.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import tempfile
@@ -18,7 +21,7 @@ from pathlib import Path
 
 from .errors import CommandError
 
-__all__ = ["Outputs", "check_path"]
+__all__ = ["Outputs", "check_path", "replacing"]
 
 _STAGE_PREFIX = ".interpix-staging-"
 
@@ -93,6 +96,7 @@ class Outputs:
         self._stages: dict[Path, Path] = {}     # existing folder -> its staging folder
         self._folders: list[Path] = []          # declared output folders (absolute)
         self._declared: list[tuple[Path, Path]] = []   # (absolute output, its anchor)
+        self._claimed: dict[Path, tuple] = {}   # every output path so far -> (its flag, kind)
         self.committed = False
 
     def __enter__(self) -> "Outputs":
@@ -102,8 +106,30 @@ class Outputs:
         if not self.committed:
             self.discard()
 
+    def _claim(self, p: Path, flag: str, shown: str, kind: str) -> None:
+        """Refuse ``p`` when an output declared before is that path, or one lies on the other's way."""
+        for other, (owner, other_kind) in self._claimed.items():
+            if other == p:
+                why = "which writes the same path"
+            elif other in p.parents and other_kind == "file":
+                why = f"whose file {other} would have to be a folder"
+            elif p in other.parents and kind == "file":
+                why = f"which writes {other}, so this file would have to be a folder"
+            else:
+                continue
+            raise CommandError(f"{flag} {shown}: clashes with {owner}, {why}; give another path")
+        self._claimed[p] = (flag, kind)
+
+    def claim(self, text, flag: str, kind: str = "folder") -> Path:
+        """Check an output the command writes in place as it runs (a cache): as
+        :func:`check_path`, and against the declared outputs for a clash; it is not staged."""
+        check_path(text, flag, kind)
+        self._claim(Path(os.path.abspath(os.fspath(text))), flag, str(text), kind)
+        return Path(text)
+
     def _declare(self, text, flag: str, kind: str) -> Path:
         p, anchor = _locate(text, flag, kind)
+        self._claim(p, flag, str(text), kind)
         if anchor not in self._stages:
             self._stages[anchor] = _make_stage(anchor, flag, str(text))
         self._declared.append((p, anchor))
@@ -124,6 +150,8 @@ class Outputs:
         out = self._declare(text, flag, "folder")
         for name in files:
             _locate(out / name, flag, "file")
+            self._claim(Path(os.path.abspath(out / name)), f"{flag} (its {name})", str(out / name),
+                        "file")
         return out
 
     def _anchor_of(self, p: Path) -> Path:
@@ -178,3 +206,20 @@ class Outputs:
         for stage in self._stages.values():
             shutil.rmtree(stage, ignore_errors=True)
         self._stages.clear()
+
+
+@contextlib.contextmanager
+def replacing(path):
+    """A temporary path beside ``path`` to write; renamed onto ``path`` when the block succeeds.
+
+    For a file a command keeps up to date while it runs (a cache, a resumable
+    store): a reader never sees half a file, and an error or Ctrl-C in the
+    block leaves the previous file as it was.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -364,8 +364,8 @@ def _main(argv=None):
     with Outputs() as outputs:
         out = outputs.file(a.output, "-o")
         stem = os.path.splitext(out)[0]
-        js = outputs.file(stem + ".json", "-o (its .json)")
-        vlt = outputs.file(stem + ".vlt", "-o (its .vlt)")
+        js = outputs.file(stem + ".json", "FILE.json (beside -o)")
+        vlt = outputs.file(stem + ".vlt", "FILE.vlt (beside -o)")
         text, info = generate(p)
         with open(outputs.stage(out), "w", newline="\n") as f:
             f.write(text)

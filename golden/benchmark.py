@@ -9,7 +9,6 @@ colours, the worst case: every test fails and every pixel is traced).
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import numpy as np
@@ -87,20 +86,27 @@ def measure(frame: np.ndarray, params: Params, repeat: int, ids: np.ndarray | No
     return params.pixels / best / 1e6, result.accounting.ray_fraction
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Print Mpixel/s for several modes and settings."""
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--size", type=int, default=1024)
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--modes", default=",".join(METHODS),
-                    help=f"comma-separated, of {', '.join(METHODS)}")
+def main(argv: list[str] | None = None) -> int:
+    """Print Mpixel/s for several modes and settings; exit status 0, 2 with one ``error:`` line
+    on a bad argument, 130 on Ctrl-C."""
+    from cmdline import guarded
+
+    return guarded(_main)(argv)
+
+
+def _main(argv):
+    from cmdline import ArgumentParser, int_in, name_list
+    from contract import MAX_SIDE
+
+    ap = ArgumentParser(prog="python -m golden.benchmark", description=__doc__.split("\n")[0])
+    ap.add_argument("--size", type=int_in(1, MAX_SIDE, "--size"), default=1024,
+                    help=f"frame width and height, 1..{MAX_SIDE} (default 1024)")
+    ap.add_argument("--repeat", type=int_in(1, 1000, "--repeat"), default=5,
+                    help="runs per figure, 1..1000, the fastest counts (default 5)")
+    ap.add_argument("--modes", type=name_list(METHODS, "--modes"), default=list(METHODS),
+                    help=f"comma-separated, of {', '.join(METHODS)} (default all)")
     args = ap.parse_args(argv)
-    if not 1 <= args.repeat <= 1000:
-        ap.error(f"--repeat = {args.repeat} is out of range 1..1000")
-    modes = args.modes.split(",")
-    for mode in modes:
-        if mode not in METHODS:
-            ap.error(f"--modes: {mode!r} is not one of {', '.join(METHODS)}")
+    modes = args.modes
     n = args.size
     frames = {k: synthetic_frame(k, n, n) for k in ("smooth", "noise")}
     ids = {k: (f >> 20).astype(np.uint16) for k, f in frames.items()}  # 16 colour classes
@@ -112,7 +118,10 @@ def main(argv: list[str] | None = None) -> None:
                 mpix, frac = measure(frames[kind], p, args.repeat, ids[kind] if p.id_bits else None)
                 print(f"{mode:8s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "
                       f"{mpix:7.2f} Mpixel/s  rays {100 * frac:6.2f}%", flush=True)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    sys.exit(main())

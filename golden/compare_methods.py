@@ -13,7 +13,6 @@ The full study (Pareto fronts, FLIP, wall time) is ``gen.report``'s.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
@@ -58,8 +57,11 @@ def render(scene: str, size: int, cache: Path) -> tuple[np.ndarray, np.ndarray]:
     from tracer import Tracer, scenes
 
     frame, ids = Tracer(scenes.build(scene), size, size).render_ids()
+    from cmdline import replacing
+
     cache.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(path, frame=frame, ids=ids)
+    with replacing(path) as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(f, frame=frame, ids=ids)
     return frame, ids
 
 
@@ -81,19 +83,31 @@ def _evaluate(frame, ids, options, step, eps, extra):
     return res.accounting.ray_fraction, over1, over25
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Print, per scene, each method's best setting at no more rays than the paper's."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--size", type=int, default=512)
-    ap.add_argument("--cache", type=Path, default=Path("build/compare"))
-    ap.add_argument("--scenes", default=",".join(SCENES))
+def main(argv: list[str] | None = None) -> int:
+    """Print, per scene, each method's best setting at no more rays than the paper's; exit status
+    0, 2 with one ``error:`` line on a bad argument or cache folder, 130 on Ctrl-C."""
+    from cmdline import guarded
+
+    return guarded(_main)(argv)
+
+
+def _main(argv):
+    from cmdline import ArgumentParser, check_path, int_in, name_list
+
+    ap = ArgumentParser(prog="python -m golden.compare_methods",
+                        description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int_in(16, 2048, "--size"), default=512,
+                    help="frame width and height, 16..2048 (default 512)")
+    ap.add_argument("--cache", default="build/compare",
+                    help="folder of the traced frames, kept between runs (default build/compare)")
+    ap.add_argument("--scenes", type=name_list(SCENES, "--scenes"), default=list(SCENES),
+                    help=f"comma-separated, of {', '.join(SCENES)} (default all)")
     args = ap.parse_args(argv)
-    if not 16 <= args.size <= 2048:
-        ap.error(f"--size must be in 16..2048, got {args.size}")
+    cache = check_path(args.cache, "--cache")
     print("| scene | method | setting | rays | >1% | >25% |")
     print("|---|---|---|---|---|---|")
-    for scene in args.scenes.split(","):
-        frame, ids = render(scene, args.size, args.cache)
+    for scene in args.scenes:
+        frame, ids = render(scene, args.size, cache)
         budget, o1, o25 = _evaluate(frame, ids, {}, 8, 8, {})
         print(f"| {scene} | refine (paper), reference | s=8 eps=8 | {100 * budget:.1f}% | "
               f"{100 * o1:.2f}% | {100 * o25:.2f}% |")
@@ -110,7 +124,10 @@ def main(argv: list[str] | None = None) -> None:
             setting = " ".join([f"s={step}", f"eps={eps}"] + [f"{k}={v}" for k, v in extra.items()])
             print(f"| {scene} | {name} | {setting} | {100 * rays:.1f}% | {100 * over1:.2f}% | "
                   f"{100 * over25:.2f}% |", flush=True)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    sys.exit(main())

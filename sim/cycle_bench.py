@@ -22,13 +22,14 @@ is checked against golden at the unit's parameters (``UnitParams.golden_kwargs``
 ``step_y`` unit against ``refine2d``.
 """
 
-import argparse
 import sys
 import time
 
 import numpy as np
 
+from cmdline import ArgumentParser, guarded, int_in, int_list, size_list
 from contract import FILLS
+from contract.limits import MAX_ID_BITS
 
 __all__ = ["SYNTHETIC", "scene_names", "scene_frame", "scene_frame_ids", "measure", "main"]
 
@@ -100,44 +101,37 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
     }
 
 
+@guarded
 def main(argv=None):
-    """Command-line entry point."""
+    """Command-line entry point; exit status 0 when every frame is exact, 1 when not, 2 with one
+    ``error:`` line on a bad argument, 130 on Ctrl-C."""
     from gen.verilog import STEP_Y_HELP
-    ap = argparse.ArgumentParser(prog="python -m sim.cycle_bench", description=__doc__.split("\n")[0])
+    ap = ArgumentParser(prog="python -m sim.cycle_bench", description=__doc__.split("\n")[0])
     scenes = scene_names()
     ap.add_argument("--scene", default="cornell", choices=scenes, metavar="SCENE",
                     help=f"scene to trace: {', '.join(scenes)} (default cornell)")
-    ap.add_argument("--sizes", default="64x64,256x16", help="WxH,... (each 1..8192)")
-    ap.add_argument("--latencies", default="0,16,128",
-                    help="fixed tracer latencies, cycles, each 0..256")
+    ap.add_argument("--sizes", type=size_list("--sizes"), default="64x64,256x16",
+                    help="WxH,... (each 1..8192; default 64x64,256x16)")
+    ap.add_argument("--latencies", type=int_list(0, 256, "--latencies"), default="0,16,128",
+                    help="fixed tracer latencies, cycles, each 0..256 (default 0,16,128)")
     ap.add_argument("--fill", default="linear", choices=FILLS)
     ap.add_argument("--rows", type=int, default=None,
                     help="rows in flight, a power of two 2..64 (default: UnitParams' default)")
-    ap.add_argument("--pending", type=int, default=None)
-    ap.add_argument("--lanes", type=int, default=2)
+    ap.add_argument("--pending", type=int_in(1, 256, "--pending"), default=None,
+                    help="PE-array entries, max(1, s//2)..256 with s = 5 here (default 64)")
+    ap.add_argument("--lanes", type=int_in(1, 2, "--lanes"), default=2,
+                    help="segments compared in parallel, 1..2 (default 2)")
     ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
                     help="staggered grid (generation option), 0 (default) or 1")
-    ap.add_argument("--id-bits", type=int, default=0, metavar="N",
-                    help="geometry-aware test with N ID bits, 0..16, fed the tracer's IDs "
+    ap.add_argument("--id-bits", type=int_in(0, MAX_ID_BITS, "--id-bits"), default=0, metavar="N",
+                    help=f"geometry-aware test with N ID bits, 0..{MAX_ID_BITS}, fed the tracer's IDs "
                          "(default 0: off)")
     ap.add_argument("--step-y", type=int, default=0, metavar="N", help=STEP_Y_HELP)
     ap.add_argument("--fit", action="store_true",
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
     a = ap.parse_args(argv)
     from hdl.params import UnitParams
-    try:
-        sizes = [tuple(int(v) for v in size.split("x")) for size in a.sizes.split(",")]
-        if any(len(wh) != 2 for wh in sizes):
-            raise ValueError
-    except ValueError:
-        ap.error(f"--sizes = {a.sizes!r} is not a list WxH,... (W, H each 1..8192)")
-    try:
-        lats = [int(v) for v in a.latencies.split(",")]
-    except ValueError:
-        ap.error(f"--latencies = {a.latencies!r} is not a list of integers 0..256")
-    for lat in lats:
-        if not 0 <= lat <= 256:
-            ap.error(f"--latencies: {lat} is out of range 0..256")
+    sizes, lats = a.sizes, a.latencies
     for w, h in sizes:
         try:
             UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, rows=a.rows,

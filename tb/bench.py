@@ -85,8 +85,10 @@ def main(argv=None) -> int:
     ap.add_argument("--scene", choices=SCENE_NAMES, default="cornell",
                     help=f"built-in scene: {', '.join(SCENE_NAMES)} (default cornell)")
     ap.add_argument("--size", type=size, default=(64, 16), help="WxH (default 64x16)")
-    ap.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=4)
-    ap.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8)
+    ap.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=4,
+                    help=f"grid step s, 1..{MAX_STEP} (default 4)")
+    ap.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8,
+                    help=f"tolerance, 0..{MAX_EPS} (default 8)")
     ap.add_argument("--fill", choices=FILLS, default="linear")
     ap.add_argument("--timing-sim", choices=("icarus", "verilator"), default="verilator",
                     help="simulator of the timing table (default verilator)")

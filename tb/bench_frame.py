@@ -84,12 +84,15 @@ def main(argv=None) -> int:
     ap.add_argument("--latency", type=int_in(0, 256, "--latency"), default=128,
                     help="fixed tracer latency in cycles, 0..256 (default 128)")
     ap.add_argument("--sim", choices=SIMULATORS, default="verilator")
-    ap.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=5)
+    ap.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=5,
+                    help=f"grid step s, 1..{MAX_STEP} (default 5)")
     ap.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8,
-                    help="tolerance driven on the eps port (default 8)")
+                    help=f"tolerance driven on the eps port, 0..{MAX_EPS} (default 8)")
     ap.add_argument("--fill", choices=FILLS, default="linear")
-    ap.add_argument("--rows", type=int, default=None, help="rows in flight (default: the unit's)")
-    ap.add_argument("--pending", type=int, default=None, help="PE entries (default: the unit's)")
+    ap.add_argument("--rows", type=int, default=None,
+                    help="rows in flight, a power of two 2..64 (default: the unit's)")
+    ap.add_argument("--pending", type=int, default=None,
+                    help="PE-array entries, max(1, s//2)..256 (default: the unit's, 64 at s=5)")
     ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
                     help="staggered grid (generation option), 0 (default) or 1")
     ap.add_argument("--step-y", type=int_in(0, MAX_STEP_Y, "--step-y"), default=0, metavar="N",

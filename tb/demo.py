@@ -8,8 +8,10 @@ Usage::
 Reads, at run time, the report's recommendation file: for ``--scene`` its ``paper`` entry
 (the paper's refine with the fewest rays meeting the report's target) and its ``hardware``
 entry (the setting with the fewest rays that the generated unit builds:
-``gen.report.hw_builds``). A missing file, a scene it does not have, or an entry the
-hardware does not build is an error naming the file (exit status 2).
+``gen.report.hw_builds``). When the scene has one of the two only (no setting of the
+paper's refine met the target), that one is shown alone and the demo says why. A missing
+file, a scene it does not have or with neither entry, or an entry the hardware does not
+build is an error naming the file (exit status 2).
 
 1. **Golden model, at the report's frame size** (256x256): the scene is traced in full
    and both settings run on it; their rays and errors (the report's target metrics and
@@ -55,6 +57,19 @@ def _files() -> tuple:
     return ("summary.md",) + IMAGE_FILES + cosim
 
 
+def _committed_entries() -> str:
+    """The scenes of the committed report with the entries each has, for ``--help``."""
+    try:
+        scenes = json.loads(DEFAULT_REPORT.read_text())["scenes"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return "(the committed report cannot be read)"
+    shown = []
+    for name, entry in scenes.items():
+        kinds = [k for k in KINDS if isinstance(entry, dict) and entry.get(k)]
+        shown.append(f"{name} ({' and '.join(kinds) if kinds else 'neither: refused'})")
+    return ", ".join(shown)
+
+
 def build_parser() -> ArgumentParser:
     """The argument parser of ``python -m tb.demo``."""
     from tracer.scenes import SCENE_NAMES
@@ -67,7 +82,9 @@ def build_parser() -> ArgumentParser:
                     help="recommendation.json of python -m gen.report (default: the committed "
                          "docs/report/recommendation.json)")
     ap.add_argument("--scene", choices=SCENE_NAMES, default="cornell",
-                    help=f"built-in scene of the report: {', '.join(SCENE_NAMES)} (default cornell)")
+                    help=f"built-in scene of the report: {', '.join(SCENE_NAMES)} (default "
+                         f"cornell); a scene with one of the two settings shows it alone; the "
+                         f"committed report has: {_committed_entries()}")
     ap.add_argument("--size", type=size, default=(64, 48),
                     help="WxH of the co-simulated frame (default 64x48; Icarus runs about a "
                          "thousand pixels a second)")
@@ -80,13 +97,18 @@ def _entries(ap, a) -> tuple[dict, dict, dict]:
     """The paper and hardware entries of the scene, their generator settings, and the file's doc."""
     from gen.report.recommend import RecommendationError, load_entry, load_recommendation
 
-    entries, settings, doc = {}, {}, {}
+    entries, settings, doc, missing = {}, {}, {}, {}
     for kind in KINDS:
         try:
-            entries[kind], doc, _ = load_entry(a.report, f"{a.scene}/{kind}")
+            entry, doc, _ = load_entry(a.report, f"{a.scene}/{kind}")
             settings[kind] = load_recommendation(a.report, f"{a.scene}/{kind}")
+            entries[kind] = entry
         except RecommendationError as exc:
-            ap.error(f"--report: {exc}")
+            missing[kind] = str(exc)
+    if not entries:
+        ap.error("--report: " + "; and ".join(dict.fromkeys(missing.values())))
+    for kind, why in missing.items():
+        print(f"note: the {kind} setting is not shown: {why}")
     return entries, settings, doc
 
 
@@ -159,10 +181,11 @@ def _cosim_all(a, entries, settings, outputs, out) -> dict:
     from gen.report.hw_builds import unit_kwargs
 
     done = {}
-    for kind in KINDS:
+    first = entries.get(KINDS[0], {}).get("key")
+    for kind in entries:
         kwargs = unit_kwargs(entries[kind])
         why = unit_accepts(kwargs) if kwargs else None
-        if kind != KINDS[0] and entries[kind]["key"] == entries[KINDS[0]]["key"]:
+        if kind != KINDS[0] and entries[kind]["key"] == first:
             done[kind] = {"ran": False, "exact": True,
                           "why": f"it is the {KINDS[0]} setting, co-simulated above"}
         elif why is not None:
@@ -180,7 +203,7 @@ def _compare(a, entries, doc, outputs, out) -> dict:
     from gen.report.side_by_side import (evaluate_entries, reference_frame, summary_markdown,
                                          write_side_by_side)
 
-    p = entries["paper"]["params"]
+    p = next(iter(entries.values()))["params"]
     encoding = doc.get("encoding", "srgb")
     ref, ids = reference_frame(a.scene, p["width"], p["height"], encoding)
     results = evaluate_entries(ref, ids, entries, srgb=encoding == "srgb")
@@ -213,8 +236,8 @@ def main(argv=None) -> int:
         outputs.commit()
     if a.no_cosim:
         print("co-simulation skipped (--no-cosim)")
-    print(f"wrote {out}/summary.md, reference.png, paper*.png, hardware*.png"
-          + ("" if a.no_cosim else ", cosim_*"))
+    print(f"wrote {out}/summary.md, reference.png, "
+          + ", ".join(f"{kind}*.png" for kind in entries) + ("" if a.no_cosim else ", cosim_*"))
     return 0 if all(d["exact"] for d in done.values() if d["ran"]) else 1
 
 

@@ -20,6 +20,8 @@ import time
 
 import numpy as np
 
+from cmdline import guarded
+
 from . import scenes
 from .tracer import Tracer
 
@@ -123,8 +125,10 @@ def measure_render(scene, width, height, repeat=1):
     }
 
 
+@guarded
 def main(argv=None):
-    """Print the tracer's throughput figures.
+    """Print the tracer's throughput figures (2 with one ``error:`` line on a bad argument, 130
+    on Ctrl-C).
 
     Parameters
     ----------

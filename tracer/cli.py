@@ -70,11 +70,14 @@ def build_parser() -> ArgumentParser:
                         "together at the end, none of them on an error")
 
     b = sub.add_parser("bench", help="print tracer and model throughput figures")
-    b.add_argument("--size", type=size, default=(1024, 1024))
-    b.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=5)
-    b.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8)
+    b.add_argument("--size", type=size, default=(1024, 1024),
+                   help="WxH, each 1..8192 (default 1024x1024)")
+    b.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=5,
+                   help=f"s, 1..{MAX_STEP} (default 5)")
+    b.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8,
+                   help=f"tolerance, 0..{MAX_EPS} (default 8)")
     b.add_argument("--repeat", type=int_in(1, 20, "--repeat"), default=3,
-                   help="runs per figure; the median is printed (default 3)")
+                   help="runs per figure, 1..20; the median is printed (default 3)")
     return p
 
 

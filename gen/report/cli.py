@@ -13,7 +13,7 @@ _FILES = ("REPORT.md", "points.csv", "points.json", "recommendation.json", "run.
 
 def build_parser():
     """The argument parser of ``python -m gen.report``."""
-    from cmdline import ArgumentParser, int_in, int_list, name_list, real_in, size
+    from cmdline import ArgumentParser, endpoint, int_in, int_list, name_list, real_in, size
     from contract import ENCODINGS, MAX_EPS, MAX_STEP
     from tracer.scenes import ALL_SCENE_NAMES, SCENE_NAMES
 
@@ -37,41 +37,46 @@ def build_parser():
     p.add_argument("--modes", type=name_list(MODEL_METHODS, "--modes"), default=list(DEFAULT_MODES))
     p.add_argument("--fills", type=name_list(DEFAULT_FILLS, "--fills"), default=list(DEFAULT_FILLS))
     p.add_argument("--steps", type=int_list(2, MAX_STEP, "--steps"), default=list(DEFAULT_STEPS),
-                   help="e.g. 2-8 (default) or 3,5")
+                   help=f"grid steps, each 2..{MAX_STEP}: e.g. 2-8 (default) or 3,5")
     p.add_argument("--eps", type=int_list(0, MAX_EPS, "--eps"), default=list(DEFAULT_EPS),
-                   help="default 1,2,4,8,16,32,64")
+                   help=f"tolerances, each 0..{MAX_EPS} (default 1,2,4,8,16,32,64)")
     p.add_argument("--no-baselines", action="store_true", help="leave out naive and Fig. 1 literal")
     p.add_argument("--no-beyond", action="store_true",
                    help="leave out the variants beyond the paper (coherence, stagger, id_bits, "
                         "refine2d step_y, the contrast test; docs/METHODS.md)")
     p.add_argument("--literal-eps", type=int_list(0, MAX_EPS, "--literal-eps"), default=None,
-                   help="tolerances of the Fig. 1 literal baseline (default: the middle --eps)")
+                   help=f"tolerances of the Fig. 1 literal baseline, each 0..{MAX_EPS} (default: "
+                        f"the middle --eps)")
     p.add_argument("--repeats", type=int_in(1, 50, "--repeats"), default=3,
-                   help="runs per measured tracing time, median taken (default 3)")
+                   help="runs per measured tracing time, 1..50, median taken (default 3)")
     p.add_argument("--no-timing", action="store_true",
                    help="measure only the full render per scene (model the rest from it)")
     p.add_argument("--jobs", type=int_in(0, 16, "--jobs"), default=2,
-                   help="metric worker processes (default 2; 0 = in this process)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="a Dask scheduler (e.g. tcp://host:8786): the point evaluations run on "
-                        "its cluster instead of --jobs local processes")
+                   help="metric worker processes, 0..16 (default 2; 0 = in this process)")
+    p.add_argument("--scheduler", type=endpoint("--scheduler"), default=None, metavar="ADDRESS",
+                   help="a Dask scheduler, tcp://HOST:PORT (e.g. tcp://host:8786; tried before "
+                        "any work): the point evaluations run on its cluster instead of --jobs "
+                        "local processes")
     p.add_argument("--tracer-rate", type=real_in(0.0, 1.0, "--tracer-rate", open_lo=True), default=None,
-                   help="rays per clock of the tracer for the hardware estimate (default 0.05)")
+                   help="rays per clock of the tracer for the hardware estimate, in (0, 1] "
+                        "(default 0.05)")
     p.add_argument("--no-hw-sim", action="store_true", help="skip the Amaranth cycle check")
     p.add_argument("--target-share1", type=real_in(0.0, 100.0, "--target-share1"),
                    default=100 * DEFAULT_SHARE_OVER_1PCT,
-                   help="largest percentage of pixels off by more than 1%% (largest channel error "
-                        f"> 2.55; default {100 * DEFAULT_SHARE_OVER_1PCT:g})")
+                   help="largest percentage of pixels off by more than 1%%, in [0, 100] (largest "
+                        f"channel error > 2.55; default {100 * DEFAULT_SHARE_OVER_1PCT:g})")
     p.add_argument("--target-share25", type=real_in(0.0, 100.0, "--target-share25"),
                    default=100 * DEFAULT_SHARE_OVER_25PCT,
-                   help="largest percentage of pixels off by more than 25%% (> 63.75; default "
+                   help="largest percentage of pixels off by more than 25%%, in [0, 100] (> 63.75; "
+                        "default "
                         f"{100 * DEFAULT_SHARE_OVER_25PCT:g})")
     p.add_argument("--target-flip", type=real_in(0.0, 1.0, "--target-flip"), default=None,
-                   help="largest mean FLIP (default: no bound; FLIP is reported beside the target)")
+                   help="largest mean FLIP, in [0, 1] (default: no bound; FLIP is reported beside "
+                        "the target)")
     p.add_argument("--target-psnr", type=real_in(0.0, 200.0, "--target-psnr"), default=None,
-                   help="smallest PSNR in dB (default: no bound)")
+                   help="smallest PSNR in dB, in [0, 200] (default: no bound)")
     p.add_argument("--target-ssim", type=real_in(-1.0, 1.0, "--target-ssim"), default=None,
-                   help="smallest SSIM (default: no bound)")
+                   help="smallest SSIM, in [-1, 1] (default: no bound)")
     p.add_argument("--encoding", choices=ENCODINGS, default="srgb")
     p.add_argument("-o", "--out", default="build/report",
                    help="output folder (default build/report); written all at once at the end, "
@@ -82,9 +87,14 @@ def build_parser():
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--from-run", default=None, metavar="DIR",
                    help="no sweep: write REPORT.md, recommendation.json, plots and strips again "
-                        "from the points.json and run.json of an earlier run in DIR (its scenes "
-                        "and --size must be given as they were; the references come from --cache "
-                        "or DIR/cache)")
+                        "from the points.json and run.json of an earlier run in DIR (its scenes, "
+                        "--size and grid flags must be given as they were: a grid point the run "
+                        "lacks is refused, unless --complete-grid; the references come from "
+                        "--cache or DIR/cache)")
+    p.add_argument("--complete-grid", action="store_true",
+                   help="with --from-run: evaluate the points of the grid the earlier run lacks "
+                        "(rays, frames and errors as in a sweep; their tracing time from the "
+                        "run's fit) instead of refusing them")
     return p
 
 
@@ -110,12 +120,13 @@ def _config(args, out, cache, cache_also):
                        not args.no_timing, args.jobs, args.tracer_rate, not args.no_hw_sim,
                        not args.no_progress, args.encoding)
     cfg.cache_also = tuple(cache_also)
-    cfg.scheduler = args.scheduler
+    cfg.scheduler = None if args.scheduler is None else args.scheduler[0]
+    cfg.complete_grid = args.complete_grid
     return cfg
 
 
 def _main(argv):
-    from cmdline import CommandError, Outputs, check_path
+    from cmdline import CommandError, Outputs, check_reachable
 
     from .rebuild import RebuildError, rebuild_report
     from .run import run_report
@@ -126,13 +137,17 @@ def _main(argv):
     if source is not None and not source.is_dir():
         raise CommandError(f"--from-run {args.from_run!r} is not a folder (give the -o folder "
                            f"of an earlier python -m gen.report run)")
+    if args.complete_grid and source is None:
+        raise CommandError("--complete-grid goes with --from-run DIR")
+    if args.scheduler is not None:
+        check_reachable(args.scheduler[1], args.scheduler[2], f"--scheduler {args.scheduler[0]}")
     with Outputs() as outputs:
         out = outputs.folder(args.out, "-o", _FILES)
         staged = outputs.stage(out, folder=True)
         if args.cache is None:
             cache, also = staged / "cache", [out / "cache"] + ([source / "cache"] if source else [])
         else:
-            cache, also = check_path(args.cache, "--cache"), []
+            cache, also = outputs.claim(args.cache, "--cache"), []
         try:
             cfg = _config(args, staged, cache, also)
         except (ValueError, TypeError, OSError) as exc:

@@ -60,6 +60,9 @@ class ReportConfig:
         Address of a Dask scheduler (``--scheduler``): the sweep's point
         evaluations run on its cluster; ``None`` (default): ``jobs`` local
         processes.
+    complete_grid : bool
+        With a rebuild (``--from-run``): evaluate the grid points the stored
+        run lacks (``--complete-grid``) instead of refusing them; default False.
     """
 
     def __init__(self, scenes, grid, width=512, height=512, out=Path("build/report"),
@@ -95,5 +98,6 @@ class ReportConfig:
         self.argv: list = []
         self.rebuilt_from: list | None = None
         self.scheduler: str | None = None
+        self.complete_grid = False
         self.cache_also: tuple = ()
         self.shown_out = self.out

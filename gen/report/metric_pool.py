@@ -23,7 +23,10 @@ _WORKER_SRGB = True
 
 
 def _init_worker(refs: dict, threads: int, srgb: bool) -> None:
-    """Pool initializer: the reference frames, and FLIP's OpenMP threads."""
+    """Pool initializer: the reference frames, FLIP's OpenMP threads, Ctrl-C left to the command."""
+    from cmdline import ignore_interrupts
+
+    ignore_interrupts()
     os.environ["OMP_NUM_THREADS"] = str(threads)
     global _WORKER_REFS, _WORKER_SRGB
     _WORKER_REFS = refs

@@ -6,8 +6,9 @@ the sweep computed depends on how the report presents or chooses among the point
 so ``python -m gen.report --from-run DIR`` re-reads those two files and writes
 ``REPORT.md``, ``recommendation.json``, the plots and the strips again with the
 present code (the reference frames come from the reference cache, rendered afresh
-only if the tracer changed), without the 25 minutes of the sweep. Points of the
-present grid that the earlier run did not have are evaluated now
+only if the tracer changed), without the 25 minutes of the sweep. A grid with points
+the earlier run did not have is refused (:class:`RebuildError`, as a size or scenes
+mismatch is), unless ``--complete-grid`` asks to evaluate them now
 (:func:`complete_study`: rays, frames and errors exactly as in a run; their
 tracing time modelled with the earlier run's per-scene fit, their hardware time
 from the cycle model); stored points the grid no longer has are kept.
@@ -127,6 +128,18 @@ def complete_study(cfg: ReportConfig, study: dict, refs: dict, ids: dict, log=pr
     return n
 
 
+def _refuse_missing_points(cfg: ReportConfig, study: dict, folder) -> None:
+    """Raise :class:`RebuildError` when ``cfg.grid`` has points the stored run lacks."""
+    have = {r["key"] for r in study["rows"]}
+    missing = [p.key for s in cfg.scenes for p in cfg.grid.points(s.name) if p.key not in have]
+    if missing:
+        made = " ".join(study["argv"]) or "(not recorded)"
+        raise RebuildError(
+            f"{str(folder)!r} lacks {len(missing)} points of the grid asked for (e.g. "
+            f"{missing[0]}): give the grid flags of that run (its arguments: {made}), or "
+            f"--complete-grid to evaluate the missing points")
+
+
 def rebuild_report(cfg: ReportConfig, folder: str | Path, log=print) -> dict:
     """Write the report of ``cfg`` from the results stored in ``folder``.
 
@@ -141,6 +154,8 @@ def rebuild_report(cfg: ReportConfig, folder: str | Path, log=print) -> dict:
     from .run import references, write_outputs
 
     study = load_study(folder, cfg)
+    if not cfg.complete_grid:
+        _refuse_missing_points(cfg, study, folder)
     cfg.rebuilt_from = list(cfg.argv)
     cfg.argv = study.pop("argv")
     cfg.out.mkdir(parents=True, exist_ok=True)

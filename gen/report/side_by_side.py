@@ -119,7 +119,7 @@ def summary_markdown(scene: str, entries: dict, results: dict, target_text: str,
     for name, r in results.items():
         e, m, rm = entries[name], r["metrics"], entries[name].get("metrics", {})
         opts = ", ".join(f"{k}={v}" for k, v in (e.get("unit_kwargs") or {}).items()) or "none"
-        ratio = "1.00" if paper is None else f"{r['rays'] / paper['rays']:.2f}"
+        ratio = "n/a" if paper is None else f"{r['rays'] / paper['rays']:.2f}"
         L.append("| " + " | ".join([
             name, e["key"].split("/", 1)[1], opts,
             f"{r['rays']} ({_pct(r['ray_fraction'], 1)})", ratio,

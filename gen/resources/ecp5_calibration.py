@@ -130,8 +130,12 @@ def estimate_from_resources(path):
     ValueError
         If the file has no Virtex-II depth estimate.
     """
-    data = json.loads(Path(path).read_text())
-    depth = (data.get("families", {}).get("xc2v") or {}).get("depth")
+    try:
+        data = json.loads(Path(path).read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path} is not valid JSON ({exc})") from None
+    depth = (data.get("families", {}).get("xc2v") or {}).get("depth") if isinstance(data, dict) \
+        else None
     if not depth:
         raise ValueError(f"{path} has no xc2v depth estimate: run python -m gen.resources "
                        "--family xc2v (without --no-depth)")

@@ -18,7 +18,6 @@ message naming the tool and its log; bad parameters exit with status 2.
 
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
 import subprocess
@@ -494,10 +493,13 @@ def build_parser():
             action.help = "also copy the generated Verilog here (optional)"
     ap.set_defaults(**{k: v for k, v in DEFAULT_CONFIG.items() if k != "eps"})
     ap.add_argument("--out", default="build/pnr", help="build folder (default build/pnr)")
-    ap.add_argument("--freq", type=float, default=DEFAULT_FREQ_MHZ,
+    from cmdline import int_in, real_in
+    ap.add_argument("--freq", type=real_in(1.0, 1000.0, "--freq"), default=DEFAULT_FREQ_MHZ,
                     help=f"target clock in MHz, 1..1000 (default {DEFAULT_FREQ_MHZ:g})")
-    ap.add_argument("--seed", type=int, default=1, help="nextpnr placement seed (default 1)")
-    ap.add_argument("--threads", type=int, default=None, help="nextpnr --threads")
+    ap.add_argument("--seed", type=int_in(0, 2 ** 31 - 1, "--seed"), default=1,
+                    help="nextpnr placement seed, 0..2**31-1 (default 1)")
+    ap.add_argument("--threads", type=int_in(1, 256, "--threads"), default=None,
+                    help="nextpnr --threads, 1..256")
     ap.add_argument("--estimate", metavar="RESOURCES_JSON", default=None,
                     help="resources.json of python -m gen.resources --family xc2v for the same "
                          "configuration: report the calibration of its Fmax estimate")
@@ -519,28 +521,40 @@ def _config(args):
 
 
 def main(argv=None):
-    """Run the flow; return the exit status (0; 1 on a tool error or a failed ``--check``)."""
+    """Run the flow; return the exit status (0; 1 on a tool error or a failed ``--check``; 2 with
+    one ``error:`` line on a bad argument or output path, checked first; 130 on Ctrl-C). The
+    build folder is written under a temporary name and renamed into place at the end."""
+    from cmdline import guarded
+
+    return guarded(_main)(argv)
+
+
+def _main(argv):
+    from cmdline import Outputs
+
     ap = build_parser()
     args = ap.parse_args(argv)
-    if not 1 <= args.freq <= 1000:
-        ap.error(f"--freq {args.freq:g} is out of range; allowed 1..1000 MHz")
     try:
         config = _config(args)
-    except (ValueError, TypeError) as exc:
-        ap.error(str(exc))
-    try:
-        result = run_flow(config, args.out, freq=args.freq, seed=args.seed, threads=args.threads)
-        calibration = (calibrate(estimate_from_resources(args.estimate), result)
-                       if args.estimate else None)
-    except (PnrError, OSError, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    out = Path(args.out)
-    if args.output:
-        Path(args.output).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(out / VERILOG, args.output)
-    (out / "pnr.md").write_text(format_markdown(result, calibration))
-    (out / "pnr.json").write_text(result_json(result, calibration))
+        estimate = estimate_from_resources(args.estimate) if args.estimate else None
+    except (ValueError, TypeError, OSError) as exc:
+        ap.error(f"--estimate: {exc}" if isinstance(exc, OSError) else str(exc))
+    with Outputs() as outputs:
+        out = outputs.folder(args.out, "--out", ("pnr.md", "pnr.json", VERILOG))
+        copy = outputs.file(args.output, "-o") if args.output is not None else None
+        work = outputs.stage(out, folder=True)
+        try:
+            result = run_flow(config, work, freq=args.freq, seed=args.seed, threads=args.threads)
+            calibration = calibrate(estimate, result) if estimate is not None else None
+        except (PnrError, ValueError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
+        result.files = {k: str(out / Path(v).relative_to(work)) for k, v in result.files.items()}
+        if copy is not None:
+            shutil.copyfile(work / VERILOG, outputs.stage(copy))
+        (work / "pnr.md").write_text(format_markdown(result, calibration))
+        (work / "pnr.json").write_text(result_json(result, calibration))
+        outputs.commit()
     print(format_table(result, calibration))
     print(f"written: {out / 'pnr.md'}, {out / 'pnr.json'}")
     if args.check and not result.meets_target:

@@ -24,12 +24,11 @@ from __future__ import annotations
 
 import itertools
 import json
-import os
-import signal
 import sys
 import time
 from pathlib import Path
 
+from cmdline import replacing
 from contract import FILLS as CONTRACT_FILLS
 
 from .devices import FAMILIES, SAARCOR, device_for_family
@@ -176,7 +175,7 @@ def run_sweep(points, families, out, fresh=False, log=print):
     kept = []          # rows of other source revisions: kept in the file, never reused
     revision = source_revision()
     if store.exists() and not fresh:
-        for row in json.loads(store.read_text()).get("rows", []):
+        for row in stored_rows(store):
             if row.get("revision") == revision:
                 done[(point_key(row["config"]), row["family"])] = row
             else:
@@ -196,7 +195,8 @@ def run_sweep(points, families, out, fresh=False, log=print):
                    "n_pe": paper_n_pe(config["width"], config["step"])}
         rows.append(row)
         done[key] = row
-        _write_atomic(store, json.dumps({"rows": kept + list(done.values())}, indent=1))
+        with replacing(store) as tmp:
+            tmp.write_text(json.dumps({"rows": kept + list(done.values())}, indent=1))
         log(f"[{i}/{total}] {family} W={config['width']} s={config['step']} "
             f"fill={config['fill']} lanes={config.get('lanes')}: "
             f"{row.get('luts', 'error')} LUTs, {row.get('brams', '-')} BRAM "
@@ -320,6 +320,17 @@ def plot_sweep(rows, out, family="xc2v"):
     return written
 
 
+def stored_rows(store) -> list:
+    """The rows of a ``sweep.json``; a file that is not one is a :class:`cmdline.CommandError`."""
+    from cmdline import CommandError, read_json
+
+    hint = "delete it, or run again with --fresh to start the sweep over"
+    doc = read_json(store, hint)
+    if not isinstance(doc, dict) or not isinstance(doc.get("rows", []), list):
+        raise CommandError(f"{store} is not a sweep.json (no list of rows); {hint}")
+    return doc.get("rows", [])
+
+
 def main(argv=None):
     """Run the sweep; return the exit status (2 with one ``error:`` line on bad arguments).
 
@@ -370,8 +381,6 @@ def _main(argv=None):
                     help="tabulate and plot the rows of this source revision (default: the "
                          "current one; 'any' for all rows of sweep.json)")
     a = ap.parse_args(argv)
-    # a terminated sweep unwinds (and stops its Yosys) instead of dying mid-write
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     families = list(FAMILIES) if a.family == "both" else [a.family]
     out = Path(check_path(a.out, "--out"))
     try:
@@ -382,28 +391,22 @@ def _main(argv=None):
         store = out / "sweep.json"
         if not store.exists():
             ap.error(f"--plot-only needs {store}")
-        rows = json.loads(store.read_text())["rows"]
+        rows = stored_rows(store)
     else:
         run_sweep(points, families, out, fresh=a.fresh,
                   log=lambda m: print(m, file=sys.stderr, flush=True))
-        rows = json.loads((out / "sweep.json").read_text())["rows"]
+        rows = stored_rows(out / "sweep.json")
     revision = a.revision or source_revision()
     if revision != "any":
         rows = [r for r in rows if r.get("revision") == revision]
     plots = []
     for f in families:
         plots += [f"{f}/{p}" for p in plot_sweep(rows, _mkdir(out / f), f)]
-    (out / "sweep.md").write_text(format_sweep_markdown(rows, plots))
+    with replacing(out / "sweep.md") as tmp:
+        tmp.write_text(format_sweep_markdown(rows, plots))
     print(format_sweep_table(rows))
     print(f"written: {out / 'sweep.md'}, {out / 'sweep.json'}, {len(plots)} plots")
     return 0
-
-
-def _write_atomic(path, text):
-    """Write ``text`` under a temporary name beside ``path``, then rename: never half a file."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def _mkdir(path):

@@ -281,13 +281,15 @@ def test_an_interrupted_run_leaves_no_process(tmp_path, sig):
                              "--depth", "60"], cwd=REPO, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     deadline = time.monotonic() + 240
-    while not _solver_running(out) and time.monotonic() < deadline and proc.poll() is None:
+    # the run works in a staging folder beside out/ (renamed into place at the end)
+    while not _solver_running(tmp_path) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.3)
-    assert _solver_running(out), "the run never started its solver"
+    assert _solver_running(tmp_path), "the run never started its solver"
     proc.send_signal(sig)
     stdout, _ = proc.communicate(timeout=300)  # sby gets 5 s for its own SIGTERM; slow when loaded
     assert proc.returncode == 128 + sig, stdout
-    assert "ending every sby run" in stdout
-    left = _wait_until_gone(out, 5)
+    assert ("interrupted" if sig == signal.SIGINT else "ending every sby run") in stdout
+    assert "Traceback" not in stdout and not any(tmp_path.iterdir())
+    left = _wait_until_gone(tmp_path, 5)
     assert not left, f"processes left running after {sig.name}: {left}"
     assert not session_members(proc.pid)

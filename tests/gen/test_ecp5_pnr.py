@@ -146,7 +146,7 @@ def test_gen_resources_family_ecp5_runs_the_place_and_route_flow(capsys):
     with pytest.raises(SystemExit) as exc:
         cli.main(["--family", "ecp5", "--freq", "0"])
     assert exc.value.code == 2
-    assert "--freq 0 is out of range; allowed 1..1000 MHz" in capsys.readouterr().err
+    assert "--freq must be in [1.0, 1000.0] (got '0')" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:      # the synthesis report has no --freq
         cli.main(["--family", "xc2v", "--freq", "90"])
     assert exc.value.code == 2

@@ -196,7 +196,8 @@ def test_rebuild_from_the_stored_results_gives_the_same_report(tiny, tmp_path):
     new = (tmp_path / "again" / "REPORT.md").read_text()
     assert new.startswith(old.rstrip("\n")) and "written again from that run's stored points" in new
     assert "--from-run" in new and any("rebuilding from" in ln for ln in lines)
-    # a stored run without some points of the grid: they are evaluated, as a run would
+    # a stored run without some points of the grid: refused, or with complete_grid
+    # (--complete-grid) evaluated, as a run would
     import shutil
 
     trimmed = tmp_path / "trimmed"
@@ -206,8 +207,13 @@ def test_rebuild_from_the_stored_results_gives_the_same_report(tiny, tmp_path):
             and r["variant"] in ("refine+stag+ids11", "fixed", "refine2d+sy8")}
     assert len(gone) >= 3
     (trimmed / "points.json").write_text(json.dumps([r for r in rows if r["key"] not in gone]))
+    with pytest.raises(RebuildError, match=f"lacks {len(gone)} points of the grid asked for"):
+        rebuild_report(cfg(tmp_path / "refused"), trimmed)
+    assert not (tmp_path / "refused").exists()
     lines = []
-    rebuild_report(cfg(tmp_path / "completed"), trimmed, log=lines.append)
+    completing = cfg(tmp_path / "completed")
+    completing.complete_grid = True
+    rebuild_report(completing, trimmed, log=lines.append)
     assert any(f"evaluating {len(gone)} points" in ln for ln in lines)
     assert (tmp_path / "completed" / "recommendation.json").read_text() == \
         (tiny["out"] / "recommendation.json").read_text()
