@@ -8,6 +8,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 
 __all__ = ["EXIT_USAGE", "EXIT_INTERRUPTED", "READY_ENV", "CommandError", "ArgumentParser",
            "guarded", "ignore_interrupts"]
@@ -67,6 +68,9 @@ def guarded(main):
                 print("cmdline: ready", file=sys.stderr, flush=True)
             return main(argv)
         except KeyboardInterrupt:
+            # what was half built is dropped now: its warnings (unused Amaranth modules, ...)
+            # are noise after the one line
+            warnings.simplefilter("ignore")
             print("interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED
         except CommandError as exc:

@@ -97,18 +97,22 @@ def _entries(ap, a) -> tuple[dict, dict, dict]:
     """The paper and hardware entries of the scene, their generator settings, and the file's doc."""
     from gen.report.recommend import RecommendationError, load_entry, load_recommendation
 
-    entries, settings, doc, missing = {}, {}, {}, {}
+    entries, settings, doc, failed = {}, {}, {}, {}
     for kind in KINDS:
         try:
             entry, doc, _ = load_entry(a.report, f"{a.scene}/{kind}")
             settings[kind] = load_recommendation(a.report, f"{a.scene}/{kind}")
             entries[kind] = entry
         except RecommendationError as exc:
-            missing[kind] = str(exc)
-    if not entries:
-        ap.error("--report: " + "; and ".join(dict.fromkeys(missing.values())))
-    for kind, why in missing.items():
-        print(f"note: the {kind} setting is not shown: {why}")
+            failed[kind] = str(exc)
+    scene = doc.get("scenes", {}).get(a.scene) if entries else None
+    # shown alone only when the other entry is absent (null): any other fault is an error
+    absent = {k for k in failed if isinstance(scene, dict) and scene.get(k) is None}
+    if not entries or set(failed) - absent:
+        ap.error("--report: " + "; and ".join(dict.fromkeys(failed.values())))
+    for kind in KINDS:
+        if kind in absent:
+            print(f"note: the {kind} setting is not shown: {failed[kind]}")
     return entries, settings, doc
 
 

@@ -42,13 +42,13 @@ def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None,
         points = {spec.name: cfg.grid.points(spec.name) for spec in cfg.scenes}
     total = sum(len(points.get(spec.name, ())) for spec in cfg.scenes)
     bar = None
-    if cfg.progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=total, desc="sweep", unit="pt", file=sys.stderr, dynamic_ncols=True)
-        pool.on_rows_done = bar.update
     s_mid, e_mid = middle(cfg.grid.steps), middle(cfg.grid.eps)
     try:
+        if cfg.progress:    # in the try: Ctrl-C at any time closes the bar's line
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, desc="sweep", unit="pt", file=sys.stderr, dynamic_ncols=True)
+            pool.on_rows_done = bar.update
         for spec in cfg.scenes:
             ev = SceneEvaluator(refs[spec.name], (ids or {}).get(spec.name))
             first_of: dict = {}

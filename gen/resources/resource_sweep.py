@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -169,8 +170,17 @@ def run_sweep(points, families, out, fresh=False, log=print):
         The rows, in point order, for every family.
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    created = next((q for q in reversed([out, *out.parents]) if not q.exists()), None)
     store = out / "sweep.json"
+    try:
+        return _sweep(points, families, out, store, fresh, log)
+    except (KeyboardInterrupt, SystemExit):     # Ctrl-C, SIGTERM: the finished points stay
+        _remove_unfinished(out, store, created)
+        raise
+
+
+def _sweep(points, families, out, store, fresh, log):
+    out.mkdir(parents=True, exist_ok=True)
     done = {}
     kept = []          # rows of other source revisions: kept in the file, never reused
     revision = source_revision()
@@ -318,6 +328,17 @@ def plot_sweep(rows, out, family="xc2v"):
             plt.close(fig)
             written.append(name)
     return written
+
+
+def _remove_unfinished(out, store, created) -> None:
+    """Remove the work folder of the point in progress, and the folders this run made
+    (``created``: the first of them) while nothing is stored yet."""
+    import shutil
+
+    shutil.rmtree(out / "work", ignore_errors=True)
+    if created is not None and not store.exists() \
+            and not any(files for _, _, files in os.walk(created)):
+        shutil.rmtree(created, ignore_errors=True)
 
 
 def stored_rows(store) -> list:

@@ -6,11 +6,13 @@ import os
 import signal
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 
-__all__ = ["REPO", "run_main", "snapshot", "start"]
+__all__ = ["REPO", "Started", "run_main", "snapshot"]
 
 
 class StartedWork(Exception):
@@ -47,10 +49,48 @@ def snapshot(path: Path) -> list:
     return sorted(str(p.relative_to(path)) for p in path.rglob("*"))
 
 
-def start(command, argv, cwd, **env) -> subprocess.Popen:
-    """``python -m`` the command in a session of its own (as a terminal's job), stderr piped."""
-    environ = {**os.environ, "PYTHONPATH": str(REPO), **env}
-    return subprocess.Popen([sys.executable, "-m", command.module, *command.argv, *argv],
-                            cwd=cwd, env=environ, stdin=subprocess.DEVNULL,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+class Started:
+    """``python -m`` a command in a session of its own (as a terminal's job), its stdout and
+    stderr (unbuffered, in order) read as they come."""
+
+    def __init__(self, command, argv, cwd, **env) -> None:
+        environ = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1", **env}
+        self.proc = subprocess.Popen([sys.executable, "-m", command.module, *command.argv, *argv],
+                                     cwd=cwd, env=environ, stdin=subprocess.DEVNULL,
+                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                     start_new_session=True)
+        self._chunks: list = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        for chunk in iter(lambda: self.proc.stdout.read1(4096), b""):
+            self._chunks.append(chunk)
+
+    @property
+    def output(self) -> str:
+        return b"".join(self._chunks).decode(errors="replace")
+
+    def wait_for(self, text: str, seconds: float) -> bool:
+        """Whether ``text`` appears in the output within ``seconds`` while the command runs."""
+        deadline = time.monotonic() + seconds
+        while text not in self.output:
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                return text in self.output
+            time.sleep(0.05)
+        return True
+
+    def interrupt(self, seconds: float) -> int:
+        """Ctrl-C: SIGINT to the whole group; the exit status (killed after ``seconds``)."""
+        os.killpg(self.proc.pid, signal.SIGINT)
+        try:
+            self.proc.wait(timeout=seconds)
+        finally:
+            self.kill()
+        self._reader.join(timeout=5)
+        return self.proc.returncode
+
+    def kill(self) -> None:
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait()

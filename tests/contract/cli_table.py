@@ -50,6 +50,9 @@ class Command:
         Output paths that collide (``{out}``), and a word of the message.
     bad_json : list of (list, str)
         Arguments reading a corrupt JSON file ``{json}``, and a word of the message.
+    busy : str or None
+        Text of its output that shows the work under way (child processes started): the
+        Ctrl-C check waits for it after the start (None: interrupt as soon as it starts).
     make : tuple of str
         Makefile targets that run it.
     """
@@ -61,6 +64,7 @@ class Command:
     long: list = field(default_factory=list)
     clash: list = field(default_factory=list)
     bad_json: list = field(default_factory=list)
+    busy: str | None = None
     make: tuple = ()
 
     @property
@@ -125,7 +129,9 @@ COMMANDS: tuple[Command, ...] = (
             bad=[(["--steps", "8-2"], "is empty"), (["--scheduler", "notaurl"], "HOST:PORT"),
                  (["--scheduler", "tcp://127.0.0.1:1"], "nothing answers"),
                  (["--target-share1", "101"], "[0.0, 100.0]")],
-            long=["--scenes", "cornell", "--size", "256x256", "-o", "{out}/rep"],
+            long=["--scenes", "gradient", "--size", "32x32", "--no-timing", "--no-hw-sim",
+                  "-o", "{out}/rep"],
+            busy="sweep:",
             clash=[(["-o", "{out}/r", "--cache", "{out}/r/REPORT.md"], "clashes"),
                    (["-o", "{out}/r", "--cache", "{out}/r"], "clashes")],
             bad_json=[(["--from-run", "{json_dir}"], "JSON")],

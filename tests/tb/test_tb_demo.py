@@ -75,6 +75,23 @@ def test_demo_says_when_the_best_hardware_setting_is_the_papers(tmp_path, capsys
     assert "On cornell the best setting the hardware builds is the paper's refine itself" in cap.out
 
 
+def test_demo_shows_the_one_setting_a_scene_has(tmp_path, capsys):
+    """No setting of the paper's refine met the target (spheres in the committed report): the
+    hardware setting is shown alone, and the demo says why."""
+    rows = [_row("refine", 600, 6, 4, stagger=1)]
+    target = QualityTarget()
+    report = write_recommendation(tmp_path / "rec.json", recommend(rows, target), target, (W, H))
+    assert json.loads(report.read_text())["scenes"]["cornell"]["paper"] is None
+    out = tmp_path / "d"
+    code, cap = _run(["--report", str(report), "--out", str(out), "--no-cosim"], capsys)
+    assert code == 0, cap.err
+    assert "the paper setting is not shown: no setting of the paper's refine" in cap.out
+    assert (out / "hardware.png").exists() and not (out / "paper.png").exists()
+    line = next(ln for ln in (out / "summary.md").read_text().splitlines()
+                if ln.startswith("| hardware |"))
+    assert "| n/a |" in line      # no paper's rays to compare with
+
+
 def test_demo_refuses_a_missing_file_or_an_entry_the_hardware_does_not_build(report, tmp_path,
                                                                              capsys):
     code, cap = _run(["--report", str(tmp_path / "nope.json"), "--out", str(tmp_path / "o")],
