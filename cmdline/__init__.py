@@ -4,9 +4,10 @@ One place for what each command line needs and none of the libraries may
 import: argument types with their ranges (:mod:`cmdline.args`), the parser
 whose errors are one ``error: ...`` line with exit status 2 and the wrapper
 that turns a :class:`CommandError` or an ``OSError`` into the same
-(:mod:`cmdline.errors`; Ctrl-C is the one line ``interrupted``, exit status 130),
-inputs read before any long work (:mod:`cmdline.inputs`), outputs checked before any long work and written
-under temporary names, renamed into place only when the command succeeds
+(:mod:`cmdline.errors`; Ctrl-C is the one line ``interrupted``, exit status
+130), inputs checked before any long work (:mod:`cmdline.inputs`), outputs
+checked before it (two outputs on one path included) and written under
+temporary names, renamed into place only when the command succeeds
 (:mod:`cmdline.outputs`), and PNG writing (:mod:`cmdline.png`).
 """
 

@@ -107,7 +107,7 @@ class Outputs:
             self.discard()
 
     def _claim(self, p: Path, flag: str, shown: str, kind: str) -> None:
-        """Refuse ``p`` when an output declared before is that path, or one lies on the other's way."""
+        """Refuse ``p`` when an output declared before is that path or lies in its way."""
         for other, (owner, other_kind) in self._claimed.items():
             if other == p:
                 why = "which writes the same path"

@@ -62,6 +62,10 @@ def test_a_corrupt_json_input_is_one_error_line(name, argv, needle, tmp_path, ca
     assert snapshot(tmp_path) == before
 
 
+#: A range in a help text: ``1..64``, ``max(1, s//2)..256``, ``[0, 100]``, ``(0, 1]``.
+_RANGE = re.compile(r"\d\.\.|\.\.\d|\[[-\d.]+, [-\d.]+\]|\(\d[\d.]*, [\d.]+\]")
+
+
 def _is_number(action):
     kind = action.type
     return kind in (int, float) or getattr(kind, "__qualname__", "").split(".")[0] in (
@@ -70,9 +74,9 @@ def _is_number(action):
 
 @pytest.mark.parametrize("name", [c.name for c in COMMANDS])
 def test_help_names_the_command_and_every_range(name, monkeypatch, capsys):
-    command = by_name(name)
     import argparse
 
+    command = by_name(name)
     seen = []
     original = argparse.ArgumentParser.parse_known_args
 
@@ -86,12 +90,11 @@ def test_help_names_the_command_and_every_range(name, monkeypatch, capsys):
     except SystemExit as exc:
         assert exc.code == 0
     out = capsys.readouterr().out
-    prog = "python -m " + ("gen.resources --family ecp5" if "ecp5" in name else name)
-    assert out.startswith(f"usage: {prog}"), out[:200]
+    assert out.startswith(f"usage: python -m {name}"), out[:200]
     parser = seen[-1]
     missing = [a.option_strings[-1] for a in parser._actions
                if a.option_strings and _is_number(a) and not a.choices
-               and not re.search(r"\d\.\.|\.\.\d|\[[-\d.]+, [-\d.]+\]|\(\d[\d.]*, [\d.]+\]", a.help or "")]
+               and not _RANGE.search(a.help or "")]
     assert not missing, f"{name}: --help gives no range for {', '.join(missing)}"
 
 

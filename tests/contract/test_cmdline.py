@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from cmdline import (ArgumentParser, CommandError, Outputs, address, check_path, guarded, int_in,
-                     int_list, name_list, real_in, size, write_png)
+from cmdline import (EXIT_INTERRUPTED, ArgumentParser, CommandError, Outputs, address,
+                     check_path, check_reachable, endpoint, guarded, int_in, int_list, name_list,
+                     read_json, real_in, replacing, size, size_list, write_png)
 
 
 def _refused(conv, text):
@@ -197,3 +198,88 @@ def test_sigterm_unwinds_a_guarded_command_and_removes_what_it_staged(tmp_path):
     assert exc.value.code == 143
     assert not any(tmp_path.iterdir())
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_size_list_and_endpoint():
+    assert size_list("--sizes")("64x64, 8x2") == [(64, 64), (8, 2)]
+    assert "width must be in 1..8192 (got 0) in '8x2,0x4'" in _refused(size_list("--sizes"), "8x2,0x4")
+    conv = endpoint("--scheduler")
+    assert conv("tcp://host:8786") == ("tcp://host:8786", "host", 8786)
+    assert conv("10.0.0.1:1") == ("10.0.0.1:1", "10.0.0.1", 1)
+    for bad in ("notaurl", "tcp://host", "tcp://host:0", "udp://host:5", "tcp://:5"):
+        assert "HOST:PORT" in _refused(conv, bad), bad
+
+
+def test_check_reachable_and_read_json(tmp_path):
+    import socket
+
+    with socket.socket() as server:      # something answers: accepted
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        check_reachable("127.0.0.1", server.getsockname()[1], "--scheduler x")
+        port = server.getsockname()[1]
+    with pytest.raises(CommandError, match=f"--scheduler x: nothing answers at 127.0.0.1:{port}"):
+        check_reachable("127.0.0.1", port, "--scheduler x")
+    (tmp_path / "a.json").write_text('{"rows": [1]}')
+    assert read_json(tmp_path / "a.json") == {"rows": [1]}
+    (tmp_path / "b.json").write_text('{"rows": [1')
+    with pytest.raises(CommandError, match=r"b.json is not valid JSON \(.*line 1.*\); redo it"):
+        read_json(tmp_path / "b.json", "redo it")
+    with pytest.raises(CommandError, match="c.json: no such file"):
+        read_json(tmp_path / "c.json")
+
+
+def test_guarded_turns_ctrl_c_into_one_line_exit_130(tmp_path, capsys):
+    @guarded
+    def command(argv):
+        with Outputs() as out:
+            folder = out.folder(tmp_path / "o", "--out")
+            out.stage(folder / "half.txt").write_text("half")
+            raise KeyboardInterrupt
+        return 0
+
+    assert command(None) == EXIT_INTERRUPTED == 130
+    assert capsys.readouterr().err == "interrupted\n"
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("declare, needle", [
+    (lambda o, t: (o.file(t / "u.v", "-o"), o.file(t / "u.v", "--copy")), "which writes the same"),
+    (lambda o, t: (o.folder(t / "r", "--out", ["a.md"]), o.file(t / "r" / "a.md", "-o")),
+     "--out (its a.md)"),
+    (lambda o, t: (o.file(t / "x", "-o"), o.folder(t / "x" / "sub", "--out")),
+     "would have to be a folder"),
+    (lambda o, t: (o.folder(t / "r" / "sub", "--out"), o.file(t / "r", "-o")),
+     "so this file would have to be a folder"),
+    (lambda o, t: (o.folder(t / "r", "-o", ["a.md"]), o.claim(t / "r" / "a.md", "--cache")),
+     "clashes with -o (its a.md)"),
+])
+def test_outputs_refuse_outputs_that_clash(declare, needle, tmp_path):
+    with pytest.raises(CommandError, match="clashes with") as exc:
+        with Outputs() as out:
+            declare(out, tmp_path)
+    assert needle in str(exc.value)
+    assert not any(tmp_path.iterdir())
+
+
+def test_outputs_take_distinct_outputs_in_one_folder(tmp_path):
+    with Outputs() as out:
+        folder = out.folder(tmp_path / "r", "--out", ["a.md"])
+        copy = out.file(tmp_path / "r" / "copy.v", "-o")
+        cache = out.claim(tmp_path / "cache", "--cache")
+        out.stage(folder / "a.md").write_text("a")
+        out.stage(copy).write_text("v")
+        out.commit()
+    assert _tree(tmp_path) == ["r", "r/a.md", "r/copy.v"] and cache == tmp_path / "cache"
+
+
+def test_replacing_is_all_or_nothing(tmp_path):
+    path = tmp_path / "store.json"
+    with replacing(path) as tmp:
+        tmp.write_text("one")
+    assert path.read_text() == "one"
+    with pytest.raises(KeyboardInterrupt):
+        with replacing(path) as tmp:
+            tmp.write_text("half")
+            raise KeyboardInterrupt
+    assert path.read_text() == "one" and _tree(tmp_path) == ["store.json"]
