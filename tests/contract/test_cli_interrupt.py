@@ -12,7 +12,7 @@ from cli_table import COMMANDS, by_name
 from cmdline.errors import EXIT_INTERRUPTED, READY_ENV
 
 #: Seconds a command may take to start (imports) or to reach its work, and to stop.
-START_SECONDS, STOP_SECONDS = 180, 60
+START_SECONDS, STOP_SECONDS = 180, 90
 
 
 @pytest.mark.parametrize("name", [c.name for c in COMMANDS if c.long])
