@@ -68,6 +68,8 @@ def guarded(main):
                 print("cmdline: ready", file=sys.stderr, flush=True)
             return main(argv)
         except KeyboardInterrupt:
+            if main_thread:     # a second Ctrl-C while the command winds down changes nothing
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
             # what was half built is dropped now: its warnings (unused Amaranth modules, ...)
             # are noise after the one line
             warnings.simplefilter("ignore")

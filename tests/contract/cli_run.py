@@ -12,7 +12,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 
-__all__ = ["REPO", "Started", "run_main", "snapshot"]
+__all__ = ["REPO", "Started", "run_main", "snapshot", "filled", "assert_refused"]
 
 
 class StartedWork(Exception):
@@ -44,27 +44,58 @@ def run_main(command, argv, capsys) -> tuple[int, str]:
     return code, capsys.readouterr().err
 
 
+def filled(argv, tmp_path) -> list:
+    """``argv`` with its placeholders: ``{out}`` the test's folder, ``{json}`` a corrupt JSON file,
+    ``{json_dir}`` a folder of corrupt JSON files (``sweep.json``, ``points.json``, ...)."""
+    corrupt = tmp_path / "corrupt"
+    corrupt.mkdir(exist_ok=True)
+    for name in ("bad.json", "sweep.json", "points.json", "run.json", "recommendation.json"):
+        (corrupt / name).write_text('{"rows": [1, 2')
+    subs = {"{out}": str(tmp_path), "{json}": str(corrupt / "bad.json"),
+            "{json_dir}": str(corrupt)}
+    out = []
+    for a in argv:
+        for key, value in subs.items():
+            a = a.replace(key, value)
+        out.append(a)
+    return out
+
+
+def assert_refused(command, argv, needle, tmp_path, capsys, monkeypatch) -> None:
+    """Run ``argv`` (placeholders :func:`filled`) in ``tmp_path``: one ``error:`` line holding
+    ``needle``, exit status 2, no traceback, nothing written."""
+    monkeypatch.chdir(tmp_path)
+    argv = filled(argv, tmp_path)
+    before = snapshot(tmp_path)
+    code, err = run_main(command, argv, capsys)
+    assert code == 2, err
+    assert err.startswith("error: ") and err.count("\n") == 1, err
+    assert "Traceback" not in err and needle in err, err
+    assert snapshot(tmp_path) == before
+
+
 def snapshot(path: Path) -> list:
     """Everything under ``path``, as sorted relative names."""
     return sorted(str(p.relative_to(path)) for p in path.rglob("*"))
 
 
 class Started:
-    """``python -m`` a command in a session of its own (as a terminal's job), its stdout and
-    stderr (unbuffered, in order) read as they come."""
+    """``python -m`` a command in a session of its own (as a terminal's job), its stderr read
+    as it comes."""
 
     def __init__(self, command, argv, cwd, **env) -> None:
         environ = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1", **env}
+        # stderr only: the ready line, progress bars and the one line at the end go there
         self.proc = subprocess.Popen([sys.executable, "-m", command.module, *command.argv, *argv],
                                      cwd=cwd, env=environ, stdin=subprocess.DEVNULL,
-                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                      start_new_session=True)
         self._chunks: list = []
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
 
     def _read(self) -> None:
-        for chunk in iter(lambda: self.proc.stdout.read1(4096), b""):
+        for chunk in iter(lambda: self.proc.stderr.read1(4096), b""):
             self._chunks.append(chunk)
 
     @property

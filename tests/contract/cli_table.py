@@ -51,7 +51,7 @@ class Command:
     bad_json : list of (list, str)
         Arguments reading a corrupt JSON file ``{json}``, and a word of the message.
     busy : str or None
-        Text of its output that shows the work under way (child processes started): the
+        Text of its stderr that shows the work under way (child processes started): the
         Ctrl-C check waits for it after the start (None: interrupt as soon as it starts).
     make : tuple of str
         Makefile targets that run it.

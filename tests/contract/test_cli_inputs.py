@@ -7,23 +7,8 @@ import re
 
 import pytest
 
-from cli_run import REPO, run_main, snapshot
+from cli_run import REPO, assert_refused
 from cli_table import COMMANDS, by_name
-
-
-def _filled(argv, tmp_path):
-    corrupt = tmp_path / "corrupt"
-    corrupt.mkdir(exist_ok=True)
-    for name in ("bad.json", "sweep.json", "points.json", "run.json", "recommendation.json"):
-        (corrupt / name).write_text('{"rows": [1, 2')
-    subs = {"{out}": str(tmp_path), "{json}": str(corrupt / "bad.json"),
-            "{json_dir}": str(corrupt)}
-    out = []
-    for a in argv:
-        for key, value in subs.items():
-            a = a.replace(key, value)
-        out.append(a)
-    return out
 
 
 def _outputs(command, tmp_path):
@@ -31,22 +16,12 @@ def _outputs(command, tmp_path):
     return [a for o in command.outputs for a in (o.flag, str(tmp_path / "o" / o.flag.strip("-")))]
 
 
-def _one_error_line(code, err, needle):
-    assert code == 2, err
-    assert err.startswith("error: ") and err.count("\n") == 1, err
-    assert "Traceback" not in err and needle in err, err
-
-
 @pytest.mark.parametrize("name, argv, needle", [(c.name, a, w) for c in COMMANDS
                                                 for a, w in c.bad])
 def test_a_bad_value_is_one_error_line(name, argv, needle, tmp_path, capsys, monkeypatch):
     command = by_name(name)
-    monkeypatch.chdir(tmp_path)
-    argv = _filled(argv, tmp_path)
-    before = snapshot(tmp_path)
-    code, err = run_main(command, [*command.args, *_outputs(command, tmp_path), *argv], capsys)
-    _one_error_line(code, err, needle)
-    assert snapshot(tmp_path) == before
+    assert_refused(command, [*command.args, *_outputs(command, tmp_path), *argv], needle,
+                   tmp_path, capsys, monkeypatch)
 
 
 @pytest.mark.parametrize("name, argv, needle", [(c.name, a, w) for c in COMMANDS
@@ -54,12 +29,8 @@ def test_a_bad_value_is_one_error_line(name, argv, needle, tmp_path, capsys, mon
 def test_a_corrupt_json_input_is_one_error_line(name, argv, needle, tmp_path, capsys,
                                                 monkeypatch):
     command = by_name(name)
-    monkeypatch.chdir(tmp_path)
-    argv = _filled(argv, tmp_path)
-    before = snapshot(tmp_path)
-    code, err = run_main(command, [*command.args, *_outputs(command, tmp_path), *argv], capsys)
-    _one_error_line(code, err, needle)
-    assert snapshot(tmp_path) == before
+    assert_refused(command, [*command.args, *_outputs(command, tmp_path), *argv], needle,
+                   tmp_path, capsys, monkeypatch)
 
 
 #: A range in a help text: ``1..64``, ``max(1, s//2)..256``, ``[0, 100]``, ``(0, 1]``.

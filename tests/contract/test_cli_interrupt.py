@@ -5,6 +5,8 @@ whole process group, as Ctrl-C sends it) once it says it has started
 (:data:`cmdline.errors.READY_ENV`) and, for a row with ``busy``, once its work (with its
 worker processes) is under way."""
 
+import signal
+
 import pytest
 
 from cli_run import Started, snapshot
@@ -31,7 +33,9 @@ def test_ctrl_c_is_one_line_exit_130_and_leaves_nothing(name, tmp_path):
     finally:
         run.kill()
     out = run.output
-    assert code == EXIT_INTERRUPTED, out
+    # A shell shows 130 for both: exit(130), or death by SIGINT, which CPython chooses itself
+    # at exit when the KeyboardInterrupt passed through code it ran with PyRun_* (rare)
+    assert code in (EXIT_INTERRUPTED, -signal.SIGINT), out
     assert out.splitlines()[-1:] == ["interrupted"], out
     assert "Traceback" not in out and "KeyboardInterrupt" not in out, out
     assert not (tmp_path / "out").exists() and snapshot(work) == []

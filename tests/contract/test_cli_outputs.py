@@ -6,7 +6,7 @@ one command on the same path. The commands are the rows of :mod:`cli_table`."""
 import pytest
 
 from cli_table import COMMANDS, by_name
-from cli_run import run_main, snapshot
+from cli_run import assert_refused, run_main, snapshot
 
 #: case -> (path for a folder output, path for a file output, words of the message)
 CASES = {
@@ -63,9 +63,4 @@ def test_outputs_that_clash_are_refused_before_any_work(name, argv, needle, tmp_
                                                         monkeypatch):
     """``gen.verilog -o v/x.json`` overwrote its Verilog with the JSON; now nothing is written."""
     command = by_name(name)
-    monkeypatch.chdir(tmp_path)
-    argv = [a.replace("{out}", str(tmp_path)) for a in argv]
-    code, err = run_main(command, [*command.args, *argv], capsys)
-    assert code == 2, err
-    assert err.startswith("error: ") and err.count("\n") == 1 and needle in err, err
-    assert snapshot(tmp_path) == []
+    assert_refused(command, [*command.args, *argv], needle, tmp_path, capsys, monkeypatch)
