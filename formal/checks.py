@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 
 __all__ = ["Check", "SMALL", "TINY", "TINY_IDS", "COLOUR", "COLOUR_FRAME", "COLOUR_IDS",
            "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "STAGGER", "STAGGER_FRAME", "CELLS",
-           "CELLS_COLOUR", "CELLS_FRAME", "COLUMN", "COLUMN_FRAME", "CHECKS",
+           "CELLS_COLOUR", "CELLS_FRAME", "COLUMN", "COLUMN_FRAME", "COLUMN_AVERAGE",
+           "CELLS_OUTPUT_SKIP", "CHECKS",
            "LONG_CHECKS", "BMC", "checks_named"]
 
 BMC = "smtbmc yices"
@@ -29,10 +30,20 @@ class Check:
         Keyword arguments of :class:`hdl.InterpUnit`.
     strays : bool
         Never-requested returns allowed (see :class:`formal.UnitProperties`).
-    data_mask, groups, exclude_known_defects, mutate, colours, ids
+    data_mask, groups, exclude_known_defects, mutate, colours, ids, resets, start_at_once,
+    ray_ready, prompt_returns
         Passed to :class:`formal.UnitProperties`.
     tasks : tuple of (str, str, int, str)
         ``(task, mode, depth, engine)`` with mode ``bmc``, ``prove`` or ``cover``.
+    flatten : bool
+        Flatten and optimise the design after ``prep`` (``flatten; opt -full``): about a
+        quarter less solver time on the ``refine2d`` unit.
+    skip : tuple of (str, int)
+        ``(task, n)``: the task checks nothing in its first ``n`` steps (``sby``'s
+        ``skip``; the steps are still unrolled and assumed). A cover task that starts
+        its search just before the earliest cover need not prove every earlier step
+        unreachable; it reports the first step at or after ``n`` at which each cover is
+        reached.
     """
 
     name: str
@@ -44,13 +55,21 @@ class Check:
     mutate: object = None
     colours: object = None
     ids: object = None
+    resets: bool = True
+    start_at_once: bool = False
+    ray_ready: bool = False
+    prompt_returns: bool = False
     tasks: tuple = field(default_factory=tuple)
+    flatten: bool = False
+    skip: tuple = ()
 
     def wrapper_kwargs(self):
         """Keyword arguments of :class:`formal.UnitProperties` for this check."""
         return dict(strays=self.strays, data_mask=self.data_mask, groups=self.groups,
                     exclude_known_defects=self.exclude_known_defects, mutate=self.mutate,
-                    colours=self.colours, ids=self.ids, **self.unit)
+                    colours=self.colours, ids=self.ids, resets=self.resets,
+                    start_at_once=self.start_at_once, ray_ready=self.ray_ready,
+                    prompt_returns=self.prompt_returns, **self.unit)
 
 
 #: The small configuration of issue 7: W=8, H=2, s=3, the tolerance a free input (so
@@ -134,10 +153,27 @@ COLUMN = dict(width=1, height=3, step=1, step_y=2, eps=16, fill="linear")
 COLUMN_FRAME = (0x10F000, 0x000000, 0x1FEF0A)
 
 
-def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **kw):
-    """A property task and the cover task of the same groups at the same depth."""
+#: The ``refine2d`` output configuration of ``make formal``: COLUMN with the average fill
+#: (the bilinear fill's multipliers, which a one-pixel-wide cell never uses, cost the solver
+#: about half its time), answered from ``COLUMN_FRAME``: the cell passes and (0, 1) is
+#: filled with the floor of the mean of its corners.
+COLUMN_AVERAGE = dict(COLUMN, fill="average")
+
+#: The first step the cover task of ``cells_output`` searches (and the mutant test's BMC
+#: checks). COLUMN_AVERAGE writes first at step 40 at the earliest, last at 42, is done at
+#: 44; stalls on ``m_fb`` delay each of them to any later step, so from step 44 on every
+#: cover is reached at once (two satisfiable queries instead of proving each earlier step
+#: unreachable, which took over a minute of CPU).
+CELLS_OUTPUT_SKIP = 44
+
+
+def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, cover_skip=0,
+          **kw):
+    """A property task and the cover task of the same groups at the same depth (the cover
+    task skipping its first ``cover_skip`` steps)."""
     return Check(name, unit, strays=strays, groups=groups,
-                 tasks=((mode, mode, depth, engine), ("cover", "cover", depth, BMC)), **kw)
+                 tasks=((mode, mode, depth, engine), ("cover", "cover", depth, BMC)),
+                 skip=(("cover", cover_skip),) if cover_skip else (), **kw)
 
 
 #: Default checks run by ``make formal`` (about 4 minutes on 2 idle cores): the tiny
@@ -158,6 +194,10 @@ CHECKS = (
     _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 26),
     _pair("cells_stray_errors", CELLS_COLOUR, ("errors",), 24, strays=True,
           exclude_known_defects=True, colours=CELLS_FRAME),
+    _pair("cells_output", COLUMN_AVERAGE, ("fb_order", "colour", "done", "idle"), 46,
+          colours=COLUMN_FRAME,
+          resets=False, start_at_once=True, ray_ready=True, prompt_returns=True,
+          flatten=True, cover_skip=CELLS_OUTPUT_SKIP),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray

@@ -45,12 +45,17 @@ _PROCESSES = ProcessSet()
 
 def _sby_text(check, depth_override=None):
     lines = ["[tasks]"] + [t[0] for t in check.tasks] + ["", "[options]"]
+    skip = dict(check.skip)
     for task, mode, depth, _ in check.tasks:
         lines += [f"{task}: mode {mode}", f"{task}: depth {depth_override or depth}"]
+        if skip.get(task):
+            lines.append(f"{task}: skip {skip[task]}")
     lines += ["", "[engines]"]
     for task, _, _, engine in check.tasks:
         lines.append(f"{task}: {engine}")
-    lines += ["", "[script]", "read_rtlil props.il", "prep -top top", "", "[files]", "props.il", ""]
+    lines += ["", "[script]", "read_rtlil props.il", "prep -top top"]
+    lines += ["flatten", "opt -full"] if check.flatten else []
+    lines += ["", "[files]", "props.il", ""]
     return "\n".join(lines)
 
 

@@ -11,6 +11,16 @@ Environment (assumptions)
 - ``rst`` is high in the first cycle; after that ``rst``, ``start``,
   ``m_ray_tready``, ``m_fb_tready`` and ``eps`` are free in every cycle (a
   reset can hit any state, ``start`` can come while busy).
+- ``resets=False``: ``rst`` is high in the first cycle only (a check of one
+  frame's output that leaves resets to the ``reset`` group of other checks);
+  ``start_at_once``: ``start`` is high in the cycle after the reset (the frame
+  begins at step 1; later ``start`` pulses stay free, so a start while busy and
+  a start right after ``done`` are still in the environment); ``ray_ready``:
+  ``m_ray_tready`` is high in every cycle (the tracer takes every ray at once;
+  its returns stay free in time and order); ``prompt_returns``: the tracer
+  returns each ray in the cycle after its transfer, and only then (with
+  ``ray_ready``, a tracer of latency 0 and rate 1: everything up to the frame
+  buffer is one run, ``m_fb_tready`` and later starts stay free).
 - The tracer holds ``s_pix_tvalid``/payload while ``s_pix_tready`` is low.
 - ``strays=False``: every return carries the tag of a ray that was
   transferred on ``m_ray`` in this frame and has not returned yet (so each
@@ -174,6 +184,15 @@ class UnitProperties(Elaboratable):
     ids : None or sequence of int
         With ``colours`` and a unit with ``id_bits``: the ID word (0..0xFFFF) of every
         pixel, raster order; returns carry their low ``id_bits`` bits.
+    resets : bool
+        ``rst`` free after the first cycle (the default); ``False``: high in the first
+        cycle only (then the ``reset`` group, whose covers need a later reset, is refused).
+    start_at_once : bool
+        ``start`` high in the cycle after the reset.
+    ray_ready : bool
+        ``m_ray_tready`` high in every cycle.
+    prompt_returns : bool
+        Each ray returned in the cycle after its transfer, and no return otherwise.
     **unit_kwargs
         Passed to :class:`hdl.InterpUnit`.
 
@@ -186,16 +205,23 @@ class UnitProperties(Elaboratable):
 
     def __init__(self, *, strays=False, data_mask=0xFFFFFF, groups=None,
                  exclude_known_defects=False, mutate=None, colours=None, ids=None,
+                 resets=True, start_at_once=False, ray_ready=False, prompt_returns=False,
                  **unit_kwargs):
         self.unit = InterpUnit(**unit_kwargs)
         p = self.unit.params
         if p.width * p.height > MAX_PIXELS:
             raise ValueError(f"width * height = {p.width * p.height} is too large for the formal "
                              f"wrapper; allowed 1..{MAX_PIXELS}")
-        for name, value in (("strays", strays), ("exclude_known_defects", exclude_known_defects)):
+        for name, value in (("strays", strays), ("exclude_known_defects", exclude_known_defects),
+                            ("resets", resets), ("start_at_once", start_at_once),
+                            ("ray_ready", ray_ready), ("prompt_returns", prompt_returns)):
             if not isinstance(value, bool):
                 raise TypeError(f"{name} must be a bool, not {value!r}")
         self.strays, self.exclude_known_defects = strays, exclude_known_defects
+        self.resets, self.start_at_once, self.ray_ready = resets, start_at_once, ray_ready
+        self.prompt_returns = prompt_returns
+        if prompt_returns and strays:
+            raise ValueError("prompt_returns leaves no room for strays=True")
         if isinstance(data_mask, bool) or not isinstance(data_mask, int) \
                 or not 0 <= data_mask <= 0xFFFFFF:
             raise ValueError(f"data_mask = {data_mask!r} is out of range; allowed 0..0xFFFFFF")
@@ -209,6 +235,8 @@ class UnitProperties(Elaboratable):
                              f"{', '.join(GROUPS)}")
         if "colour" in groups and colours is None:
             raise ValueError("the 'colour' group needs colours= (a traced frame)")
+        if "reset" in groups and not resets:
+            raise ValueError("the 'reset' group needs resets=True (its covers reset a busy unit)")
         self.groups = tuple(groups)
         if mutate not in MUTATIONS:
             raise ValueError(f"mutate = {mutate!r} is not allowed; allowed: "
@@ -310,11 +338,17 @@ class UnitProperties(Elaboratable):
         if p.eps is None:
             m.d.comb += u.eps.eq(AnySeq(9))
         m.d.comb += Assume(~Initial() | ResetSignal())
+        if not self.resets:
+            m.d.comb += Assume(Initial() | ~ResetSignal())
         if self.data_mask != 0xFFFFFF:
             m.d.comb += Assume((u.s_pix_tdata & ~self.data_mask & 0xFFFFFF) == 0)
         c.p_rst = self._past(m, ResetSignal(), "rst", init=1)
         c.accept = Signal(name="accept")
         m.d.comb += c.accept.eq(u.start & ~u.busy)
+        if self.start_at_once:
+            m.d.comb += Assume(~(c.p_rst & ~ResetSignal()) | u.start)
+        if self.ray_ready:
+            m.d.comb += Assume(u.m_ray_tready)
         p_pix_stall = self._past(m, u.s_pix_tvalid & ~u.s_pix_tready, "pix_stall")
         pix_payload = Cat(u.s_pix_tdata, u.s_pix_tuser)
         p_pix_payload = self._past(m, pix_payload, "pix_payload")
@@ -413,6 +447,11 @@ class UnitProperties(Elaboratable):
             p_stray_tag = self._past(m, pix_tag, "stray_tag")
             m.d.comb += Assume(~(p_stray & ~c.p_rst & u.m_ray_tvalid              # D2
                                  & (u.m_ray_tdata == p_stray_tag)))
+        if self.prompt_returns:
+            p_ray_fire = self._past(m, c.ray_fire, "ray_fire")
+            p_ray_tag = self._past(m, u.m_ray_tdata, "ray_tag")
+            m.d.comb += Assume(u.s_pix_tvalid == (p_ray_fire & ~c.p_rst))
+            m.d.comb += Assume(~u.s_pix_tvalid | (pix_tag == p_ray_tag))
         ray_hot, pix_hot = Signal(npix), Signal(npix)
         m.d.comb += [
             ray_hot.eq(Mux(c.ray_fire & c.r_inside, C(1, npix) << c.r_idx, 0)),

@@ -7,6 +7,7 @@ wrapper is shown to be caught, an unreached cover is shown to fail its task,
 and an interrupted run is shown to leave no process behind.
 """
 
+import dataclasses
 import os
 import signal
 import subprocess
@@ -17,7 +18,8 @@ from pathlib import Path
 import pytest
 
 from formal import GROUPS, UnitProperties, expected_frame
-from formal.checks import (BMC, CELLS, CELLS_COLOUR, CELLS_FRAME, CHECKS, COLOUR, COLOUR_FRAME,
+from formal.checks import (BMC, CELLS, CELLS_COLOUR, CELLS_FRAME, CELLS_OUTPUT_SKIP, CHECKS,
+                           COLOUR, COLOUR_FRAME,
                            COLOUR_IDS, COLOUR_IDS_FRAME, COLOUR_IDS_WORDS, COLUMN, COLUMN_FRAME,
                            LONG_CHECKS, TINY, TINY_IDS, Check)
 from formal.processes import session_members
@@ -126,6 +128,57 @@ def test_refine2d_mutants_are_caught(tmp_path, mutate, strays, group, depth):
                           exclude_known_defects=strays, groups=(group,), mutate=mutate)
     assert status == "FAIL", log
     assert _failed_groups(log) == {group}, log
+
+
+def _refine2d_fb_addr_plus_one(monkeypatch):
+    """Make every ``Refine2dUnit`` drive ``m_fb_addr`` with its address + 1 (a mutant of
+    ``hdl/cells/unit.py``, built in this process only)."""
+    from amaranth import Signal
+    from hdl.cells import unit as cells_unit
+    elaborate = cells_unit.Refine2dUnit.elaborate
+
+    def mutant(self, platform):
+        port = self.m_fb_addr
+        self.m_fb_addr = Signal.like(port, name="unmutated_fb_addr")
+        try:
+            m = elaborate(self, platform)
+        finally:
+            inner, self.m_fb_addr = self.m_fb_addr, port
+        m.d.comb += port.eq(inner + 1)
+        return m
+    monkeypatch.setattr(cells_unit.Refine2dUnit, "elaborate", mutant)
+
+
+def test_the_refine2d_output_check_fails_on_a_unit_writing_address_plus_one(tmp_path, monkeypatch):
+    """The ``make formal`` check of the ``refine2d`` unit's output (``cells_output``) on a
+    unit whose ``m_fb_addr`` is one too high: its BMC fails on ``fb_order`` at the first
+    write (step 40). The BMC is the check's own (configuration, groups, depth) but checks
+    nothing before step ``CELLS_OUTPUT_SKIP`` (``skip``: a failure needs no proof of the
+    steps before it)."""
+    check = next(c for c in CHECKS if c.name == "cells_output")
+    _refine2d_fb_addr_plus_one(monkeypatch)
+    bmc = tuple(t for t in check.tasks if t[1] == "bmc")
+    mutant = dataclasses.replace(check, name="cells_hw_fb_addr", tasks=bmc,
+                                 skip=(("bmc", CELLS_OUTPUT_SKIP),))
+    status, _, log = run_check(write_check(mutant, str(tmp_path)), "bmc", timeout=600)
+    assert status == "FAIL", log
+    assert _failed_groups(log) == {"fb_order"}, log
+
+
+def test_the_one_frame_environment_is_written_and_refused_where_it_cannot_hold(tmp_path):
+    """``cells_output``'s job: the cover task's ``skip``, the flattening script; a
+    ``reset`` group without resets and a prompt tracer with strays are refused."""
+    check = next(c for c in CHECKS if c.name == "cells_output")
+    sby = (Path(write_check(check, str(tmp_path))) / "props.sby").read_text()
+    assert f"cover: skip {CELLS_OUTPUT_SKIP}" in sby and "bmc: skip" not in sby
+    assert "prep -top top\nflatten\nopt -full" in sby
+    assert "skip" not in (Path(write_check(CHECKS[0], str(tmp_path))) / "props.sby").read_text()
+    with pytest.raises(ValueError, match="'reset' group needs resets=True"):
+        UnitProperties(groups=("reset",), resets=False, **TINY)
+    with pytest.raises(ValueError, match="prompt_returns"):
+        UnitProperties(strays=True, prompt_returns=True, **TINY)
+    with pytest.raises(TypeError, match="ray_ready"):
+        UnitProperties(ray_ready=1, **TINY)
 
 
 def test_refine2d_strays_hold_without_their_exclusion_since_the_fixes(tmp_path):
