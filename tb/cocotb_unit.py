@@ -157,7 +157,10 @@ async def test_start_while_busy(dut):
 
 @cocotb.test()
 async def test_reset_mid_frame(dut):
-    """Reset at a random cycle mid-frame: idle with no stale output, then a clean frame."""
+    """Reset at a random cycle mid-frame: idle with no stale output, then a clean frame.
+    On a ``refine2d`` unit the second and third resets come a few cycles after a random
+    number of ray requests (the first one, in its first cycles, hits its flag clear), so
+    that they fall inside a band."""
     cfg = _cfg()
     env = await _env(dut)
     frames = _frames(cfg)
@@ -170,8 +173,16 @@ async def test_reset_mid_frame(dut):
         if hasattr(dut, "eps"):
             dut.eps.value = eps
         await env.pulse_start()
-        expected = env.width * env.height + int(golden.traced.sum())
-        for _ in range(env.rng.randint(2, max(3, expected // 2))):
+        rays = int(golden.traced.sum())
+        if env.step_y and trial:
+            env.tracer.requests = []      # (the frame before left its requests there)
+            wanted = env.rng.randint(1, rays)
+            while len(env.tracer.requests) < wanted:
+                await RisingEdge(dut.clk)
+            delay = env.rng.randint(0, 3)
+        else:
+            delay = env.rng.randint(2, max(3, (env.width * env.height + rays) // 2))
+        for _ in range(delay):
             await RisingEdge(dut.clk)
         await env.reset(cycles=env.rng.randint(1, 4))
         for _ in range(3 * env.width + 20):

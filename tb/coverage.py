@@ -16,6 +16,21 @@ Cover points (all under ``interpix``):
   ``full`` (``(W-1) % s == 0``) or ``short``; ``s >= W`` is ``short`` too
   unless ``W - 1`` equals ``s``.
 
+The ``refine2d`` unit (``step_y > 0``), from what it did on its ports
+(:class:`tb.band_monitor.BandMonitor`, :func:`tb.scoreboard.cell_outcomes`):
+
+- ``cells.outcome``: each grid cell of every checked frame, the bins of
+  ``segment.outcome`` (``ok_first``: the cell passes the corner test;
+  ``traced_fully``: refined down to cells of one pixel);
+- ``cells.band``: each band the unit wrote out: ``first``, ``middle``,
+  ``last_full``, ``last_partial`` (the last band shorter than ``s_y``);
+- ``cells.last_column``: with each band written, its last cell column ``full``
+  or ``partial`` (narrower than ``s``);
+- ``cells.band_switch``: per frame, a frame-buffer stall (``fb_stall``) and a
+  ray the tracer refused (``ray_stall``) inside a band switch;
+- ``cells.reset``: a reset while busy ``before_rays`` (no ray requested yet:
+  the flag clear) or ``mid_band`` (the band being requested not yet written).
+
 Each cocotb run exports its hits with :func:`export` (JSON); the pytest side
 merges the files with :func:`merge`, prints :func:`report` and fails when a
 bin was never hit (:func:`missing_bins`).
@@ -33,11 +48,13 @@ __all__ = [
     "HANDSHAKE_BINS",
     "STREAM_BINS",
     "LAST_SEGMENT_BINS",
+    "CELL_POINTS",
     "outcome_bin",
     "handshake_bin",
     "sample_segment",
     "sample_handshake",
     "sample_last_segment",
+    "sample_cells",
     "export",
     "merge",
     "missing_bins",
@@ -52,6 +69,15 @@ STREAM_BINS = {"fb": HANDSHAKE_BINS, "ray": HANDSHAKE_BINS, "pix": ["transfer", 
 """Bins per stream. The unit never refuses a return (``s_pix_tready`` is always
 high by design, see ``gen.verilog`` info notes), so on ``s_pix`` only the
 tracer's side varies: a colour transfers, or the tracer has none to offer."""
+
+CELL_POINTS = {
+    "interpix.cells.outcome": OUTCOME_BINS,
+    "interpix.cells.band": ["first", "middle", "last_full", "last_partial"],
+    "interpix.cells.last_column": ["full", "partial"],
+    "interpix.cells.band_switch": ["fb_stall", "ray_stall"],
+    "interpix.cells.reset": ["before_rays", "mid_band"],
+}
+"""The cover points of the ``refine2d`` unit and their bins."""
 
 
 def outcome_bin(outcome: str, depth: int) -> str:
@@ -74,14 +100,16 @@ def _segment(outcome, depth):
     pass
 
 
-def _make_handshake_point(stream: str):
-    @CoverPoint(f"interpix.backpressure.{stream}", xf=lambda state: state, bins=STREAM_BINS[stream])
-    def _sample(state):
+def _make_point(name: str, bins: list[str]):
+    """A cover point whose sample is its bin's name."""
+    @CoverPoint(name, xf=lambda value: value, bins=bins)
+    def _sample(value):
         pass
     return _sample
 
 
-_HANDSHAKE = {stream: _make_handshake_point(stream) for stream in STREAMS}
+_HANDSHAKE = {stream: _make_point(f"interpix.backpressure.{stream}", STREAM_BINS[stream])
+              for stream in STREAMS}
 
 
 @CoverPoint("interpix.row.last_segment", xf=lambda width, step: _last_segment(width, step),
@@ -94,6 +122,23 @@ def _last_segment(width: int, step: int) -> str:
     if width == 1:
         return "full"
     return "full" if (width - 1) % step == 0 else "short"
+
+
+_CELLS = {name: _make_point(name, bins) for name, bins in CELL_POINTS.items()}
+
+
+def sample_cells(point: str, value: str) -> None:
+    """Sample ``value`` (a bin name) of the ``refine2d`` point ``interpix.cells.<point>``.
+
+    Raises
+    ------
+    ValueError
+        An unknown point or bin.
+    """
+    name = f"interpix.cells.{point}"
+    if name not in _CELLS or value not in CELL_POINTS[name]:
+        raise ValueError(f"{name}:{value} is not a bin of {sorted(CELL_POINTS)}")
+    _CELLS[name](value)
 
 
 def sample_segment(outcome: str, depth: int) -> None:
@@ -144,7 +189,7 @@ def merge(paths) -> dict[str, dict[str, int]]:
 def missing_bins(hits: dict[str, dict[str, int]]) -> list[str]:
     """``point:bin`` of every bin with no hit (a point that never ran counts all its bins)."""
     expected = {"interpix.segment.outcome": OUTCOME_BINS,
-                "interpix.row.last_segment": LAST_SEGMENT_BINS}
+                "interpix.row.last_segment": LAST_SEGMENT_BINS, **CELL_POINTS}
     for stream in STREAMS:
         expected[f"interpix.backpressure.{stream}"] = STREAM_BINS[stream]
     missing = []

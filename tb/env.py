@@ -28,9 +28,10 @@ from cocotbext.axi import AxiStreamBus, AxiStreamSink
 
 from golden.refine import row_grid
 from tb import coverage
+from tb.band_monitor import BandMonitor
 from tb.generator_adapter import unit_params
-from tb.scoreboard import (FbBeat, check_frame_buffer, check_rays, check_returns, check_stats,
-                           golden_result, segment_outcomes)
+from tb.scoreboard import (FbBeat, cell_outcomes, check_frame_buffer, check_rays, check_returns,
+                           check_stats, golden_result, segment_outcomes)
 from tb.tracer_model import TracerModel, TracerTiming, pause_pattern
 
 __all__ = ["TB", "FrameBufferBus", "load_config", "now_cycle", "PERIOD_NS", "OUTPUTS"]
@@ -118,6 +119,9 @@ class TB:
         self.fb_transfers = 0
         self.last_fb_cycle = -1
         self.handshake_counts = {s: {b: 0 for b in coverage.HANDSHAKE_BINS} for s in coverage.STREAMS}
+        # refine2d: the bands and band switches the unit went through (coverage only)
+        self.bands = (BandMonitor(self.width, self.height, self.step, self.step_y, self.base)
+                      if self.step_y else None)
         self._prev = {}
         dut.start.value = 0
         if hasattr(dut, "eps"):
@@ -142,6 +146,10 @@ class TB:
 
     async def reset(self, cycles: int = 4):
         """Hold ``rst`` for ``cycles`` clock edges and drop all in-flight stimulus."""
+        if self.bands is not None and not self.in_reset:
+            where = self.bands.reset(busy=self.read("busy") == 1)
+            if where in coverage.CELL_POINTS["interpix.cells.reset"]:
+                coverage.sample_cells("reset", where)
         self.in_reset = True
         self.dut.rst.value = 1
         self.dut.start.value = 0
@@ -178,7 +186,8 @@ class TB:
                                                         "m_ray_tready"))
         i_pv, i_pr = index["s_pix_tvalid"], index["s_pix_tready"]
         fb_payload = [index[n] for n in ("m_fb_tdata", "m_fb_addr", "m_fb_tuser", "m_fb_tlast")]
-        i_ray = index["m_ray_tdata"]
+        i_ray, i_addr = index["m_ray_tdata"], index["m_fb_addr"]
+        bands, xw, y_mask = self.bands, self.xw, (1 << self.yw) - 1
         rst = dut.rst
         while True:
             await clk
@@ -211,6 +220,10 @@ class TB:
             if fv and fr:
                 self.fb_transfers += 1
                 self.last_fb_cycle = self.cycle
+            if bands is not None and busy:
+                bands.cycle(self.cycle, not prev.get("busy"),
+                            (int(ray, 2) >> xw) & y_mask if rv and rr else None, rv and not rr,
+                            int(raw[i_addr], 2) if fv and fr else None, fv and not fr)
             if prev.get("busy") and not busy and not done:
                 self.errors.append(f"cycle {self.cycle}: busy fell without done")
             if done:
@@ -219,6 +232,8 @@ class TB:
                 if busy:
                     self.errors.append(f"cycle {self.cycle}: done high while busy")
                 self.done_cycles.append(self.cycle)
+                if bands is not None:
+                    bands.done()
                 self.done_event.set()
             self._prev = {"fb_stall": fv and not fr, "fb": fb, "ray_stall": rv and not rr, "ray": ray,
                           "done": done, "busy": busy}
@@ -271,7 +286,7 @@ class TB:
         self.tracer.requests = []
         self.tracer.returned()
         self.done_event.clear()
-        return {"golden": golden, "eps": eps, "errors": len(self.errors),
+        return {"golden": golden, "frame": frame, "eps": eps, "errors": len(self.errors),
                 "transfers": self.fb_transfers, "dones": len(self.done_cycles),
                 "rays": int(golden.traced.sum())}
 
@@ -335,6 +350,8 @@ class TB:
                 for _, _, outcome, depth in segment_outcomes(golden.traced[row], self.step, grid):
                     coverage.sample_segment(outcome, depth)
             coverage.sample_last_segment(self.width, self.step)
+        else:
+            self._sample_cells(ctx)
         self.flush_coverage()
         pixels = self.width * self.height
         self.log.info("%s: eps=%d %d cycles for %d pixels (%.2f per pixel), %d rays (%.1f%%)",
@@ -343,6 +360,22 @@ class TB:
         return {"label": label, "eps": ctx["eps"], "cycles": measured, "pixels": pixels,
                 "start_cycle": ctx["start_cycle"], "done_cycle": ctx["done_cycle"],
                 "rays": len(requests), "stat": ctx["stats"], "unchecked_stats": unchecked}
+
+    def _sample_cells(self, ctx: dict) -> None:
+        """The ``refine2d`` coverage of a checked frame: its cells (from the rays the unit
+        requested), the bands it wrote out and the stalls in its band switches."""
+        requested = np.zeros((self.height, self.width), dtype=bool)
+        for x, y in ctx["requests"]:
+            requested[y, x] = True
+        for *_, outcome, depth in cell_outcomes(ctx["frame"], self.params, ctx["eps"], requested):
+            coverage.sample_cells("outcome", coverage.outcome_bin(outcome, depth))
+        seen = self.bands.pop_frame()
+        for band in seen.written:
+            for position in self.bands.position(band):
+                coverage.sample_cells("band", position)
+            coverage.sample_cells("last_column", self.bands.last_column())
+        for stall in sorted(seen.switch_stalls):
+            coverage.sample_cells("band_switch", stall)
 
     async def _starts_while_busy(self) -> None:
         for _ in range(self.rng.randint(1, 3 * self.width)):

@@ -163,6 +163,13 @@ DEFAULT_CASES = (
          frames=("cornell", "duck", "random"),
          tests=BASIC + ("test_reset_mid_frame", "test_tracer_timing"), seed=7,
          timing={"latency": "random", "rate": "random", "reorder": True}),
+    # s_y = 2 on H = 8: four bands (grid rows 0, 2, 4, 6, 7), two in the middle and a
+    # short last one; W = 11, s = 3: a last cell column 9..10 (its last cell has no
+    # interior); eps 32, so that on thin some cells pass after one level of cuts;
+    # back-pressure and idle cycles across the band switches.
+    Case("thin_w11_h8_s3_sy2_eps32_linear_2d",
+         UnitConfig(11, 8, 3, 32, "linear", extra={"step_y": 2}),
+         frames=("thin", "cornell"), tests=BASIC + ("test_stress",), seed=8),
 )
 """The default regression."""
 

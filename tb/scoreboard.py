@@ -20,6 +20,7 @@ __all__ = [
     "ZERO_STATS",
     "grid_of_row",
     "segment_outcomes",
+    "cell_outcomes",
 ]
 
 
@@ -248,4 +249,72 @@ def segment_outcomes(traced_row: np.ndarray, step: int,
             out.append((x0, x1, "ok_first", 0))
         else:
             out.append((x0, x1, "refined", depth_of(x0, x1)))
+    return out
+
+
+def cell_outcomes(frame: np.ndarray, unit, eps: int,
+                  requested: np.ndarray) -> list[tuple[int, int, int, int, str, int]]:
+    """Classify each grid cell of a ``refine2d`` frame by what was traced inside it.
+
+    A cell's quadtree depends only on its own pixels, so the golden model run on the
+    cell alone (a frame of the cell's size whose grid is its four corners) gives its
+    walk; the unit's requests must agree with it: on the cell's interior the pixels
+    requested are exactly the ones that walk traces, and on its edges (which the
+    neighbours share) they include them.
+
+    Parameters
+    ----------
+    frame : numpy.ndarray
+        (H, W) colours or pixel words the tracer answers from.
+    unit : hdl.params.UnitParams
+        A unit with ``step_y > 0``.
+    eps : int
+        The tolerance of the frame.
+    requested : numpy.ndarray
+        (H, W) bool, the pixels the unit requested on ``m_ray``.
+
+    Returns
+    -------
+    list of (x0, x1, y0, y1, outcome, depth)
+        ``outcome`` as :func:`segment_outcomes`: ``"no_interior"`` (no pixel but the
+        corners), ``"ok_first"`` (OK at the first test), ``"refined"`` (refined, some
+        pixels filled; ``depth`` levels of cuts), ``"traced_fully"`` (refined down to
+        cells of one pixel: every pixel of the cell traced).
+
+    Raises
+    ------
+    AssertionError
+        The requests inside a cell differ from the golden walk of that cell.
+    """
+    import golden
+    from golden.refine import grid_positions
+    from tb.frames import split_pixel_words
+    colours, ids = split_pixel_words(frame)
+    kw = unit.golden_kwargs(eps)
+    gx = grid_positions(unit.width, unit.step).tolist()
+    gy = grid_positions(unit.height, unit.step_y).tolist()
+    out = []
+    for y0, y1 in zip(gy[:-1], gy[1:]) if len(gy) > 1 else [(0, 0)]:
+        for x0, x1 in zip(gx[:-1], gx[1:]) if len(gx) > 1 else [(0, 0)]:
+            if x1 - x0 <= 1 and y1 - y0 <= 1:
+                out.append((x0, x1, y0, y1, "no_interior", 0))
+                continue
+            cell = (slice(y0, y1 + 1), slice(x0, x1 + 1))
+            params = golden.Params(**{**kw, "width": x1 - x0 + 1, "height": y1 - y0 + 1,
+                                      "step": max(x1 - x0, 1), "step_y": max(y1 - y0, 1)})
+            walk = golden.interpolate(colours[cell], params,
+                                      ids=ids[cell] if unit.id_bits else None)
+            got = requested[cell]
+            inner = (slice(1, -1), slice(1, -1))
+            edges_ok = bool(np.all(got[walk.traced]))
+            if not edges_ok or not np.array_equal(got[inner], walk.traced[inner]):
+                raise AssertionError(f"cell x {x0}..{x1}, y {y0}..{y1}: the requests differ "
+                                     "from the golden walk of the cell")
+            depth = sum(1 for n in walk.accounting.failed_depth_histogram if n)
+            if walk.traced.all():
+                out.append((x0, x1, y0, y1, "traced_fully", depth))
+            elif depth == 0:
+                out.append((x0, x1, y0, y1, "ok_first", 0))
+            else:
+                out.append((x0, x1, y0, y1, "refined", depth))
     return out

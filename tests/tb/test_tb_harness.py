@@ -9,8 +9,9 @@ import golden
 from hdl.params import UnitParams
 from tb import coverage
 from tb.frames import random_rows_frame
-from tb.scoreboard import (FbBeat, check_frame_buffer, check_rays, check_returns, check_stats,
-                           grid_of_row, segment_outcomes)
+from tb.band_monitor import BandMonitor
+from tb.scoreboard import (FbBeat, cell_outcomes, check_frame_buffer, check_rays, check_returns,
+                           check_stats, golden_result, grid_of_row, segment_outcomes)
 from tb.tracer_model import TracerTiming, decode_coord, encode_coord, pause_pattern, rate_pattern
 
 
@@ -103,6 +104,86 @@ def test_segment_outcomes_classify_model_traced_rows():
                                                           (2, 3, "no_interior", 0)]
 
 
+def test_cell_outcomes_follow_the_golden_walk_of_each_cell():
+    unit = UnitParams(9, 9, 8, 16, "linear", step_y=8)
+    flat = np.full((9, 9), 0x404040, dtype=np.uint32)
+    edge = flat.copy()
+    edge[7:, 7:] = 0xFFFFFF            # a corner that differs: refined down to it
+    noise = np.asarray([(i * 0x9E3779B1) & 0xFFFFFF for i in range(81)],
+                       dtype=np.uint32).reshape(9, 9)
+
+    def outcome(frame):
+        return cell_outcomes(frame, unit, 16, golden_result(frame, unit, 16).traced)
+
+    assert outcome(flat) == [(0, 8, 0, 8, "ok_first", 0)]
+    assert outcome(edge) == [(0, 8, 0, 8, "refined", 3)]
+    assert outcome(noise) == [(0, 8, 0, 8, "traced_fully", 3)]
+    # W = 11, s = 3: the last cell column 9..10; H = 8, s_y = 2: the last band 6..7
+    small = UnitParams(11, 8, 3, 16, "linear", step_y=2)
+    flat_small = np.full((8, 11), 0x404040, dtype=np.uint32)
+    cells = cell_outcomes(flat_small, small, 16, golden_result(flat_small, small, 16).traced)
+    assert len(cells) == 4 * 4 and cells[-1] == (9, 10, 6, 7, "no_interior", 0)
+    assert {c[4] for c in cells[:-1]} == {"ok_first"}
+    wrong = golden_result(edge, unit, 16).traced.copy()
+    wrong[4, 4] = not wrong[4, 4]      # the unit would have traced the centre differently
+    with pytest.raises(AssertionError, match="x 0..8, y 0..8"):
+        cell_outcomes(edge, unit, 16, wrong)
+
+
+def _band_run(monitor, stall_at=()):
+    """A frame of a 3x7 unit with s_y = 3 (bands 0..3, 3..6) as the current unit runs it:
+    band 0's rays, its rows 0..2 written, band 1's rays, its rows 3..6 written."""
+    cycle = 0
+    events = [("ray", 0), ("ray", 3)] + [("fb", a) for a in range(9)] + [("ray", 6)] \
+        + [("fb", a) for a in range(9, 21)]
+    for n, (kind, value) in enumerate(events):
+        stall = n in stall_at
+        monitor.cycle(cycle, n == 0, value if kind == "ray" else None, stall and kind == "ray",
+                      100 + value if kind == "fb" else None, stall and kind == "fb")
+        cycle += 1
+
+
+def test_band_monitor_follows_the_rows_written_and_the_band_switch():
+    m = BandMonitor(3, 7, 2, 3, 100)
+    assert m.bands == [(0, 3), (3, 6)]
+    assert [list(r) for r in m.rows_written] == [[0, 1, 2], [3, 4, 5, 6]]
+    assert m.position(0) == ["first"] and m.position(1) == ["last_full"]
+    assert m.last_column() == "full" and BandMonitor(4, 7, 2, 3, 0).last_column() == "partial"
+    assert BandMonitor(3, 11, 2, 4, 0).position(2) == ["last_partial"]
+    assert BandMonitor(3, 11, 2, 4, 0).position(1) == ["middle"]
+    assert BandMonitor(3, 3, 2, 4, 0).position(0) == ["first", "last_partial"]
+    _band_run(m)
+    m.done()
+    seen = m.pop_frame()
+    assert seen.written == [0, 1] and seen.switch_stalls == set()
+    # stalls inside the switch (the last row of band 0: events 8..10, the ray of row 6: 11)
+    _band_run(m, stall_at=(9, 11))
+    m.done()
+    assert m.pop_frame().switch_stalls == {"fb_stall", "ray_stall"}
+    # a stall before the switch (the first write) counts for nothing
+    _band_run(m, stall_at=(2,))
+    m.done()
+    assert m.pop_frame().switch_stalls == set()
+    with pytest.raises(AssertionError, match="done"):
+        m.pop_frame()
+
+
+def test_band_monitor_places_a_reset():
+    m = BandMonitor(3, 7, 2, 3, 100)
+    assert m.reset(busy=False) is None
+    m.cycle(0, True, None, False, None, False)
+    assert m.reset(busy=True) == "before_rays"
+    m.cycle(0, True, 0, False, None, False)
+    assert m.reset(busy=True) == "mid_band"
+    events = [(0, None), (3, None)] + [(None, a) for a in range(9)]
+    for n, (row, addr) in enumerate(events):
+        m.cycle(n, n == 0, row, False, None if addr is None else 100 + addr, False)
+    assert m.reset(busy=True) == "between_bands"
+    m.cycle(0, True, 0, False, None, False)
+    m.cycle(1, False, 6, False, None, False)
+    assert m.reset(busy=True) == "mid_band"
+
+
 def test_coverage_bins_merge_and_missing(tmp_path):
     assert coverage.outcome_bin("refined", 1) == "refined_1"
     assert coverage.outcome_bin("refined", 7) == "refined_3plus"
@@ -132,6 +213,14 @@ def test_coverage_export_counts_samples(tmp_path):
     assert hits["interpix.row.last_segment"]["short"] >= 1
     with pytest.raises(ValueError, match="stream"):
         coverage.sample_handshake("nope", "stall")
+    coverage.sample_cells("band", "middle")
+    coverage.sample_cells("outcome", "traced_fully")
+    hits = coverage.export(tmp_path / "c.json")
+    assert hits["interpix.cells.band"]["middle"] >= 1
+    assert hits["interpix.cells.outcome"]["traced_fully"] >= 1
+    assert "interpix.cells.reset:mid_band" in coverage.missing_bins({})
+    with pytest.raises(ValueError, match="interpix.cells.band:nope"):
+        coverage.sample_cells("band", "nope")
 
 
 def test_coordinate_packing():
