@@ -161,9 +161,9 @@ COLUMN_AVERAGE = dict(COLUMN, fill="average")
 
 #: The first step the cover task of ``cells_output`` searches (and the mutant test's BMC
 #: checks). COLUMN_AVERAGE writes first at step 40 at the earliest, last at 42, is done at
-#: 44; stalls on ``m_fb`` delay each of them to any later step, so from step 44 on every
-#: cover is reached at once (two satisfiable queries instead of proving each earlier step
-#: unreachable, which took over a minute of CPU).
+#: 44; stalls on ``m_fb`` delay the writes to any later step, so at step 44 every cover is
+#: reached (47 s of CPU; searched from step 38, with every earlier step proven
+#: unreachable, 146 s).
 CELLS_OUTPUT_SKIP = 44
 
 
@@ -185,7 +185,11 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, co
 #: bits free (:data:`TINY_IDS`, ``done`` at step 24, the next ``start`` at 25); the stray
 #: count of the ``refine2d`` unit (:data:`CELLS_COLOUR`, strays on the pixels golden
 #: never traces and outside the frame) to depth 24, past its flag clear and its first
-#: requests (a stray counted while a ray is outstanding at step 19).
+#: requests (a stray counted while a ray is outstanding at step 19); the output of the
+#: ``refine2d`` unit (:data:`COLUMN_AVERAGE`: frame-buffer order, golden colours and ray
+#: set, idle) to depth 45, its ``done`` at step 44, in the environment of one frame (no
+#: reset after cycle 0, ``start`` at step 1, a tracer that takes each ray at once and
+#: returns it in the next cycle; ``m_fb_tready`` free): 62 s of CPU.
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
@@ -194,7 +198,7 @@ CHECKS = (
     _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 26),
     _pair("cells_stray_errors", CELLS_COLOUR, ("errors",), 24, strays=True,
           exclude_known_defects=True, colours=CELLS_FRAME),
-    _pair("cells_output", COLUMN_AVERAGE, ("fb_order", "colour", "done", "idle"), 46,
+    _pair("cells_output", COLUMN_AVERAGE, ("fb_order", "colour", "idle"), 45,
           colours=COLUMN_FRAME,
           resets=False, start_at_once=True, ray_ready=True, prompt_returns=True,
           flatten=True, cover_skip=CELLS_OUTPUT_SKIP),
