@@ -7,7 +7,7 @@ and the limits of their parameters (``step_y``, ``id_bits``, ``coherence``,
 
 __all__ = ["MAX_SIDE", "MAX_STEP", "MAX_EPS", "EPS_BITS", "FILLS", "MODES", "PAPER_MODES",
            "HW_MODES", "HW_OPTIONS", "ENCODINGS", "MAX_BASE", "MAX_STEP_Y", "MAX_ID_BITS",
-           "ID_WORD_BITS", "COHERENCE_MODES", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
+           "ID_WORD_BITS", "COHERENCE_MODES", "CHECK_MODES", "MAX_PROBE", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
            "CONTRAST_FLOOR"]
 
 #: Largest frame width or height ``W``, ``H``.
@@ -38,6 +38,11 @@ MAX_BASE: int = 2 ** 32 - 1
 MAX_STEP_Y: int = 16
 #: Width of the per-pixel ID word the tracer returns beside each colour.
 ID_WORD_BITS: int = 16
+#: Modes that take the checks of what the grid skipped, ``probe`` and ``recheck``
+#: (``docs/METHODS.md`` section 6).
+CHECK_MODES: tuple[str, ...] = ("refine2d",)
+#: Largest ``probe``: the depths whose OK cells are probed (a cell of ``s <= 64`` has at most 6).
+MAX_PROBE: int = 6
 #: Largest ``id_bits`` (the low bits of the ID word that the geometry-aware test compares).
 MAX_ID_BITS: int = ID_WORD_BITS
 #: What the hardware builds beyond the paper's unit: its generation options (keyword

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from contract.limits import (COHERENCE_MODES, CONTRAST_MODES, FILLS, MAX_EPS, MAX_ID_BITS,
+from contract.limits import (CHECK_MODES, COHERENCE_MODES, CONTRAST_MODES, FILLS, MAX_EPS, MAX_ID_BITS,
+                             MAX_PROBE,
                              MAX_SIDE, MAX_STEP, MAX_STEP_Y, MODES, TESTS)
 from contract.validate import check_choice, check_fraction, check_int
 
@@ -20,7 +21,7 @@ __all__ = ["Params", "FILLS", "MODES", "MAX_SIDE", "MAX_STEP", "MAX_EPS", "MAX_S
 
 
 #: Fields of the methods beyond the paper (left out of :meth:`Params.as_dict` at their defaults).
-_BEYOND_PAPER = ("step_y", "id_bits", "coherence", "stagger", "test")
+_BEYOND_PAPER = ("step_y", "id_bits", "coherence", "stagger", "test", "probe", "recheck")
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,8 @@ class Params:
     coherence: int = 0
     stagger: int = 0
     test: str = "abs"
+    probe: int = 0
+    recheck: int = 0
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -140,10 +143,11 @@ class Params:
                                  f"with step_y={self.step_y!r}")
             put(self, "step_y", check_int("step_y", self.step_y, 1, MAX_STEP_Y))
         put(self, "id_bits", check_int("id_bits", self.id_bits, 0, MAX_ID_BITS))
-        for name in ("coherence", "stagger"):
-            value = check_int(name, getattr(self, name), 0, 1)
-            if value and self.mode not in COHERENCE_MODES:
-                allowed = ", ".join(repr(m) for m in COHERENCE_MODES)
+        for name, top, modes in (("coherence", 1, COHERENCE_MODES), ("stagger", 1, COHERENCE_MODES),
+                                 ("probe", MAX_PROBE, CHECK_MODES), ("recheck", 1, CHECK_MODES)):
+            value = check_int(name, getattr(self, name), 0, top)
+            if value and self.mode not in modes:
+                allowed = ", ".join(repr(m) for m in modes)
                 raise ValueError(f"{name} applies to mode {allowed} only, got mode "
                                  f"{self.mode!r} with {name}={value}")
             put(self, name, value)
@@ -152,6 +156,9 @@ class Params:
             allowed = ", ".join(repr(m) for m in CONTRAST_MODES)
             raise ValueError(f"test={self.test!r} applies to mode {allowed} only, got mode "
                              f"{self.mode!r}")
+        if self.test != "abs" and (self.probe or self.recheck):
+            raise ValueError(f"probe and recheck take the paper's test only, got test={self.test!r} "
+                             f"with probe={self.probe}, recheck={self.recheck}")
 
     @property
     def pixels(self) -> int:
@@ -167,7 +174,8 @@ class Params:
     def is_paper(self) -> bool:
         """Whether the run is exactly one of the paper's (no option beyond it given)."""
         return (self.mode != "refine2d" and self.id_bits == 0 and self.coherence == 0
-                and self.stagger == 0 and self.test == "abs")
+                and self.stagger == 0 and self.test == "abs" and not self.probe
+                and not self.recheck)
 
     def as_dict(self) -> dict:
         """Return the parameters as a JSON-able ``dict``.

@@ -173,7 +173,10 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
     W, H = params.width, params.height
     state = TraceState(trace, W, H, params.id_bits, params.test)
     levels = max(depth_levels(params.step), depth_levels(params.cell_height))
-    walk = _levels_oracle if state.oracle is not None else _levels_numpy
+    if params.probe or params.recheck:
+        from .refine2d_checks import checked_cells as walk
+    else:
+        walk = _levels_oracle if state.oracle is not None else _levels_numpy
     ok_cells, ok_hist, fail_hist = walk(state, params, levels)
     state.flush()
     frame = np.zeros(W * H, dtype=np.uint32)

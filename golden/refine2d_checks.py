@@ -1,0 +1,72 @@
+"""``refine2d`` with checks of what the grid skipped: ``probe`` and ``recheck`` (``docs/METHODS.md`` section 6).
+
+* ``probe = k`` (1..6): a cell of depth ``< k`` that passes its corner test
+  also traces its centre and stays OK only if the centre agrees with the
+  cell's fill (every channel within ``eps``, same ID bits). A feature that
+  falls between the corners but covers the centre is found at one ray per
+  probed cell; when it is found the centre is the cell's cut point, so the
+  ray is not wasted.
+* ``recheck = 1``: a cell is OK only if *every* traced pixel of its closed
+  area (the probes and the cut points its neighbours traced on its edges)
+  agrees with its fill. Where a neighbour's refinement has found a thin line
+  crossing the shared edge, the cell fails and follows the line: a feature
+  found once is followed along its length with no extra probe.
+
+The run is the least fixpoint of the definition: passes over every grid cell
+(:func:`golden.check_kernels.checked2d_pass`) repeat until one traces nothing
+new; the traced set only grows, and a cell that fails stays failed, so the
+result does not depend on the order the cells are visited in. From a
+:class:`~golden.trace_source.FrameSource` the passes read the frame directly
+and the source is asked for the ray set once; from any other callback every
+pass asks for the pixels it found missing in one call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .check_kernels import checked2d_pass
+from .params import Params
+from .refine import depth_levels, grid_positions
+from .trace_state import TraceState
+
+__all__ = ["checked_cells"]
+
+
+def checked_cells(state: TraceState, params: Params, levels: int):
+    """OK cells per depth and the OK / failed histograms of the checked ``refine2d``."""
+    W, H = params.width, params.height
+    gx, gy = grid_positions(W, params.step), grid_positions(H, params.cell_height)
+    oracle = state.oracle is not None
+    if oracle:
+        colours = state.oracle_colours().reshape(H, W)
+        ids = state.oracle_ids()
+    else:
+        state.request(np.repeat(gy, gx.size), np.tile(gx, gy.size))
+        colours = state.colours.reshape(H, W)
+        ids = state.ids
+    ids = np.zeros((1, 1), dtype=np.uint16) if ids is None else ids.reshape(H, W)
+    traced = np.zeros((H, W), dtype=np.bool_)
+    traced[np.ix_(gy, gx)] = True
+    cells = np.empty((5, W * H + 8), dtype=np.int64)
+    while True:
+        known = traced.copy()
+        ok_hist = np.zeros(levels + 1, dtype=np.int64)
+        fail_hist = np.zeros(levels + 1, dtype=np.int64)
+        n, fresh, _ = checked2d_pass(colours, known, oracle, ids, np.int64(state.id_mask),
+                                     np.int64(params.eps), params.fill == "linear",
+                                     np.int64(params.probe), bool(params.recheck), gx, gy,
+                                     traced, cells, ok_hist, fail_hist)
+        if not fresh:
+            break
+        if not oracle:
+            state.request_flat(np.flatnonzero(traced.ravel() & ~known.ravel()))
+    if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - cells are at most s long
+        raise RuntimeError(f"internal error: a cell was tested at depth {levels}")
+    if oracle:
+        state.request_flat(np.flatnonzero(traced))
+    cells = cells[:, :n]
+    cells = cells[:, np.argsort(cells[4], kind="stable")]
+    cuts = np.searchsorted(cells[4], np.arange(levels + 1))
+    ok_cells = [tuple(cells[k, cuts[d]:cuts[d + 1]] for k in range(4)) for d in range(levels)]
+    return ok_cells, ok_hist[:levels].tolist(), fail_hist[:levels].tolist()
