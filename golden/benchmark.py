@@ -30,6 +30,9 @@ METHODS: dict[str, dict] = {
     "ids": {"id_bits": 8},
     "contrast": {"test": "contrast"},
     "ctr2d": {"mode": "refine2d", "test": "contrast"},
+    "probe2d": {"mode": "refine2d", "probe": 1},
+    "recheck2d": {"mode": "refine2d", "recheck": 1},
+    "checked2d": {"mode": "refine2d", "probe": 1, "recheck": 1, "id_bits": 11},
 }
 
 

@@ -1,6 +1,7 @@
 """Compiled walk of ``refine2d`` with the checks of what the grid skipped (``probe``, ``recheck``).
 
-``docs/METHODS.md`` section 6 is the definition; this is its pseudo-code as
+``docs/METHODS.md`` section 6 is the definition (section 2 with ``probe = 0``,
+``recheck = 0``: then one pass is the whole ``refine2d`` walk); this is its pseudo-code as
 plain loops compiled with numba. One call is one *pass* over every grid
 cell's quadtree, depth first; :func:`golden.refine2d_checks.run_checked` repeats
 passes until one traces nothing new (the least fixpoint of the definition).
@@ -18,12 +19,22 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .kernels import _cell_ok
+
 __all__ = ["checked2d_pass"]
 
 
 @njit(cache=True, inline="always")
 def _chan(c, y, x, sh):
     return (np.int64(c[y, x]) >> sh) & 255
+
+
+@njit(cache=True, inline="always")
+def _fill_1d(p, q, n, i, linear):
+    """CONTRACT section 3's fill of one channel at offset ``i`` of ``n``."""
+    if linear:
+        return (p * (n - i) + q * i + n // 2) // n
+    return (p + q) >> 1
 
 
 @njit(cache=True, inline="always")
@@ -35,18 +46,10 @@ def _fill_value(c, linear, x0, x1, y0, y1, x, y, sh):
     j = y - y0
     if j == 0 or j == ny:
         yy = y0 if j == 0 else y1
-        p = _chan(c, yy, x0, sh)
-        q = _chan(c, yy, x1, sh)
-        if linear:
-            return (p * (nx - i) + q * i + nx // 2) // nx
-        return (p + q) >> 1
+        return _fill_1d(_chan(c, yy, x0, sh), _chan(c, yy, x1, sh), nx, i, linear)
     if i == 0 or i == nx:
         xx = x0 if i == 0 else x1
-        p = _chan(c, y0, xx, sh)
-        q = _chan(c, y1, xx, sh)
-        if linear:
-            return (p * (ny - j) + q * j + ny // 2) // ny
-        return (p + q) >> 1
+        return _fill_1d(_chan(c, y0, xx, sh), _chan(c, y1, xx, sh), ny, j, linear)
     a = _chan(c, y0, x0, sh)
     b = _chan(c, y0, x1, sh)
     cc = _chan(c, y1, x0, sh)
@@ -71,28 +74,6 @@ def _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y):
 
 
 @njit(cache=True, inline="always")
-def _corners_ok(c, ids, mask, eps, x0, x1, y0, y1):
-    """The paper's test on the four corners (every channel's spread below ``eps``), ID bits equal."""
-    if eps <= 0:
-        return False
-    for k in range(3):
-        sh = 16 - 8 * k
-        a = _chan(c, y0, x0, sh)
-        b = _chan(c, y0, x1, sh)
-        d = _chan(c, y1, x0, sh)
-        e = _chan(c, y1, x1, sh)
-        if max(max(a, b), max(d, e)) - min(min(a, b), min(d, e)) >= eps:
-            return False
-    if mask != 0:
-        i0 = np.int64(ids[y0, x0])
-        diff = ((i0 ^ np.int64(ids[y0, x1])) | (i0 ^ np.int64(ids[y1, x0]))
-                | (i0 ^ np.int64(ids[y1, x1])))
-        if (diff & mask) != 0:
-            return False
-    return True
-
-
-@njit(cache=True, inline="always")
 def _need(traced, known, oracle, y, x):
     """Mark ``(x, y)`` traced; return (newly marked, available to read in this pass)."""
     new = not traced[y, x]
@@ -104,12 +85,13 @@ def _need(traced, known, oracle, y, x):
 
 
 @njit(cache=True)
-def checked2d_pass(c, known, oracle, ids, mask, eps, linear, probe, recheck, gx, gy, traced,
-                   cells, ok_hist, fail_hist):
+def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, recheck, gx, gy,
+                   traced, cells, ok_hist, fail_hist):
     """One pass of ``refine2d`` with ``probe`` and ``recheck`` (``docs/METHODS.md`` section 6).
 
     Inputs: colours ``c`` (H, W), readable where available; ``known`` (H, W)
-    the pixels traced before the pass (ignored with ``oracle``); ``probe``
+    the pixels traced before the pass (ignored with ``oracle``); ``contrast``:
+    the corner test is Mitchell's (section 5; ``refine2d`` alone); ``probe``
     the number of depths whose corner-OK cells are probed at their centre;
     ``recheck``: a cell is OK only if every available traced pixel of its
     closed area agrees with its fill. In/out: ``traced`` (the grid must be
@@ -148,7 +130,7 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, linear, probe, recheck, gx,
                     continue
                 xm = (x0 + x1) // 2
                 ym = (y0 + y1) // 2
-                good = _corners_ok(c, ids, mask, eps, x0, x1, y0, y1)
+                good = _cell_ok(c, ids, mask, eps, contrast, x0, x1, y0, y1)
                 if good and d < probe:
                     px = xm if xcut else x0
                     py = ym if ycut else y0
@@ -206,3 +188,23 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, linear, probe, recheck, gx,
                         st[4, top] = d + 1
                         top += 1
     return n, fresh, opened
+
+
+@njit(cache=True)
+def fill_cells(c, x0, x1, y0, y1, linear, out):
+    """Write the ``refine2d`` fill of cells into ``out`` (H, W), every pixel but the corners.
+
+    Cells are written in the order given (deeper cells after shallower ones,
+    so the deepest OK cell's fill is what remains, ``docs/METHODS.md``
+    section 2); ``c`` (H, W) holds the traced colours.
+    """
+    for k in range(x0.size):
+        a0, a1, b0, b1 = x0[k], x1[k], y0[k], y1[k]
+        for y in range(b0, b1 + 1):
+            for x in range(a0, a1 + 1):
+                if (x == a0 or x == a1) and (y == b0 or y == b1):
+                    continue
+                v = np.int64(0)
+                for sh in (16, 8, 0):
+                    v |= _fill_value(c, linear, a0, a1, b0, b1, x, y, sh) << sh
+                out[y, x] = v

@@ -49,15 +49,18 @@ METHODS: dict[str, tuple[dict, list]] = {
 }
 
 
-def render(scene: str, size: int, cache: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Full frame and ID words of a built-in scene (cached in ``cache``)."""
-    path = cache / f"{scene}_{size}.npz"
+def render(scene: str, size: int, cache: Path, height: int | None = None
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """Full frame and ID words of a built-in scene, ``size`` x ``height`` (default square),
+    cached in ``cache``."""
+    height = size if height is None else height
+    path = cache / (f"{scene}_{size}.npz" if height == size else f"{scene}_{size}x{height}.npz")
     if path.exists():
         data = np.load(path)
         return data["frame"], data["ids"]
     from tracer import Tracer, scenes
 
-    frame, ids = Tracer(scenes.build(scene), size, size).render_ids()
+    frame, ids = Tracer(scenes.build(scene), size, height).render_ids()
     cache.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(path, frame=frame, ids=ids)
     return frame, ids

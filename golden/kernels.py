@@ -3,8 +3,8 @@
 These are the pseudo-code of CONTRACT section 3 and ``docs/METHODS.md`` written
 as plain loops, compiled with numba, for the modes whose rows depend on each
 other or whose walk depends on every test (``fixed``, ``variable``, the
-coherent ``refine``), and for ``refine2d``, whose numpy walk over levels is
-slow when most cells fail (noisy content). They read colours (and ID words) from the whole frame,
+coherent ``refine``), and the corner test of ``refine2d`` (its walk is
+:mod:`golden.check_kernels`). They read colours (and ID words) from the whole frame,
 which the model may do when the trace callback is a
 :class:`~golden.trace_source.FrameSource` (``TraceState.oracle``); the
 caller then asks the source for exactly the pixels they mark as traced. The
@@ -18,7 +18,7 @@ from numba import njit
 
 from contract.limits import CONTRAST_FLOOR, CONTRAST_SCALE, CONTRAST_WEIGHTS
 
-__all__ = ["walk_rows_kernel", "coherent_kernel", "refine2d_kernel"]
+__all__ = ["walk_rows_kernel", "coherent_kernel"]
 
 CONTRAST_W = CONTRAST_WEIGHTS  # R, G, B (a global tuple: a compile-time constant to numba)
 
@@ -195,69 +195,3 @@ def _cell_ok(c, ids, mask, eps, contrast, x0, x1, y0, y1):
         if (diff & mask) != 0:
             return False
     return True
-
-
-@njit(cache=True)
-def refine2d_kernel(c, ids, mask, eps, contrast, gx, gy, traced, cells, ok_hist, fail_hist):
-    """``refine2d`` (``docs/METHODS.md`` section 2), each grid cell's quadtree depth first.
-
-    ``gx``, ``gy`` are the grids (their pixels are marked traced here).
-    Outputs: ``traced`` (H, W) bool; ``cells`` (5, capacity) int64 rows x0,
-    x1, y0, y1, depth of the OK cells; OK and failed cells by depth. Returns
-    the number of OK cells.
-    """
-    for j in range(gy.size):
-        for i in range(gx.size):
-            traced[gy[j], gx[i]] = True
-    nyr = max(gy.size - 1, 1)
-    nxr = max(gx.size - 1, 1)
-    st = np.zeros((5, 4 * 64 + 8), dtype=np.int64)
-    n = 0
-    for j in range(nyr):
-        for i in range(nxr):
-            st[0, 0] = gx[i]
-            st[1, 0] = gx[min(i + 1, gx.size - 1)]
-            st[2, 0] = gy[j]
-            st[3, 0] = gy[min(j + 1, gy.size - 1)]
-            st[4, 0] = 0
-            top = 1
-            while top > 0:
-                top -= 1
-                x0 = st[0, top]
-                x1 = st[1, top]
-                y0 = st[2, top]
-                y1 = st[3, top]
-                d = st[4, top]
-                xcut = x1 - x0 > 1
-                ycut = y1 - y0 > 1
-                if not xcut and not ycut:
-                    continue
-                if _cell_ok(c, ids, mask, eps, contrast, x0, x1, y0, y1):
-                    ok_hist[d] += 1
-                    cells[0, n] = x0
-                    cells[1, n] = x1
-                    cells[2, n] = y0
-                    cells[3, n] = y1
-                    cells[4, n] = d
-                    n += 1
-                    continue
-                fail_hist[d] += 1
-                xm = (x0 + x1) // 2
-                ym = (y0 + y1) // 2
-                if xcut:
-                    traced[y0, xm] = True
-                    traced[y1, xm] = True
-                if ycut:
-                    traced[ym, x0] = True
-                    traced[ym, x1] = True
-                if xcut and ycut:
-                    traced[ym, xm] = True
-                for b in range(2 if ycut else 1):
-                    for a in range(2 if xcut else 1):
-                        st[0, top] = x0 if a == 0 else xm
-                        st[1, top] = (xm if xcut else x1) if a == 0 else x1
-                        st[2, top] = y0 if b == 0 else ym
-                        st[3, top] = (ym if ycut else y1) if b == 0 else y1
-                        st[4, top] = d + 1
-                        top += 1
-    return n

@@ -8,7 +8,7 @@ pixels are traced and the four (or two) children are processed. The cells of
 one depth are processed together for the whole frame, so a frame costs at
 most ``1 + max(levels(s_x), levels(s_y))`` trace calls. From a
 :class:`~golden.trace_source.FrameSource` the walk is compiled
-(:func:`golden.kernels.refine2d_kernel`, each grid cell's quadtree depth first)
+(:func:`golden.check_kernels.checked2d_pass`, each grid cell's quadtree depth first)
 and the source is asked for the ray set in one call; the OK cells and rays are
 the same (a cell's fate depends only on its corners).
 
@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from .assemble import assemble_result
-from .colour import _channels, _join
+from .check_kernels import fill_cells
 from .contrast import contrast_ok_bytes
 from .params import Params
 from .refine import depth_levels, grid_positions
@@ -130,37 +130,11 @@ def _levels_numpy(state: TraceState, params: Params, levels: int):
     return ok_cells, ok_hist, fail_hist
 
 
-def _levels_oracle(state: TraceState, params: Params, levels: int):
-    """:func:`_levels_numpy` from a frame known in advance (``kernels.refine2d_kernel``)."""
-    from .kernels import refine2d_kernel
-
-    W, H = params.width, params.height
-    c = state.oracle_colours().reshape(H, W)
-    ids = state.oracle_ids()
-    ids = np.zeros((1, 1), dtype=np.uint16) if ids is None else ids.reshape(H, W)
-    traced = np.zeros((H, W), dtype=np.bool_)
-    cells = np.empty((5, W * H + 8), dtype=np.int64)   # OK cells are leaves of area >= 1
-    ok_hist = np.zeros(levels + 1, dtype=np.int64)
-    fail_hist = np.zeros(levels + 1, dtype=np.int64)
-    n = refine2d_kernel(c, ids, np.int64(state.id_mask), np.int64(params.eps),
-                        params.test == "contrast", grid_positions(W, params.step),
-                        grid_positions(H, params.cell_height), traced, cells, ok_hist, fail_hist)
-    if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - cells are at most s long
-        raise RuntimeError(f"internal error: a cell was tested at depth {levels}")
-    state.request_flat(np.flatnonzero(traced))
-    cells = cells[:, :n]
-    order = np.argsort(cells[4], kind="stable")
-    cells = cells[:, order]
-    cuts = np.searchsorted(cells[4], np.arange(levels + 1))
-    ok_cells = [tuple(cells[k, cuts[d]:cuts[d + 1]] for k in range(4)) for d in range(levels)]
-    return ok_cells, ok_hist[:levels].tolist(), fail_hist[:levels].tolist()
-
-
 def run_refine2d(trace: Trace, params: Params) -> Result:
     """Run the 2D adaptive step on a whole frame.
 
     From a :class:`~golden.trace_source.FrameSource` the walk is the compiled
-    :func:`golden.kernels.refine2d_kernel`; otherwise the level-by-level
+    :func:`golden.check_kernels.checked2d_pass`; otherwise the level-by-level
     numpy walk (one trace call per depth). Both give the same ray set, OK
     cells and accounting (tested).
 
@@ -173,17 +147,17 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
     W, H = params.width, params.height
     state = TraceState(trace, W, H, params.id_bits, params.test)
     levels = max(depth_levels(params.step), depth_levels(params.cell_height))
-    if params.probe or params.recheck:
+    if params.probe or params.recheck or state.oracle is not None:
         from .refine2d_checks import checked_cells as walk
     else:
-        walk = _levels_oracle if state.oracle is not None else _levels_numpy
+        walk = _levels_numpy
     ok_cells, ok_hist, fail_hist = walk(state, params, levels)
     state.flush()
-    frame = np.zeros(W * H, dtype=np.uint32)
-    for cells in ok_cells:              # deeper cells overwrite shallower ones
-        if cells[0].size:
-            index, values = cell_fill(state.colours, W, *cells, params.fill)
-            frame[index] = values
+    frame = np.zeros((H, W), dtype=np.uint32)
+    x0, x1, y0, y1 = (np.concatenate([c[k] for c in ok_cells] or [np.zeros(0, np.int64)])
+                      for k in range(4))         # by depth: deeper cells overwrite shallower ones
+    fill_cells(state.colours.reshape(H, W), x0, x1, y0, y1, params.fill == "linear", frame)
+    frame = frame.ravel()
     return assemble_result(
         params, state, None, None, None,
         ok_segments=sum(ok_hist), failed_tests=sum(fail_hist),
@@ -192,72 +166,30 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
     )
 
 
-def _fill1d(a, b, n, i, fill):
-    """CONTRACT section 3 fill, per channel arrays (int32), ``n >= 1``."""
-    if fill == "average":
-        return (a + b) >> 1
-    return (a * (n - i) + b * i + n // 2) // n
-
-
-def _edge(colours, width, p, q, offsets, n, fill):
-    """1D fill of the pixels ``p + offsets * step`` between corners ``p`` and ``q`` (flat)."""
-    ca, cb = _channels(colours[p]), _channels(colours[q])
-    i = np.arange(1, n, dtype=np.int32)[:, None]
-    index = p[None, :] + i * offsets
-    vals = [np.broadcast_to(_fill1d(x[None, :], y[None, :], n, i, fill), index.shape)
-            for x, y in zip(ca, cb)]
-    return index.ravel(), _join(*(v.ravel() for v in vals))
-
-
-def _inside(colours, width, corner, nx, ny, fill):
-    """2D fill of the pixels strictly inside cells of size ``nx x ny``."""
-    j, i = np.mgrid[1:ny, 1:nx]
-    i = i.ravel()[:, None].astype(np.int32)
-    j = j.ravel()[:, None].astype(np.int32)
-    chans = [_channels(colours[c]) for c in corner]          # A, B, C, D
-    out = []
-    for k in range(3):
-        a, b, c, d = (ch[k][None, :] for ch in chans)
-        if fill == "average":
-            out.append((a + b + c + d) >> 2)
-        else:
-            out.append((a * ((nx - i) * (ny - j)) + b * (i * (ny - j)) + c * ((nx - i) * j)
-                        + d * (i * j) + (nx * ny) // 2) // (nx * ny))
-    index = corner[0][None, :] + j * width + i
-    return index.ravel(), _join(*(np.broadcast_to(o, index.shape).ravel() for o in out))
-
-
 def cell_fill(colours: np.ndarray, width: int, x0, x1, y0, y1, fill: str):
     """Flat indices and fill colours of the untraced-able pixels of OK cells.
 
     Every pixel of each cell but its four corners: edges by the 1D fill of
-    their end pixels, the inside by the 2D fill of the four corners.
+    their end pixels, the inside by the 2D fill of the four corners
+    (:func:`golden.check_kernels.fill_cells`, cell by cell; cells of one
+    depth that share an edge give it the same fill).
 
     Returns
     -------
     index : numpy.ndarray of int64
     values : numpy.ndarray of uint32
     """
-    parts_i, parts_v = [], []
-    nx_all, ny_all = x1 - x0, y1 - y0
-    key = nx_all * 65536 + ny_all
-    for k in np.unique(key).tolist():
-        nx, ny = k // 65536, k % 65536
-        sel = key == k
-        cx0, cx1, cy0, cy1 = x0[sel], x1[sel], y0[sel], y1[sel]
-        A, B = cy0 * width + cx0, cy0 * width + cx1
-        C, D = cy1 * width + cx0, cy1 * width + cx1
-        if nx > 1:
-            for p, q in ((A, B), (C, D)) if ny > 0 else ((A, B),):
-                parts = _edge(colours, width, p, q, 1, nx, fill)
-                parts_i.append(parts[0]); parts_v.append(parts[1])
-        if ny > 1:
-            for p, q in ((A, C), (B, D)) if nx > 0 else ((A, C),):
-                parts = _edge(colours, width, p, q, width, ny, fill)
-                parts_i.append(parts[0]); parts_v.append(parts[1])
-        if nx > 1 and ny > 1:
-            parts = _inside(colours, width, (A, B, C, D), nx, ny, fill)
-            parts_i.append(parts[0]); parts_v.append(parts[1])
-    if not parts_i:
+    x0, x1, y0, y1 = (np.asarray(v, dtype=np.int64) for v in (x0, x1, y0, y1))
+    if not x0.size:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.uint32)
-    return np.concatenate(parts_i), np.concatenate(parts_v)
+    height = int(y1.max()) + 1
+    frame = np.zeros((height, width), dtype=np.uint32)
+    fill_cells(np.asarray(colours, dtype=np.uint32)[:height * width].reshape(height, width),
+               x0, x1, y0, y1, fill == "linear", frame)
+    parts = []
+    for a0, a1, b0, b1 in zip(x0.tolist(), x1.tolist(), y0.tolist(), y1.tolist()):
+        yy, xx = np.mgrid[b0:b1 + 1, a0:a1 + 1]
+        inner = ~(((xx == a0) | (xx == a1)) & ((yy == b0) | (yy == b1)))
+        parts.append((yy * width + xx)[inner])
+    index = np.concatenate(parts).astype(np.int64)
+    return index, frame.ravel()[index]

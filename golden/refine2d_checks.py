@@ -54,10 +54,10 @@ def checked_cells(state: TraceState, params: Params, levels: int):
         ok_hist = np.zeros(levels + 1, dtype=np.int64)
         fail_hist = np.zeros(levels + 1, dtype=np.int64)
         n, fresh, _ = checked2d_pass(colours, known, oracle, ids, np.int64(state.id_mask),
-                                     np.int64(params.eps), params.fill == "linear",
+                                     np.int64(params.eps), params.test == "contrast", params.fill == "linear",
                                      np.int64(params.probe), bool(params.recheck), gx, gy,
                                      traced, cells, ok_hist, fail_hist)
-        if not fresh:
+        if not fresh or (oracle and not params.recheck):   # without recheck one pass is all
             break
         if not oracle:
             state.request_flat(np.flatnonzero(traced.ravel() & ~known.ravel()))

@@ -13,8 +13,9 @@ or a baseline:
 
 A model point may carry the options of the methods beyond the paper
 (``docs/METHODS.md``): ``step_y`` (``refine2d``), ``coherence`` and ``stagger``
-(``refine``), ``id_bits`` (any mode) and ``test`` (``'contrast'``, Mitchell's
-contrast test, ``refine`` and ``refine2d``); at their defaults it is the paper's.
+(``refine``), ``id_bits`` (any mode), ``test`` (``'contrast'``, Mitchell's
+contrast test, ``refine`` and ``refine2d``) and ``probe``, ``recheck`` (the checks of
+what the grid skipped, ``refine2d``); at their defaults it is the paper's.
 
 A :class:`SweepGrid` is the cross product the issue asks for (modes x fills
 x steps x tolerances) plus the baselines at every step (``fig1_literal`` at
@@ -86,6 +87,9 @@ BEYOND_VARIANTS: tuple[tuple[str, tuple], ...] = (
     ("refine2d", (("step_y", 4),)),
     ("refine2d", (("step_y", 8),)),
     ("refine2d", (("step_y", 8), ("id_bits", 11))),
+    ("refine2d", (("step_y", 16), ("recheck", 1))),
+    ("refine2d", (("step_y", 16), ("probe", 1), ("recheck", 1))),
+    ("refine2d", (("step_y", 16), ("probe", 1), ("recheck", 1), ("id_bits", 11))),
 )
 #: Steps of the variants beyond the paper (their point is to reach larger steps).
 BEYOND_STEPS: tuple[int, ...] = (4, 6, 8, 12, 16)
@@ -138,8 +142,9 @@ HARDWARE_EPS: tuple[int, ...] = (1, 2, 4)
 #: compared with it on the same settings.
 #: Options of a model point beyond the paper, and their defaults (the paper's).
 OPTION_DEFAULTS: dict = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0,
-                         "test": "abs"}
-_SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": ""}
+                         "test": "abs", "probe": 0, "recheck": 0}
+_SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": "",
+          "probe": "probe", "recheck": "rchk"}
 #: How a non-default ``test`` is named in a variant (``refine+ctr``).
 _TEST_SHORT = {"contrast": "ctr"}
 
@@ -164,7 +169,7 @@ class SweepPoint:
         ``s``, 1..64 (``1`` for ``full``).
     eps : int or None
         Tolerance 0..256; ``None`` for ``full`` and ``naive`` (no test).
-    step_y, coherence, stagger, id_bits, test
+    step_y, coherence, stagger, id_bits, test, probe, recheck
         Options beyond the paper (``golden.Params``; model points only);
         the defaults are the paper's.
 
@@ -186,6 +191,8 @@ class SweepPoint:
     stagger: int = 0
     id_bits: int = 0
     test: str = "abs"
+    probe: int = 0
+    recheck: int = 0
 
     def __post_init__(self) -> None:
         if not isinstance(self.scene, str) or not self.scene:
@@ -240,7 +247,7 @@ class SweepPoint:
             if k == "test":
                 parts.append(_TEST_SHORT[v])
                 continue
-            parts.append(_SHORT[k] + ("" if k in ("coherence", "stagger") else str(v)))
+            parts.append(_SHORT[k] + ("" if k in ("coherence", "stagger", "recheck") else str(v)))
         return "+".join(parts)
 
     def params(self, width: int, height: int):
@@ -275,7 +282,8 @@ class SweepPoint:
                 "fill": self.fill, "step": int(self.step),
                 "eps": None if self.eps is None else int(self.eps),
                 "step_y": self.step_y, "coherence": int(self.coherence),
-                "stagger": int(self.stagger), "id_bits": int(self.id_bits), "test": self.test}
+                "stagger": int(self.stagger), "id_bits": int(self.id_bits), "test": self.test,
+                "probe": int(self.probe), "recheck": int(self.recheck)}
 
 
 def _int_tuple(name: str, values: object, lo: int, hi: int) -> tuple[int, ...]:
@@ -414,4 +422,5 @@ def point_of_row(row: dict) -> SweepPoint:
                       None if row.get("eps") is None else int(row["eps"]),
                       step_y=row.get("step_y"), coherence=int(row.get("coherence") or 0),
                       stagger=int(row.get("stagger") or 0), id_bits=int(row.get("id_bits") or 0),
-                      test=row.get("test") or "abs")
+                      test=row.get("test") or "abs", probe=int(row.get("probe") or 0),
+                      recheck=int(row.get("recheck") or 0))

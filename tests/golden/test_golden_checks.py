@@ -17,29 +17,17 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from contract import FILLS
-from golden import Params, interpolate, run
-from test_golden_methods import Pix, Plain, chans, fill1, fill2, grid, scenes
+from golden import Params, interpolate
+from test_golden_methods import (cell_value, chans, check, grid, grid_cells, scenes,
+                                 traced_grid)
 
 
 def ref_checked(frame, ids, p):
     """docs/METHODS.md section 6, synchronous passes to the fixpoint."""
-    H, W = len(frame), len(frame[0])
-    px = Pix(frame, ids, p.id_bits, p.eps)
-    gx, gy = grid(W, p.step), grid(H, p.cell_height)
-    for y in gy:
-        for x in gx:
-            px.trace(x, y)
+    px, gx, gy, W, H = traced_grid(frame, ids, p)
 
     def value(x0, x1, y0, y1, x, y):
-        nx, ny, i, j = x1 - x0, y1 - y0, x - x0, y - y0
-        c = px.c
-        if j in (0, ny):
-            yy = y0 if j == 0 else y1
-            return fill1(c(x0, yy), c(x1, yy), nx, i, p.fill)
-        if i in (0, nx):
-            xx = x0 if i == 0 else x1
-            return fill1(c(xx, y0), c(xx, y1), ny, j, p.fill)
-        return fill2(c(x0, y0), c(x1, y0), c(x0, y1), c(x1, y1), nx, ny, i, j, p.fill)
+        return cell_value(px.c, p.fill, x0, x1, y0, y1, x, y)
 
     def agrees(cell, x, y):
         x0, x1, y0, y1 = cell
@@ -86,9 +74,8 @@ def ref_checked(frame, ids, p):
                 for c, e in xs:
                     process(c, e, a, b, d + 1)
 
-        for a, b in (zip(gy, gy[1:]) if H > 1 else [(0, 0)]):
-            for c, e in (zip(gx, gx[1:]) if W > 1 else [(0, 0)]):
-                process(c, e, a, b, 0)
+        for c, e, a, b in grid_cells(gx, gy, W, H):
+            process(c, e, a, b, 0)
         if not asked:
             break
         for q in asked:
@@ -104,18 +91,7 @@ def ref_checked(frame, ids, p):
 
 
 def check_checked(frame, ids, p):
-    px, filled, acc, _ = ref_checked(frame.tolist(), ids.tolist(), p)
-    H, W = frame.shape
-    want = [[px.cache.get((x, y), filled.get((x, y))) for x in range(W)] for y in range(H)]
-    assert all(v is not None for row in want for v in row), "reference left a pixel unwritten"
-    for res in (interpolate(frame, p, ids=ids), run(Plain(frame, ids), p)):
-        a = res.accounting
-        assert res.frame.tolist() == want
-        assert {(int(x), int(y)) for y, x in zip(*np.nonzero(res.traced))} == set(px.cache)
-        assert (a.rays, a.ok_segments, a.failed_tests) == (len(px.cache), acc["ok"], acc["failed"])
-        n = len(a.depth_histogram)
-        assert a.depth_histogram == tuple(acc["okd"].get(d, 0) for d in range(n))
-        assert a.failed_depth_histogram == tuple(acc["fd"].get(d, 0) for d in range(n))
+    check(frame, ids, p, reference=ref_checked)
 
 
 SETTINGS = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -143,12 +119,8 @@ def test_checks_at_the_ends_of_eps(scene, sx, sy, fill, probe, recheck):
     everything = interpolate(frame, Params(W, H, sx, 256, fill, "refine2d", **base))
     grid_only = interpolate(frame, Params(W, H, sx, 256, fill, "refine2d", step_y=sy))
     gx, gy = grid(W, sx), grid(H, sy)
-    probes = set()
-    if probe:
-        for a, b in (zip(gy, gy[1:]) if H > 1 else [(0, 0)]):
-            for c, e in (zip(gx, gx[1:]) if W > 1 else [(0, 0)]):
-                if e - c > 1 or b - a > 1:
-                    probes.add(((c + e) // 2 if e - c > 1 else c, (a + b) // 2 if b - a > 1 else a))
+    probes = {((c + e) // 2 if e - c > 1 else c, (a + b) // 2 if b - a > 1 else a)
+              for c, e, a, b in grid_cells(gx, gy, W, H) if probe and (e - c > 1 or b - a > 1)}
     want = {(x, y) for x in gx for y in gy} | probes
     assert {(int(x), int(y)) for y, x in zip(*np.nonzero(everything.traced))} == want
     assert grid_only.accounting.rays == len(gx) * len(gy)
@@ -171,25 +143,18 @@ def test_checks_only_add_rays_and_keep_traced_colours(scene, sx, sy, eps, fill, 
     assert np.array_equal(checked.frame[checked.traced], frame[checked.traced])
     if recheck:
         _, _, _, ok_cells = ref_checked(frame.tolist(), ids.tolist(), p)
-        c = frame.tolist()
+        at = frame.tolist()
+
+        def c(x, y):
+            return at[y][x]
+
         for _, (x0, x1, y0, y1) in ok_cells:
-            nx, ny = x1 - x0, y1 - y0
             for y, x in zip(*np.nonzero(checked.traced[y0:y1 + 1, x0:x1 + 1])):
-                i, j = int(x), int(y)
-                if i in (0, nx) and j in (0, ny):
+                x, y = x0 + int(x), y0 + int(y)
+                if x in (x0, x1) and y in (y0, y1):
                     continue
-                if j in (0, ny) and ny:
-                    yy = y0 + j
-                    v = fill1(c[yy][x0], c[yy][x1], nx, i, fill)
-                elif i in (0, nx):
-                    xx = x0 + i
-                    v = fill1(c[y0][xx], c[y1][xx], ny, j, fill)
-                elif j == 0:
-                    v = fill1(c[y0][x0], c[y0][x1], nx, i, fill)
-                else:
-                    v = fill2(c[y0][x0], c[y0][x1], c[y1][x0], c[y1][x1], nx, ny, i, j, fill)
-                got = c[y0 + j][x0 + i]
-                assert all(abs(a - b) < eps for a, b in zip(chans(got), chans(v)))
+                v = cell_value(c, fill, x0, x1, y0, y1, x, y)
+                assert all(abs(a - b) < eps for a, b in zip(chans(c(x, y)), chans(v)))
 
 
 def test_probe_finds_a_thin_line_the_grid_misses():

@@ -160,28 +160,42 @@ def ref_rows(frame, ids, p):
     return px, out, acc
 
 
-def ref_2d(frame, ids, p):
+def cell_value(c, fill, x0, x1, y0, y1, x, y):
+    """docs/METHODS.md section 2: the fill of cell (x0..x1, y0..y1) at (x, y), not a corner."""
+    nx, ny, i, j = x1 - x0, y1 - y0, x - x0, y - y0
+    if j in (0, ny):
+        yy = y0 if j == 0 else y1
+        return fill1(c(x0, yy), c(x1, yy), nx, i, fill)
+    if i in (0, nx):
+        xx = x0 if i == 0 else x1
+        return fill1(c(xx, y0), c(xx, y1), ny, j, fill)
+    return fill2(c(x0, y0), c(x1, y0), c(x0, y1), c(x1, y1), nx, ny, i, j, fill)
+
+
+def traced_grid(frame, ids, p):
+    """The traced pixels after the grid of ``refine2d`` (section 2), the grids and the size."""
     H, W = len(frame), len(frame[0])
     px = Pix(frame, ids, p.id_bits, p.eps, p.test)
-    best = {}
-    acc = {"ok": 0, "failed": 0, "okd": {}, "fd": {}}
     gx, gy = grid(W, p.step), grid(H, p.cell_height)
     for y in gy:
         for x in gx:
             px.trace(x, y)
+    return px, gx, gy, W, H
+
+
+def grid_cells(gx, gy, W, H):
+    """The grid cells (x0, x1, y0, y1) of section 2 (one degenerate cell per one-pixel side)."""
+    return [(c, e, a, b) for a, b in (zip(gy, gy[1:]) if H > 1 else [(0, 0)])
+            for c, e in (zip(gx, gx[1:]) if W > 1 else [(0, 0)])]
+
+
+def ref_2d(frame, ids, p):
+    px, gx, gy, W, H = traced_grid(frame, ids, p)
+    best = {}
+    acc = {"ok": 0, "failed": 0, "okd": {}, "fd": {}}
 
     def value(x0, x1, y0, y1, x, y):
-        nx, ny, i, j = x1 - x0, y1 - y0, x - x0, y - y0
-        c = px.c
-        if j == 0 and 0 < i < nx:
-            return fill1(c(x0, y0), c(x1, y0), nx, i, p.fill)
-        if j == ny and 0 < i < nx:
-            return fill1(c(x0, y1), c(x1, y1), nx, i, p.fill)
-        if i == 0 and 0 < j < ny:
-            return fill1(c(x0, y0), c(x0, y1), ny, j, p.fill)
-        if i == nx and 0 < j < ny:
-            return fill1(c(x1, y0), c(x1, y1), ny, j, p.fill)
-        return fill2(c(x0, y0), c(x1, y0), c(x0, y1), c(x1, y1), nx, ny, i, j, p.fill)
+        return cell_value(px.c, p.fill, x0, x1, y0, y1, x, y)
 
     def process(x0, x1, y0, y1, d):
         if x1 - x0 <= 1 and y1 - y0 <= 1:
@@ -212,9 +226,8 @@ def ref_2d(frame, ids, p):
             for c, e in xs:
                 process(c, e, a, b, d + 1)
 
-    for a, b in (zip(gy, gy[1:]) if H > 1 else [(0, 0)]):
-        for c, e in (zip(gx, gx[1:]) if W > 1 else [(0, 0)]):
-            process(c, e, a, b, 0)
+    for c, e, a, b in grid_cells(gx, gy, W, H):
+        process(c, e, a, b, 0)
     return px, {k: v for k, (_, v) in best.items()}, acc
 
 
@@ -253,8 +266,10 @@ class Plain:
         return self(xs, ys), self.ids[ys, xs]
 
 
-def check(frame, ids, p):
-    px, filled, acc = (ref_2d if p.mode == "refine2d" else ref_rows)(frame.tolist(), ids.tolist(), p)
+def check(frame, ids, p, reference=None):
+    """The model on both paths equals ``reference`` (by default the mode's reference above)."""
+    reference = reference or (ref_2d if p.mode == "refine2d" else ref_rows)
+    px, filled, acc = reference(frame.tolist(), ids.tolist(), p)[:3]
     H, W = frame.shape
     want = [[px.cache.get((x, y), filled.get((x, y))) for x in range(W)] for y in range(H)]
     assert all(v is not None for row in want for v in row), "reference left a pixel unwritten"

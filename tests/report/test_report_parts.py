@@ -84,14 +84,15 @@ def test_default_grid_is_the_issue_sweep():
     assert len(paper) == 4 * 2 * 7 * 7
     assert {p.step for p in paper} == set(range(2, 9))
     assert {p.eps for p in paper} == {1, 2, 4, 8, 16, 32, 64}
-    # nine variants beyond the paper, linear fill, s in 4..16, eps 4..32, and three with
+    # twelve variants beyond the paper, linear fill, s in 4..16, eps 4..32, and three with
     # Mitchell's contrast test at s in 2..16, eps 4..64
     low = [p for p in beyond if p.eps in (1, 2)]
     contrast = [p for p in beyond if p.test == "contrast" and p not in low]
-    assert len(beyond) == 9 * 5 * 4 + 3 * 4 * 5 + 7 * 2 * 5 * 2 and len(contrast) == 3 * 4 * 5
+    assert len(beyond) == 12 * 5 * 4 + 3 * 4 * 5 + 7 * 2 * 5 * 2 and len(contrast) == 3 * 4 * 5
     assert {p.variant for p in beyond} == {
         "refine+stag", "refine+coh", "refine+coh+stag", "refine+ids8", "refine+ids11",
         "refine+coh+stag+ids11", "refine2d+sy4", "refine2d+sy8", "refine2d+sy8+ids11",
+        "refine2d+sy16+rchk", "refine2d+sy16+probe1+rchk", "refine2d+sy16+ids11+probe1+rchk",
         "refine+ctr", "refine+coh+stag+ctr", "refine2d+sy8+ctr"}
     assert {p.step for p in contrast} == {2, 4, 8, 16} and {p.eps for p in contrast} == {4, 8, 16, 32, 64}
     # the contrast variants grow the default sweep by at most 15%

@@ -1,0 +1,116 @@
+"""Rays each method needs at the visible-error target, the paper's refine beside (printed only).
+
+Run ``python -m golden.target_rays [--size 1024x768] [--scenes cornell,thin,...]
+[--relax 5] [--cache build/compare]``. Each scene is traced fully once (cached);
+for every method and step the largest ``eps`` in 1..64 whose frame meets the
+target (at most 0.1% of pixels off by more than 1% and 0.01% off by more than
+25%, both times ``--relax``) is found by bisection (the error rises with ``eps``
+on these scenes; the search assumes it), and the fewest rays over the steps and
+fills is the method's. The table gives the paper's refine, the best of the
+methods beyond it, and their ratio. The full study is ``gen.report``'s.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from . import Params, interpolate
+from .compare_methods import error_shares, render
+
+__all__ = ["PAPER", "METHODS", "target_rays", "main"]
+
+_ROW_STEPS = (2, 3, 4, 6, 8, 12, 16)
+#: The paper's refine: both fills, steps 2..16.
+PAPER: list[dict] = [{"step": s, "fill": f} for f in ("average", "linear") for s in _ROW_STEPS]
+_CELLS = ((8, 4), (16, 4), (16, 8), (16, 16), (32, 8), (32, 16), (64, 16))
+#: Methods beyond the paper: name -> settings tried (linear fill).
+METHODS: dict[str, list[dict]] = {
+    "refine2d": [{"mode": "refine2d", "step": s, "step_y": sy} for s, sy in _CELLS],
+    "refine2d+recheck": [{"mode": "refine2d", "step": s, "step_y": sy, "recheck": 1}
+                         for s, sy in _CELLS],
+    "refine2d+probe+recheck": [{"mode": "refine2d", "step": s, "step_y": sy, "probe": 1,
+                                "recheck": 1} for s, sy in _CELLS],
+}
+
+
+def target_rays(frame, ids, settings: list[dict], relax: float = 1.0):
+    """Fewest rays (fraction) over ``settings`` at the target, with the setting and its eps.
+
+    Returns
+    -------
+    tuple (ray_fraction, setting, eps) or None
+        ``None`` when no setting meets the target at ``eps = 1``.
+    """
+    H, W = frame.shape
+    best = None
+    for setting in settings:
+        opts = {"fill": "linear", **setting}
+        seen = {}
+
+        def meets(eps):
+            if eps not in seen:
+                p = Params(width=W, height=H, eps=eps, **opts)
+                res = interpolate(frame, p, ids=ids if p.id_bits else None)
+                over1, over25 = error_shares(frame, res.frame)
+                seen[eps] = (res.accounting.ray_fraction,
+                             over1 <= 0.001 * relax and over25 <= 0.0001 * relax)
+            return seen[eps][1]
+
+        lo, hi = 1, 64
+        if not meets(lo):
+            continue
+        if meets(hi):
+            lo = hi
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (mid, hi) if meets(mid) else (lo, mid)
+        rays = seen[lo][0]
+        if best is None or rays < best[0]:
+            best = (rays, opts, lo)
+    return best
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must be WxH, got {text!r}") from None
+    if not (16 <= w <= 4096 and 16 <= h <= 4096):
+        raise argparse.ArgumentTypeError(f"size must be in 16..4096 on each side, got {text!r}")
+    return w, h
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Print the table: scene, the paper's refine, the best method, the ratio."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=_size, default=(1024, 768))
+    ap.add_argument("--scenes", default="cornell,thin,duck,soccerball,spheres")
+    ap.add_argument("--relax", type=float, default=1.0, help="multiply both bounds (default 1)")
+    ap.add_argument("--cache", type=Path, default=Path("build/compare"))
+    args = ap.parse_args(argv)
+    if not 1.0 <= args.relax <= 100.0:
+        ap.error(f"--relax must be in 1..100, got {args.relax}")
+    print("| scene | paper's refine | setting | best method | setting | ratio |")
+    print("|---|---|---|---|---|---|")
+
+    def show(found):
+        if found is None:
+            return "never", ""
+        rays, opts, eps = found
+        keys = ", ".join(f"{k}={v}" for k, v in opts.items() if k != "mode")
+        return f"{100 * rays:.2f}%", f"{keys}, eps={eps}"
+
+    for scene in args.scenes.split(","):
+        frame, ids = render(scene, args.size[0], args.cache, args.size[1])
+        paper = target_rays(frame, ids, PAPER, args.relax)
+        found = [(target_rays(frame, ids, s, args.relax), name) for name, s in METHODS.items()]
+        found = [(f, n) for f, n in found if f is not None]
+        best, name = min(found, key=lambda t: t[0][0]) if found else (None, "-")
+        ratio = (best[0] / (paper[0] if paper else 1.0)) if best else float("nan")
+        print(f"| {scene} | {' | '.join(show(paper))} | {name} {show(best)[0]} | {show(best)[1]} | "
+              f"{ratio:.2f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
