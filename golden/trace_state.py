@@ -94,7 +94,9 @@ class TraceState:
         ``ok`` of their colours (or the contrast test) and, with ``id_bits >
         0``, equal low ``id_bits`` bits of their ID words.
         """
-        if self.contrast:
+        if self.contrast and eps <= 0:     # the right side is 0: nothing passes
+            good = np.zeros(np.shape(fa), dtype=bool)
+        elif self.contrast:
             ab, bb = _bytes(self.colours[fa]), _bytes(self.colours[fb])
             good = contrast_ok_bytes(np.maximum(ab, bb), np.minimum(ab, bb), eps)
         else:
