@@ -86,7 +86,7 @@ def _need(traced, known, oracle, y, x):
 
 @njit(cache=True)
 def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, recheck, gx, gy,
-                   traced, cells, ok_hist, fail_hist):
+                   dirty, traced, cells, ok_hist, fail_hist):
     """One pass of ``refine2d`` with ``probe`` and ``recheck`` (``docs/METHODS.md`` section 6).
 
     Inputs: colours ``c`` (H, W), readable where available; ``known`` (H, W)
@@ -95,8 +95,11 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
     the number of depths whose corner-OK cells are probed at their centre;
     ``recheck``: a cell is OK only if every available traced pixel of its
     closed area agrees with its fill. In/out: ``traced`` (the grid must be
-    marked). Outputs: ``cells`` (5, capacity) x0, x1, y0, y1, depth of the
-    OK cells; OK and failed cells by depth. Returns ``(OK cells, pixels
+    marked). ``dirty`` (grid rows, grid columns) says which grid cells the
+    pass walks (a grid cell none of whose pixels was traced since its last
+    walk would mark nothing new). Outputs: ``cells`` (5, capacity) x0, x1,
+    y0, y1, depth of the OK cells of the walked grid cells; their OK and
+    failed cells by depth. Returns ``(OK cells, pixels
     newly marked, open cells)``.
     """
     nyr = max(gy.size - 1, 1)
@@ -107,6 +110,8 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
     opened = 0
     for j in range(nyr):
         for i in range(nxr):
+            if not dirty[j, i]:
+                continue
             st[0, 0] = gx[i]
             st[1, 0] = gx[min(i + 1, gx.size - 1)]
             st[2, 0] = gy[j]

@@ -12,9 +12,10 @@
   crossing the shared edge, the cell fails and follows the line: a feature
   found once is followed along its length with no extra probe.
 
-The run is the least fixpoint of the definition: passes over every grid cell
+The run is the least fixpoint of the definition: passes over the grid cells
 (:func:`golden.check_kernels.checked2d_pass`) repeat until one traces nothing
-new; the traced set only grows, and a cell that fails stays failed, so the
+new (after the first, a pass walks only the grid cells holding a pixel traced
+since, and a last full pass that traces nothing collects the OK cells); the traced set only grows, and a cell that fails stays failed, so the
 result does not depend on the order the cells are visited in. From a
 :class:`~golden.trace_source.FrameSource` the passes read the frame directly
 and the source is asked for the ray set once; from any other callback every
@@ -33,6 +34,19 @@ from .trace_state import TraceState
 __all__ = ["checked_cells"]
 
 
+def _cells_holding(xs, ys, gx, gy, shape) -> np.ndarray:
+    """Mask of grid cells that covers every grid cell whose closed area holds a pixel
+    ``(xs, ys)``: the cell each pixel falls in and its neighbours to the left and above
+    (a pixel on a grid line belongs to the cells on both sides; one more is harmless)."""
+    out = np.zeros(shape, dtype=np.bool_)
+    i = np.searchsorted(gx, xs, side="right") - 1
+    j = np.searchsorted(gy, ys, side="right") - 1
+    for di in (0, 1):
+        for dj in (0, 1):
+            out[np.clip(j - dj, 0, shape[0] - 1), np.clip(i - di, 0, shape[1] - 1)] = True
+    return out
+
+
 def checked_cells(state: TraceState, params: Params, levels: int):
     """OK cells per depth and the OK / failed histograms of the checked ``refine2d``."""
     W, H = params.width, params.height
@@ -49,18 +63,24 @@ def checked_cells(state: TraceState, params: Params, levels: int):
     traced = np.zeros((H, W), dtype=np.bool_)
     traced[np.ix_(gy, gx)] = True
     cells = np.empty((5, W * H + 8), dtype=np.int64)
+    shape = (max(gy.size - 1, 1), max(gx.size - 1, 1))
+    dirty = np.ones(shape, dtype=np.bool_)
     while True:
         known = traced.copy()
         ok_hist = np.zeros(levels + 1, dtype=np.int64)
         fail_hist = np.zeros(levels + 1, dtype=np.int64)
         n, fresh, _ = checked2d_pass(colours, known, oracle, ids, np.int64(state.id_mask),
-                                     np.int64(params.eps), params.test == "contrast", params.fill == "linear",
-                                     np.int64(params.probe), bool(params.recheck), gx, gy,
-                                     traced, cells, ok_hist, fail_hist)
-        if not fresh or (oracle and not params.recheck):   # without recheck one pass is all
-            break
-        if not oracle:
-            state.request_flat(np.flatnonzero(traced.ravel() & ~known.ravel()))
+                                     np.int64(params.eps), params.test == "contrast",
+                                     params.fill == "linear", np.int64(params.probe),
+                                     bool(params.recheck), gx, gy, dirty, traced, cells,
+                                     ok_hist, fail_hist)
+        if dirty.all() and (not fresh or (oracle and not params.recheck)):
+            break                          # a full pass that is final (one pass without recheck)
+        new = np.flatnonzero(traced.ravel() & ~known.ravel())
+        if not oracle and new.size:
+            state.request_flat(new)
+        # next: the grid cells holding a new pixel; once none, one full pass collects the cells
+        dirty = _cells_holding(new % W, new // W, gx, gy, shape) if new.size else np.ones_like(dirty)
     if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - cells are at most s long
         raise RuntimeError(f"internal error: a cell was tested at depth {levels}")
     if oracle:
