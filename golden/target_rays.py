@@ -6,8 +6,9 @@ for every method and step the largest ``eps`` in 1..64 whose frame meets the
 target (at most 0.1% of pixels off by more than 1% and 0.01% off by more than
 25%, both times ``--relax``) is found by bisection (the error rises with ``eps``
 on these scenes; the search assumes it), and the fewest rays over the steps and
-fills is the method's. The table gives the paper's refine, the best of the
-methods beyond it, and their ratio. The full study is ``gen.report``'s.
+fills is the method's. The table gives the paper's refine, each method, and
+the ratio of the best method's rays to the paper's (to full tracing where the
+paper's refine never meets the target). The full study is ``gen.report``'s.
 """
 
 from __future__ import annotations
@@ -91,25 +92,27 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     if not 1.0 <= args.relax <= 100.0:
         ap.error(f"--relax must be in 1..100, got {args.relax}")
-    print("| scene | paper's refine | setting | best method | setting | ratio |")
-    print("|---|---|---|---|---|---|")
+    names = list(METHODS)
+    print("| scene | paper's refine | " + " | ".join(names) + " | best / paper |")
+    print("|---" * (len(names) + 3) + "|")
 
     def show(found):
         if found is None:
-            return "never", ""
+            return "never"
         rays, opts, eps = found
-        keys = ", ".join(f"{k}={v}" for k, v in opts.items() if k != "mode")
-        return f"{100 * rays:.2f}%", f"{keys}, eps={eps}"
+        keys = ", ".join(f"{k}={v}" for k, v in opts.items()
+                         if k not in ("mode", "recheck", "probe"))
+        return f"{100 * rays:.2f}% ({keys}, eps={eps})"
 
     for scene in args.scenes.split(","):
         frame, ids = render(scene, args.size[0], args.cache, args.size[1])
         paper = target_rays(frame, ids, PAPER, args.relax)
-        found = [(target_rays(frame, ids, s, args.relax), name) for name, s in METHODS.items()]
-        found = [(f, n) for f, n in found if f is not None]
-        best, name = min(found, key=lambda t: t[0][0]) if found else (None, "-")
-        ratio = (best[0] / (paper[0] if paper else 1.0)) if best else float("nan")
-        print(f"| {scene} | {' | '.join(show(paper))} | {name} {show(best)[0]} | {show(best)[1]} | "
-              f"{ratio:.2f} |", flush=True)
+        found = [target_rays(frame, ids, METHODS[name], args.relax) for name in names]
+        rays = [f[0] for f in found if f is not None]
+        # a scene the paper's refine never meets: the ratio is to full tracing
+        ratio = min(rays) / (paper[0] if paper else 1.0) if rays else float("nan")
+        print(f"| {scene} | {show(paper)} | " + " | ".join(show(f) for f in found)
+              + f" | {ratio:.2f} |", flush=True)
 
 
 if __name__ == "__main__":
