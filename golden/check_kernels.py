@@ -73,6 +73,22 @@ def _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y):
     return True
 
 
+@njit(cache=True)
+def _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced, known, oracle):
+    """Every available traced pixel on the cell's four edges (corners aside) agrees with it."""
+    for x in range(x0 + 1, x1):
+        for y in (y0, y1):
+            if (traced[y, x] and (oracle or known[y, x])
+                    and not _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y)):
+                return False
+    for y in range(y0 + 1, y1):
+        for x in (x0, x1):
+            if (traced[y, x] and (oracle or known[y, x])
+                    and not _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y)):
+                return False
+    return True
+
+
 @njit(cache=True, inline="always")
 def _need(traced, known, oracle, y, x):
     """Mark ``(x, y)`` traced; return (newly marked, available to read in this pass)."""
@@ -146,16 +162,11 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
                         continue
                     good = _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, px, py)
                 if good and recheck:
-                    for y in range(y0, y1 + 1):
-                        if not good:
-                            break
-                        for x in range(x0, x1 + 1):
-                            corner = (x == x0 or x == x1) and (y == y0 or y == y1)
-                            if (traced[y, x] and not corner and (oracle or known[y, x])
-                                    and not _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1,
-                                                    x, y)):
-                                good = False
-                                break
+                    # Only the edges can hold traced pixels besides the probe (checked
+                    # above): a pixel strictly inside a cell is traced only by the cell's
+                    # own probe or its children, and a cell with children failed for good.
+                    good = _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced,
+                                        known, oracle)
                 if good:
                     ok_hist[d] += 1
                     cells[0, n] = x0

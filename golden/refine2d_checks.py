@@ -80,7 +80,10 @@ def checked_cells(state: TraceState, params: Params, levels: int):
         if not oracle and new.size:
             state.request_flat(new)
         # next: the grid cells holding a new pixel; once none, one full pass collects the cells
-        dirty = _cells_holding(new % W, new // W, gx, gy, shape) if new.size else np.ones_like(dirty)
+        if new.size and new.size < dirty.size:
+            dirty = _cells_holding(new % W, new // W, gx, gy, shape)
+        else:                              # none new: the last, full pass; many: walk them all
+            dirty = np.ones_like(dirty)
     if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - cells are at most s long
         raise RuntimeError(f"internal error: a cell was tested at depth {levels}")
     if oracle:

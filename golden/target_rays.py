@@ -24,7 +24,7 @@ __all__ = ["PAPER", "METHODS", "target_rays", "main"]
 _ROW_STEPS = (2, 3, 4, 6, 8, 12, 16)
 #: The paper's refine: both fills, steps 2..16.
 PAPER: list[dict] = [{"step": s, "fill": f} for f in ("average", "linear") for s in _ROW_STEPS]
-_CELLS = ((8, 4), (16, 4), (16, 8), (16, 16), (32, 8), (32, 16), (64, 16))
+_CELLS = ((4, 2), (8, 4), (16, 4), (16, 8), (16, 16), (32, 8), (32, 16), (64, 16))
 #: Methods beyond the paper: name -> settings tried (linear fill).
 METHODS: dict[str, list[dict]] = {
     "refine2d": [{"mode": "refine2d", "step": s, "step_y": sy} for s, sy in _CELLS],
