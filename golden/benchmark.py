@@ -32,7 +32,8 @@ METHODS: dict[str, dict] = {
     "ctr2d": {"mode": "refine2d", "test": "contrast"},
     "probe2d": {"mode": "refine2d", "probe": 1},
     "recheck2d": {"mode": "refine2d", "recheck": 1},
-    "checked2d": {"mode": "refine2d", "probe": 1, "recheck": 1, "id_bits": 11},
+    "checked2d": {"mode": "refine2d", "probe": 1, "recheck": 1},
+    "checked2d+ids": {"mode": "refine2d", "probe": 1, "recheck": 1, "id_bits": 11},
 }
 
 
@@ -113,7 +114,7 @@ def main(argv: list[str] | None = None) -> None:
             for fill in FILLS:
                 p = Params(width=n, height=n, step=step, eps=eps, fill=fill, **METHODS[mode])
                 mpix, frac = measure(frames[kind], p, args.repeat, ids[kind] if p.id_bits else None)
-                print(f"{mode:8s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "
+                print(f"{mode:9s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "
                       f"{mpix:7.2f} Mpixel/s  rays {100 * frac:6.2f}%", flush=True)
 
 
