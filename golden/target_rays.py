@@ -13,7 +13,6 @@ paper's refine never meets the target). The full study is ``gen.report``'s.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 from . import Params, interpolate
@@ -72,26 +71,32 @@ def target_rays(frame, ids, settings: list[dict], relax: float = 1.0):
     return best
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must be WxH, got {text!r}") from None
-    if not (16 <= w <= 4096 and 16 <= h <= 4096):
-        raise argparse.ArgumentTypeError(f"size must be in 16..4096 on each side, got {text!r}")
-    return w, h
+def main(argv: list[str] | None = None) -> int:
+    """Print the table: scene, the paper's refine, the best method, the ratio; exit status 0,
+    2 with one ``error:`` line on a bad argument or cache folder, 130 on Ctrl-C."""
+    from cmdline import guarded
+
+    return guarded(_main)(argv)
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Print the table: scene, the paper's refine, the best method, the ratio."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--size", type=_size, default=(1024, 768))
-    ap.add_argument("--scenes", default="cornell,thin,duck,soccerball,spheres")
-    ap.add_argument("--relax", type=float, default=1.0, help="multiply both bounds (default 1)")
-    ap.add_argument("--cache", type=Path, default=Path("build/compare"))
+def _main(argv) -> int:
+    from cmdline import ArgumentParser, check_path, name_list, real_in, size
+
+    from tracer import scenes
+
+    ap = ArgumentParser(prog="python -m golden.target_rays", description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=size, default=(1024, 768),
+                    help="frame WxH, each side 1..8192 (default 1024x768)")
+    ap.add_argument("--scenes", type=name_list(scenes.ALL_SCENE_NAMES, "--scenes"),
+                    default=["cornell", "thin", "duck", "soccerball", "spheres"],
+                    help="comma-separated scenes, built in or pybullet_data meshes "
+                         "(default cornell,thin,duck,soccerball,spheres)")
+    ap.add_argument("--relax", type=real_in(1.0, 100.0, "--relax"), default=1.0,
+                    help="multiply both bounds of the target, 1..100 (default 1)")
+    ap.add_argument("--cache", default="build/compare",
+                    help="folder of the traced frames, kept between runs (default build/compare)")
     args = ap.parse_args(argv)
-    if not 1.0 <= args.relax <= 100.0:
-        ap.error(f"--relax must be in 1..100, got {args.relax}")
+    cache = check_path(args.cache, "--cache")
     names = list(METHODS)
     print("| scene | paper's refine | " + " | ".join(names) + " | best / paper |")
     print("|---" * (len(names) + 3) + "|")
@@ -104,8 +109,8 @@ def main(argv: list[str] | None = None) -> None:
                          if k not in ("mode", "recheck", "probe"))
         return f"{100 * rays:.2f}% ({keys}, eps={eps})"
 
-    for scene in args.scenes.split(","):
-        frame, ids = render(scene, args.size[0], args.cache, args.size[1])
+    for scene in args.scenes:
+        frame, ids = render(scene, args.size[0], cache, args.size[1])
         paper = target_rays(frame, ids, PAPER, args.relax)
         found = [target_rays(frame, ids, METHODS[name], args.relax) for name in names]
         rays = [f[0] for f in found if f is not None]
@@ -113,7 +118,8 @@ def main(argv: list[str] | None = None) -> None:
         ratio = min(rays) / (paper[0] if paper else 1.0) if rays else float("nan")
         print(f"| {scene} | {show(paper)} | " + " | ".join(show(f) for f in found)
               + f" | {ratio:.2f} |", flush=True)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
