@@ -7,7 +7,7 @@ and the limits of their parameters (``step_y``, ``id_bits``, ``coherence``,
 
 __all__ = ["MAX_SIDE", "MAX_STEP", "MAX_EPS", "EPS_BITS", "FILLS", "MODES", "PAPER_MODES",
            "HW_MODES", "HW_OPTIONS", "ENCODINGS", "MAX_BASE", "MAX_STEP_Y", "MAX_ID_BITS",
-           "ID_WORD_BITS", "COHERENCE_MODES", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
+           "ID_WORD_BITS", "MAX_TID_BITS", "COHERENCE_MODES", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
            "CONTRAST_FLOOR"]
 
 #: Largest frame width or height ``W``, ``H``.
@@ -40,6 +40,9 @@ MAX_STEP_Y: int = 16
 ID_WORD_BITS: int = 16
 #: Largest ``id_bits`` (the low bits of the ID word that the geometry-aware test compares).
 MAX_ID_BITS: int = ID_WORD_BITS
+#: Largest ``tid_bits`` of the row unit: the width of the ray-request ID ``m_ray_tid`` that
+#: the tracer echoes on ``s_pix_tid`` (``docs/CONTRACT.md`` section 8). It changes no frame.
+MAX_TID_BITS: int = 16
 #: What the hardware builds beyond the paper's unit: its generation options (keyword
 #: arguments of ``hdl.params.UnitParams`` and flags of ``python -m gen.verilog``), each with
 #: its inclusive range; at 0 an option is left out and the unit is the paper's. The unit runs

@@ -26,6 +26,8 @@ id_bits     geometry-aware test: ID bits on ``s_pix_tuser``, 0..16 (default 0: n
 step_y      2D adaptive step refine2d: cells of step x step_y pixels, 0..16 (default 0:
             the paper's row unit); not with stagger, rows/pending/lanes/fill_fifo at their
             defaults
+tid_bits    request IDs: ``m_ray_tid`` echoed on ``s_pix_tid``, 0..16, ``2**T > pending``
+            (default 0: none)
 ==========  =========================================================================
 
 An unknown parameter or a value out of range ends the generator with status 2 and a message
@@ -51,7 +53,7 @@ DEFAULTS = {"width": 1024, "height": 768, "step": 5, "eps": "port", "fill": "lin
 
 #: Every parameter the generator takes.
 PARAMETERS = ("width", "height", "step", "eps", "fill", "base", "rows", "pending", "lanes",
-              "fill_fifo", "stagger", "id_bits", "step_y")
+              "fill_fifo", "stagger", "id_bits", "step_y", "tid_bits")
 
 
 def unit_params(parameters):

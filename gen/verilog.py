@@ -4,7 +4,7 @@ Usage::
 
     python -m gen.verilog --width W --height H --step S (--eps E | --eps-port) \\
         --fill average|linear [--base B] [--rows R] [--pending P] [--lanes L] \\
-        [--fill-fifo D] [--id-bits N] [--step-y N] -o build/interp_unit.v
+        [--fill-fifo D] [--id-bits N] [--step-y N] [--tid-bits T] -o build/interp_unit.v
 
 or, taking width, height, step, eps and fill from the recommendation JSON that
 ``python -m gen.report`` writes (``gen.report.recommend.load_recommendation``)::
@@ -239,6 +239,11 @@ REPORT_OPTIONS = ("stagger", "id_bits", "step_y")
 STEP_Y_HELP = ("2D adaptive step refine2d (docs/CONTRACT.md, Generation options): cells of step "
                "x N pixels, 0 = off (the paper's row unit), 1..16 (default 0)")
 
+#: Help of ``--tid-bits`` (``sim.cycle_bench`` says the same); 16 is ``contract.limits.MAX_TID_BITS``.
+TID_BITS_HELP = ("request IDs (docs/CONTRACT.md, Generation options): a T-bit m_ray_tid the "
+                 "tracer echoes on s_pix_tid, so a return addresses its PE entry (no tag match); "
+                 "2**T > pending, 0 = off, up to 16 (default 0)")
+
 _OUTPUTS_HELP = ("output Verilog file FILE.v; FILE.json (the parameters, every derived width and "
                  "the port list) and FILE.vlt (Verilator waivers for Amaranth's unread internal "
                  "nets: pass it to verilator before the .v) go beside it")
@@ -248,7 +253,7 @@ def _build_parser():
     """The unit-configuration flags (shared with ``python -m gen.resources``)."""
     from cmdline import ArgumentParser, address, int_in
     from contract import FILLS, MAX_EPS, MAX_SIDE, MAX_STEP
-    from contract.limits import MAX_ID_BITS, MAX_STEP_Y
+    from contract.limits import MAX_ID_BITS, MAX_STEP_Y, MAX_TID_BITS
 
     ap = ArgumentParser(prog="python -m gen.verilog", description=__doc__.split("\n")[0])
     ap.add_argument("--width", type=int_in(1, MAX_SIDE, "--width"), default=None,
@@ -279,6 +284,8 @@ def _build_parser():
                          f"0..{MAX_ID_BITS} (default 0: no ID logic, no ID bit)")
     ap.add_argument("--step-y", type=int_in(0, MAX_STEP_Y, "--step-y"), default=0, metavar="N",
                     help=STEP_Y_HELP)
+    ap.add_argument("--tid-bits", type=int_in(0, MAX_TID_BITS, "--tid-bits"), default=0,
+                    metavar="T", help=TID_BITS_HELP)
     ap.add_argument("-o", "--output", required=True, metavar="FILE.v", help=_OUTPUTS_HELP)
     return ap
 
@@ -357,6 +364,7 @@ def _main(argv=None):
                        eps=None if given["eps"] == "port" else given["eps"], fill=given["fill"],
                        base=a.base,
                        rows=a.rows, pending=a.pending, lanes=a.lanes, fill_fifo=a.fill_fifo,
+                       tid_bits=a.tid_bits,
                        **{"stagger": a.stagger, "id_bits": a.id_bits, "step_y": a.step_y,
                           **given.get("options", {})})
     except (ValueError, TypeError) as e:

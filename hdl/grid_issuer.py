@@ -70,6 +70,8 @@ class GridIssuer(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         p = self.p
+        if p.tid_bits:      # every grid ray carries the reserved grid ID
+            m.d.comb += self.grid.payload.tid.eq(p.grid_tid)
         if p.staggered:
             return self._elaborate_staggered(m)
         W, H, s, R, NG = p.width, p.height, p.step, p.rows, p.ngrid

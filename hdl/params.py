@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from amaranth import Cat, C
 
 from contract import FILLS, MAX_SIDE, MAX_STEP, MAX_EPS, MAX_BASE, check_int
-from contract.limits import MAX_ID_BITS, MAX_STEP_Y
+from contract.limits import MAX_ID_BITS, MAX_STEP_Y, MAX_TID_BITS
 
 __all__ = ["UnitParams", "FILLS", "bits_for", "grid_points", "slot_of"]
 
@@ -124,6 +124,13 @@ class UnitParams:
         ``s_y + 1`` rows. 0 (default): the paper's row unit, no 2D logic at all. Not with
         ``stagger``; ``rows``, ``pending``, ``lanes`` and ``fill_fifo`` belong to the row
         unit and must stay at their defaults.
+    tid_bits : int
+        Ray-request IDs (CONTRACT 8, ``tid_bits``), 0..16: with ``T > 0`` every request
+        carries a ``T``-bit ID on ``m_ray_tid`` that the tracer echoes on ``s_pix_tid``; a
+        centre ray's ID is its PE entry's number ``0..pending-1`` (a return addresses its
+        entry directly, no associative tag match), every grid ray's the reserved
+        :attr:`grid_tid` ``2**T - 1``; so ``2**T > pending``. 0 (default): no ID port and no
+        ID logic. Row unit only (``step_y = 0``).
     """
 
     width: int
@@ -139,6 +146,7 @@ class UnitParams:
     stagger: int = 0
     id_bits: int = 0
     step_y: int = 0
+    tid_bits: int = 0
     # derived (filled in __post_init__)
     xw: int = field(init=False)
     yw: int = field(init=False)
@@ -169,6 +177,7 @@ class UnitParams:
             raise ValueError(f"stagger must be 0 or 1 (allowed values 0, 1), got {self.stagger!r}")
         check_int("id_bits", self.id_bits, 0, MAX_ID_BITS)
         self._check_step_y()
+        self._check_tid_bits()
         object.__setattr__(self, "xw", max(1, (self.width - 1).bit_length()))
         object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
 
@@ -186,6 +195,26 @@ class UnitParams:
                 raise ValueError(f"{name} belongs to the row unit (step_y = 0) and must stay at "
                                  f"its default {default} with step_y={self.step_y}, got "
                                  f"{getattr(self, name)}")
+
+    def _check_tid_bits(self):
+        check_int("tid_bits", self.tid_bits, 0, MAX_TID_BITS)
+        if not self.tid_bits:
+            return
+        if self.step_y:
+            raise ValueError(f"tid_bits applies to the row unit only (step_y = 0), got "
+                             f"tid_bits={self.tid_bits} with step_y={self.step_y}")
+        if self.pending >= 1 << self.tid_bits:
+            need = self.pending.bit_length()
+            raise ValueError(f"tid_bits={self.tid_bits} is too small for pending={self.pending}: "
+                             f"the IDs 0..pending-1 of the PE entries and the grid rays' ID "
+                             f"2**tid_bits-1 need 2**tid_bits > pending, i.e. tid_bits >= {need} "
+                             f"(allowed {need}..{MAX_TID_BITS})")
+
+    @property
+    def grid_tid(self):
+        """The ID every grid ray carries with ``tid_bits``: ``2**tid_bits - 1`` (above every
+        PE entry's number)."""
+        return (1 << self.tid_bits) - 1
 
     # ---- derived geometry -------------------------------------------------
     @property
@@ -290,6 +319,7 @@ class UnitParams:
             "line_buffer_depth": self.lb_depth, "line_buffer_width": 24,
             "grid_store_depth": self.grid_store_depth, "grid_store_width": self.pixel_width,
             "eps_port": self.eps is None,
+            **({"tid_width": self.tid_bits, "grid_tid": self.grid_tid} if self.tid_bits else {}),
         }
 
     def _derived_cells(self):
@@ -327,8 +357,8 @@ class UnitParams:
         return kw
 
     def as_dict(self):
-        """Generation parameters (not derived) as a plain dict (``stagger`` and ``id_bits``
-        only when set, so a unit without the options describes itself exactly as before
+        """Generation parameters (not derived) as a plain dict (``stagger``, ``id_bits``,
+        ``step_y`` and ``tid_bits`` only when set, so a unit without the options describes itself exactly as before
         they existed)."""
         d = {
             "width": self.width, "height": self.height, "step": self.step,
@@ -342,4 +372,6 @@ class UnitParams:
             d["id_bits"] = self.id_bits
         if self.step_y:
             d["step_y"] = self.step_y
+        if self.tid_bits:
+            d["tid_bits"] = self.tid_bits
         return d

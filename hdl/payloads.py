@@ -37,6 +37,10 @@ Every *end colour* the unit keeps (a return's ``data``, a grid segment's ``a``,
 ``m`` low bits of the tracer's ID word in bits 24..24+m-1 (``docs/METHODS.md``
 section 4). Fill jobs, line-buffer writes and frame-buffer beats carry RGB888
 only (:func:`rgb_of`).
+
+With ``tid_bits = T > 0`` a ray request and a return carry a ``T``-bit request ID ``tid``
+(``m_ray_tid`` / ``s_pix_tid``): the PE entry's number for a centre ray, the reserved
+``UnitParams.grid_tid`` for a grid ray. Without the option no layout has the field.
 """
 
 from amaranth.lib import data
@@ -52,14 +56,21 @@ def rgb_of(pixel):
     return pixel if len(pixel) == 24 else pixel[:24]
 
 
+def _tid_field(p):
+    """The request ID field (``tid_bits`` wide) of a ray or a return; none without the option."""
+    return {"tid": p.tid_bits} if p.tid_bits else {}
+
+
 def ray_layout(p):
-    """Ray request (or a return's tag) ``{y, x}``: x in the low ``xw`` bits."""
-    return data.StructLayout({"x": p.xw, "y": p.yw})
+    """Ray request (or a return's tag) ``{y, x}``: x in the low ``xw`` bits; with
+    ``tid_bits`` its request ID ``tid`` above."""
+    return data.StructLayout({"x": p.xw, "y": p.yw, **_tid_field(p)})
 
 
 def return_layout(p):
-    """Traced pixel ``(y, x)``: colour and ID bits (``pixel_width``)."""
-    return data.StructLayout({"x": p.xw, "y": p.yw, "data": p.pixel_width})
+    """Traced pixel ``(y, x)``: colour and ID bits (``pixel_width``); with ``tid_bits`` the
+    echoed request ID ``tid``."""
+    return data.StructLayout({"x": p.xw, "y": p.yw, "data": p.pixel_width, **_tid_field(p)})
 
 
 def segment_layout(p):

@@ -53,6 +53,7 @@ from amaranth.lib.wiring import In, Out
 
 from .entry_store import EntryStore
 from .tag_match import TagMatch
+from .id_match import IdMatch
 from .segment_pipeline import SegmentPipeline
 from .payloads import segment_layout, ray_layout, return_layout, fill_job_layout
 
@@ -112,7 +113,8 @@ class PEArray(wiring.Component):
         m = Module()
         p = self.p
         m.submodules.store = store = EntryStore(p)
-        m.submodules.match = match = TagMatch(p)
+        # with request IDs a return addresses its entry: no associative tag match
+        m.submodules.match = match = (IdMatch if p.tid_bits else TagMatch)(p)
         m.submodules.pipe = pipe = SegmentPipeline(p)
         if p.eps is None:
             m.d.comb += pipe.eps.eq(self.eps)

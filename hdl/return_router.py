@@ -21,7 +21,10 @@ checked against the ``m_ray`` register (``offer``), and such a return is a stray
 Traced colours of both good kinds go to the line buffer one cycle later
 (``traced``, registered). With ``id_bits`` a return's ``data`` carries its ID
 bits above the colour through both registers to the PE array and the grid
-store; the line buffer gets the colour only.
+store; the line buffer gets the colour only. With ``tid_bits`` the echoed request
+ID rides along (``pre.tid``, ``ret.tid``) to the PE array's
+:class:`~hdl.id_match.IdMatch`, and a grid pixel's return counts as one only with
+the grid ID ``UnitParams.grid_tid`` (any other ID there is an error).
 
 Returned-grid bitmap, without any clearing: two 1-bit LUT-RAMs, ``iss`` and
 ``rtn``. Issuing grid pixel ``a`` writes ``iss[a] = ~rtn[a]``; its first return
@@ -121,6 +124,8 @@ class ReturnRouter(wiring.Component):
             a_stalled.eq(self.stalled & (offer.y == pix.y) & (offer.x == pix.x)),
             pre.y.eq(pix.y), pre.x.eq(pix.x), a_data.eq(pix.data),
         ]
+        if p.tid_bits:
+            m.d.sync += pre.tid.eq(pix.tid)
         # stage B: classified from what was computed on stage A
         r_any = Signal()
         r_is_grid, r_k = Signal(), Signal(p.kw)
@@ -133,11 +138,15 @@ class ReturnRouter(wiring.Component):
         # issued: row below pos.y, or row pos.y and x below pos.x (grid x of index k < pos.k)
         r_req_cnt_next = ((pre.y >= self.y_drain)
                           & ((pre.y < pos.y) | ((pre.y == pos.y) & (pre.x < pos.x))))
+        # with request IDs a grid pixel's return must also echo the grid ID
+        is_grid = gmap.is_grid & (pre.tid == p.grid_tid) if p.tid_bits else gmap.is_grid
         m.d.sync += [
             r_any.eq(a_any),
             ret.y.eq(pre.y), ret.x.eq(pre.x), ret.data.eq(a_data),
-            r_is_grid.eq(gmap.is_grid), r_k.eq(gmap.k),
+            r_is_grid.eq(is_grid), r_k.eq(gmap.k),
         ]
+        if p.tid_bits:
+            m.d.sync += ret.tid.eq(pre.tid)
         r_valid = Signal()           # r_any & r_pad_ok & ~r_stalled, one register
         m.d.sync += r_valid.eq(self._a_valid_next(r_stalled_next))
         m.d.comb += self.ret.valid.eq(r_valid)

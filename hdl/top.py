@@ -30,7 +30,7 @@ class InterpUnit(wiring.Component):
 
     Parameters
     ----------
-    width, height, step, eps, fill, base, rows, pending, lanes, fill_fifo, stagger, id_bits, step_y
+    width, height, step, eps, fill, base, rows, pending, lanes, fill_fifo, stagger, id_bits, step_y, tid_bits
         See :class:`~hdl.params.UnitParams`; alternatively pass ``params=``.
 
     Attributes
@@ -47,6 +47,9 @@ class InterpUnit(wiring.Component):
         above the byte-padded coordinates).
     m_fb_tvalid, m_fb_tready, m_fb_tdata, m_fb_tuser, m_fb_tlast, m_fb_addr
         Frame-buffer writes in raster order.
+    m_ray_tid, s_pix_tid
+        Only with ``tid_bits = T > 0``: the request's ``T``-bit ID and its echo on the
+        return (a centre ray's PE entry number, or the grid ID ``2**T - 1``).
     stat_rays, stat_ok_segments, stat_failed_tests : out
         Rays requested, passed and failed ``ok()`` tests of the current /
         last frame (cleared at ``start``).
@@ -62,13 +65,13 @@ class InterpUnit(wiring.Component):
 
     def __init__(self, width=None, height=None, step=None, eps=None, fill="average", *,
                  base=0, rows=None, pending=None, lanes=2, fill_fifo=4, stagger=0, id_bits=0,
-                 step_y=0,
+                 step_y=0, tid_bits=0,
                  params=None):
         if params is None:
             params = UnitParams(width=width, height=height, step=step, eps=eps, fill=fill,
                                 base=base, rows=rows, pending=pending, lanes=lanes,
                                 fill_fifo=fill_fifo, stagger=stagger, id_bits=id_bits,
-                                step_y=step_y)
+                                step_y=step_y, tid_bits=tid_bits)
         elif not isinstance(params, UnitParams):
             raise TypeError(f"params must be a UnitParams, not {params!r}")
         self.params = p = params
@@ -111,6 +114,8 @@ class InterpUnit(wiring.Component):
             self.m_fb_tdata.eq(beat.data), self.m_fb_tuser.eq(beat.first),
             self.m_fb_tlast.eq(beat.last), self.m_fb_addr.eq(beat.addr),
         ]
+        if p.tid_bits:      # the request ID out with the ray, echoed back with the return
+            m.d.comb += [self.m_ray_tid.eq(ray.tid), pix.tid.eq(self.s_pix_tid)]
         m.d.comb += [rc.run.eq(self.busy), rc.y_drain.eq(fb.y_drain), pe.y_drain.eq(fb.y_drain),
                      pe.pre.eq(rc.pre)]
         wiring.connect(m, pe.ref, rc.ref)             # centre-ray requests

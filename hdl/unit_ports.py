@@ -14,7 +14,7 @@ __all__ = ["unit_signature", "frame_statistics"]
 
 def unit_signature(p):
     """Member dict of the contract ports of a unit with parameters ``p`` (``eps`` only
-    with an ``eps`` port)."""
+    with an ``eps`` port; ``m_ray_tid`` and ``s_pix_tid`` only with ``tid_bits``)."""
     cw = p.coord_bytes_width
     sig = {
         "start": In(1), "busy": Out(1), "done": Out(1),
@@ -27,6 +27,9 @@ def unit_signature(p):
         "stat_failed_tests": Out(p.count_width), "stat_cycles": Out(p.cycle_width),
         "stat_errors": Out(p.count_width), "error": Out(1),
     }
+    if p.tid_bits:      # request IDs, after the streams they ride on
+        sig["m_ray_tid"] = Out(p.tid_bits)
+        sig["s_pix_tid"] = In(p.tid_bits)
     if p.eps is None:
         sig = {"eps": In(9), **sig}
     return sig

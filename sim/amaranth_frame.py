@@ -83,14 +83,20 @@ class TracerModel:
         self.rng = rng or random.Random(0)
         self.queue = ReturnQueue(self.rng)
         self.current = None  # (y, x) or (y, x, colour): the return being offered
+        self.tids = {}       # (y, x) -> the request ID to echo (units with tid_bits)
 
     def accept_ray(self):
         """Whether ``m_ray_tready`` is high this cycle."""
         return self.ray_rate >= 1.0 or self.rng.random() < self.ray_rate
 
-    def push(self, cycle, y, x):
-        """The request for ``(y, x)`` was accepted in ``cycle``."""
+    def push(self, cycle, y, x, tid=0):
+        """The request for ``(y, x)`` (with request ID ``tid``) was accepted in ``cycle``."""
+        self.tids[(y, x)] = tid
         self.queue.push(cycle + 1 + self.timing.draw_latency(self.rng), (y, x))
+
+    def tid(self, item):
+        """The request ID a return echoes: an injected item's fourth field, else its request's."""
+        return item[3] if len(item) > 3 else self.tids.get((item[0], item[1]), 0)
 
     def inject(self, cycle, item):
         """Offer ``item`` ``(y, x[, colour])`` from ``cycle`` on, as if it had been requested."""
@@ -146,9 +152,11 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
         frame and a reset); ``rst`` is the unit's synchronous reset signal.
     extra_starts : iterable of int
         Cycles (after start) at which ``start`` is pulsed again while busy.
-    inject : iterable of (int, int, int) or (int, int, int, int)
-        ``(cycle, y, x[, colour])``: a return nobody requested, offered from that
-        cycle on, with the frame's colour of ``(y, x)`` unless ``colour`` is given.
+    inject : iterable of (int, int, int) or (int, int, int, int) or 5-tuples
+        ``(cycle, y, x[, colour[, tid]])``: a return nobody requested, offered from that
+        cycle on, with the frame's colour of ``(y, x)`` unless ``colour`` is given (and,
+        on a unit with ``tid_bits``, the request ID ``tid``, else that of ``(y, x)``'s
+        request if there was one, else 0).
     start_return : (int, int) or None
         ``(y, x)``: a return (colour ``0x777777``) transferred in the very cycle
         the frame's ``start`` is accepted.
@@ -202,10 +210,15 @@ class _FrameBench:
         self.fb_pos = 0
         self.prev_ray = self.prev_fb = None
         self.result = {}
+        self.tids_in_flight = set()      # centre-ray IDs requested and not yet returned
+        self._grid = set(self.p.grid)
+        self._ctx = None
 
-    def _set_return(self, ctx, y, x, colour, id_word=0):
+    def _set_return(self, ctx, y, x, colour, id_word=0, tid=0):
         p = self.p
         id_low = (id_word & ((1 << p.id_bits) - 1)) << p.coord_bytes_width
+        if p.tid_bits:
+            ctx.set(self.dut.s_pix_tid, tid)
         ctx.set(self.dut.s_pix_tvalid, 1)
         ctx.set(self.dut.s_pix_tuser, id_low | (y << self.xw) | x)
         ctx.set(self.dut.s_pix_tdata, colour)
@@ -262,24 +275,57 @@ class _FrameBench:
     def _rays(self, ctx, cycle):
         """``m_ray``: the tracer's ready, the hold rule, accepted requests."""
         dut, p = self.dut, self.p
+        self._ctx = ctx
         rr = self.tracer.accept_ray() and cycle not in self.stall
         ctx.set(dut.m_ray_tready, rr)
         rv = ctx.get(dut.m_ray_tvalid)
-        if self.prev_ray is not None and (not rv or ctx.get(dut.m_ray_tdata) != self.prev_ray):
+        if self.prev_ray is not None and (not rv or self._ray_beat(ctx) != self.prev_ray):
             raise StreamRuleError(f"cycle {cycle}: m_ray payload/valid changed before transfer")
         self.prev_ray = None
         if not rv:
             return
         d = ctx.get(dut.m_ray_tdata)
         if not rr:
-            self.prev_ray = d
+            self.prev_ray = self._ray_beat(ctx)
             return
         y, x = d >> self.xw, d & ((1 << self.xw) - 1)
         if not (0 <= y < p.height and 0 <= x < p.width):
             raise StreamRuleError(f"cycle {cycle}: ray request out of frame: {(y, x)}")
         self.requests.append((y, x))
         self.request_cycles.append(cycle)
-        self.tracer.push(cycle, y, x)
+        self.tracer.push(cycle, y, x, self._request_tid(cycle, y, x))
+
+    def _ray_beat(self, ctx):
+        """``m_ray``'s payload: ``tdata`` and, with ``tid_bits``, ``m_ray_tid``."""
+        d = self.dut
+        return (ctx.get(d.m_ray_tdata), ctx.get(d.m_ray_tid) if self.p.tid_bits else 0)
+
+    def _request_tid(self, cycle, y, x):
+        """``m_ray_tid`` of an accepted request, checked (``tid_bits``; else 0): the grid ID
+        on a grid pixel, else an entry number ``0..pending-1`` not in flight."""
+        p = self.p
+        if not p.tid_bits:
+            return 0
+        tid = self._ctx.get(self.dut.m_ray_tid)
+        if x in self._grid_of_row(y):
+            if tid != p.grid_tid:
+                raise StreamRuleError(f"cycle {cycle}: grid ray {(y, x)} with ID {tid}, "
+                                      f"not the grid ID {p.grid_tid}")
+            return tid
+        if not 0 <= tid < p.pending or tid in self.tids_in_flight:
+            raise StreamRuleError(f"cycle {cycle}: centre ray {(y, x)} with ID {tid}, not a free "
+                                  f"entry number 0..{p.pending - 1} (in flight: "
+                                  f"{sorted(self.tids_in_flight)})")
+        self.tids_in_flight.add(tid)
+        return tid
+
+    def _grid_of_row(self, y):
+        """The grid x positions of row ``y`` (its staggered grid with ``stagger``)."""
+        p = self.p
+        if p.staggered:
+            from hdl.stagger import row_offset, stagger_grid_points
+            return set(stagger_grid_points(p.width, p.step, row_offset(p.step, y)))
+        return self._grid
 
     def _returns(self, ctx, cycle):
         """``s_pix``: the return on offer, held until it transfers."""
@@ -287,9 +333,12 @@ class _FrameBench:
         if cur is None:
             ctx.set(self.dut.s_pix_tvalid, 0)
             return
-        self._set_return(ctx, cur[0], cur[1], self.tracer.colour(cur), self.tracer.id_word(cur))
+        tid = self.tracer.tid(cur)
+        self._set_return(ctx, cur[0], cur[1], self.tracer.colour(cur), self.tracer.id_word(cur),
+                         tid)
         if ctx.get(self.dut.s_pix_tready):
             self.tracer.current = None
+            self.tids_in_flight.discard(tid)
 
     def _fb_beat(self, ctx):
         d = self.dut

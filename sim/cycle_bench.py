@@ -20,6 +20,10 @@ squares) on ``s_pix_tuser``; the frame is checked against
 ``--step-y N`` builds the 2D unit (``refine2d`` with cells of ``5 x N`` pixels); every frame
 is checked against golden at the unit's parameters (``UnitParams.golden_kwargs``), so a
 ``step_y`` unit against ``refine2d``.
+
+``--tid-bits T`` builds the unit with request IDs (``m_ray_tid`` echoed on ``s_pix_tid``,
+no associative tag match); the tracer model echoes each request's ID and checks them
+(grid rays the grid ID, centre rays a free entry number).
 """
 
 import argparse
@@ -102,7 +106,7 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
 
 def main(argv=None):
     """Command-line entry point."""
-    from gen.verilog import STEP_Y_HELP
+    from gen.verilog import STEP_Y_HELP, TID_BITS_HELP
     ap = argparse.ArgumentParser(prog="python -m sim.cycle_bench", description=__doc__.split("\n")[0])
     scenes = scene_names()
     ap.add_argument("--scene", default="cornell", choices=scenes, metavar="SCENE",
@@ -121,6 +125,7 @@ def main(argv=None):
                     help="geometry-aware test with N ID bits, 0..16, fed the tracer's IDs "
                          "(default 0: off)")
     ap.add_argument("--step-y", type=int, default=0, metavar="N", help=STEP_Y_HELP)
+    ap.add_argument("--tid-bits", type=int, default=0, metavar="T", help=TID_BITS_HELP)
     ap.add_argument("--fit", action="store_true",
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
     a = ap.parse_args(argv)
@@ -142,18 +147,18 @@ def main(argv=None):
         try:
             UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, rows=a.rows,
                        pending=a.pending, lanes=a.lanes, stagger=a.stagger, id_bits=a.id_bits,
-                       step_y=a.step_y)
+                       step_y=a.step_y, tid_bits=a.tid_bits)
         except (ValueError, TypeError) as e:
             ap.error(str(e))
     print(f"scene={a.scene} s=5 eps=8 fill={a.fill} stagger={a.stagger} id_bits={a.id_bits} "
-          f"step_y={a.step_y} one ray/clock, no FB back-pressure")
+          f"step_y={a.step_y} tid_bits={a.tid_bits} one ray/clock, no FB back-pressure")
     print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} exact")
     ok = True
     for w, h in sizes:
         frame, ids = (scene_frame_ids(a.scene, w, h) if a.id_bits
                       else (scene_frame(a.scene, w, h), None))
         kw = dict(rows=a.rows, pending=a.pending, lanes=a.lanes, id_bits=a.id_bits,
-                  stagger=a.stagger, step_y=a.step_y)
+                  stagger=a.stagger, step_y=a.step_y, tid_bits=a.tid_bits)
         for lat in lats:
             t = time.time()
             r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame, ids=ids, **kw)

@@ -18,7 +18,7 @@ def _config_line(config):
         if k in config:
             v = config[k]
             parts.append(f"{k}={'port' if k == 'eps' and v is None else v}")
-    for k in ("stagger", "step_y"):    # generation options, named only when set
+    for k in ("stagger", "step_y", "tid_bits"):    # generation options, named only when set
         if config.get(k):
             parts.append(f"{k}={config[k]}")
     return ", ".join(parts)

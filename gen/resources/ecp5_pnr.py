@@ -511,7 +511,7 @@ def _config(args):
               "eps": None if args.eps_port or args.eps is None else args.eps,
               "fill": args.fill, "base": args.base, "rows": args.rows, "pending": args.pending,
               "lanes": args.lanes, "fill_fifo": args.fill_fifo}
-    for name in ("stagger", "id_bits", "step_y"):  # generation options (docs/CONTRACT.md), when set
+    for name in ("stagger", "id_bits", "step_y", "tid_bits"):  # generation options (docs/CONTRACT.md), when set
         if getattr(args, name, 0):
             config[name] = getattr(args, name)
     from hdl.params import UnitParams
