@@ -27,16 +27,16 @@ grid pixel.
 """
 
 from amaranth import Module, Signal, Cat
-from amaranth.lib import wiring, memory, stream
-from amaranth.lib.wiring import In, Out
+from amaranth.lib import memory
 
 from .params import slot_of
-from .payloads import entry_id_bits, need_layout, ray_layout, return_layout, centre_layout
+from .payloads import entry_id_bits
+from .tag_match import TagMatch, centre_requests
 
 __all__ = ["IdMatch"]
 
 
-class IdMatch(wiring.Component):
+class IdMatch(TagMatch):
     """Wait bits and centre tags of the PE entries, addressed by the returned ID.
 
     Parameters
@@ -54,29 +54,15 @@ class IdMatch(wiring.Component):
     def __init__(self, params):
         if not params.tid_bits:
             raise ValueError("IdMatch needs tid_bits > 0 (TagMatch matches returns without IDs)")
-        p = self.p = params
-        super().__init__({
-            "need": In(stream.Signature(need_layout(p))),
-            "ref": Out(stream.Signature(ray_layout(p))),
-            "y_drain": In(p.yw + 1),
-            "pre": In(ray_layout(p)),
-            "ret": In(stream.Signature(return_layout(p))),
-            "centre": Out(stream.Signature(centre_layout(p), always_ready=True)),
-        })
+        super().__init__(params)
 
     def elaborate(self, platform):
         m = Module()
         p = self.p
         P, iw, sw = p.pending, entry_id_bits(p), p.sw
         nh, pre, ret = self.need.payload, self.pre, self.ret.payload
-        req_fire = Signal()
-        m.d.comb += [
-            self.ref.valid.eq(self.need.valid),
-            self.ref.payload.y.eq(nh.y), self.ref.payload.x.eq(nh.m),
-            self.ref.payload.tid.eq(nh.id),
-            req_fire.eq(self.need.valid & self.ref.ready),
-            self.need.ready.eq(self.ref.ready),
-        ]
+        req_fire = centre_requests(m, self.need, self.ref)
+        m.d.comb += self.ref.payload.tid.eq(nh.id)      # the entry number is the request's ID
         # centre tags {slot, m} by entry number
         m.submodules.tags = tags = memory.Memory(shape=sw + p.xw, depth=P, init=[])
         tag_w = tags.write_port()

@@ -25,7 +25,34 @@ from amaranth.lib.wiring import In, Out
 from .params import slot_of
 from .payloads import entry_id_bits, need_layout, ray_layout, return_layout, centre_layout
 
-__all__ = ["TagMatch"]
+__all__ = ["TagMatch", "match_signature", "centre_requests"]
+
+
+def centre_requests(m, need, ref):
+    """The need queue's head ``need`` offered as the centre-ray request ``ref``; returns
+    "taken this cycle" (the entry starts waiting)."""
+    nh = need.payload
+    req_fire = Signal()
+    m.d.comb += [
+        ref.valid.eq(need.valid),
+        ref.payload.y.eq(nh.y), ref.payload.x.eq(nh.m),
+        req_fire.eq(need.valid & ref.ready),
+        need.ready.eq(ref.ready),
+    ]
+    return req_fire
+
+
+def match_signature(p):
+    """Ports of a return matcher of the PE array (:class:`TagMatch`, or
+    :class:`~hdl.id_match.IdMatch` with ``tid_bits``)."""
+    return {
+        "need": In(stream.Signature(need_layout(p))),
+        "ref": Out(stream.Signature(ray_layout(p))),
+        "y_drain": In(p.yw + 1),
+        "pre": In(ray_layout(p)),
+        "ret": In(stream.Signature(return_layout(p))),
+        "centre": Out(stream.Signature(centre_layout(p), always_ready=True)),
+    }
 
 
 class TagMatch(wiring.Component):
@@ -53,15 +80,8 @@ class TagMatch(wiring.Component):
     """
 
     def __init__(self, params):
-        p = self.p = params
-        super().__init__({
-            "need": In(stream.Signature(need_layout(p))),
-            "ref": Out(stream.Signature(ray_layout(p))),
-            "y_drain": In(p.yw + 1),
-            "pre": In(ray_layout(p)),
-            "ret": In(stream.Signature(return_layout(p))),
-            "centre": Out(stream.Signature(centre_layout(p), always_ready=True)),
-        })
+        self.p = params
+        super().__init__(match_signature(params))
 
     def elaborate(self, platform):
         m = Module()
@@ -71,13 +91,7 @@ class TagMatch(wiring.Component):
         tag_x = [Signal(p.xw, name=f"tag_x{j}") for j in range(P)]
         tag_s = [Signal(sw, name=f"tag_s{j}") for j in range(P)]
         nh = self.need.payload
-        req_fire = Signal()
-        m.d.comb += [
-            self.ref.valid.eq(self.need.valid),
-            self.ref.payload.y.eq(nh.y), self.ref.payload.x.eq(nh.m),
-            req_fire.eq(self.need.valid & self.ref.ready),
-            self.need.ready.eq(self.ref.ready),
-        ]
+        req_fire = centre_requests(m, self.need, self.ref)
         pre_slot = slot_of(self.pre.y, sw)
         hits_pre = Signal(P)
         for j in range(P):

@@ -39,6 +39,7 @@ class FrameRun:
     fb_writes: int = 0
     errors: list = field(default_factory=list)
     request_cycles: list = field(default_factory=list)
+    request_tids: list = field(default_factory=list)
 
     @property
     def traced(self):
@@ -99,8 +100,10 @@ class TracerModel:
         return item[3] if len(item) > 3 else self.tids.get((item[0], item[1]), 0)
 
     def inject(self, cycle, item):
-        """Offer ``item`` ``(y, x[, colour])`` from ``cycle`` on, as if it had been requested."""
-        self.queue.push(cycle, tuple(item))
+        """Offer ``item`` ``(y, x[, colour[, tid]])`` from ``cycle`` on, as if it had been
+        requested (kept with its colour, so it is told apart from a request's ``(y, x)``)."""
+        item = tuple(item)
+        self.queue.push(cycle, item if len(item) > 2 else (*item, self.colour(item)))
 
     def offer(self, cycle):
         """The return on offer in ``cycle`` (``None``: ``s_pix_tvalid`` low)."""
@@ -192,6 +195,7 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
     sim.run()
     r = bench.result
     return FrameRun(frame=bench.out, requests=r["requests"], request_cycles=r["request_cycles"],
+                    request_tids=r["request_tids"],
                     cycles=r["cycles"], stats=r["stats"], done_cycle=r["done_cycle"],
                     fb_writes=r["fb_writes"])
 
@@ -206,7 +210,7 @@ class _FrameBench:
         self.extra, self.stall, self.injections = extra, stall, injections
         self.xw = self.p.xw
         self.out = np.zeros((self.p.height, self.p.width), dtype=np.uint32)
-        self.requests, self.request_cycles = [], []
+        self.requests, self.request_cycles, self.request_tids = [], [], []
         self.fb_pos = 0
         self.prev_ray = self.prev_fb = None
         self.result = {}
@@ -268,7 +272,8 @@ class _FrameBench:
         if ctx.get(dut.m_fb_tvalid) or ctx.get(dut.m_ray_tvalid):
             raise StreamRuleError("output valid after done")
         self.result.update(
-            requests=self.requests, request_cycles=self.request_cycles, cycles=cycle,
+            requests=self.requests, request_cycles=self.request_cycles,
+            request_tids=self.request_tids, cycles=cycle,
             done_cycle=done_cycle, fb_writes=self.fb_pos,
             stats={k: ctx.get(getattr(dut, k)) for k in _STATS})
 
@@ -293,7 +298,9 @@ class _FrameBench:
             raise StreamRuleError(f"cycle {cycle}: ray request out of frame: {(y, x)}")
         self.requests.append((y, x))
         self.request_cycles.append(cycle)
-        self.tracer.push(cycle, y, x, self._request_tid(cycle, y, x))
+        tid = self._request_tid(cycle, y, x)
+        self.request_tids.append(tid)
+        self.tracer.push(cycle, y, x, tid)
 
     def _ray_beat(self, ctx):
         """``m_ray``'s payload: ``tdata`` and, with ``tid_bits``, ``m_ray_tid``."""
@@ -338,7 +345,8 @@ class _FrameBench:
                          tid)
         if ctx.get(self.dut.s_pix_tready):
             self.tracer.current = None
-            self.tids_in_flight.discard(tid)
+            if len(cur) == 2:        # a request's return (not an injected one)
+                self.tids_in_flight.discard(tid)
 
     def _fb_beat(self, ctx):
         d = self.dut

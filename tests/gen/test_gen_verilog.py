@@ -159,6 +159,8 @@ def _verilator():
     dict(width=64, height=24, step=8, eps=8, fill="linear", step_y=8),
     dict(width=40, height=9, step=5, eps=None, fill="average", step_y=4, id_bits=3),
     dict(width=1, height=1, step=1, eps=0, fill="linear", step_y=1),
+    dict(width=40, height=6, step=7, eps=None, fill="average", lanes=1, pending=5, tid_bits=3,
+         stagger=1, id_bits=2),
 ])
 def test_verilator_lint_wall_passes(cfg, tmp_path):
     text, _ = generate(UnitParams(**cfg))
