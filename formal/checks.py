@@ -10,7 +10,7 @@ no property holds only because its precondition never happened.
 from dataclasses import dataclass, field
 
 __all__ = ["Check", "SMALL", "TINY", "TINY_IDS", "COLOUR", "COLOUR_FRAME", "COLOUR_IDS",
-           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "STAGGER", "STAGGER_FRAME", "CELLS",
+           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "TINY_TIDS", "COLOUR_TIDS", "COLOUR_TIDS_FRAME", "STAGGER", "STAGGER_FRAME", "CELLS",
            "CELLS_COLOUR", "CELLS_FRAME", "COLUMN", "COLUMN_FRAME", "CHECKS",
            "LONG_CHECKS", "BMC", "checks_named"]
 
@@ -92,6 +92,18 @@ COLOUR_IDS_FRAME = (0x10F000, 0x405060, 0x1FEF0A)
 COLOUR_IDS_WORDS = (0xF001, 0x0002, 0x0A03)
 
 
+#: Request IDs (``tid_bits = 2``: the two entries' IDs 0, 1 and the grid ID 3) on the tiny
+#: configuration: a return addresses its entry by the ID it echoes (:data:`TINY`'s
+#: frame, eps a free input, so centres are requested and returned in any order).
+TINY_TIDS = dict(TINY, tid_bits=2)
+
+#: The ID colour configuration: W=5, H=1, s=4, linear fill, eps fixed at 16, ``tid_bits
+#: = 2``. Its frame refines twice: (0, 4) fails (red differs by 32), the centre 2 is
+#: traced; (0, 2) passes (15, pixel 1 filled), (2, 4) fails (17): the centre 3 is
+#: traced, so both entries' IDs go out and come back. Pixel 1 is never traced.
+COLOUR_TIDS = dict(COLOUR, tid_bits=2)
+COLOUR_TIDS_FRAME = (0x100000, 0x000000, 0x1F0000, 0x280000, 0x300000)
+
 #: The staggered configuration: W=4, H=2, s=3 with ``stagger = 1``: row 0's grid is 0, 3,
 #: row 1's (offset 2) is 0, 2, 3; linear fill, eps fixed at 16.
 STAGGER = dict(width=4, height=2, step=3, eps=16, fill="linear", rows=2, pending=2,
@@ -149,7 +161,10 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, **
 #: bits free (:data:`TINY_IDS`, ``done`` at step 24, the next ``start`` at 25); the stray
 #: count of the ``refine2d`` unit (:data:`CELLS_COLOUR`, strays on the pixels golden
 #: never traces and outside the frame) to depth 24, past its flag clear and its first
-#: requests (a stray counted while a ray is outstanding at step 19).
+#: requests (a stray counted while a ray is outstanding at step 19); the stray count of the
+#: request-ID unit (:data:`TINY_TIDS`: strays also a requested pixel with another ID, in
+#: flight or returned, or returned twice with its own) to depth 20, past the first centre's
+#: return by its entry's ID (step 19).
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
@@ -158,6 +173,7 @@ CHECKS = (
     _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 26),
     _pair("cells_stray_errors", CELLS_COLOUR, ("errors",), 24, strays=True,
           exclude_known_defects=True, colours=CELLS_FRAME),
+    _pair("tid_stray_errors", TINY_TIDS, ("errors",), 20, strays=True),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray
@@ -168,7 +184,9 @@ CHECKS = (
 #: the ``refine2d`` unit: every group with the colours of :data:`COLUMN` past its ``done``,
 #: and the 3x3 cell (:data:`CELLS` with every non-stray group, :data:`CELLS_COLOUR` with
 #: the bilinear colours) to depth 70, past ``done`` (cycle 68 after ``start`` in
-#: simulation).
+#: simulation); the request-ID unit with strays of every kind (:data:`COLOUR_TIDS`, two
+#: centres returned by their entries' IDs) to depth 38, past ``done`` (cycle 34 after
+#: ``start`` in simulation, without strays): every pixel still the golden colour.
 LONG_CHECKS = (
     _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
@@ -180,6 +198,8 @@ LONG_CHECKS = (
           43, colours=COLUMN_FRAME),
     _pair("cells", CELLS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 70),
     _pair("cells_colour", CELLS_COLOUR, ("colour", "fb_order", "done"), 70, colours=CELLS_FRAME),
+    _pair("tid_colour_strays", COLOUR_TIDS, ("colour", "fb_order", "done", "errors"), 38,
+          strays=True, colours=COLOUR_TIDS_FRAME),
 )
 
 

@@ -34,6 +34,11 @@ Environment (assumptions)
   shown whatever IDs come back; with ``ids`` given (and ``colours``), a legal
   return of pixel ``p`` carries the low ``m`` bits of ``ids[p]`` and the
   ``colour`` group expects the golden frame of ``id_bits = m`` on those IDs.
+- A unit with ``tid_bits = T > 0``: the wrapper records the ``m_ray_tid`` of every
+  pixel's request; a legal return echoes it on ``s_pix_tid`` (free otherwise).
+  With ``strays`` a stray may also be a return of a requested pixel with another
+  ID (while its request is in flight or after it returned) or the pixel's second
+  return with its own ID: each must be counted and change no pixel.
 
 Properties (assertions), by group
 ---------------------------------
@@ -84,7 +89,10 @@ expects no ray transfer; ``"errors"`` expects strays not to be counted;
 lowest bit of ``m_fb_tdata`` on the first interpolated pixel; ``"ids"``
 expects the golden frame computed without the IDs (``id_bits = 0``);
 ``"row_model"`` (a ``step_y`` unit) expects the frame and ray set of the row
-algorithm (``refine``) instead of ``refine2d``'s. Each must be found false.
+algorithm (``refine``) instead of ``refine2d``'s; ``"tid"`` (a ``tid_bits`` unit)
+is the one mutant of the unit's inputs: it shows the unit the right request ID of
+the returned pixel, whatever the tracer echoed (a unit that ignores ``s_pix_tid``).
+Each must be found false.
 """
 
 from amaranth import Elaboratable, Module, Signal, Cat, C, Mux, Array, ResetSignal, ClockDomain
@@ -101,7 +109,7 @@ GROUPS = ("reset", "stable", "rays", "fb_order", "idle", "done", "errors", "colo
 
 #: Deliberate perturbations of what the properties see (each must be found false);
 #: ``None`` (the default) is the real property set.
-MUTATIONS = (None, "rays", "errors", "fb_addr", "colour", "ids", "row_model")
+MUTATIONS = (None, "rays", "errors", "fb_addr", "colour", "ids", "row_model", "tid")
 
 #: Largest frame the wrapper accepts (``W*H`` bits of scoreboard state per table).
 MAX_PIXELS = 256
@@ -220,6 +228,8 @@ class UnitProperties(Elaboratable):
             raise ValueError("mutate='ids' needs ids= (and colours=)")
         if mutate == "row_model" and (colours is None or not p.step_y):
             raise ValueError("mutate='row_model' needs colours= and a unit with step_y > 0")
+        if mutate == "tid" and not p.tid_bits:
+            raise ValueError("mutate='tid' needs a unit with tid_bits > 0")
         self.mutate = mutate
         self.expected, self.traced = (
             expected_frame(self.colours, p, None if mutate == "ids" else self.ids,
@@ -309,6 +319,11 @@ class UnitProperties(Elaboratable):
         ]
         if p.eps is None:
             m.d.comb += u.eps.eq(AnySeq(9))
+        c.pix_tid = Signal(max(1, p.tid_bits), name="tracer_tid")    # the tracer's echo
+        if p.tid_bits:
+            m.d.comb += c.pix_tid.eq(AnySeq(p.tid_bits))
+            if self.mutate != "tid":
+                m.d.comb += u.s_pix_tid.eq(c.pix_tid)
         m.d.comb += Assume(~Initial() | ResetSignal())
         if self.data_mask != 0xFFFFFF:
             m.d.comb += Assume((u.s_pix_tdata & ~self.data_mask & 0xFFFFFF) == 0)
@@ -316,7 +331,7 @@ class UnitProperties(Elaboratable):
         c.accept = Signal(name="accept")
         m.d.comb += c.accept.eq(u.start & ~u.busy)
         p_pix_stall = self._past(m, u.s_pix_tvalid & ~u.s_pix_tready, "pix_stall")
-        pix_payload = Cat(u.s_pix_tdata, u.s_pix_tuser)
+        pix_payload = Cat(u.s_pix_tdata, u.s_pix_tuser, c.pix_tid)
         p_pix_payload = self._past(m, pix_payload, "pix_payload")
         m.d.comb += Assume(~(p_pix_stall & ~c.p_rst)
                            | (u.s_pix_tvalid & (pix_payload == p_pix_payload)))
@@ -343,12 +358,13 @@ class UnitProperties(Elaboratable):
         m.d.comb += V(c.p_rst & p_busy & p_ray_valid, "reset: a reset while a ray is on offer")
         m.d.comb += V(c.p_rst & p_busy & p_fb_valid, "reset: a reset while a write is on offer")
         p_ray_stall = self._past(m, u.m_ray_tvalid & ~u.m_ray_tready, "ray_stall")
-        p_ray_data = self._past(m, u.m_ray_tdata, "ray_data")
+        ray_data = Cat(u.m_ray_tdata, u.m_ray_tid) if u.params.tid_bits else u.m_ray_tdata
+        p_ray_data = self._past(m, ray_data, "ray_data")
         fb_payload = Cat(u.m_fb_tdata, u.m_fb_tuser, u.m_fb_tlast, c.fb_addr)
         p_fb_stall = self._past(m, u.m_fb_tvalid & ~u.m_fb_tready, "fb_stall")
         p_fb_payload = self._past(m, fb_payload, "fb_payload")
         with m.If(p_ray_stall & ~c.p_rst):
-            m.d.comb += A(u.m_ray_tvalid & (u.m_ray_tdata == p_ray_data),
+            m.d.comb += A(u.m_ray_tvalid & (ray_data == p_ray_data),
                           "stable: m_ray tvalid/tdata hold while stalled")
         with m.If(p_fb_stall & ~c.p_rst):
             m.d.comb += A(u.m_fb_tvalid & (fb_payload == p_fb_payload),
@@ -393,11 +409,12 @@ class UnitProperties(Elaboratable):
         q_idx, q_inside = self._pixel(m, u.s_pix_tuser)
         c.q_idx, c.q_inside = q_idx, q_inside
         c.legit = legit = Signal(name="legit")
-        m.d.comb += legit.eq(q_inside & req.bit_select(q_idx, 1))
+        tid_ok, wrong_tid = self._request_ids(m, u, c, q_idx, q_inside)
+        m.d.comb += legit.eq(q_inside & req.bit_select(q_idx, 1) & tid_ok)
         c.pix_tag = pix_tag = u.s_pix_tuser[:p.coord_bytes_width]    # without the ID bits
         offered = u.m_ray_tvalid & (u.m_ray_tdata == pix_tag)
         never = Signal(name="never_requested")
-        m.d.comb += never.eq(~q_inside | (~seen.bit_select(q_idx, 1) & ~offered))
+        m.d.comb += never.eq(~q_inside | (~seen.bit_select(q_idx, 1) & ~offered) | wrong_tid)
         m.d.comb += Assume(~u.s_pix_tvalid | legit | (never if self.strays else 0))
         if self.colours is not None:
             table = Array(C(v, 24) for v in self.colours)
@@ -422,6 +439,37 @@ class UnitProperties(Elaboratable):
             m.d.sync += [seen.eq(0), req.eq(0)]
         with m.Else():
             m.d.sync += [seen.eq(seen | ray_hot), req.eq((req | ray_hot) & ~pix_hot)]
+
+    def _request_ids(self, m, u, c, q_idx, q_inside):
+        """With ``tid_bits``: the ID of every pixel's request (``m_ray_tid`` at its transfer);
+        returns ``(tid_ok, wrong_tid)``: the return echoes its request's ID, and (strays) a
+        return of a requested pixel -- in flight or already returned -- with another ID,
+        or returned a second time with its own. Without the option ``(1, 0)``. With the
+        ``tid`` mutant the unit is shown the right ID, whatever the tracer echoed: a unit
+        that ignores ``s_pix_tid``."""
+        p = u.params
+        if not p.tid_bits:
+            return C(1, 1), C(0, 1)
+        T, npix = p.tid_bits, p.width * p.height
+        ids = Signal(npix * T, name="request_tids")
+        with m.If(c.ray_fire & c.r_inside):
+            m.d.sync += ids.word_select(c.r_idx, T).eq(u.m_ray_tid)
+        right = ids.word_select(q_idx, T)
+        if self.mutate == "tid":
+            m.d.comb += u.s_pix_tid.eq(right)
+        tid_ok = Signal(name="tid_ok")
+        m.d.comb += tid_ok.eq(c.pix_tid == right)
+        seen, req = c.seen.bit_select(q_idx, 1), c.req.bit_select(q_idx, 1)
+        wrong = Signal(name="wrong_or_twice")
+        m.d.comb += wrong.eq(q_inside & ((req & ~tid_ok) | (seen & ~req)))
+        V, live = self._cover, c.pix_fire & ~ResetSignal()
+        m.d.comb += V(live & q_inside & req & ~tid_ok,
+                      "errors: a ray in flight returned with another ID")
+        m.d.comb += V(live & q_inside & seen & ~req & tid_ok,
+                      "errors: a pixel returned a second time with its own ID")
+        m.d.comb += V(live & q_inside & req & tid_ok & (c.pix_tid != p.grid_tid),
+                      "errors: a centre returned with its entry's ID")
+        return tid_ok, wrong
 
     def _frame_buffer(self, m, u, c):
         A, V = self._assert, self._cover

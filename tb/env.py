@@ -41,8 +41,9 @@ PERIOD_NS = 10
 _DROP_01 = str.maketrans("", "", "01")
 OUTPUTS = ("busy", "done", "m_ray_tvalid", "m_ray_tdata", "s_pix_tready", "m_fb_tvalid",
            "m_fb_tdata", "m_fb_tuser", "m_fb_tlast", "m_fb_addr")
-EXTRA_OUTPUTS = ("error",)
-"""Outputs beyond docs/CONTRACT.md section 4, checked when present (``error``: a return was dropped)."""
+EXTRA_OUTPUTS = ("error", "m_ray_tid")
+"""Outputs beyond docs/CONTRACT.md section 4, checked when present (``error``: a return was
+dropped; ``m_ray_tid``: the request ID of a ``tid_bits`` unit, held with ``m_ray_tdata``)."""
 
 
 def now_cycle() -> int:
@@ -105,7 +106,7 @@ class TB:
         self.tracer = TracerModel(dut, blank, self.xw, self.yw,
                                   TracerTiming.from_dict(cfg.get("timing")),
                                   idle=cfg.get("idle", "none"), rng=self.rng, period_ns=PERIOD_NS,
-                                  id_bits=self.id_bits, id_shift=id_shift)
+                                  id_bits=self.id_bits, id_shift=id_shift, params=self.params)
         self.fb_sink = AxiStreamSink(FrameBufferBus.from_prefix(dut, "m_fb"), dut.clk, dut.rst,
                                      byte_lanes=1)
         self.fb_sink.set_pause_generator(pause_pattern(cfg.get("backpressure", "none"), self.rng))
@@ -179,6 +180,7 @@ class TB:
         i_pv, i_pr = index["s_pix_tvalid"], index["s_pix_tready"]
         fb_payload = [index[n] for n in ("m_fb_tdata", "m_fb_addr", "m_fb_tuser", "m_fb_tlast")]
         i_ray = index["m_ray_tdata"]
+        i_ray_tid = index.get("m_ray_tid")
         rst = dut.rst
         while True:
             await clk
@@ -198,7 +200,7 @@ class TB:
                 counts["ray"][coverage.handshake_bin(rv, rr)] += 1
                 counts["pix"][coverage.handshake_bin(raw[i_pv] == "1", raw[i_pr] == "1")] += 1
             fb = tuple(raw[i] for i in fb_payload)
-            ray = raw[i_ray]
+            ray = raw[i_ray] if i_ray_tid is None else (raw[i_ray], raw[i_ray_tid])
             prev = self._prev
             if prev.get("fb_stall") and not (fv and fb == prev["fb"]):
                 self.errors.append(f"cycle {self.cycle}: m_fb dropped tvalid or changed its payload "

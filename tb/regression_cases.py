@@ -145,6 +145,15 @@ DEFAULT_CASES = (
          frames=("cornell", "spheres", "random"),
          tests=BASIC + ("test_stress", "test_reset_mid_frame"), seed=4,
          timing={"latency": "random", "rate": "random", "reorder": True}),
+    # tid_bits (request IDs, docs/CONTRACT.md "Generation options"): the tracer model echoes
+    # m_ray_tid on s_pix_tid and checks the IDs (the grid ID on grid pixels, a free entry
+    # number on centres); random latency with reordering, back-pressure, a reset mid-frame;
+    # 8 entries, so IDs are reused within a frame.
+    Case("spheres_w20_h6_s5_epsport_linear_tid4",
+         UnitConfig(20, 6, 5, None, "linear", extra={"tid_bits": 4, "pending": 8}),
+         frames=("spheres", "random"), eps_values=(8,),
+         tests=BASIC + ("test_reset_mid_frame",), seed=8,
+         timing={"latency": "random", "reorder": True}),
     # step_y (the 2D adaptive step refine2d, docs/CONTRACT.md "Generation options"): cells of
     # s x s_y pixels, a band buffer of s_y + 1 rows. Every test (random latency, reordering,
     # back-pressure, idle, resets mid-frame, starts while busy) on an eps port; H = 9 is two

@@ -16,6 +16,12 @@ queue of requests in flight, the rate and idle patterns) is
 :mod:`sim.tracer_timing`, shared with the Amaranth harness; this module is its
 cocotb adapter and re-exports those names.
 
+For a unit with ``tid_bits`` (request IDs) the sink also samples ``m_ray_tid``
+(cocotbext-axi's ``tid``) and the source echoes it on ``s_pix_tid`` with the
+colour; the IDs are the unit's choice, so the model checks them as they come
+(:meth:`TracerModel._check_tid`): a grid pixel's request carries the grid ID
+``2**T - 1``, any other an entry number ``0..pending-1`` not in flight.
+
 Latency is counted in clock edges: a request accepted at edge ``t`` is handed
 to the source at edge ``t + latency``; the colour is on ``s_pix`` in the
 cycle after that, so latency 0 is the fastest a registered tracer can answer.
@@ -93,6 +99,9 @@ class TracerModel:
         ID bits of the unit's ``s_pix_tuser`` (0: none; the frame holds colours).
     id_shift : int
         Bit of ``s_pix_tuser`` where the ID bits start (the byte-padded ``{y, x}`` width).
+    params : UnitParams or None
+        The unit's parameters; with ``tid_bits`` the request IDs are echoed and checked
+        (its ``grid_tid``, ``pending`` and grid).
 
     Attributes
     ----------
@@ -104,7 +113,7 @@ class TracerModel:
 
     def __init__(self, dut, frame, xw: int, yw: int, timing: TracerTiming,
                  idle: str = "none", rng: random.Random | None = None, period_ns: float = 10.0,
-                 id_bits: int = 0, id_shift: int = 0):
+                 id_bits: int = 0, id_shift: int = 0, params=None):
         from cocotbext.axi import AxiStreamBus, AxiStreamMonitor, AxiStreamSink, AxiStreamSource
 
         self.dut = dut
@@ -127,8 +136,17 @@ class TracerModel:
         self.requests: list[tuple[int, int, int]] = []
         self.errors: list[str] = []
         self.cycle = 0
-        self._pending = ReturnQueue(self.rng)      # items (x, y)
+        self._pending = ReturnQueue(self.rng)      # items (x, y, request ID)
         self._task = None
+        self.tid_bits = params.tid_bits if params is not None else 0
+        if self.tid_bits:
+            from hdl.stagger import row_offset, stagger_grid_points
+            self._params = params
+            self._grids = [set(stagger_grid_points(params.width, params.step,
+                                                   row_offset(params.step, y))
+                               if params.staggered else params.grid)
+                           for y in range(params.height)]
+        self.tids_in_flight: set[int] = set()
 
     def set_frame(self, frame) -> None:
         """Answer later requests from another frame of the same size."""
@@ -153,6 +171,7 @@ class TracerModel:
         """Forget requests and drop every colour not yet returned (used at reset)."""
         self.requests = []
         self._pending.clear()
+        self.tids_in_flight.clear()
         self.pix_source.clear()
         while not self.ray_sink.empty():
             self.ray_sink.recv_nowait()
@@ -193,7 +212,8 @@ class TracerModel:
                 beat = self.ray_sink.recv_nowait(compact=False)
                 start = convert(beat.sim_time_start or 0, "step", to="ns")
                 accepted = int(round(start / period))
-                for word in beat.tdata:
+                tids = beat.tid if self.tid_bits else [0] * len(beat.tdata)
+                for word, tid in zip(beat.tdata, tids):
                     try:
                         x, y = decode_coord(int(word), self.xw, self.yw)
                     except ValueError as exc:
@@ -204,12 +224,31 @@ class TracerModel:
                                            f"outside the {self.width}x{self.height} frame")
                         continue
                     self.requests.append((accepted, x, y))
+                    self._check_tid(accepted, x, y, int(tid))
                     due = accepted + self.timing.draw_latency(self.rng)
                     if self.timing.reorder:
                         due += self.rng.randint(0, self.timing.reorder_window)
-                    self._pending.push(due, (x, y))
-            for x, y in self._pending.pop_due(self.cycle, self.timing.reorder):
+                    self._pending.push(due, (x, y, int(tid)))
+            for x, y, tid in self._pending.pop_due(self.cycle, self.timing.reorder):
                 word = int(self.frame[y, x])
                 user = (encode_return_user(x, y, word >> 24, self.xw, self.id_bits, self.id_shift)
                         if self.id_bits else encode_coord(x, y, self.xw))
-                self.pix_source.send_nowait(AxiStreamFrame([word & 0xFFFFFF], tuser=user))
+                extra = {"tid": tid} if self.tid_bits else {}
+                self.tids_in_flight.discard(tid)
+                self.pix_source.send_nowait(AxiStreamFrame([word & 0xFFFFFF], tuser=user, **extra))
+
+    def _check_tid(self, cycle: int, x: int, y: int, tid: int) -> None:
+        """With ``tid_bits``: the request ID of pixel ``(x, y)`` is the grid ID on a grid
+        pixel, else an entry number ``0..pending-1`` not in flight (else a protocol error)."""
+        if not self.tid_bits:
+            return
+        p = self._params
+        if x in self._grids[y]:
+            if tid != p.grid_tid:
+                self.errors.append(f"cycle {cycle}: grid ray ({x}, {y}) with ID {tid}, not the "
+                                   f"grid ID {p.grid_tid}")
+        elif not 0 <= tid < p.pending or tid in self.tids_in_flight:
+            self.errors.append(f"cycle {cycle}: centre ray ({x}, {y}) with ID {tid}, not a free "
+                               f"entry number 0..{p.pending - 1}")
+        else:
+            self.tids_in_flight.add(tid)

@@ -19,7 +19,7 @@ import pytest
 from formal import GROUPS, UnitProperties, expected_frame
 from formal.checks import (BMC, CELLS, CELLS_COLOUR, CELLS_FRAME, CHECKS, COLOUR, COLOUR_FRAME,
                            COLOUR_IDS, COLOUR_IDS_FRAME, COLOUR_IDS_WORDS, COLUMN, COLUMN_FRAME,
-                           LONG_CHECKS, TINY, TINY_IDS, Check)
+                           LONG_CHECKS, TINY, TINY_IDS, TINY_TIDS, Check)
 from formal.processes import session_members
 from formal.runner import cover_steps, run_check, write_check
 from hdl import UnitParams
@@ -76,6 +76,28 @@ def test_properties_hold_with_free_id_bits_to_a_shallow_depth(tmp_path):
     groups = tuple(g for g in GROUPS if g not in ("colour", "errors"))
     status, _, log = _run(tmp_path, "shallow_ids", TINY_IDS, 10, groups=groups)
     assert status == "PASS", log
+
+
+def test_wrong_and_repeated_request_ids_are_counted_to_a_shallow_depth(tmp_path):
+    """``tid_bits``: a return of a requested pixel with another ID than its request's (in
+    flight or already returned), or a second return with its own, is a stray: counted, the
+    error flag set, and no pixel changed (the frame-buffer order holds). The full check
+    (``tid_stray_errors``, depth 20, past the first centre returned by its entry's ID) runs
+    in ``make formal``."""
+    status, _, log = _run(tmp_path, "shallow_tids", TINY_TIDS, 10, strays=True,
+                          groups=("errors", "fb_order"))
+    assert status == "PASS", log
+
+
+def test_a_unit_that_ignores_s_pix_tid_is_caught(tmp_path):
+    """The ``tid`` mutant shows the unit the right ID of every returned pixel, whatever the
+    tracer echoed: a stray with a wrong ID is then taken, and the count is found false."""
+    status, _, log = _run(tmp_path, "mutant_tid", TINY_TIDS, 10, strays=True,
+                          groups=("errors",), mutate="tid")
+    assert status == "FAIL", log
+    assert "Assert failed" in log and "unit_properties.py" in log
+    with pytest.raises(ValueError, match="tid_bits"):
+        UnitProperties(mutate="tid", **TINY)
 
 
 def test_the_ids_mutant_is_caught(tmp_path):
