@@ -4,7 +4,7 @@ Usage::
 
     python -m tb.bench_frame [--scene cornell] [--size 1024x768] [--latency 128]
                              [--sim verilator] [--step 5] [--eps 8] [--fill linear]
-                             [--rows R] [--pending P] [--stagger 0|1] [--step-y N]
+                             [--rows R] [--pending P] [--stagger 0|1] [--step-y N] [--tid-bits T]
                              [--out out/]
 
 Builds the unit (default configuration of the resource report: eps port,
@@ -17,7 +17,8 @@ cycles per pixel, the ray count, whether the frame is bit-exact against the
 golden model (the cocotb test checks the frame, the ray set and the
 statistics) and the wall time. This is a measurement, not a test; the result
 is also written to ``<out>/bench_frame_<scene>_<W>x<H>_lat<L>.json`` (``_stagger`` /
-``_sy<N>`` before ``.json`` with ``--stagger 1`` / ``--step-y N``).
+``_sy<N>`` / ``_tid<T>`` before ``.json`` with ``--stagger 1`` / ``--step-y N`` /
+``--tid-bits T``).
 Exit status 0 when bit-exact, 1 otherwise, 2 on bad arguments.
 """
 
@@ -72,8 +73,8 @@ def run_frame(unit, scene: str, latency: int, sim: str, eps: int) -> dict:
 @guarded
 def main(argv=None) -> int:
     """Run the benchmark; returns the exit status (0 bit-exact, 1 not, 2 bad arguments)."""
-    from contract.limits import MAX_STEP_Y
-    from gen.verilog import STEP_Y_HELP
+    from contract.limits import MAX_STEP_Y, MAX_TID_BITS
+    from gen.verilog import STEP_Y_HELP, TID_BITS_HELP
     from tb.runner import SIMULATORS, UnitConfig
     from tracer.scenes import ALL_SCENE_NAMES
 
@@ -94,10 +95,12 @@ def main(argv=None) -> int:
                     help="staggered grid (generation option), 0 (default) or 1")
     ap.add_argument("--step-y", type=int_in(0, MAX_STEP_Y, "--step-y"), default=0, metavar="N",
                     help=STEP_Y_HELP)
+    ap.add_argument("--tid-bits", type=int_in(0, MAX_TID_BITS, "--tid-bits"), default=0,
+                    metavar="T", help=TID_BITS_HELP)
     ap.add_argument("--out", default="out", help="output folder of the JSON (default out/)")
     a = ap.parse_args(argv)
     extra = {k: v for k, v in (("rows", a.rows), ("pending", a.pending)) if v is not None}
-    for name in ("stagger", "step_y"):      # generation options, passed only when set
+    for name in ("stagger", "step_y", "tid_bits"):      # generation options, passed only when set
         if getattr(a, name):
             extra[name] = getattr(a, name)
     try:
@@ -107,7 +110,8 @@ def main(argv=None) -> int:
     except (ValueError, TypeError) as exc:
         ap.error(str(exc))
     name = (f"bench_frame_{a.scene}_{a.size[0]}x{a.size[1]}_lat{a.latency}"
-            f"{'_stagger' if a.stagger else ''}{f'_sy{a.step_y}' if a.step_y else ''}.json")
+            f"{'_stagger' if a.stagger else ''}{f'_sy{a.step_y}' if a.step_y else ''}"
+            f"{f'_tid{a.tid_bits}' if a.tid_bits else ''}.json")
     print(f"bench_frame: {a.scene} {a.size[0]}x{a.size[1]} s={a.step} eps={a.eps} (port) "
           f"fill={a.fill} rows={params.rows} pending={params.pending}"
           f"{f' step_y={a.step_y}' if a.step_y else ''}, latency {a.latency}, "

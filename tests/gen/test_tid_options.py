@@ -94,3 +94,13 @@ def test_cycle_bench_runs_a_tid_unit_bit_exact(capsys):
     assert main(["--sizes", "40x3", "--latencies", "0,16", "--tid-bits", "7"]) == 0
     out = capsys.readouterr().out
     assert "tid_bits=7" in out and out.count(" True ") == 2
+
+
+def test_bench_frame_tid_bits_flag(tmp_path, capsys):
+    from tb.bench_frame import main
+    err = _exit_message(main, ["--size", "24x6", "--tid-bits", "17", "--out", str(tmp_path)],
+                        capsys)
+    assert "--tid-bits must be in 0..16" in err
+    err = _exit_message(main, ["--size", "24x6", "--tid-bits", "5", "--out", str(tmp_path)],
+                        capsys)
+    assert "tid_bits=5 is too small for pending=64" in err
