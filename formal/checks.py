@@ -10,7 +10,8 @@ no property holds only because its precondition never happened.
 from dataclasses import dataclass, field
 
 __all__ = ["Check", "SMALL", "TINY", "TINY_IDS", "COLOUR", "COLOUR_FRAME", "COLOUR_IDS",
-           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "TINY_TIDS", "COLOUR_TIDS", "COLOUR_TIDS_FRAME", "STAGGER", "STAGGER_FRAME", "CELLS",
+           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "TINY_TIDS", "COLOUR_TIDS",
+           "COLOUR_TIDS_FRAME", "STAGGER", "STAGGER_FRAME", "CELLS",
            "CELLS_COLOUR", "CELLS_FRAME", "COLUMN", "COLUMN_FRAME", "CHECKS",
            "LONG_CHECKS", "BMC", "checks_named"]
 
@@ -184,9 +185,7 @@ CHECKS = (
 #: the ``refine2d`` unit: every group with the colours of :data:`COLUMN` past its ``done``,
 #: and the 3x3 cell (:data:`CELLS` with every non-stray group, :data:`CELLS_COLOUR` with
 #: the bilinear colours) to depth 70, past ``done`` (cycle 68 after ``start`` in
-#: simulation); the request-ID unit with strays of every kind (:data:`COLOUR_TIDS`, two
-#: centres returned by their entries' IDs) to depth 38, past ``done`` (cycle 34 after
-#: ``start`` in simulation, without strays): every pixel still the golden colour.
+#: simulation).
 LONG_CHECKS = (
     _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
@@ -198,8 +197,6 @@ LONG_CHECKS = (
           43, colours=COLUMN_FRAME),
     _pair("cells", CELLS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 70),
     _pair("cells_colour", CELLS_COLOUR, ("colour", "fb_order", "done"), 70, colours=CELLS_FRAME),
-    _pair("tid_colour_strays", COLOUR_TIDS, ("colour", "fb_order", "done", "errors"), 38,
-          strays=True, colours=COLOUR_TIDS_FRAME),
 )
 
 

@@ -100,6 +100,13 @@ def test_a_unit_that_ignores_s_pix_tid_is_caught(tmp_path):
         UnitProperties(mutate="tid", **TINY)
 
 
+def test_the_tid_colour_frame_sends_two_centres():
+    """:data:`COLOUR_TIDS_FRAME` refines twice (golden): pixels 0, 2, 3, 4 traced, 1 filled."""
+    from formal.checks import COLOUR_TIDS, COLOUR_TIDS_FRAME
+    _, traced = expected_frame(COLOUR_TIDS_FRAME, UnitParams(**COLOUR_TIDS))
+    assert traced == [True, False, True, True, True]
+
+
 def test_the_ids_mutant_is_caught(tmp_path):
     """The expected frame computed without the IDs (the paper's test) must be found false:
     the unit traces the centre whose ends' IDs differ although their colours pass."""
