@@ -78,9 +78,11 @@ class IdMatch(TagMatch):
         # a duplicate right behind: the same ID as the return taken this cycle (its wait
         # bit is cleared at this edge, after pre_waits was read)
         dup = (pre.tid == ret.tid) & hit
-        hit_ok = Signal()
-        m.d.sync += hit_ok.eq(pre_waits & pre_same & in_window & ~dup)
-        m.d.comb += hit.eq(self.ret.valid & hit_ok)
+        # two registers, so the wait-bit multiplexer and the tag compare do not share a
+        # cycle's logic with the window's carry compares and the duplicate term
+        entry_ok, win_ok = Signal(), Signal()
+        m.d.sync += [entry_ok.eq(pre_waits & pre_same), win_ok.eq(in_window & ~dup)]
+        m.d.comb += hit.eq(self.ret.valid & entry_ok & win_ok)
         c = self.centre.payload
         m.d.sync += [self.centre.valid.eq(hit), c.id.eq(ret.tid[:iw]), c.cm.eq(ret.data)]
         wait_set, wait_clr = Signal(P), Signal(P)
