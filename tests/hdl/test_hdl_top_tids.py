@@ -24,6 +24,7 @@ CONFIGS = [
     (17, 5, 3, None, "average", {"pending": 4, "tid_bits": 3}),
     (30, 3, 16, 64, "linear", {"rows": 2, "pending": 8, "tid_bits": 5, "stagger": 1}),
     (40, 4, 7, 30, "linear", {"lanes": 1, "pending": 3, "tid_bits": 16, "id_bits": 2}),
+    (12, 3, 3, 8, "average", {"pending": 1, "tid_bits": 1}),     # one entry: IDs 0 and grid 1
 ]
 
 
