@@ -365,7 +365,7 @@ class UnitProperties(Elaboratable):
         if self.ray_ready:
             m.d.comb += Assume(u.m_ray_tready)
         p_pix_stall = self._past(m, u.s_pix_tvalid & ~u.s_pix_tready, "pix_stall")
-        pix_payload = Cat(u.s_pix_tdata, u.s_pix_tuser, c.pix_tid)
+        pix_payload = Cat(u.s_pix_tdata, u.s_pix_tuser, *([c.pix_tid] if p.tid_bits else []))
         p_pix_payload = self._past(m, pix_payload, "pix_payload")
         m.d.comb += Assume(~(p_pix_stall & ~c.p_rst)
                            | (u.s_pix_tvalid & (pix_payload == p_pix_payload)))
