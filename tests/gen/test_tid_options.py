@@ -80,7 +80,7 @@ def test_fusesoc_generator_takes_tid_bits(tmp_path):
 
 
 @pytest.mark.parametrize("flags,words", [
-    (["--tid-bits", "17"], "tid_bits must be an integer in 0..16"),
+    (["--tid-bits", "17"], "--tid-bits must be in 0..16"),
     (["--tid-bits", "3"], "tid_bits=3 is too small for pending=64"),
 ])
 def test_cycle_bench_tid_bits_flag(flags, words, capsys):
