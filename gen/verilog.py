@@ -242,7 +242,7 @@ STEP_Y_HELP = ("2D adaptive step refine2d (docs/CONTRACT.md, Generation options)
 #: Help of ``--tid-bits`` (``sim.cycle_bench`` says the same); 16 is ``contract.limits.MAX_TID_BITS``.
 TID_BITS_HELP = ("request IDs (docs/CONTRACT.md, Generation options): a T-bit m_ray_tid the "
                  "tracer echoes on s_pix_tid, so a return addresses its PE entry (no tag match); "
-                 "2**T > pending, 0 = off, up to 16 (default 0)")
+                 "0..16 with 2**T > pending (default 0: off, no ID port)")
 
 _OUTPUTS_HELP = ("output Verilog file FILE.v; FILE.json (the parameters, every derived width and "
                  "the port list) and FILE.vlt (Verilator waivers for Amaranth's unread internal "
