@@ -9,7 +9,15 @@ that turns a :class:`CommandError` or an ``OSError`` into the same
 checked before it (two outputs on one path included) and written under
 temporary names, renamed into place only when the command succeeds
 (:mod:`cmdline.outputs`), and PNG writing (:mod:`cmdline.png`).
+
+Importing it while ``python -m`` locates a command (``sys.argv[0] == "-m"``) makes a
+Ctrl-C during the rest of the imports the same one line (:mod:`cmdline.starting`): it
+comes first, before the modules below import numpy.
 """
+
+from .starting import quiet_interrupt_while_starting
+
+quiet_interrupt_while_starting()
 
 from .errors import (EXIT_INTERRUPTED, EXIT_USAGE, CommandError, ArgumentParser, guarded,
                      ignore_interrupts)

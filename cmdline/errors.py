@@ -10,6 +10,8 @@ import sys
 import threading
 import warnings
 
+from .starting import restore_interrupt
+
 __all__ = ["EXIT_USAGE", "EXIT_INTERRUPTED", "READY_ENV", "CommandError", "ArgumentParser",
            "guarded", "ignore_interrupts"]
 
@@ -61,6 +63,8 @@ def guarded(main):
     @functools.wraps(main)
     def wrapper(argv=None):
         main_thread = threading.current_thread() is threading.main_thread()
+        if main_thread:
+            restore_interrupt()
         previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
         try:
             if os.environ.get(READY_ENV) and not _announced:

@@ -7,4 +7,9 @@
   (``python -m gen.report``).
 """
 
+# a Ctrl-C while `python -m` imports this package: one line, exit 130 (cmdline.starting)
+from cmdline.starting import quiet_interrupt_while_starting
+
+quiet_interrupt_while_starting()
+
 __all__ = []

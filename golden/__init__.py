@@ -15,6 +15,11 @@ Examples
 
 from __future__ import annotations
 
+# a Ctrl-C while `python -m` imports this package: one line, exit 130 (cmdline.starting)
+from cmdline.starting import quiet_interrupt_while_starting
+
+quiet_interrupt_while_starting()
+
 import numpy as np
 
 from .colour import fill_average, fill_linear, max_channel_diff, ok, pack, unpack

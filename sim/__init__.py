@@ -6,3 +6,8 @@
   :func:`~sim.amaranth_frame.simulate_frame`;
 - :mod:`sim.cycle_bench`: cycles per frame (``python -m sim.cycle_bench``).
 """
+
+# a Ctrl-C while `python -m` imports this package: one line, exit 130 (cmdline.starting)
+from cmdline.starting import quiet_interrupt_while_starting
+
+quiet_interrupt_while_starting()

@@ -28,4 +28,9 @@ Environment: ``SIM`` (``icarus`` by default, or ``verilator``), ``SIM_LONG=1``
 the build folder ``build/tb/<sim>/<key>_waves/``).
 """
 
+# a Ctrl-C while `python -m` imports this package: one line, exit 130 (cmdline.starting)
+from cmdline.starting import quiet_interrupt_while_starting
+
+quiet_interrupt_while_starting()
+
 __all__ = []

@@ -12,6 +12,11 @@ Public API::
     tr.counters                                # primary/shadow/reflection rays, nan_pixels
 """
 
+# a Ctrl-C while `python -m` imports this package: one line, exit 130 (cmdline.starting)
+from cmdline.starting import quiet_interrupt_while_starting
+
+quiet_interrupt_while_starting()
+
 from . import scenes
 from .camera import Camera
 from .colour import NAN_COLOUR, encode_radiance, pack_rgb, srgb_decode, srgb_encode, unpack_rgb

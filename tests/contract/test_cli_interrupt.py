@@ -5,7 +5,11 @@ whole process group, as Ctrl-C sends it) once it says it has started
 (:data:`cmdline.errors.READY_ENV`) and, for a row with ``busy``, once its work (with its
 worker processes) is under way."""
 
+import os
 import signal
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -15,6 +19,7 @@ from cmdline.errors import EXIT_INTERRUPTED, READY_ENV
 
 #: Seconds a command may take to start (imports) or to reach its work, and to stop.
 START_SECONDS, STOP_SECONDS = 180, 90
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize("name", [c.name for c in COMMANDS if c.long])
@@ -39,3 +44,23 @@ def test_ctrl_c_is_one_line_exit_130_and_leaves_nothing(name, tmp_path):
     assert out.splitlines()[-1:] == ["interrupted"], out
     assert "Traceback" not in out and "KeyboardInterrupt" not in out, out
     assert not (tmp_path / "out").exists() and snapshot(work) == []
+
+
+def _import_then_interrupt(package: str, *, as_command: bool):
+    """Import ``package`` as ``python -m`` does while it locates a command (``sys.argv[0]``
+    is ``"-m"``) or as a library does, then get a SIGINT before any command code runs."""
+    code = (f"import sys; sys.argv[0] = {'-m' if as_command else '-c'!r}; import {package}; "
+            "import os, signal, time; os.kill(os.getpid(), signal.SIGINT); time.sleep(60)")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=START_SECONDS, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+
+@pytest.mark.parametrize("package", sorted({c.module.split(".")[0] for c in COMMANDS}))
+def test_ctrl_c_while_a_command_still_imports_is_one_line(package):
+    done = _import_then_interrupt(package, as_command=True)
+    assert (done.returncode, done.stderr) == (EXIT_INTERRUPTED, "interrupted\n"), done.stderr
+
+
+def test_a_library_import_keeps_pythons_ctrl_c():
+    done = _import_then_interrupt("golden", as_command=False)
+    assert "KeyboardInterrupt" in done.stderr and done.returncode != EXIT_INTERRUPTED, done.stderr
