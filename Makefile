@@ -50,12 +50,17 @@ bench: $(STAMP)
 	$(MAKE) bench-frame
 
 # One whole frame at the paper's resolution, co-simulated in Verilator (cocotb), bit-exact
-# against golden; prints cycles per pixel. 5 to 15 min. SCENE=spheres LATENCY=256 FRAME=1024x64 ...
+# against golden; prints cycles, cycles per pixel and rays beside the frame-time model's
+# prediction (sim.frame_time). 5 to 15 min at r = 1. RATE=0.05 (rays per clock, 1 or 1/N),
+# STEP_Y=8 for the 2D unit (without it the row unit), SCENE=spheres LATENCY=256 FRAME=1024x64 ...
 SCENE   ?= cornell
 LATENCY ?= 128
 FRAME   ?= 1024x768
+RATE    ?= 1
+STEP    ?= 5
+STEP_Y  ?=
 bench-frame: $(STAMP)
-	$(PY) -m tb.bench_frame --scene $(SCENE) --size $(FRAME) --latency $(LATENCY) --sim verilator --out $(OUT)/bench
+	$(PY) -m tb.bench_frame --scene $(SCENE) --size $(FRAME) --latency $(LATENCY) --rate $(RATE) --step $(STEP) $(if $(STEP_Y),--step-y $(STEP_Y)) --sim verilator --out $(OUT)/bench
 
 # Error against rays and run time, every method (the paper's and those beyond it), the
 # built-in scenes and the pybullet_data meshes duck and soccerball: build/report/ (REPORT.md,

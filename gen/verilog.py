@@ -28,6 +28,8 @@ import os
 import re
 import sys
 
+from gen.unit_options import STEP_Y_HELP as _STEP_Y_HELP, add_unit_options
+
 __all__ = ["generate", "port_list", "lint_waivers", "normalise_rtlil", "main", "TOP_NAME"]
 
 #: Module name of the emitted top level.
@@ -234,10 +236,8 @@ REPORT_PARAMS = ("width", "height", "step", "eps", "fill")
 #: height of a ``refine2d`` entry (0 or absent: the row unit).
 REPORT_OPTIONS = ("stagger", "id_bits", "step_y")
 
-#: Help of ``--step-y`` (``gen.resources``, ``sim.cycle_bench`` and ``tb.bench_frame`` say the
-#: same); 16 is ``contract.limits.MAX_STEP_Y``.
-STEP_Y_HELP = ("2D adaptive step refine2d (docs/CONTRACT.md, Generation options): cells of step "
-               "x N pixels, 0 = off (the paper's row unit), 1..16 (default 0)")
+#: Help of ``--step-y`` (every command line that builds a unit says the same).
+STEP_Y_HELP = _STEP_Y_HELP
 
 _OUTPUTS_HELP = ("output Verilog file FILE.v; FILE.json (the parameters, every derived width and "
                  "the port list) and FILE.vlt (Verilator waivers for Amaranth's unread internal "
@@ -245,40 +245,12 @@ _OUTPUTS_HELP = ("output Verilog file FILE.v; FILE.json (the parameters, every d
 
 
 def _build_parser():
-    """The unit-configuration flags (shared with ``python -m gen.resources``)."""
-    from cmdline import ArgumentParser, address, int_in
-    from contract import FILLS, MAX_EPS, MAX_SIDE, MAX_STEP
-    from contract.limits import MAX_ID_BITS, MAX_STEP_Y
+    """The unit-configuration flags (:mod:`gen.unit_options`, shared with ``python -m
+    gen.resources``, ``sim.cycle_bench`` and ``tb.bench_frame``) and ``-o``."""
+    from cmdline import ArgumentParser
 
     ap = ArgumentParser(prog="python -m gen.verilog", description=__doc__.split("\n")[0])
-    ap.add_argument("--width", type=int_in(1, MAX_SIDE, "--width"), default=None,
-                    help=f"frame width W, 1..{MAX_SIDE}")
-    ap.add_argument("--height", type=int_in(1, MAX_SIDE, "--height"), default=None,
-                    help=f"frame height H, 1..{MAX_SIDE}")
-    ap.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=None,
-                    help=f"grid step s, 1..{MAX_STEP}")
-    g = ap.add_mutually_exclusive_group()
-    g.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=None,
-                   help=f"fixed tolerance, 0..{MAX_EPS}")
-    g.add_argument("--eps-port", action="store_true", help="9-bit eps input port instead")
-    ap.add_argument("--fill", choices=FILLS, default=None)
-    ap.add_argument("--base", type=address("--base"), default=0,
-                    help="frame-buffer base address, 0..2**32-1, decimal or 0x hex (default 0)")
-    ap.add_argument("--rows", type=int, default=None,
-                    help="rows in flight, a power of two 2..64 (default clamp(min(4096 // 2**XW, 2**YW), 2, 16) rounded down to a power of two: 4 at W=1024)")
-    ap.add_argument("--pending", type=int, default=None,
-                    help="PE-array entries, max(1, s//2)..256 (default max(64, s//2))")
-    ap.add_argument("--lanes", type=int, default=2, help="segments compared in parallel, 1..2 (default 2)")
-    ap.add_argument("--fill-fifo", type=int, default=4, help="fill-job queue depth, 2..64 (default 4)")
-    ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
-                    help="staggered grid (docs/CONTRACT.md, Generation options): 1 shifts row y's "
-                         "grid by ((s//2+1)*y) mod s; 0 (default) is the paper's grid")
-    ap.add_argument("--id-bits", type=int_in(0, MAX_ID_BITS, "--id-bits"), default=0, metavar="N",
-                    help=f"geometry-aware test: the N low bits of the tracer's ID word ride on "
-                         f"s_pix_tuser above {{y, x}} and a test also fails where they differ, "
-                         f"0..{MAX_ID_BITS} (default 0: no ID logic, no ID bit)")
-    ap.add_argument("--step-y", type=int_in(0, MAX_STEP_Y, "--step-y"), default=0, metavar="N",
-                    help=STEP_Y_HELP)
+    add_unit_options(ap)
     ap.add_argument("-o", "--output", required=True, metavar="FILE.v", help=_OUTPUTS_HELP)
     return ap
 

@@ -16,7 +16,7 @@ import numpy as np
 from amaranth import Module, ClockDomain
 from amaranth.sim import Simulator
 
-from .tracer_timing import TracerTiming, ReturnQueue
+from .tracer_timing import TracerTiming, ReturnQueue, rate_pattern
 
 __all__ = ["FrameRun", "TracerModel", "simulate_frame", "StreamRuleError"]
 
@@ -65,8 +65,10 @@ class TracerModel:
         Fixed latency or a ``(lo, hi)`` range of random latencies, in cycles
         (a fixed one is drawn as the range ``(L, L)``, so the random sequence
         of a run does not depend on whether the latency is random).
-    ray_rate : float
-        Probability that ``m_ray_tready`` is high in a cycle (1.0: one ray/clock).
+    ray_rate : float or str
+        Probability that ``m_ray_tready`` is high in a cycle (1.0: one ray/clock), or a
+        fixed rate ``"1/N"`` (:func:`sim.tracer_timing.rate_pattern`: ready one cycle in N,
+        as the cocotb tracer).
     reorder : bool
         Return any due colour, not the oldest one.
     rng : random.Random
@@ -81,11 +83,14 @@ class TracerModel:
         self.timing = TracerTiming(latency=lat, reorder=reorder)
         self.ray_rate = ray_rate
         self.rng = rng or random.Random(0)
+        self.pauses = rate_pattern(ray_rate, self.rng) if isinstance(ray_rate, str) else None
         self.queue = ReturnQueue(self.rng)
         self.current = None  # (y, x) or (y, x, colour): the return being offered
 
     def accept_ray(self):
         """Whether ``m_ray_tready`` is high this cycle."""
+        if isinstance(self.ray_rate, str):
+            return self.pauses is None or not next(self.pauses)
         return self.ray_rate >= 1.0 or self.rng.random() < self.ray_rate
 
     def push(self, cycle, y, x):
@@ -131,7 +136,8 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
     latency : int or (int, int)
         Tracer latency (fixed or random range), cycles.
     ray_rate, fb_rate : float
-        Probability of ``m_ray_tready`` / ``m_fb_tready`` per cycle.
+        Probability of ``m_ray_tready`` / ``m_fb_tready`` per cycle; ``ray_rate`` may also
+        be a fixed rate ``"1"`` or ``"1/N"`` (ready one cycle in N).
     reorder : bool
         Out-of-order returns.
     seed : int

@@ -71,12 +71,15 @@ def scene_frame_ids(scene, width, height):
 
 
 def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="linear",
-            frame=None, ids=None, **unit_kw):
+            frame=None, ids=None, rate="1", seed=0, eps_port=False, **unit_kw):
     """Simulate one frame; returns a dict of the measurement.
 
     With ``id_bits`` in ``unit_kw`` the ID words ``ids`` (traced with the frame
     when not given) go on ``s_pix_tuser`` and the model runs with them. The model runs
     the unit's algorithm (``UnitParams.golden_kwargs``: ``refine2d`` with ``step_y``).
+    ``rate`` is the tracer's rate: ``"1"`` or ``"1/N"`` (ready one cycle in N), or a
+    probability per clock (a float; ``seed`` draws those cycles). With ``eps_port`` the unit
+    has an ``eps`` port, driven with ``eps``.
     """
     import golden
     from hdl.top import InterpUnit
@@ -87,12 +90,13 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
                       else (scene_frame(scene, width, height), None))
     elif m and ids is None:
         raise ValueError("id_bits needs the frame's ids (measure(..., ids=...))")
-    unit = InterpUnit(width, height, step, eps, fill, **unit_kw)
-    run = simulate_frame(unit, frame, latency=latency, reorder=False, ids=ids if m else None)
+    unit = InterpUnit(width, height, step, None if eps_port else eps, fill, **unit_kw)
+    run = simulate_frame(unit, frame, latency=latency, reorder=False, ids=ids if m else None,
+                         ray_rate=rate, seed=seed, eps=eps if eps_port else None)
     ref = golden.interpolate(frame, golden.Params(**unit.params.golden_kwargs(eps)),
                              ids=ids if m else None)
     return {
-        "W": width, "H": height, "latency": latency, "cycles": run.stats["stat_cycles"],
+        "W": width, "H": height, "latency": latency, "rate": rate, "cycles": run.stats["stat_cycles"],
         "ratio": run.stats["stat_cycles"] / (width * height), "rays": run.stats["stat_rays"],
         "exact": bool(np.array_equal(run.frame, ref.frame)
                       and np.array_equal(run.traced, ref.traced)),
@@ -102,7 +106,9 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
 
 def main(argv=None):
     """Command-line entry point."""
-    from gen.verilog import STEP_Y_HELP
+    from gen.unit_options import add_unit_options, unit_kwargs
+    from .frame_time import frame_cycles
+    from .tracer_timing import rate_arg, rate_of
     ap = argparse.ArgumentParser(prog="python -m sim.cycle_bench", description=__doc__.split("\n")[0])
     scenes = scene_names()
     ap.add_argument("--scene", default="cornell", choices=scenes, metavar="SCENE",
@@ -110,17 +116,10 @@ def main(argv=None):
     ap.add_argument("--sizes", default="64x64,256x16", help="WxH,... (each 1..8192)")
     ap.add_argument("--latencies", default="0,16,128",
                     help="fixed tracer latencies, cycles, each 0..256")
-    ap.add_argument("--fill", default="linear", choices=FILLS)
-    ap.add_argument("--rows", type=int, default=None,
-                    help="rows in flight, a power of two 2..64 (default: UnitParams' default)")
-    ap.add_argument("--pending", type=int, default=None)
-    ap.add_argument("--lanes", type=int, default=2)
-    ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
-                    help="staggered grid (generation option), 0 (default) or 1")
-    ap.add_argument("--id-bits", type=int, default=0, metavar="N",
-                    help="geometry-aware test with N ID bits, 0..16, fed the tracer's IDs "
-                         "(default 0: off)")
-    ap.add_argument("--step-y", type=int, default=0, metavar="N", help=STEP_Y_HELP)
+    ap.add_argument("--rate", type=rate_arg, default="1",
+                    help="rays the tracer takes per clock: 1 (default) or 1/N, N in 2..1024 "
+                         "(ready one cycle in N), as 1/N or its decimal")
+    add_unit_options(ap, frame_size=False, defaults={"step": 5, "eps": 8, "fill": "linear"})
     ap.add_argument("--fit", action="store_true",
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
     a = ap.parse_args(argv)
@@ -138,39 +137,48 @@ def main(argv=None):
     for lat in lats:
         if not 0 <= lat <= 256:
             ap.error(f"--latencies: {lat} is out of range 0..256")
+    kw = unit_kwargs(a)
+    step, eps, fill = kw.pop("step"), kw.pop("eps"), kw.pop("fill")
     for w, h in sizes:
         try:
-            UnitParams(width=w, height=h, step=5, eps=8, fill=a.fill, rows=a.rows,
-                       pending=a.pending, lanes=a.lanes, stagger=a.stagger, id_bits=a.id_bits,
-                       step_y=a.step_y)
+            UnitParams(width=w, height=h, step=step, eps=eps, fill=fill, **kw)
         except (ValueError, TypeError) as e:
             ap.error(str(e))
-    print(f"scene={a.scene} s=5 eps=8 fill={a.fill} stagger={a.stagger} id_bits={a.id_bits} "
-          f"step_y={a.step_y} one ray/clock, no FB back-pressure")
-    print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} exact")
+    rate = float(rate_of(a.rate))
+    print(f"scene={a.scene} s={step} eps={'port (8)' if eps is None else eps} fill={fill} "
+          f"stagger={a.stagger} id_bits={a.id_bits} step_y={a.step_y}, tracer rate {a.rate} "
+          f"ray/clock, no FB back-pressure; model: sim.frame_time")
+    print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} "
+          f"{'model':>8} {'err':>6} exact")
     ok = True
+
+    def line(r, suffix):
+        model = frame_cycles(r["W"], r["H"], r["rays"], rate, r["latency"], step=step,
+                             step_y=a.step_y)
+        print(f"{r['W']:>5} {r['H']:>4} {r['latency']:>4} {r['cycles']:>8} {r['ratio']:>7.3f} "
+              f"{r['rays']:>6} {r['rows']:>3} {r['pending']:>4} {model:>8} "
+              f"{100 * (model / r['cycles'] - 1):>+5.1f}% {r['exact']}  {suffix}", flush=True)
+
     for w, h in sizes:
         frame, ids = (scene_frame_ids(a.scene, w, h) if a.id_bits
                       else (scene_frame(a.scene, w, h), None))
-        kw = dict(rows=a.rows, pending=a.pending, lanes=a.lanes, id_bits=a.id_bits,
-                  stagger=a.stagger, step_y=a.step_y)
         for lat in lats:
             t = time.time()
-            r = measure(w, h, lat, scene=a.scene, fill=a.fill, frame=frame, ids=ids, **kw)
+            r = measure(w, h, lat, scene=a.scene, step=step, eps=8 if eps is None else eps,
+                        fill=fill, frame=frame, ids=ids, rate=a.rate,
+                        **{**kw, "eps_port": eps is None})
             ok &= r["exact"]
-            print(f"{w:>5} {h:>4} {lat:>4} {r['cycles']:>8} {r['ratio']:>7.3f} {r['rays']:>6} "
-                  f"{r['rows']:>3} {r['pending']:>4} {r['exact']}  ({time.time() - t:.0f} s)",
-                  flush=True)
+            line(r, f"({time.time() - t:.0f} s)")
             if a.fit:
-                r2 = measure(w, 2 * h, lat, scene=a.scene, fill=a.fill,
+                r2 = measure(w, 2 * h, lat, scene=a.scene, step=step,
+                             eps=8 if eps is None else eps, fill=fill,
                              frame=np.vstack([frame, frame]),
-                             ids=None if ids is None else np.vstack([ids, ids]), **kw)
+                             ids=None if ids is None else np.vstack([ids, ids]), rate=a.rate,
+                             **{**kw, "eps_port": eps is None})
                 ok &= r2["exact"]
                 slope = (r2["cycles"] - r["cycles"]) / (w * h)
                 const = r["cycles"] - slope * w * h
-                print(f"{w:>5} {2 * h:>4} {lat:>4} {r2['cycles']:>8} {r2['ratio']:>7.3f} "
-                      f"{r2['rays']:>6} {r2['rows']:>3} {r2['pending']:>4} {r2['exact']}  "
-                      f"(stacked) => cycles = {slope:.3f} * W*H + {const:.0f}", flush=True)
+                line(r2, f"(stacked) => cycles = {slope:.3f} * W*H + {const:.0f}")
     return 0 if ok else 1
 
 

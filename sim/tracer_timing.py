@@ -25,12 +25,50 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterator
 
-__all__ = ["RATES", "TracerTiming", "ReturnQueue", "rate_pattern", "pause_pattern"]
+__all__ = ["RATES", "TracerTiming", "ReturnQueue", "rate_of", "rate_arg", "rate_pattern",
+           "pause_pattern"]
 
 RATES = {"1": Fraction(1), "1/2": Fraction(1, 2), "1/8": Fraction(1, 8)}
 """Tracer acceptance rates (rays per clock) the regression uses."""
 
 MAX_LATENCY = 4096
+
+#: The slowest fixed rate, ``1/MAX_RATE_DIVISOR`` rays per clock.
+MAX_RATE_DIVISOR = 1024
+
+_RATE_HELP = f"'1', '1/N' with N in 2..{MAX_RATE_DIVISOR}, or 'random'"
+
+
+def rate_of(rate: str) -> Fraction:
+    """The rays per clock of a fixed rate ``"1"`` or ``"1/N"`` (``N`` in 2..1024).
+
+    Raises
+    ------
+    ValueError
+        ``rate`` is neither (``"random"`` included: it has no fixed value).
+    """
+    if rate == "1":
+        return Fraction(1)
+    head, _, divisor = str(rate).partition("/")
+    if head == "1" and divisor.isdigit() and 2 <= int(divisor) <= MAX_RATE_DIVISOR:
+        return Fraction(1, int(divisor))
+    raise ValueError(f"rate = {rate!r} is not {_RATE_HELP}")
+
+
+def rate_arg(text: str) -> str:
+    """An ``argparse`` type: a fixed tracer rate as ``1``, ``1/N`` or the decimal of one
+    (``0.05`` is ``1/20``), N in 2..1024; returns the rate string (``"1/20"``)."""
+    import argparse
+    try:
+        value = float(Fraction(text.strip()))
+        divisor = round(1 / value) if value > 0 else 0
+        if 1 <= divisor <= MAX_RATE_DIVISOR and abs(value * divisor - 1) < 1e-9:
+            return "1" if divisor == 1 else f"1/{divisor}"
+    except (ValueError, ZeroDivisionError):
+        pass
+    raise argparse.ArgumentTypeError(
+        f"--rate must be 1 or 1/N rays per clock with N in 2..{MAX_RATE_DIVISOR}, as 1/N or "
+        f"its decimal (0.05 = 1/20) (got {text!r})")
 
 
 def _check_latency(value):
@@ -56,8 +94,8 @@ class TracerTiming:
         Fixed latency in cycles (0..4096), a ``(lo, hi)`` range of uniformly
         random latencies, or ``"random"`` for ``0..max_latency``.
     rate : str
-        Rays accepted per clock: ``"1"``, ``"1/2"``, ``"1/8"`` or ``"random"``
-        (each cycle ready with probability 1/2).
+        Rays accepted per clock: ``"1"``, ``"1/N"`` (N in 2..1024; the regression uses
+        :data:`RATES`) or ``"random"`` (each cycle ready with probability 1/2).
     reorder : bool
         Return colours out of order (how depends on the adapter's use of
         :class:`ReturnQueue`: a random due one, or the due ones shuffled and
@@ -81,8 +119,8 @@ class TracerTiming:
 
     def __post_init__(self):
         _check_latency(self.latency)
-        if self.rate not in RATES and self.rate != "random":
-            raise ValueError(f"rate = {self.rate!r} is not one of {sorted(RATES)} or 'random'")
+        if self.rate != "random":
+            rate_of(self.rate)
         if not isinstance(self.max_latency, int) or not 0 <= self.max_latency <= MAX_LATENCY:
             raise ValueError(f"max_latency = {self.max_latency!r} is out of range 0..{MAX_LATENCY}")
         if not isinstance(self.reorder_window, int) or not 0 <= self.reorder_window <= 64:
@@ -99,7 +137,7 @@ class TracerTiming:
     @property
     def rate_value(self) -> Fraction:
         """The mean rate in rays per clock."""
-        return RATES.get(self.rate, Fraction(1, 2))
+        return Fraction(1, 2) if self.rate == "random" else rate_of(self.rate)
 
     def draw_latency(self, rng: random.Random) -> int:
         """The latency of one request (a fixed one draws nothing from ``rng``)."""
@@ -160,17 +198,15 @@ class ReturnQueue:
 def rate_pattern(rate: str, rng: random.Random) -> Iterator[int] | None:
     """A pause pattern for the ray sink (1 = not ready) giving ``rate`` rays per clock.
 
-    Returns ``None`` (always ready) for rate 1.
+    ``"1/N"`` is ready one cycle in ``N`` (``0, 1, ..., 1``); ``"random"`` ready with
+    probability 1/2 each cycle. Returns ``None`` (always ready) for rate 1.
     """
-    if rate == "1":
-        return None
-    if rate == "1/2":
-        return itertools.cycle([0, 1])
-    if rate == "1/8":
-        return itertools.cycle([0, 1, 1, 1, 1, 1, 1, 1])
     if rate == "random":
         return (rng.getrandbits(1) for _ in itertools.count())
-    raise ValueError(f"rate = {rate!r} is not one of {sorted(RATES)} or 'random'")
+    divisor = rate_of(rate).denominator
+    if divisor == 1:
+        return None
+    return itertools.cycle([0] + [1] * (divisor - 1))
 
 
 def pause_pattern(kind: str, rng: random.Random) -> Iterator[int] | None:

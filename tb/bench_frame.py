@@ -3,21 +3,21 @@
 Usage::
 
     python -m tb.bench_frame [--scene cornell] [--size 1024x768] [--latency 128]
-                             [--sim verilator] [--step 5] [--eps 8] [--fill linear]
-                             [--rows R] [--pending P] [--stagger 0|1] [--step-y N]
-                             [--out out/]
+                             [--rate 1|1/N] [--sim verilator] [--eps 8] [--out out/]
+                             [the generation options of python -m gen.verilog]
 
 Builds the unit (default configuration of the resource report: eps port,
-``fill = linear``, ``s = 5``; ``rows`` / ``pending`` at their defaults unless
-given), traces ``--scene`` with the Embree tracer (``cornell``, ``spheres``,
-``thin``, ``gradient`` or a real mesh such as ``duck``), runs the cocotb test
-``test_frames`` on it with a fixed tracer latency at one ray per clock and no
-frame-buffer back-pressure, and prints the cycles from ``start`` to ``done``,
-cycles per pixel, the ray count, whether the frame is bit-exact against the
-golden model (the cocotb test checks the frame, the ray set and the
-statistics) and the wall time. This is a measurement, not a test; the result
-is also written to ``<out>/bench_frame_<scene>_<W>x<H>_lat<L>.json`` (``_stagger`` /
-``_sy<N>`` before ``.json`` with ``--stagger 1`` / ``--step-y N``).
+``fill = linear``, ``s = 5``; every other generation option of ``gen.verilog`` at its
+default unless given, ``--step-y N`` for the 2D unit), traces ``--scene`` with the
+Embree tracer (``cornell``, ``spheres``, ``thin``, ``gradient`` or a real mesh such as
+``duck``), runs the cocotb test ``test_frames`` on it with a fixed tracer latency, a
+tracer that takes a ray one cycle in ``N`` (``--rate 1/N``, or its decimal ``0.05``) and
+no frame-buffer back-pressure, and prints the cycles from ``start`` to ``done``, cycles
+per pixel, the ray count and the frame-time model's prediction (:func:`sim.frame_time.
+frame_cycles`) with its error, whether the frame is bit-exact against the golden model
+(the cocotb test checks the frame, the ray set and the statistics) and the wall time.
+This is a measurement, not a test; the result is also written to
+``<out>/bench_frame_<scene>_<W>x<H>_lat<L>[_r1-N][_stagger][_sy<N>].json``.
 Exit status 0 when bit-exact, 1 otherwise, 2 on bad arguments.
 """
 
@@ -28,13 +28,15 @@ import sys
 import time
 
 from cmdline import ArgumentParser, Outputs, guarded, int_in, size
-from contract import FILLS, MAX_EPS, MAX_STEP
+from contract import MAX_EPS
 
 __all__ = ["main", "run_frame"]
 
 
-def run_frame(unit, scene: str, latency: int, sim: str, eps: int) -> dict:
-    """Build ``unit`` for ``sim`` and run ``test_frames`` on one ``scene`` frame.
+def run_frame(unit, scene: str, latency: int, sim: str, eps: int, rate: str = "1",
+              log=None) -> dict:
+    """Build ``unit`` for ``sim`` and run ``test_frames`` on one ``scene`` frame with a tracer
+    of ``rate`` (``"1"`` or ``"1/N"``) rays per clock; ``log(text)`` is told each stage.
 
     Returns
     -------
@@ -45,25 +47,31 @@ def run_frame(unit, scene: str, latency: int, sim: str, eps: int) -> dict:
     from tb.frames import scene_frame
     from tb.runner import CocotbFailure, build_unit, run_tests
 
+    log = log or (lambda text: None)
     t0 = time.perf_counter()
+    log(f"tracing {scene} {unit.width}x{unit.height} ...")
     path = scene_frame(scene, unit.width, unit.height)
     t1 = time.perf_counter()
+    log(f"traced in {t1 - t0:.1f} s; building the unit for {sim} ...")
     build = build_unit(unit, sim, waves=False)
     t2 = time.perf_counter()
+    log(f"built in {t2 - t1:.1f} s; simulating the frame (cocotb) ...")
     scenario = {"frames": [{"source": scene, "path": str(path)}],
-                "timing": {"latency": latency, "rate": "1"}, "eps_values": [eps]}
+                "timing": {"latency": latency, "rate": rate}, "eps_values": [eps]}
     message = ""
+    run_name = f"bench_frame_lat{latency}_r{rate.replace('/', '-')}"
     try:
-        run_tests(build, scenario, testcases=["test_frames"], run_name=f"bench_frame_lat{latency}")
+        run_tests(build, scenario, testcases=["test_frames"], run_name=run_name)
     except CocotbFailure as exc:
         message = str(exc)[:3000]
     t3 = time.perf_counter()
-    mfile = build.build_dir / f"bench_frame_lat{latency}" / "measurements.json"
+    log(f"simulated in {t3 - t2:.1f} s")
+    mfile = build.build_dir / run_name / "measurements.json"
     meas = json.loads(mfile.read_text()).get("frames", [{}])[0] if mfile.exists() and not message else {}
     pixels = unit.width * unit.height
     cycles = meas.get("cycles")
     return {"scene": scene, "width": unit.width, "height": unit.height, "latency": latency,
-            "rate": "1", "sim": sim, "unit": unit.to_dict(), "cycles": cycles, "pixels": pixels,
+            "rate": rate, "sim": sim, "unit": unit.to_dict(), "cycles": cycles, "pixels": pixels,
             "cycles_per_pixel": cycles / pixels if cycles else None, "rays": meas.get("rays"),
             "exact": not message and cycles is not None, "message": message,
             "trace_s": t1 - t0, "build_s": t2 - t1, "sim_s": t3 - t2}
@@ -72,8 +80,9 @@ def run_frame(unit, scene: str, latency: int, sim: str, eps: int) -> dict:
 @guarded
 def main(argv=None) -> int:
     """Run the benchmark; returns the exit status (0 bit-exact, 1 not, 2 bad arguments)."""
-    from contract.limits import MAX_STEP_Y
-    from gen.verilog import STEP_Y_HELP
+    from gen.unit_options import add_unit_options, unit_kwargs
+    from sim.frame_time import frame_cycles
+    from sim.tracer_timing import rate_arg, rate_of
     from tb.runner import SIMULATORS, UnitConfig
     from tracer.scenes import ALL_SCENE_NAMES
 
@@ -83,44 +92,51 @@ def main(argv=None) -> int:
     ap.add_argument("--size", type=size, default=(1024, 768), help="WxH (default 1024x768)")
     ap.add_argument("--latency", type=int_in(0, 256, "--latency"), default=128,
                     help="fixed tracer latency in cycles, 0..256 (default 128)")
+    ap.add_argument("--rate", type=rate_arg, default="1",
+                    help="rays the tracer takes per clock: 1 (default) or 1/N, N in 2..1024 "
+                         "(ready one cycle in N), as 1/N or its decimal (0.05 = 1/20)")
     ap.add_argument("--sim", choices=SIMULATORS, default="verilator")
-    ap.add_argument("--step", type=int_in(1, MAX_STEP, "--step"), default=5)
     ap.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8,
                     help="tolerance driven on the eps port (default 8)")
-    ap.add_argument("--fill", choices=FILLS, default="linear")
-    ap.add_argument("--rows", type=int, default=None, help="rows in flight (default: the unit's)")
-    ap.add_argument("--pending", type=int, default=None, help="PE entries (default: the unit's)")
-    ap.add_argument("--stagger", type=int, choices=(0, 1), default=0,
-                    help="staggered grid (generation option), 0 (default) or 1")
-    ap.add_argument("--step-y", type=int_in(0, MAX_STEP_Y, "--step-y"), default=0, metavar="N",
-                    help=STEP_Y_HELP)
+    add_unit_options(ap, frame_size=False, eps=False, defaults={"step": 5, "fill": "linear"})
     ap.add_argument("--out", default="out", help="output folder of the JSON (default out/)")
     a = ap.parse_args(argv)
-    extra = {k: v for k, v in (("rows", a.rows), ("pending", a.pending)) if v is not None}
-    for name in ("stagger", "step_y"):      # generation options, passed only when set
-        if getattr(a, name):
-            extra[name] = getattr(a, name)
+    options = unit_kwargs(a)
+    step, fill = options.pop("step"), options.pop("fill")
+    base = options.pop("base")
+    # generation options passed only when given (the build folder is named by them)
+    extra = {k: v for k, v in options.items() if v is not None and v != ap.get_default(k)}
     try:
         from hdl.params import UnitParams
-        params = UnitParams(a.size[0], a.size[1], a.step, None, a.fill, **extra)
-        unit = UnitConfig(a.size[0], a.size[1], a.step, None, a.fill, extra=extra)
+        params = UnitParams(a.size[0], a.size[1], step, None, fill, base=base, **extra)
+        unit = UnitConfig(a.size[0], a.size[1], step, None, fill, base=base, extra=extra)
     except (ValueError, TypeError) as exc:
         ap.error(str(exc))
     name = (f"bench_frame_{a.scene}_{a.size[0]}x{a.size[1]}_lat{a.latency}"
+            f"{'' if a.rate == '1' else '_r' + a.rate.replace('/', '-')}"
             f"{'_stagger' if a.stagger else ''}{f'_sy{a.step_y}' if a.step_y else ''}.json")
-    print(f"bench_frame: {a.scene} {a.size[0]}x{a.size[1]} s={a.step} eps={a.eps} (port) "
-          f"fill={a.fill} rows={params.rows} pending={params.pending}"
+    print(f"bench_frame: {a.scene} {a.size[0]}x{a.size[1]} s={step} eps={a.eps} (port) "
+          f"fill={fill} rows={params.rows} pending={params.pending}"
           f"{f' step_y={a.step_y}' if a.step_y else ''}, latency {a.latency}, "
-          f"1 ray/clock, {a.sim}", flush=True)
+          f"{a.rate} ray/clock, {a.sim}", flush=True)
     with Outputs() as outputs:
         out = outputs.folder(a.out, "--out", [name])
-        r = run_frame(unit, a.scene, a.latency, a.sim, a.eps)
+        r = run_frame(unit, a.scene, a.latency, a.sim, a.eps, a.rate,
+                      log=lambda text: print(f"  {text}", flush=True))
         r["rows"], r["pending"] = params.rows, params.pending
+        if r["rays"] is not None:
+            r["model_cycles"] = frame_cycles(a.size[0], a.size[1], r["rays"],
+                                             float(rate_of(a.rate)), a.latency, step=step,
+                                             step_y=a.step_y)
         outputs.stage(out / name).write_text(json.dumps(r, indent=1))
         outputs.commit()
     if r["cycles"] is not None:
-        print(f"cycles: {r['cycles']} for {r['pixels']} pixels = {r['cycles_per_pixel']:.4f} per "
-              f"pixel; rays {r['rays']}")
+        model = r["model_cycles"]
+        print(f"{'':>10} {'cycles':>10} {'per pixel':>10} {'rays':>8} {'rays/pixel':>10}")
+        print(f"{'measured':>10} {r['cycles']:>10} {r['cycles_per_pixel']:>10.4f} {r['rays']:>8} "
+              f"{r['rays'] / r['pixels']:>10.4f}")
+        print(f"{'model':>10} {model:>10} {model / r['pixels']:>10.4f}   (sim.frame_time; "
+              f"error {100 * (model / r['cycles'] - 1):+.1f}%)")
     print(f"bit-exact against the golden model: {'yes' if r['exact'] else 'NO'}")
     print(f"wall time: trace {r['trace_s']:.1f} s, build {r['build_s']:.1f} s, "
           f"simulation {r['sim_s']:.1f} s ({a.sim})")

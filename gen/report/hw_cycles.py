@@ -1,37 +1,17 @@
-"""Estimated hardware frame time of the interpolation unit (CONTRACT 4).
+"""Estimated hardware frame time of a report row (CONTRACT 4).
 
-The unit writes one frame-buffer pixel per clock and issues at most one ray
-request per clock; with a tracer that accepts ``r`` rays per clock it takes
-
-    cycles = max(W * H, ceil(rays / r)) + startup(W)
-
-where ``startup(W) = c0 + c1 * W`` covers filling the pipeline and the
-rows in flight before the first frame-buffer write and draining after the
-last ray. :class:`CycleModel` holds ``c0``, ``c1``; the defaults were fitted
-to Amaranth simulations of :class:`hdl.top.InterpUnit` (``sim.amaranth_frame``,
-cornell, ``s = 5``, ``eps = 8``, linear, tracer latency 16 cycles, no
-frame-buffer back-pressure) by :meth:`CycleModel.fit`:
-
-======  =====  ====  ==========  ======
-W x H   r      rays  simulated   model
-======  =====  ====  ==========  ======
-64x16   1      419   1342        1294
-64x16   1/4    419   1819        1946
-128x16  1      598   2602        2475
-128x16  1/4    598   2692        2819
-64x32   1      962   2374        2318
-64x32   1/4    962   4142        4118
-======  =====  ====  ==========  ======
-
-so the model is within about 7% on these small frames, where the startup
-term is a large share; at 512x512 it is under 1% of the frame.
-
-The 2D adaptive step (``refine2d``, generation option ``step_y``, :mod:`hdl.cells`) is
-not one pixel per clock: it writes ``W * H`` pixels in about
-:data:`CELLS_CYCLES_PER_PIXEL` ``* W * H`` cycles, so for it the model is
-``max(CELLS_CYCLES_PER_PIXEL * W * H, ceil(rays / r)) + startup(W)``.
-:func:`simulate_cycles` runs such a simulation again, so the report can show
-the model against fresh measurements.
+The cycles of a frame come from the one frame-time model of both units,
+:func:`sim.frame_time.frame_cycles`: the paper's row unit for every row but ``refine2d``
+ones, which run on the 2D unit (``hdl/cells/``) with their cell height ``step_y``. That
+model is fitted to and checked against co-simulation (``python -m sim.frame_time_fit``,
+``tests/sim/test_frame_time.py``): the row unit takes the larger of its output-bound and its
+tracer-bound time, the 2D unit the *sum* of its own serial phases (the flag clear, row
+passes and the band write-out) and of the overlap of its tests with the ray issue. The
+report assumes a tracer of :data:`DEFAULT_TRACER_RATE` rays per clock and
+:data:`DEFAULT_TRACER_LATENCY` cycles of latency, a frame in a stream of frames (the 2D
+unit's flag clear after a reset is left out), at SaarCOR's clock :data:`CLOCK_HZ`.
+:func:`simulate_cycles` runs an Amaranth simulation again, so the report can show the
+model against fresh measurements.
 """
 
 from __future__ import annotations
@@ -42,8 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CLOCK_HZ", "DEFAULT_TRACER_RATE", "CELLS_CYCLES_PER_PIXEL", "CycleModel",
-           "pixel_cycles_of", "simulate_cycles"]
+from sim.frame_time import frame_cycles
+
+__all__ = ["CLOCK_HZ", "DEFAULT_TRACER_RATE", "DEFAULT_TRACER_LATENCY", "CycleModel",
+           "unit_of_row", "simulate_cycles"]
 
 #: SaarCOR's clock (the paper): 90 MHz.
 CLOCK_HZ: float = 90e6
@@ -53,105 +35,61 @@ CLOCK_HZ: float = 90e6
 #: about 4.5 M rays/s at 90 MHz.
 DEFAULT_TRACER_RATE: float = 0.05
 
-
-#: Cycles per frame-buffer pixel of the refine2d unit (``hdl.cells``): the slope ``a`` of
-#: ``cycles = a * W*H + c`` measured with ``python -m sim.cycle_bench --scene cornell
-#: --sizes 1024x17 --latencies 0,128 --fill linear --step-y 8 --fit`` (s = 5, eps 8;
-#: bit-exact runs: a = 2.434 at latency 0, 2.498 at 128; hdl/ARCHITECTURE.md, "The 2D
-#: adaptive step").
-CELLS_CYCLES_PER_PIXEL: float = 2.5
+#: Tracer latency the report assumes, cycles (an assumption, as the rate).
+DEFAULT_TRACER_LATENCY: int = 128
 
 
-def pixel_cycles_of(method: str) -> float:
-    """Cycles per frame-buffer pixel of the unit that runs ``method`` (1 for the row unit)."""
-    return CELLS_CYCLES_PER_PIXEL if method == "refine2d" else 1.0
+def unit_of_row(row: dict) -> dict:
+    """``step`` and ``step_y`` of the unit that runs a report row (``step_y = 0``: the row
+    unit; a ``refine2d`` row: its cell height, :func:`gen.report.hw_builds.cell_height`)."""
+    from .hw_builds import cell_height
+    step_y = cell_height(row) if row.get("method") == "refine2d" else 0
+    return {"step": int(row["step"]), "step_y": int(step_y)}
 
 
 def _check_rate(rate: float) -> float:
-    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or math.isnan(rate):
-        raise TypeError(f"tracer rate must be a real number in (0, 1], got {rate!r}")
-    if not 0.0 < float(rate) <= 1.0:
-        raise ValueError(f"tracer rate must be in (0, 1] rays per clock, got {rate!r}")
-    return float(rate)
+    from contract import check_fraction
+    rate = check_fraction("tracer rate", rate, 0.0, 1.0)
+    if rate == 0.0:
+        raise ValueError("tracer rate must be in (0, 1] rays per clock, got 0.0")
+    return rate
 
 
 @dataclass(frozen=True)
 class CycleModel:
-    """``cycles = max(W*H, ceil(rays / r)) + c0 + c1 * W``.
+    """Frame cycles and seconds of :func:`sim.frame_time.frame_cycles` at a tracer latency
+    and a clock.
 
     Parameters
     ----------
-    c0 : float
-        Constant startup cycles, ``>= 0``.
-    c1 : float
-        Startup cycles per pixel of row width, ``>= 0``.
+    latency : int
+        Tracer latency, cycles (default :data:`DEFAULT_TRACER_LATENCY`).
     clock_hz : float
         Clock frequency (default 90 MHz).
     """
 
-    c0: float = 113.5
-    c1: float = 2.45
+    latency: int = DEFAULT_TRACER_LATENCY
     clock_hz: float = CLOCK_HZ
 
     def __post_init__(self) -> None:
-        for name in ("c0", "c1"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or math.isnan(v) or v < 0:
-                raise ValueError(f"{name} must be a real number >= 0, got {v!r}")
         if not isinstance(self.clock_hz, (int, float)) or not self.clock_hz > 0:
             raise ValueError(f"clock_hz must be > 0, got {self.clock_hz!r}")
 
-    def cycles(self, width: int, height: int, rays: int, rate: float,
-               pixel_cycles: float = 1.0) -> int:
-        """Estimated cycles of one frame.
+    def cycles(self, width: int, height: int, rays: int, rate: float, *, step: int = 5,
+               step_y: int = 0) -> int:
+        """Estimated cycles of one frame (of a stream of frames) of the unit with ``step``
+        and ``step_y`` (0: the row unit), ``rate`` rays per clock in ``(0, 1]``."""
+        return frame_cycles(width, height, int(rays), _check_rate(rate), self.latency,
+                            step=step, step_y=step_y, after_reset=False)
 
-        Parameters
-        ----------
-        width, height : int
-            Frame size, 1..8192 each.
-        rays : int
-            Rays the frame traces, ``0..W*H``.
-        rate : float
-            Rays the tracer accepts per clock, ``(0, 1]``.
-        pixel_cycles : float
-            Cycles per frame-buffer pixel of the unit, ``>= 1`` (:func:`pixel_cycles_of`).
-        """
-        if not isinstance(pixel_cycles, (int, float)) or not pixel_cycles >= 1:
-            raise ValueError(f"pixel_cycles must be a real number >= 1, got {pixel_cycles!r}")
-        for name, v in (("width", width), ("height", height)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 1 <= v <= 8192:
-                raise ValueError(f"{name} must be an integer in 1..8192, got {v!r}")
-        if not 0 <= int(rays) <= width * height:
-            raise ValueError(f"rays must be in 0..W*H = 0..{width * height}, got {rays}")
-        r = _check_rate(rate)
-        body = max(math.ceil(pixel_cycles * width * height), math.ceil(int(rays) / r))
-        return int(round(body + self.c0 + self.c1 * width))
-
-    def seconds(self, width: int, height: int, rays: int, rate: float,
-                pixel_cycles: float = 1.0) -> float:
+    def seconds(self, width: int, height: int, rays: int, rate: float, *, step: int = 5,
+                step_y: int = 0) -> float:
         """Estimated frame time in seconds at :attr:`clock_hz`."""
-        return self.cycles(width, height, rays, rate, pixel_cycles) / self.clock_hz
+        return self.cycles(width, height, rays, rate, step=step, step_y=step_y) / self.clock_hz
 
-    @classmethod
-    def fit(cls, runs: list, clock_hz: float = CLOCK_HZ) -> "CycleModel":
-        """Fit ``c0``, ``c1`` (least squares, clipped at 0) to simulated runs.
-
-        Parameters
-        ----------
-        runs : list of dict
-            Each with ``width``, ``height``, ``rays``, ``rate`` and the
-            simulated ``cycles``; at least one.
-        """
-        if not runs:
-            raise ValueError("runs must hold at least one simulated run, got none")
-        w = np.array([r["width"] for r in runs], dtype=np.float64)
-        over = np.array([r["cycles"] - max(r["width"] * r["height"], math.ceil(r["rays"] / r["rate"]))
-                         for r in runs], dtype=np.float64)
-        if len(set(w.tolist())) < 2:
-            return cls(max(0.0, float(over.mean())), 0.0, clock_hz)
-        A = np.stack([np.ones_like(w), w], axis=1)
-        (c0, c1), *_ = np.linalg.lstsq(A, over, rcond=None)
-        return cls(max(0.0, float(c0)), max(0.0, float(c1)), clock_hz)
+    def row_cycles(self, row: dict, width: int, height: int, rate: float) -> int:
+        """Estimated cycles of a report row's frame on its unit (:func:`unit_of_row`)."""
+        return self.cycles(width, height, row["rays"], rate, **unit_of_row(row))
 
 
 def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: float,
@@ -175,6 +113,8 @@ def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: flo
         ``width``, ``height``, ``rays``, ``rate``, ``latency``, ``cycles``
         (the unit's ``stat_cycles``), ``exact`` (frame and ray set equal
         the golden model's) and ``seconds`` (wall time of the simulation).
+        A rate ``1/N`` is played as a tracer ready one cycle in ``N``, any other as a
+        probability per clock.
     """
     import golden
     from sim.amaranth_frame import simulate_frame
@@ -184,7 +124,10 @@ def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: flo
     h, w = frame.shape
     t0 = time.perf_counter()
     unit = InterpUnit(w, h, step, eps, fill)
-    run = simulate_frame(unit, frame, latency=latency, ray_rate=r, reorder=False)
+    divisor = round(1 / r)
+    fixed = math.isclose(r * divisor, 1.0) and divisor <= 1024
+    run = simulate_frame(unit, frame, latency=latency, reorder=False,
+                         ray_rate=("1" if divisor == 1 else f"1/{divisor}") if fixed else r)
     ref = golden.interpolate(frame, golden.Params(width=w, height=h, step=step, eps=eps, fill=fill))
     return {"width": w, "height": h, "rays": int(run.stats["stat_rays"]), "rate": r,
             "latency": latency, "cycles": int(run.stats["stat_cycles"]),

@@ -13,7 +13,7 @@ from contract import MODES
 
 from .hw_tables import LEGEND, entry_setting, hardware_goal_section, in_hardware
 from .phases import middle
-from .hw_cycles import CELLS_CYCLES_PER_PIXEL
+from .hw_cycles import DEFAULT_TRACER_LATENCY
 
 __all__ = ["write_markdown", "fmt", "pct"]
 
@@ -82,14 +82,22 @@ def _intro(cfg, rows, hw, elapsed, sweep_stats) -> list:
           "`variable` points are evaluated with rows walked together (see `gen/point_eval.py`; "
           "checked bit for bit against `golden.run`), so their call count is that of a batched walk; "
           "`golden.run` itself makes one tracer call per segment test in that mode (see *Timing*).",
-          f"* **Hardware frame time** (`hw ms`): the cycle model of `gen/hw_cycles.py`, "
-          f"`max(W*H, rays / r) + {hw['model']['c0']:.0f} + {hw['model']['c1']:.1f} * W` cycles at "
+          f"* **Hardware frame time** (`hw ms`): the frame-time model of both units "
+          "(`sim.frame_time.frame_cycles`, fitted to and checked against co-simulation by "
+          "`python -m sim.frame_time_fit` and `tests/sim/test_frame_time.py`) at "
           f"{hw['model']['clock_hz'] / 1e6:.0f} MHz with a tracer accepting **r = {hw['rate']:g} rays per "
-          "clock** (an assumption: a SaarCOR-class tracer of about 4.5 M rays/s; not a figure of the "
-          "paper). `hw_frame_ms_r1` in the CSV is the same at r = 1, where the unit's one "
-          "frame-buffer write per clock bounds the frame. The refine2d unit (`--step-y`) is not "
-          f"one pixel per clock: its rows use `max({CELLS_CYCLES_PER_PIXEL:g} * W*H, rays / r)` "
-          "(the measured cycles per pixel, `gen.report.hw_cycles.CELLS_CYCLES_PER_PIXEL`).",
+          f"clock** after {hw['model'].get('latency', DEFAULT_TRACER_LATENCY)} cycles (assumptions: "
+          "a SaarCOR-class tracer of about 4.5 M rays/s; not figures of the paper), a frame in a "
+          "stream of frames. The paper's row unit takes the larger of `W*H` (one frame-buffer write "
+          "per clock) and `rays / r`, plus its start-up and drain; a refine2d row runs on the 2D "
+          "unit (`--step-y`), which takes the *sum* of its serial phases (row passes, the band "
+          "write-out at one pixel per clock) and of its cell tests overlapped with the ray issue, "
+          "so it is slower than the row unit at equal rays. `hw_frame_ms_r1` in the CSV is the "
+          "same at r = 1.",
+          "* **The recommendation weighs frame time**: the *hardware* and *paper* entries are "
+          "the settings with the shortest modelled hardware frame (`hw_cycles` at the rate "
+          "above) among those that meet the target, fewer rays breaking a tie; *overall* (every "
+          "method, most of which no unit builds) stays the fewest rays.",
           "* Naive subsampling is the golden `refine` mode at `eps = 256` with linear fill (every "
           "test passes, no centre pixel is traced); the literal Fig. 1 fill uses the golden `fixed` "
           "walk (same rays) and writes ColAvrg over the segment's end pixels too (`gen/baselines.py`).",
@@ -107,24 +115,27 @@ def _recommendations(cfg, recs) -> list:
         for kind in ("paper", "hardware", "overall"):
             e = rec[kind]
             if e is None:
-                body.append([spec.name, kind, "**target not met**", "", "", "", "", "", "", ""])
+                body.append([spec.name, kind, "**target not met**", "", "", "", "", "", "", "",
+                             ""])
                 continue
             m = e["metrics"]
             body.append([spec.name, kind, entry_setting(e),
                          "yes" if e["hardware_builds"] else "no", pct(e["ray_fraction"], 1),
                          "n/a" if paper is None else f"{e['rays'] / paper['rays']:.2f}",
+                         fmt(e.get("hw_frame_ms"), ".2f"),
                          pct(m["share_over_1pct"], 3), pct(m["share_over_25pct"], 4),
                          fmt(m["flip_mean"], ".4f"), fmt(m["psnr_db"], ".2f")])
-    L += _table(["scene", "kind", "setting", "in hw", "rays", "of the paper's", "> 1%", "> 25%",
-                 "FLIP", "PSNR dB"], body)
+    L += _table(["scene", "kind", "setting", "in hw", "rays", "of the paper's", "hw ms", "> 1%",
+                 "> 25%", "FLIP", "PSNR dB"], body)
     L += ["", "`overall` is the recommendation: the fewest rays among every method, the paper's and "
           "those beyond it (`recommendation.json` has all its parameters). `hardware` is the best "
-          "setting the hardware can build: the fewest rays among the settings the generated unit "
+          "setting the hardware can build: the shortest modelled hardware frame (`hw ms`, fewer rays "
+          "breaking a tie) among the settings the generated unit "
           "implements (refine with the paper's test, with or without the staggered grid and the ID "
           "test, and refine2d with the paper's test, its cell height `step_y` and with or without "
           "the ID test: `contract.HW_MODES`, `contract.HW_OPTIONS`; naive = refine at eps 256). "
-          "`paper` is the paper's refine with the fewest rays; *of the paper's* is a setting's rays over "
-          "it. `python -m gen.verilog --from-report build/report/recommendation.json --scene NAME` "
+          "`paper` is the paper's refine with the shortest modelled frame; *of the paper's* is a "
+          "setting's rays over it. `python -m gen.verilog --from-report build/report/recommendation.json --scene NAME` "
           "builds the recommendation and refuses, naming the method, one the hardware does not "
           "build; `--scene NAME/hardware` builds the hardware entry with its options (`stagger`, "
           "`id_bits`, `step_y`), `--scene NAME/paper` the paper's. `make demo` shows the hardware "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import sys
 import time
@@ -147,19 +148,19 @@ def run_timing(cfg: ReportConfig, rows: list, log) -> dict:
 
 
 def add_hw_times(rows: list, width: int, height: int, rate: float, model=None) -> None:
-    """Give each row its hardware cycles and frame times (the cycle model at ``rate`` and 1;
-    a refine2d row at the refine2d unit's cycles per pixel)."""
-    from .hw_cycles import CycleModel, pixel_cycles_of
+    """Give each row its hardware cycles and frame times (the frame-time model of its unit,
+    :meth:`gen.report.hw_cycles.CycleModel.row_cycles`, at ``rate`` and at 1)."""
+    from .hw_cycles import CycleModel
 
     model = CycleModel() if model is None else model
     for r in rows:
-        pc = pixel_cycles_of(r.get("method", ""))
-        r["hw_cycles"] = model.cycles(width, height, r["rays"], rate, pc)
+        r["hw_cycles"] = model.row_cycles(r, width, height, rate)
         r["hw_frame_ms"] = 1e3 * r["hw_cycles"] / model.clock_hz
-        r["hw_frame_ms_r1"] = 1e3 * model.seconds(width, height, r["rays"], 1.0, pc)
+        r["hw_frame_ms_r1"] = 1e3 * model.row_cycles(r, width, height, 1.0) / model.clock_hz
 
 
 def run_hardware(cfg: ReportConfig, rows: list, refs: dict, log) -> dict:
+    from sim.frame_time import CELLS_UNIT, ROW_UNIT, frame_cycles
     from .hw_cycles import CycleModel, simulate_cycles
 
     model = CycleModel()
@@ -172,10 +173,13 @@ def run_hardware(cfg: ReportConfig, rows: list, refs: dict, log) -> dict:
         if crop is not None and crop.shape == (16, 64):
             for rate in (1.0, cfg.tracer_rate):
                 sim = simulate_cycles(crop, 5, 8, "linear", rate)
-                sim["model_cycles"] = model.cycles(64, 16, sim["rays"], rate)
+                sim["model_cycles"] = frame_cycles(64, 16, sim["rays"], rate, sim["latency"],
+                                                   step=5)
                 sims.append(sim)
                 log(f"hardware check 64x16 r={rate:g}: simulated {sim['cycles']} cycles, "
                     f"model {sim['model_cycles']}, exact={sim['exact']} ({sim['seconds']:.0f} s)")
     add_hw_times(rows, cfg.width, cfg.height, cfg.tracer_rate, model)
-    return {"model": {"c0": model.c0, "c1": model.c1, "clock_hz": model.clock_hz},
+    return {"model": {"latency": model.latency, "clock_hz": model.clock_hz,
+                      "row_unit": dataclasses.asdict(ROW_UNIT),
+                      "cells_unit": dataclasses.asdict(CELLS_UNIT)},
             "rate": cfg.tracer_rate, "simulations": sims}

@@ -1,4 +1,4 @@
-"""The recommended setting per scene: fewest rays that meet a quality target.
+"""The recommended setting per scene: the fastest or the fewest rays that meet a quality target.
 
 :class:`QualityTarget` is the user's target. The default measures **visible**
 error: at most 0.1% of the pixels off by more than 1% of full scale (largest
@@ -9,15 +9,19 @@ channel error above 2.55) and at most 0.01% off by more than 25% (above
 * ``overall`` -- *the recommendation*: the fewest rays among every
   golden-model method, the paper's and those beyond it, with all its
   parameters;
-* ``hardware`` -- the best setting the hardware can build: the fewest rays
-  among the settings the generated unit implements
+* ``hardware`` -- the best setting the hardware can build: the shortest modelled
+  hardware frame (``hw_cycles``, :func:`sim.frame_time.frame_cycles` at the report's
+  tracer rate: the 2D unit of a ``refine2d`` setting is slower than the row unit at
+  equal rays), fewer rays breaking a tie, among the settings the generated unit implements
   (:func:`gen.report.hw_builds.hardware_builds`: :data:`contract.HW_MODES` with
   the paper's test and the options of :data:`contract.HW_OPTIONS`: ``refine`` with
   ``stagger`` and/or ``id_bits``, ``refine2d`` with ``step_y`` = its cell height and
   ``id_bits``; the naive baseline is ``refine`` at ``eps = 256`` and counts too);
 * ``paper`` -- the paper's ``refine`` (no option beyond the paper) with the
-  fewest rays, the setting the other two are measured against.
+  shortest modelled hardware frame, then the fewest rays, the setting the other two are
+  measured against.
 
+Rows without ``hw_cycles`` (a study without the hardware phase) are ranked by rays alone.
 Ties go to the lower share of pixels off by more than 1%, then 25%, then the
 lower mean FLIP, then fewer options beyond the paper (an option that changes
 nothing is left out: less hardware; ``refine2d`` counts its cell height ``step_y``
@@ -179,6 +183,12 @@ def _option_count(row: dict) -> int:
     return n + int(row["method"] == "refine2d" and row.get("step_y") is None)
 
 
+def _time_key(row: dict):
+    """The hardware and paper entries' order: modelled hardware frame cycles, then
+    :func:`_sort_key`."""
+    return (int(row.get("hw_cycles") or 0), *_sort_key(row))
+
+
 def _sort_key(row: dict):
     flip = row.get("flip_mean")
     options = _option_count(row)
@@ -228,6 +238,7 @@ def _entry(r: dict | None) -> dict | None:
             "hardware_builds": builds, "params": params,
             "unit_kwargs": unit_kwargs(params) if builds else None,
             "rays": int(r["rays"]), "ray_fraction": float(r["ray_fraction"]),
+            **{k: r[k] for k in ("hw_cycles", "hw_frame_ms") if r.get(k) is not None},
             "metrics": {k: r.get(k) for k in ERROR_KEYS}}
 
 
@@ -250,7 +261,8 @@ def recommend(rows: list, target: QualityTarget) -> dict:
         "paper": entry or None, "hardware_vs_paper": rays ratio or None,
         "candidates": {"hardware": n, "overall": n, "paper": n}}}``, an entry
         being ``{"key", "method", "mode", "hardware_builds", "params",
-        "unit_kwargs", "rays", "ray_fraction", "metrics"}`` (``params`` holds
+        "unit_kwargs", "rays", "ray_fraction", "metrics"}`` and, when the row has them,
+        ``hw_cycles`` and ``hw_frame_ms`` (``params`` holds
         the options not at their defaults; ``unit_kwargs`` those the hardware
         takes, None when it does not build the entry).
     """
@@ -259,9 +271,9 @@ def recommend(rows: list, target: QualityTarget) -> dict:
     out: dict = {}
     for scene in sorted({r["scene"] for r in rows}):
         met = sorted((r for r in rows if r["scene"] == scene and target.met_by(r)), key=_sort_key)
-        hw = [r for r in met if hardware_builds(r)]
+        hw = sorted((r for r in met if hardware_builds(r)), key=_time_key)
         allm = [r for r in met if r["method"] in MODES]
-        paper = [r for r in met if _is_paper_refine(r)]
+        paper = sorted((r for r in met if _is_paper_refine(r)), key=_time_key)
         ratio = hw[0]["rays"] / paper[0]["rays"] if hw and paper else None
         out[scene] = {"hardware": _entry(hw[0] if hw else None),
                       "overall": _entry(allm[0] if allm else None),
@@ -314,11 +326,13 @@ def write_recommendation(path: str | Path, recommendations: dict, target: Qualit
            "note": "'overall' is the recommendation: the fewest rays among every method, with all "
                    "its parameters (python -m gen.verilog --from-report FILE --scene NAME reads it "
                    "and refuses a method the hardware does not build); 'hardware' is the best "
-                   "setting the hardware builds (refine with the paper's test and the options "
+                   "setting the hardware builds: the shortest modelled hardware frame "
+                   "(hw_cycles, sim.frame_time at the report's tracer rate), then the fewest "
+                   "rays (refine with the paper's test and the options "
                    "stagger and id_bits, or refine2d with the paper's test, step_y and id_bits; "
                    "--scene NAME/hardware; 'unit_kwargs' are its generator options, step_y "
-                   "always for refine2d); 'paper' is the paper's refine with the fewest rays "
-                   "(--scene NAME/paper); 'hardware_vs_paper' is the hardware entry's rays over "
+                   "always for refine2d); 'paper' is the paper's refine with the shortest "
+                   "modelled hardware frame, then the fewest rays (--scene NAME/paper); 'hardware_vs_paper' is the hardware entry's rays over "
                    "the paper's.",
            "scenes": recommendations}
     p.write_text(json.dumps(_json_safe(doc), indent=1, sort_keys=False) + "\n")
@@ -405,8 +419,8 @@ def load_recommendation(path: str | Path, scene: str) -> dict:
     scene : str
         A scene of that report: ``NAME`` reads the scene's recommendation
         (``overall``: the fewest rays among every method), ``NAME/hardware``
-        the best setting the hardware builds, ``NAME/paper`` the paper's
-        refine with the fewest rays.
+        the best setting the hardware builds (the shortest modelled hardware frame),
+        ``NAME/paper`` the paper's refine with the shortest modelled frame.
 
     Returns
     -------

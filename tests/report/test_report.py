@@ -10,7 +10,7 @@ import pytest
 import golden
 from gen import report
 from gen.report import cli as report_cli
-from gen.report.hw_cycles import CycleModel, pixel_cycles_of
+from gen.report.hw_cycles import CycleModel
 from gen.report.metrics import image_errors
 from gen.report.recommend import QualityTarget, hardware_builds, load_recommendation
 from gen.report.reference_cache import ReferenceCache, SceneSpec
@@ -110,9 +110,8 @@ def test_wall_and_hardware_times(tiny):
         assert r["time_source"] in ("measured", "modelled")
         if r["time_source"] == "measured":
             measured.add((r["scene"], r["method"]))
-        # (a refine2d row at the refine2d unit's cycles per pixel)
-        assert r["hw_cycles"] == model.cycles(W, H, r["rays"], cfg.tracer_rate,
-                                              pixel_cycles_of(r["method"]))
+        # (a refine2d row on the 2D unit)
+        assert r["hw_cycles"] == model.row_cycles(r, W, H, cfg.tracer_rate)
         assert r["hw_frame_ms"] == pytest.approx(1e3 * r["hw_cycles"] / 90e6)
     # The documented subset: full, refine, fixed and naive are measured on every scene.
     for scene in ("thin", "box"):

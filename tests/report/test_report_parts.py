@@ -286,6 +286,26 @@ def test_recommend_picks_fewest_rays_meeting_the_target(tmp_path):
     assert load_recommendation(path2, "sc")["step"] == 4   # a refine recommendation is built
 
 
+def test_recommend_weighs_the_hardware_frame_time():
+    """With modelled frame times, the hardware and paper entries are the fastest frames that
+    meet the target (the 2D unit's fewer rays lose to the row unit's shorter frame); overall
+    stays the fewest rays; the entries carry their frame time."""
+    from gen.report.phases import add_hw_times
+    rows = [_row("cells", "refine2d", 300, 0.001, 0.0, step=8, step_y=8),
+            _row("row", "refine", 700, 0.001, 0.0),
+            _row("row2", "refine", 640, 0.001, 0.0, step=4)]
+    add_hw_times(rows, 64, 32, 1.0)          # at r = 1 the frame-buffer side binds
+    by_key = {r["key"]: r for r in rows}
+    assert by_key["sc/cells"]["hw_cycles"] > by_key["sc/row"]["hw_cycles"]
+    recs = recommend(rows, QualityTarget())["sc"]
+    assert recs["overall"]["key"] == "sc/cells"
+    assert recs["hardware"]["key"] == recs["paper"]["key"] == "sc/row2"   # same frame, fewer rays
+    assert recs["hardware"]["hw_cycles"] == by_key["sc/row2"]["hw_cycles"]
+    add_hw_times(rows, 64, 32, 0.05)         # tracer-bound: far fewer rays win
+    assert by_key["sc/cells"]["hw_cycles"] < by_key["sc/row2"]["hw_cycles"]
+    assert recommend(rows, QualityTarget())["sc"]["hardware"]["key"] == "sc/cells"
+
+
 @pytest.mark.parametrize("mode, options, needle", [
     ("refine2d", {"step_y": 8, "test": "contrast"}, "mode 'refine2d', step_y=8, test=contrast"),
     ("fixed", {}, "mode 'fixed'"),
@@ -345,19 +365,23 @@ def test_quality_target_validation_and_bounds():
 
 
 # ------------------------------------------------------------- cycle model
-def test_cycle_model_is_the_larger_of_the_two_bounds_plus_startup():
-    m = CycleModel(c0=0.0, c1=0.0)
-    assert m.cycles(64, 16, 419, 1.0) == 1024            # one frame-buffer write per clock
-    assert m.cycles(64, 16, 419, 0.25) == 1676           # tracer-bound: 419 / 0.25
-    assert CycleModel(c0=10.0, c1=2.0).cycles(64, 16, 419, 1.0) == 1024 + 10 + 128
-    assert m.seconds(512, 512, 512 * 512, 1.0) == pytest.approx(512 * 512 / 90e6)
+def test_cycle_model_is_the_frame_time_model_of_each_rows_unit():
+    """A report row's hardware cycles are sim.frame_time's, on the row unit or (refine2d) on
+    the 2D unit with the row's cell height, at the report's latency, a frame of a stream."""
+    from sim.frame_time import frame_cycles
+    m = CycleModel()
+    assert m.latency == 128 and m.clock_hz == 90e6
+    row = {"method": "refine", "step": 5, "rays": 419}
+    cells = {"method": "refine2d", "step": 8, "step_y": 4, "rays": 419}
+    assert m.row_cycles(row, 64, 16, 0.25) == frame_cycles(64, 16, 419, 0.25, 128, step=5)
+    assert m.row_cycles(cells, 64, 16, 0.25) == frame_cycles(
+        64, 16, 419, 0.25, 128, step=8, step_y=4, after_reset=False)
+    assert m.row_cycles(cells, 64, 16, 1.0) > m.row_cycles(row, 64, 16, 1.0)
+    assert m.seconds(512, 512, 0, 1.0) == pytest.approx(m.cycles(512, 512, 0, 1.0) / 90e6)
     with pytest.raises(ValueError, match="rate"):
         m.cycles(64, 16, 10, 0.0)
     with pytest.raises(ValueError, match="rays"):
         m.cycles(64, 16, 64 * 16 + 1, 1.0)
-    fitted = CycleModel.fit([{"width": 64, "height": 16, "rays": 400, "rate": 1.0, "cycles": 1024 + 300},
-                             {"width": 128, "height": 16, "rays": 600, "rate": 1.0, "cycles": 2048 + 556}])
-    assert fitted.c1 == pytest.approx(4.0) and fitted.c0 == pytest.approx(44.0)
 
 
 # ------------------------------------------------------------- timing fit
@@ -420,21 +444,3 @@ def test_contrast_points_are_named_and_round_trip():
     with pytest.raises(ValueError, match="takes no option beyond the paper"):
         SweepPoint("x", "naive", "linear", 4, None, test="contrast")
 
-
-def test_cycle_model_of_the_refine2d_unit():
-    """A refine2d row is bound by the refine2d unit's cycles per pixel where its rays
-    are few, and by the tracer where they are many; the row unit by one per pixel."""
-    import math
-    from gen.report.hw_cycles import CycleModel, CELLS_CYCLES_PER_PIXEL, pixel_cycles_of
-    m = CycleModel()
-    start = m.c0 + m.c1 * 64
-    assert pixel_cycles_of("refine") == 1.0
-    assert pixel_cycles_of("refine2d") == CELLS_CYCLES_PER_PIXEL > 1
-    few = m.cycles(64, 16, 10, 1.0, pixel_cycles_of("refine2d"))
-    assert few == int(round(math.ceil(CELLS_CYCLES_PER_PIXEL * 1024) + start))
-    assert m.cycles(64, 16, 10, 1.0) == int(round(1024 + start))
-    many = m.cycles(64, 16, 900, 0.05, pixel_cycles_of("refine2d"))
-    assert many == m.cycles(64, 16, 900, 0.05) == int(round(900 / 0.05 + start))
-    import pytest
-    with pytest.raises(ValueError, match="pixel_cycles"):
-        m.cycles(64, 16, 10, 1.0, 0.5)

@@ -144,15 +144,16 @@ def test_coordinate_packing():
 def test_tracer_timing_validation_and_rates():
     with pytest.raises(ValueError, match="latency"):
         TracerTiming(latency=-1)
-    with pytest.raises(ValueError, match="rate"):
-        TracerTiming(rate="1/3")
+    for bad in ("1/1", "2/3", "1/0", "1/1025", "0.5", "1/x"):
+        with pytest.raises(ValueError, match="rate"):
+            TracerTiming(rate=bad)
     rng = random.Random(0)
     assert TracerTiming(latency="random", max_latency=256).draw_latency(rng) in range(257)
     assert rate_pattern("1", rng) is None
-    for rate, ready in (("1/2", 0.5), ("1/8", 0.125)):
+    for rate, ready in (("1/2", 400), ("1/8", 100), ("1/5", 160), ("1/20", 40)):
         gen = rate_pattern(rate, rng)
         pauses = [next(gen) for _ in range(800)]
-        assert 1 - sum(pauses) / 800 == ready
+        assert 800 - sum(pauses) == ready == 800 * TracerTiming(rate=rate).rate_value
     gen = pause_pattern("cycle", rng)
     assert [next(gen) for _ in range(8)] == [1, 1, 1, 0, 1, 1, 1, 0]
     with pytest.raises(ValueError, match="pause pattern"):

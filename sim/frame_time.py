@@ -1,0 +1,176 @@
+"""Frame time of either interpolation unit: cycles from start to done, as the hardware runs.
+
+One function, :func:`frame_cycles`, gives the cycles of a frame of ``W x H`` pixels that
+traces ``rays`` rays, with a tracer that takes ``rate`` rays per clock and answers after
+``latency`` cycles, for the paper's row unit (``step_y = 0``) or the 2D unit (``step_y > 0``,
+``hdl/cells/``). It imports nothing of the hardware, so the report and the benches can use it.
+The constants are fitted to Amaranth co-simulation by ``python -m sim.frame_time_fit`` and live
+in :data:`ROW_UNIT` and :data:`CELLS_UNIT` only; ``tests/sim/test_frame_time.py`` checks the
+model against co-simulation (Amaranth and Verilator) within 5% at rates 1, 1/5 and 1/20.
+
+**Row unit.** It writes one frame-buffer pixel per clock and issues at most one ray per clock,
+and the two streams overlap, so the frame is bound by the slower of them::
+
+    cycles = max(W*H + out_start + out_per_width * W + out_per_latency * latency,
+                 rays / rate + ray_tail + ray_per_width * W + ray_per_latency * latency)
+
+The first branch (output-bound) carries the first rows' refinement round trips before the
+first write in raster order; the second (tracer-bound) the drain after the last ray: its
+return, the last rows' fills and their write-out. Valid at the default ``rows`` and
+``pending`` (a unit with fewer PE entries than latency x refinement-ray rate is slower at
+``rate = 1``; ``hdl/ARCHITECTURE.md``, "Measured cycles per frame").
+
+**2D unit** as built today: per band, the grid rays of its new row are issued (``INIT``),
+then level after level the cells are tested and filled (``TEST``) while the rays of the
+failed ones go out, with a barrier that waits for every ray before the next level, then the
+row pass and the write-out of the band (``OUT``, one pixel per clock). Only ``TEST`` and the
+ray issue overlap; everything else runs one after the other::
+
+    cycles = clear + W*H + serial_per_row_pass * W * (bands + 1) + serial_start
+             + grid_rays / rate
+             + max(test, level_rays / rate) + unoverlapped * min(test, level_rays / rate)
+             + waits_per_band_level * bands * (levels + 1) * latency
+    test = test_per_pixel * W*H + test_per_ray * level_rays,   level_rays = rays - grid_rays
+
+``clear = R * 2**XW`` (the flag clear, ``R = min(step_y + 1, H)``) runs only on the first frame
+after a reset (``after_reset``); ``grid_rays`` are the grid points of the band rows, which
+every band asks for before its first test; ``unoverlapped`` is the share of the smaller of
+test work and ray issue that the per-level barrier keeps from overlapping.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from contract import MAX_SIDE, MAX_STEP, check_fraction, check_int
+from contract.limits import MAX_STEP_Y
+
+__all__ = ["RowUnitCycles", "CellsUnitCycles", "ROW_UNIT", "CELLS_UNIT", "frame_cycles",
+           "cells_geometry", "grid_points"]
+
+#: The longest tracer latency the model is fitted for, cycles.
+MAX_LATENCY = 4096
+
+
+@dataclass(frozen=True)
+class RowUnitCycles:
+    """Constants of the row unit's branch formula (module docstring), cycles."""
+    out_start: float
+    out_per_width: float
+    out_per_latency: float
+    ray_tail: float
+    ray_per_width: float
+    ray_per_latency: float
+
+    def cycles(self, width, height, rays, rate, latency):
+        out = width * height + self.out_start + self.out_per_width * width \
+            + self.out_per_latency * latency
+        traced = rays / rate + self.ray_tail + self.ray_per_width * width \
+            + self.ray_per_latency * latency
+        return max(out, traced)
+
+
+@dataclass(frozen=True)
+class CellsUnitCycles:
+    """Constants of the 2D unit's formula (module docstring), cycles."""
+    serial_start: float
+    serial_per_row_pass: float
+    test_per_pixel: float
+    test_per_ray: float
+    unoverlapped: float
+    waits_per_band_level: float
+
+    def cycles(self, width, height, rays, rate, latency, *, step, step_y, after_reset):
+        geo = cells_geometry(width, height, step, step_y)
+        grid_rays = min(rays, geo["grid_rays"])
+        level_rays = rays - grid_rays
+        test = self.test_per_pixel * width * height + self.test_per_ray * level_rays
+        issue = level_rays / rate
+        return ((geo["clear"] if after_reset else 0) + width * height
+                + self.serial_per_row_pass * width * (geo["bands"] + 1) + self.serial_start
+                + grid_rays / rate + max(test, issue) + self.unoverlapped * min(test, issue)
+                + self.waits_per_band_level * geo["bands"] * (geo["levels"] + 1) * latency)
+
+
+#: The row unit at its default rows and pending (fitted by ``python -m sim.frame_time_fit``).
+ROW_UNIT = RowUnitCycles(out_start=100.0, out_per_width=2.5, out_per_latency=3.9,
+                         ray_tail=20.0, ray_per_width=1.0, ray_per_latency=3.0)
+
+#: The 2D unit of ``hdl/cells/`` (fitted by ``python -m sim.frame_time_fit``).
+CELLS_UNIT = CellsUnitCycles(serial_start=0.0, serial_per_row_pass=1.0, test_per_pixel=1.3,
+                             test_per_ray=0.0, unoverlapped=0.3, waits_per_band_level=0.7)
+
+
+def grid_points(n, step):
+    """The grid of CONTRACT section 3 along a side of ``n``: ``0, s, 2s, ...`` and ``n - 1``."""
+    pts = list(range(0, n, step))
+    if pts[-1] != n - 1:
+        pts.append(n - 1)
+    return pts
+
+
+def _depth(n):
+    """Levels of the quadtree cut of a side of ``n`` pixels until it is 1 (the longer half)."""
+    return 0 if n <= 1 else 1 + _depth(n - n // 2)
+
+
+def cells_geometry(width, height, step, step_y):
+    """The 2D unit's figures the model needs: ``bands``, ``levels`` (as
+    ``hdl.cells.geometry.CellGeometry.levels``), ``grid_rays`` (grid points of the band rows)
+    and ``clear`` (cycles of the flag clear, ``R * 2**XW``)."""
+    gx, gy = grid_points(width, step), grid_points(height, step_y)
+    sides_x = [b - a for a, b in zip(gx, gx[1:])] or [0]
+    sides_y = [b - a for a, b in zip(gy, gy[1:])] or [0]
+    levels = max(1, max(max(_depth(nx), _depth(ny)) for nx in sides_x for ny in sides_y))
+    xw = max(1, (width - 1).bit_length())
+    return {"bands": max(1, len(gy) - 1), "levels": levels, "grid_rays": len(gx) * len(gy),
+            "clear": min(step_y + 1, height) << xw}
+
+
+def frame_cycles(width, height, rays, rate, latency=0, *, step=5, step_y=0, after_reset=True,
+                 row_unit=None, cells_unit=None):
+    """Cycles from ``start`` to ``done`` of one frame (the module docstring gives the model).
+
+    Parameters
+    ----------
+    width, height : int
+        Frame size, 1..8192 each.
+    rays : int
+        Rays the frame traces, ``0..W*H``.
+    rate : float
+        Rays the tracer takes per clock, ``(0, 1]``.
+    latency : int
+        Tracer latency, cycles, 0..4096.
+    step, step_y : int
+        Generation options: the grid step and the 2D unit's cell height (0: the row unit).
+    after_reset : bool
+        The first frame after a reset (the 2D unit clears its flags first; no effect on the
+        row unit).
+    row_unit, cells_unit : RowUnitCycles, CellsUnitCycles or None
+        Other constants (a fit); default :data:`ROW_UNIT`, :data:`CELLS_UNIT`.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    TypeError, ValueError
+        A parameter is of the wrong type or out of range (the message names it).
+    """
+    check_int("width", width, 1, MAX_SIDE)
+    check_int("height", height, 1, MAX_SIDE)
+    check_int("rays", rays, 0, width * height)
+    check_int("latency", latency, 0, MAX_LATENCY)
+    check_int("step", step, 1, MAX_STEP)
+    check_int("step_y", step_y, 0, min(MAX_STEP_Y, height))
+    rate = check_fraction("rate", rate, 0.0, 1.0)
+    if rate == 0.0:
+        raise ValueError("rate must be in (0, 1] rays per clock, got 0.0")
+    if step_y:
+        body = (cells_unit or CELLS_UNIT).cycles(width, height, rays, rate, latency, step=step,
+                                                 step_y=step_y, after_reset=after_reset)
+    else:
+        body = (row_unit or ROW_UNIT).cycles(width, height, rays, rate, latency)
+    return int(math.ceil(body))
