@@ -1,10 +1,13 @@
 """Cycles per frame of the interpolation unit (Amaranth simulation).
 
 Run ``python -m sim.cycle_bench [--scene cornell] [--sizes 64x64,256x16]
-[--latencies 0,16,128]``: for each frame size and fixed tracer latency, at
-``s = 5``, ``eps = 8``, one ray per clock and no frame-buffer back-pressure,
-prints the cycles from ``start`` to ``done``, the ratio to ``W*H`` and the
-ray count, and checks the frame against the golden model. Not a test: the
+[--latencies 0,16,128] [--rate 1|1/N]`` and any generation option of ``python -m
+gen.verilog`` (the same flags, :mod:`gen.unit_options`; default ``s = 5``, ``eps = 8``,
+``linear``; ``--eps-port`` drives the port with 8): for each frame size and fixed tracer
+latency, with a tracer ready one cycle in ``N`` (default every cycle) and no frame-buffer
+back-pressure, prints the cycles from ``start`` to ``done``, the ratio to ``W*H``, the
+ray count and the frame-time model's prediction (:func:`sim.frame_time.frame_cycles`)
+with its error, and checks the frame against the golden model. Not a test: the
 numbers are measurements.
 
 ``--fit`` also runs each frame stacked twice (``W x 2H``, the same rows again),

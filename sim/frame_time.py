@@ -26,16 +26,25 @@ failed ones go out, with a barrier that waits for every ray before the next leve
 row pass and the write-out of the band (``OUT``, one pixel per clock). Only ``TEST`` and the
 ray issue overlap; everything else runs one after the other::
 
-    cycles = clear + W*H + serial_per_row_pass * W * (bands + 1) + serial_start
+    cycles = clear + W*H + serial_per_row_pass * W * (bands + 1) + serial_per_band * bands
              + grid_rays / rate
-             + max(test, level_rays / rate) + unoverlapped * min(test, level_rays / rate)
-             + waits_per_band_level * bands * (levels + 1) * latency
-    test = test_per_pixel * W*H + test_per_ray * level_rays,   level_rays = rays - grid_rays
+             + smooth_fill * max(0, W*H - smooth_rays * level_rays)
+             + ((test_per_ray * level_rays)**overlap + issue**overlap) ** (1 / overlap)
+             + waits * bands * (levels + 1) * latency
+    level_rays = rays - grid_rays,   issue = level_rays / rate
 
 ``clear = R * 2**XW`` (the flag clear, ``R = min(step_y + 1, H)``) runs only on the first frame
 after a reset (``after_reset``); ``grid_rays`` are the grid points of the band rows, which
-every band asks for before its first test; ``unoverlapped`` is the share of the smaller of
-test work and ray issue that the per-level barrier keeps from overlapping.
+every band asks for before its first test. The fill of the cells that pass at the first level,
+the smooth part of the frame (the pixels less those that refinement claims, ``smooth_rays``
+per ray), has nearly no rays to overlap with. The tests and fills of the deeper levels
+(``test_per_ray`` per ray) and their ray issue overlap, but a level ends only when both have
+(a barrier per level), and the levels differ, so together they take between the larger of
+the two and their sum: the ``overlap``-norm, 1 (the sum) to infinity (the max), fitted.
+``waits`` is the share of the ``bands * (levels + 1)`` barriers that wait a whole round trip:
+few where the tests outlast the returns, nearly all where the tracer is the bottleneck and a
+level's last ray goes out at its end, ``(waits_test_bound * tests + waits_issue_bound *
+issue) / (tests + issue)``.
 """
 
 from __future__ import annotations
@@ -74,32 +83,40 @@ class RowUnitCycles:
 @dataclass(frozen=True)
 class CellsUnitCycles:
     """Constants of the 2D unit's formula (module docstring), cycles."""
-    serial_start: float
+    serial_per_band: float
     serial_per_row_pass: float
-    test_per_pixel: float
+    smooth_fill: float
+    smooth_rays: float
     test_per_ray: float
-    unoverlapped: float
-    waits_per_band_level: float
+    overlap: float
+    waits_test_bound: float
+    waits_issue_bound: float
 
     def cycles(self, width, height, rays, rate, latency, *, step, step_y, after_reset):
         geo = cells_geometry(width, height, step, step_y)
         grid_rays = min(rays, geo["grid_rays"])
         level_rays = rays - grid_rays
-        test = self.test_per_pixel * width * height + self.test_per_ray * level_rays
-        issue = level_rays / rate
-        return ((geo["clear"] if after_reset else 0) + width * height
-                + self.serial_per_row_pass * width * (geo["bands"] + 1) + self.serial_start
-                + grid_rays / rate + max(test, issue) + self.unoverlapped * min(test, issue)
-                + self.waits_per_band_level * geo["bands"] * (geo["levels"] + 1) * latency)
+        pixels = width * height
+        smooth = self.smooth_fill * max(0.0, pixels - self.smooth_rays * level_rays)
+        tests, issue = self.test_per_ray * level_rays, level_rays / rate
+        both = (tests**self.overlap + issue**self.overlap) ** (1 / self.overlap)
+        waits = ((self.waits_test_bound * (smooth + tests) + self.waits_issue_bound * issue)
+                 / (smooth + tests + issue)) if smooth + tests + issue > 0 \
+            else self.waits_test_bound
+        return ((geo["clear"] if after_reset else 0) + pixels
+                + self.serial_per_row_pass * width * (geo["bands"] + 1)
+                + self.serial_per_band * geo["bands"] + grid_rays / rate + smooth + both
+                + waits * geo["bands"] * (geo["levels"] + 1) * latency)
 
 
 #: The row unit at its default rows and pending (fitted by ``python -m sim.frame_time_fit``).
-ROW_UNIT = RowUnitCycles(out_start=100.0, out_per_width=2.5, out_per_latency=3.9,
-                         ray_tail=20.0, ray_per_width=1.0, ray_per_latency=3.0)
+ROW_UNIT = RowUnitCycles(out_start=101.268, out_per_width=3.054, out_per_latency=3.848,
+                         ray_tail=20.002, ray_per_width=1.032, ray_per_latency=3.008)
 
 #: The 2D unit of ``hdl/cells/`` (fitted by ``python -m sim.frame_time_fit``).
-CELLS_UNIT = CellsUnitCycles(serial_start=0.0, serial_per_row_pass=1.0, test_per_pixel=1.3,
-                             test_per_ray=0.0, unoverlapped=0.3, waits_per_band_level=0.7)
+CELLS_UNIT = CellsUnitCycles(serial_per_band=18.8, serial_per_row_pass=1.3, smooth_fill=0.84,
+                             smooth_rays=2.4, test_per_ray=2.0, overlap=2.0,
+                             waits_test_bound=0.5, waits_issue_bound=0.95)
 
 
 def grid_points(n, step):
@@ -164,7 +181,7 @@ def frame_cycles(width, height, rays, rate, latency=0, *, step=5, step_y=0, afte
     check_int("rays", rays, 0, width * height)
     check_int("latency", latency, 0, MAX_LATENCY)
     check_int("step", step, 1, MAX_STEP)
-    check_int("step_y", step_y, 0, min(MAX_STEP_Y, height))
+    check_int("step_y", step_y, 0, MAX_STEP_Y)
     rate = check_fraction("rate", rate, 0.0, 1.0)
     if rate == 0.0:
         raise ValueError("rate must be in (0, 1] rays per clock, got 0.0")

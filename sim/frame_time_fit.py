@@ -83,7 +83,8 @@ def predict(run, row_unit=None, cells_unit=None) -> int:
 
 
 def fit(runs, unit: str):
-    """Least-squares constants (relative error, each constant >= 0, ``unoverlapped`` <= 1) of
+    """Least-squares constants (relative error, each constant >= 0, the shares <= 1, the
+    overlap norm in 1..50) of
     ``unit`` (``"row"`` or ``"cells"``) over ``runs``; returns a ``RowUnitCycles`` or
     ``CellsUnitCycles``."""
     import dataclasses
@@ -100,9 +101,11 @@ def fit(runs, unit: str):
         kw = {"row_unit": consts} if unit == "row" else {"cells_unit": consts}
         return np.array([predict(r, **kw) for r in mine]) / measured - 1
 
-    hi = [1.0 if n == "unoverlapped" else np.inf for n in names]
-    x0 = [min(max(getattr(start, n), 0.0), h) for n, h in zip(names, hi)]
-    res = least_squares(residuals, x0, bounds=([0.0] * len(names), hi), diff_step=1e-3)
+    hi = [1.0 if n in ("waits_test_bound", "waits_issue_bound") else 50.0 if n == "overlap"
+          else np.inf for n in names]
+    lo = [1.0 if n == "overlap" else 0.0 for n in names]
+    x0 = [min(max(getattr(start, n), low), h) for n, low, h in zip(names, lo, hi)]
+    res = least_squares(residuals, x0, bounds=(lo, hi), diff_step=1e-3)
     return cls(*(round(float(v), 3) for v in res.x))
 
 
