@@ -4,5 +4,7 @@
   rate) in plain Python; :mod:`tb.tracer_model` is its cocotb adapter;
 - :mod:`sim.amaranth_frame`: its Amaranth adapter and the whole-frame harness
   :func:`~sim.amaranth_frame.simulate_frame`;
-- :mod:`sim.cycle_bench`: cycles per frame (``python -m sim.cycle_bench``).
+- :mod:`sim.cycle_bench`: cycles per frame (``python -m sim.cycle_bench``);
+- :mod:`sim.frame_time`: the frame-time model of both units (no hardware imported), its
+  constants fitted by :mod:`sim.frame_time_fit` (``python -m sim.frame_time_fit``).
 """

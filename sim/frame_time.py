@@ -109,14 +109,15 @@ class CellsUnitCycles:
                 + waits * geo["bands"] * (geo["levels"] + 1) * latency)
 
 
-#: The row unit at its default rows and pending (fitted by ``python -m sim.frame_time_fit``).
-ROW_UNIT = RowUnitCycles(out_start=101.268, out_per_width=3.054, out_per_latency=3.848,
+#: The row unit at its default rows and pending (``python -m sim.frame_time_fit``).
+ROW_UNIT = RowUnitCycles(out_start=97.399, out_per_width=3.163, out_per_latency=3.606,
                          ray_tail=20.002, ray_per_width=1.032, ray_per_latency=3.008)
 
-#: The 2D unit of ``hdl/cells/`` (fitted by ``python -m sim.frame_time_fit``).
-CELLS_UNIT = CellsUnitCycles(serial_per_band=18.8, serial_per_row_pass=1.3, smooth_fill=0.84,
-                             smooth_rays=2.4, test_per_ray=2.0, overlap=2.0,
-                             waits_test_bound=0.5, waits_issue_bound=0.95)
+#: The 2D unit of ``hdl/cells/`` (``python -m sim.frame_time_fit``); refit when its cycles
+#: change.
+CELLS_UNIT = CellsUnitCycles(serial_per_band=25.746, serial_per_row_pass=0.867,
+                             smooth_fill=0.871, smooth_rays=1.808, test_per_ray=3.024,
+                             overlap=3.632, waits_test_bound=0.78, waits_issue_bound=0.788)
 
 
 def grid_points(n, step):

@@ -3,9 +3,11 @@
 The model is checked within 5% on frames it was not fitted to (``sim.frame_time_fit`` fits
 cornell 64x17, 128x17, 64x33 and spheres 128x17 at latencies 0 and 128): spheres 64x17 at
 latency 32, in the Amaranth simulator at tracer rates 1, 1/5 and 1/20 for both units, and
-cornell 256x33 at latency 128 in Verilator (cocotb) at rate 1/20 for both units (the
-configuration of ``make bench-frame FRAME=256x33 RATE=0.05``, whose build it shares). Each
-simulated frame is also checked bit-exact against the golden model.
+the same frame co-simulated from the generated Verilog (cocotb) at rate 1/20 for both units,
+in the simulator ``make sim`` uses: Icarus, or Verilator with ``SIM=verilator`` (a Verilator
+build takes about 55 s of CPU per unit, over the budget of ``make test``; ``make bench-frame``
+is the Verilator measurement). Each simulated frame is also checked bit-exact against the
+golden model.
 """
 
 import pytest
@@ -18,8 +20,6 @@ from sim.tracer_timing import rate_of
 #: The two units: the paper's row unit (s = 5) and the 2D unit (s = 8, cells 8 x 8).
 UNITS = {"row": {"step": 5}, "cells": {"step": 8, "step_y": 8}}
 SCENE, WIDTH, HEIGHT, LATENCY = "spheres", 64, 17, 32
-#: The Verilator frame: scene, W, H, latency.
-VERILATOR_FRAME = ("cornell", 256, 33, 128)
 TOLERANCE = 0.05
 
 
@@ -61,8 +61,8 @@ def test_frame_cycles_bounds_and_errors():
         frame_cycles(64.0, 8, 10, 1.0)
 
 
-def _check(unit, measured, rays, rate, width=WIDTH, height=HEIGHT, latency=LATENCY):
-    model = frame_cycles(width, height, rays, float(rate_of(rate)), latency, **UNITS[unit])
+def _check(unit, measured, rays, rate):
+    model = frame_cycles(WIDTH, HEIGHT, rays, float(rate_of(rate)), LATENCY, **UNITS[unit])
     error = model / measured - 1
     assert abs(error) <= TOLERANCE, (
         f"{unit} unit at rate {rate}: model {model} cycles, measured {measured} "
@@ -86,14 +86,15 @@ def spheres_frame():
 
 
 @pytest.mark.parametrize("unit", sorted(UNITS))
-def test_model_against_verilator(unit):
-    """One frame per unit in Verilator (cocotb, bit-exact against golden) at rate 1/20."""
+def test_model_against_cocotb(unit):
+    """One frame per unit from the generated Verilog (cocotb, bit-exact against golden) at
+    rate 1/20, in ``SIM`` (Icarus by default, ``SIM=verilator``)."""
     from tb.bench_frame import run_frame
+    from tb.regression_cases import selected_sim
     from tb.runner import UnitConfig
     opts = dict(UNITS[unit])
     step = opts.pop("step")
-    scene, width, height, latency = VERILATOR_FRAME
-    config = UnitConfig(width, height, step, None, "linear", extra=opts)
-    run = run_frame(config, scene, latency, "verilator", 8, "1/20")
+    config = UnitConfig(WIDTH, HEIGHT, step, None, "linear", extra=opts)
+    run = run_frame(config, SCENE, LATENCY, selected_sim(), 8, "1/20")
     assert run["exact"], run["message"]
-    _check(unit, run["cycles"], run["rays"], "1/20", width, height, latency)
+    _check(unit, run["cycles"], run["rays"], "1/20")
