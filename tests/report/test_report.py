@@ -119,7 +119,7 @@ def test_wall_and_hardware_times(tiny):
             assert (scene, m) in measured
 
 
-def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
+def test_recommendation_meets_the_target_fewest_rays_or_fastest_hardware_frame(tiny):
     target, rows = tiny["target"], tiny["rows"]
     path = tiny["out"] / "recommendation.json"
     for scene in ("thin", "box"):
@@ -144,8 +144,10 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
         if not hw_ok:
             assert entry is None
             continue
-        best = min(r["rays"] for r in hw_ok)
-        assert entry["rays"] == best
+        # the hardware entry is the shortest modelled hardware frame, fewer rays breaking a tie
+        fastest = min(r["hw_cycles"] for r in hw_ok)
+        assert entry["hw_cycles"] == fastest
+        assert entry["rays"] == min(r["rays"] for r in hw_ok if r["hw_cycles"] == fastest)
         params = load_recommendation(path, scene + "/hardware")
         chosen = next(r for r in mine if r["key"] == entry["key"])
         assert params["step"] == chosen["step"] and params["fill"] == chosen["fill"]
@@ -160,7 +162,7 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
         refine_ok = [r for r in hw_ok if r["variant"] == "refine"]
         assert (paper is None) == (not refine_ok)
         if paper is not None:
-            assert paper["rays"] == min(r["rays"] for r in refine_ok) >= entry["rays"]
+            assert paper["hw_cycles"] == min(r["hw_cycles"] for r in refine_ok) >= fastest
     assert any("recommendation" in line for line in tiny["lines"])
 
 
