@@ -25,13 +25,12 @@ is checked against golden at the unit's parameters (``UnitParams.golden_kwargs``
 ``step_y`` unit against ``refine2d``.
 """
 
-import argparse
 import sys
 import time
 
 import numpy as np
 
-from contract import FILLS
+from cmdline import ArgumentParser, guarded, int_list, size_list
 
 __all__ = ["SYNTHETIC", "scene_names", "scene_frame", "scene_frame_ids", "measure", "main"]
 
@@ -107,18 +106,21 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
     }
 
 
+@guarded
 def main(argv=None):
-    """Command-line entry point."""
+    """Command-line entry point; exit status 0 when every frame is exact, 1 when not, 2 with one
+    ``error:`` line on a bad argument, 130 on Ctrl-C."""
     from gen.unit_options import add_unit_options, unit_kwargs
     from .frame_time import frame_cycles
     from .tracer_timing import rate_arg, rate_of
-    ap = argparse.ArgumentParser(prog="python -m sim.cycle_bench", description=__doc__.split("\n")[0])
+    ap = ArgumentParser(prog="python -m sim.cycle_bench", description=__doc__.split("\n")[0])
     scenes = scene_names()
     ap.add_argument("--scene", default="cornell", choices=scenes, metavar="SCENE",
                     help=f"scene to trace: {', '.join(scenes)} (default cornell)")
-    ap.add_argument("--sizes", default="64x64,256x16", help="WxH,... (each 1..8192)")
-    ap.add_argument("--latencies", default="0,16,128",
-                    help="fixed tracer latencies, cycles, each 0..256")
+    ap.add_argument("--sizes", type=size_list("--sizes"), default="64x64,256x16",
+                    help="WxH,... (each 1..8192; default 64x64,256x16)")
+    ap.add_argument("--latencies", type=int_list(0, 256, "--latencies"), default="0,16,128",
+                    help="fixed tracer latencies, cycles, each 0..256 (default 0,16,128)")
     ap.add_argument("--rate", type=rate_arg, default="1",
                     help="rays the tracer takes per clock: 1 (default) or 1/N, N in 2..1024 "
                          "(ready one cycle in N), as 1/N or its decimal")
@@ -127,19 +129,7 @@ def main(argv=None):
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
     a = ap.parse_args(argv)
     from hdl.params import UnitParams
-    try:
-        sizes = [tuple(int(v) for v in size.split("x")) for size in a.sizes.split(",")]
-        if any(len(wh) != 2 for wh in sizes):
-            raise ValueError
-    except ValueError:
-        ap.error(f"--sizes = {a.sizes!r} is not a list WxH,... (W, H each 1..8192)")
-    try:
-        lats = [int(v) for v in a.latencies.split(",")]
-    except ValueError:
-        ap.error(f"--latencies = {a.latencies!r} is not a list of integers 0..256")
-    for lat in lats:
-        if not 0 <= lat <= 256:
-            ap.error(f"--latencies: {lat} is out of range 0..256")
+    sizes, lats = a.sizes, a.latencies
     kw = unit_kwargs(a)
     step, eps, fill = kw.pop("step"), kw.pop("eps"), kw.pop("fill")
     for w, h in sizes:

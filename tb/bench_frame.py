@@ -97,7 +97,7 @@ def main(argv=None) -> int:
                          "(ready one cycle in N), as 1/N or its decimal (0.05 = 1/20)")
     ap.add_argument("--sim", choices=SIMULATORS, default="verilator")
     ap.add_argument("--eps", type=int_in(0, MAX_EPS, "--eps"), default=8,
-                    help="tolerance driven on the eps port (default 8)")
+                    help=f"tolerance driven on the eps port, 0..{MAX_EPS} (default 8)")
     add_unit_options(ap, frame_size=False, eps=False, defaults={"step": 5, "fill": "linear"})
     ap.add_argument("--out", default="out", help="output folder of the JSON (default out/)")
     a = ap.parse_args(argv)

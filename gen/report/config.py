@@ -9,7 +9,8 @@ __all__ = ["CSV_COLUMNS", "ReportConfig"]
 #: Columns of ``points.csv``, in order.
 CSV_COLUMNS = (
     "key", "scene", "method", "variant", "fill", "step", "eps", "step_y", "coherence",
-    "stagger", "id_bits", "test", "width", "height", "rays", "ray_fraction",
+    "stagger", "id_bits", "test", "probe", "recheck", "width", "height", "rays",
+    "ray_fraction",
     "ok_segments", "failed_tests", "trace_calls", "off_grid_rays", "psnr_db", "ssim", "flip_mean",
     "max_channel_error", "mean_abs_error", "share_over_1pct", "share_over_25pct",
     "trace_seconds", "model_seconds", "wall_seconds", "time_source", "hw_cycles",
@@ -60,6 +61,9 @@ class ReportConfig:
         Address of a Dask scheduler (``--scheduler``): the sweep's point
         evaluations run on its cluster; ``None`` (default): ``jobs`` local
         processes.
+    complete_grid : bool
+        With a rebuild (``--from-run``): evaluate the grid points the stored
+        run lacks (``--complete-grid``) instead of refusing them; default False.
     """
 
     def __init__(self, scenes, grid, width=512, height=512, out=Path("build/report"),
@@ -95,5 +99,6 @@ class ReportConfig:
         self.argv: list = []
         self.rebuilt_from: list | None = None
         self.scheduler: str | None = None
+        self.complete_grid = False
         self.cache_also: tuple = ()
         self.shown_out = self.out
