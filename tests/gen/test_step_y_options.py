@@ -180,8 +180,8 @@ def test_core_file_lists_every_generator_parameter():
 # ---- sim.cycle_bench and tb.bench_frame ----------------------------------------------------
 
 @pytest.mark.parametrize("flags,words", [
-    (["--step-y", "17"], "step_y must be an integer in 0..16"),
-    (["--step-y", "-1"], "step_y must be an integer in 0..16"),
+    (["--step-y", "17"], "--step-y must be in 0..16"),      # gen.verilog's flag (gen.unit_options)
+    (["--step-y", "-1"], "--step-y must be in 0..16"),
     *[(["--step-y", "2", *f], w) for f, w in REFUSED if f[0] in ("--stagger", "--rows",
                                                                  "--pending", "--lanes")],
 ])
