@@ -6,7 +6,8 @@ traces ``rays`` rays, with a tracer that takes ``rate`` rays per clock and answe
 ``hdl/cells/``). It imports nothing of the hardware, so the report and the benches can use it.
 The constants are fitted to Amaranth co-simulation by ``python -m sim.frame_time_fit`` and live
 in :data:`ROW_UNIT` and :data:`CELLS_UNIT` only; ``tests/sim/test_frame_time.py`` checks the
-model against co-simulation (Amaranth and Verilator) within 5% at rates 1, 1/5 and 1/20.
+model within 5% against the Amaranth simulation at rates 1, 1/5 and 1/20 and against cocotb on
+the generated Verilog at 1/20 (Icarus in ``make test``, Verilator with ``SIM=verilator``).
 
 **Row unit.** It writes one frame-buffer pixel per clock and issues at most one ray per clock,
 and the two streams overlap, so the frame is bound by the slower of them::
@@ -41,10 +42,10 @@ per ray), has nearly no rays to overlap with. The tests and fills of the deeper 
 (``test_per_ray`` per ray) and their ray issue overlap, but a level ends only when both have
 (a barrier per level), and the levels differ, so together they take between the larger of
 the two and their sum: the ``overlap``-norm, 1 (the sum) to infinity (the max), fitted.
-``waits`` is the share of the ``bands * (levels + 1)`` barriers that wait a whole round trip:
-few where the tests outlast the returns, nearly all where the tracer is the bottleneck and a
-level's last ray goes out at its end, ``(waits_test_bound * tests + waits_issue_bound *
-issue) / (tests + issue)``.
+``waits`` is the share of the ``bands * (levels + 1)`` barriers that wait a whole round trip,
+``(waits_test_bound * tests + waits_issue_bound * issue) / (tests + issue)``: one share for the
+levels the tests bind and one for those the tracer binds (both fitted; about 0.8 each at this
+revision).
 """
 
 from __future__ import annotations
