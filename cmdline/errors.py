@@ -63,15 +63,23 @@ def guarded(main):
     @functools.wraps(main)
     def wrapper(argv=None):
         main_thread = threading.current_thread() is threading.main_thread()
+        interrupted = []
         if main_thread:
             restore_interrupt()
+            before_int = signal.getsignal(signal.SIGINT)
+            if before_int is not signal.SIG_IGN:       # a background job keeps Ctrl-C ignored
+                signal.signal(signal.SIGINT, functools.partial(_interrupt, interrupted))
         previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
         try:
             if os.environ.get(READY_ENV) and not _announced:
                 _announced.append(True)
                 print("cmdline: ready", file=sys.stderr, flush=True)
-            return main(argv)
+            code = main(argv)
+            if not interrupted:
+                return code
+            raise KeyboardInterrupt      # swallowed by a library, and the command ran on
         except KeyboardInterrupt:
+            interrupted.append(True)
             if main_thread:     # a second Ctrl-C while the command winds down changes nothing
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
             # what was half built is dropped now: its warnings (unused Amaranth modules, ...)
@@ -87,8 +95,28 @@ def guarded(main):
         finally:
             if main_thread and previous is not None:
                 signal.signal(signal.SIGTERM, previous)
+            # back to the caller's handler (a test that calls main), unless a real Ctrl-C came:
+            # its repeats may still be on their way, and the process is about to end
+            signalled = any(isinstance(item, threading.Timer) for item in interrupted)
+            if main_thread and not signalled and before_int is not signal.SIG_IGN:
+                signal.signal(signal.SIGINT, before_int)
         return EXIT_USAGE
     return wrapper
+
+
+#: Seconds between repeats of a Ctrl-C that has not ended the command yet.
+INTERRUPT_REPEAT_SECONDS = 0.5
+
+
+def _interrupt(interrupted: list, signum, frame):
+    """Ctrl-C while a command runs: ``KeyboardInterrupt``, sent again every
+    :data:`INTERRUPT_REPEAT_SECONDS` until it ends the command. Some libraries swallow it
+    (trimesh's optional imports catch ``BaseException``), and the command would run on."""
+    repeat = threading.Timer(INTERRUPT_REPEAT_SECONDS, os.kill, (os.getpid(), signal.SIGINT))
+    repeat.daemon = True
+    interrupted.append(repeat)
+    repeat.start()
+    raise KeyboardInterrupt
 
 
 def _terminate(signum, frame):

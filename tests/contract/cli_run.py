@@ -46,10 +46,11 @@ def run_main(command, argv, capsys) -> tuple[int, str]:
 
 def filled(argv, tmp_path) -> list:
     """``argv`` with its placeholders: ``{out}`` the test's folder, ``{json}`` a corrupt JSON file,
-    ``{json_dir}`` a folder of corrupt JSON files (``sweep.json``, ``points.json``, ...)."""
+    ``{json_dir}`` a folder of corrupt JSON files (``sweep.json``, ``points.json``, ``runs.jsonl``, ...)."""
     corrupt = tmp_path / "corrupt"
     corrupt.mkdir(exist_ok=True)
-    for name in ("bad.json", "sweep.json", "points.json", "run.json", "recommendation.json"):
+    for name in ("bad.json", "sweep.json", "points.json", "run.json", "recommendation.json",
+                 "runs.jsonl"):
         (corrupt / name).write_text('{"rows": [1, 2')
     subs = {"{out}": str(tmp_path), "{json}": str(corrupt / "bad.json"),
             "{json_dir}": str(corrupt)}

@@ -10,7 +10,7 @@ import pytest
 import golden
 from gen import report
 from gen.report import cli as report_cli
-from gen.report.hw_cycles import CycleModel, pixel_cycles_of
+from gen.report.hw_cycles import CycleModel
 from gen.report.metrics import image_errors
 from gen.report.recommend import QualityTarget, hardware_builds, load_recommendation
 from gen.report.reference_cache import ReferenceCache, SceneSpec
@@ -110,9 +110,8 @@ def test_wall_and_hardware_times(tiny):
         assert r["time_source"] in ("measured", "modelled")
         if r["time_source"] == "measured":
             measured.add((r["scene"], r["method"]))
-        # (a refine2d row at the refine2d unit's cycles per pixel)
-        assert r["hw_cycles"] == model.cycles(W, H, r["rays"], cfg.tracer_rate,
-                                              pixel_cycles_of(r["method"]))
+        # (a refine2d row on the 2D unit)
+        assert r["hw_cycles"] == model.row_cycles(r, W, H, cfg.tracer_rate)
         assert r["hw_frame_ms"] == pytest.approx(1e3 * r["hw_cycles"] / 90e6)
     # The documented subset: full, refine, fixed and naive are measured on every scene.
     for scene in ("thin", "box"):
@@ -120,7 +119,7 @@ def test_wall_and_hardware_times(tiny):
             assert (scene, m) in measured
 
 
-def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
+def test_recommendation_meets_the_target_fewest_rays_or_fastest_hardware_frame(tiny):
     target, rows = tiny["target"], tiny["rows"]
     path = tiny["out"] / "recommendation.json"
     for scene in ("thin", "box"):
@@ -145,8 +144,10 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
         if not hw_ok:
             assert entry is None
             continue
-        best = min(r["rays"] for r in hw_ok)
-        assert entry["rays"] == best
+        # the hardware entry is the shortest modelled hardware frame, fewer rays breaking a tie
+        fastest = min(r["hw_cycles"] for r in hw_ok)
+        assert entry["hw_cycles"] == fastest
+        assert entry["rays"] == min(r["rays"] for r in hw_ok if r["hw_cycles"] == fastest)
         params = load_recommendation(path, scene + "/hardware")
         chosen = next(r for r in mine if r["key"] == entry["key"])
         assert params["step"] == chosen["step"] and params["fill"] == chosen["fill"]
@@ -161,7 +162,7 @@ def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
         refine_ok = [r for r in hw_ok if r["variant"] == "refine"]
         assert (paper is None) == (not refine_ok)
         if paper is not None:
-            assert paper["rays"] == min(r["rays"] for r in refine_ok) >= entry["rays"]
+            assert paper["hw_cycles"] == min(r["hw_cycles"] for r in refine_ok) >= fastest
     assert any("recommendation" in line for line in tiny["lines"])
 
 
