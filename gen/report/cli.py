@@ -19,11 +19,12 @@ def build_parser():
 
     from .recommend import DEFAULT_SHARE_OVER_1PCT, DEFAULT_SHARE_OVER_25PCT
 
-    from .study_points import DEFAULT_EPS, DEFAULT_FILLS, DEFAULT_MODES, DEFAULT_STEPS, MODEL_METHODS
+    from .study_points import DEFAULT_FILLS, MODEL_METHODS
 
     p = ArgumentParser(prog="python -m gen.report",
-                       description="Image error against run time: sweep, tables, plots, "
-                                   "recommendation (build/report/).")
+                       description="Image error against run time: for every method, fill and "
+                                   "step the largest tolerance meeting the quality target, "
+                                   "tables, plots, recommendation (build/report/).")
     default_scenes = list(SCENE_NAMES) + ["duck", "soccerball"]
     p.add_argument("--scenes", type=name_list(ALL_SCENE_NAMES, "--scenes"), default=default_scenes,
                    help=f"scenes, from {','.join(ALL_SCENE_NAMES)} (the last three are real meshes "
@@ -31,27 +32,28 @@ def build_parser():
     p.add_argument("--mesh", type=Path, action="append", default=[],
                    help="a mesh file to add as a scene (repeatable)")
     sizes = p.add_mutually_exclusive_group()
-    sizes.add_argument("--size", type=size, default=(512, 512), help="WxH (default 512x512)")
+    sizes.add_argument("--size", type=size, default=(1024, 768),
+                       help="WxH, at least 8x8 (default 1024x768, the paper's)")
     sizes.add_argument("--hires", action="store_const", dest="size", const=(1024, 1024),
-                      help="1024x1024 (about 4x the run time)")
-    p.add_argument("--modes", type=name_list(MODEL_METHODS, "--modes"), default=list(DEFAULT_MODES))
+                      help="1024x1024")
+    p.add_argument("--modes", type=name_list(MODEL_METHODS, "--modes"), default=list(MODEL_METHODS),
+                   help="modes whose methods are studied (default: all)")
     p.add_argument("--fills", type=name_list(DEFAULT_FILLS, "--fills"), default=list(DEFAULT_FILLS))
-    p.add_argument("--steps", type=int_list(2, MAX_STEP, "--steps"), default=list(DEFAULT_STEPS),
-                   help="e.g. 2-8 (default) or 3,5")
-    p.add_argument("--eps", type=int_list(0, MAX_EPS, "--eps"), default=list(DEFAULT_EPS),
-                   help="default 1,2,4,8,16,32,64")
+    p.add_argument("--steps", type=int_list(2, MAX_STEP, "--steps"), default=None,
+                   help="steps of every method, e.g. 2-8 or 3,5 (default: each method's own, "
+                        "gen/report/methods.py)")
+    p.add_argument("--eps", type=int_list(0, MAX_EPS, "--eps"), default=None,
+                   help="evaluate these tolerances on every line, e.g. 1,4,16 (default: search "
+                        "each line for the largest tolerance meeting the target)")
     p.add_argument("--no-baselines", action="store_true", help="leave out naive and Fig. 1 literal")
     p.add_argument("--no-beyond", action="store_true",
-                   help="leave out the variants beyond the paper (coherence, stagger, id_bits, "
-                        "refine2d step_y, the contrast test; docs/METHODS.md)")
-    p.add_argument("--literal-eps", type=int_list(0, MAX_EPS, "--literal-eps"), default=None,
-                   help="tolerances of the Fig. 1 literal baseline (default: the middle --eps)")
+                   help="leave out the methods beyond the paper (docs/METHODS.md)")
     p.add_argument("--repeats", type=int_in(1, 50, "--repeats"), default=3,
                    help="runs per measured tracing time, median taken (default 3)")
     p.add_argument("--no-timing", action="store_true",
                    help="measure only the full render per scene (model the rest from it)")
     p.add_argument("--jobs", type=int_in(0, 16, "--jobs"), default=2,
-                   help="metric worker processes (default 2; 0 = in this process)")
+                   help="worker processes evaluating the lines (default 2; 0 = in this process)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="a Dask scheduler (e.g. tcp://host:8786): the point evaluations run on "
                         "its cluster instead of --jobs local processes")
@@ -99,13 +101,16 @@ def _config(args, out, cache, cache_also):
     for s in specs:
         if s.mesh is not None:
             s.build()  # a bad mesh file fails here, with the tracer's message
+    w, h = args.size
+    if min(w, h) < 8:
+        raise ValueError(f"--size must be at least 8x8 (the perceptual metrics' window), "
+                         f"got {w}x{h}")
     grid = SweepGrid(args.modes, args.fills, args.steps, args.eps, not args.no_baselines,
-                     args.literal_eps, not args.no_beyond)
+                     not args.no_beyond)
     target = QualityTarget(flip_max=args.target_flip,
                            share_over_25pct_max=args.target_share25 / 100.0,
                            share_over_1pct_max=args.target_share1 / 100.0,
                            psnr_min=args.target_psnr, ssim_min=args.target_ssim)
-    w, h = args.size
     cfg = ReportConfig(specs, grid, w, h, out, cache, target, args.repeats,
                        not args.no_timing, args.jobs, args.tracer_rate, not args.no_hw_sim,
                        not args.no_progress, args.encoding)

@@ -1,5 +1,5 @@
-"""REPORT.md sections of issue 12: the default target's justification, the per-scene
-table of fewest rays per method, and the goal check.
+"""REPORT.md sections: the default target's justification, the per-scene table of fewest
+rays per method, and the goal check.
 
 :func:`fewest_rays` gives, per scene and method (a mode with its options beyond the
 paper, ``variant`` of a row), the point with the fewest rays that meets the target,
@@ -44,17 +44,19 @@ def _distance(r: dict, target) -> float:
     return out
 
 
-def fewest_rays(rows: list, scene: str, target) -> dict:
+def fewest_rays(rows: list, scene: str, target, by_step: bool = False) -> dict:
     """Per method of a scene: ``(met, row)``, the fewest-ray row meeting the target, or
     (``met`` False) the row closest to it (ties: fewer rays).
 
-    ``full`` and ``fig1_literal`` are left out; ``naive`` is in.
+    ``full`` is left out, and ``fig1_literal`` unless ``by_step``; ``naive`` is in. With
+    ``by_step`` the keys are ``(method, fill, step)``, else the method.
     """
     out: dict = {}
     groups: dict = {}
     for r in rows:
-        if r["scene"] == scene and r["method"] not in ("full", "fig1_literal"):
-            groups.setdefault(_variant(r), []).append(r)
+        if r["scene"] == scene and r["method"] != "full" and (by_step or r["method"] != "fig1_literal"):
+            key = (_variant(r), r["fill"], r["step"]) if by_step else _variant(r)
+            groups.setdefault(key, []).append(r)
     for name, rs in groups.items():
         met = [r for r in rs if target.met_by(r)]
         if met:

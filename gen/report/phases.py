@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import hashlib
 import sys
 import time
 
 import numpy as np
 
 from .config import ReportConfig
-from .metric_pool import MetricPool
 
-__all__ = ["run_sweep", "run_timing", "run_hardware", "add_hw_times", "frame_digest", "middle"]
-
-
-def frame_digest(frame: np.ndarray) -> str:
-    return hashlib.blake2b(np.ascontiguousarray(frame).tobytes(), digest_size=10).hexdigest()
+__all__ = ["run_sweep", "run_timing", "apply_timing", "run_hardware", "add_hw_times", "middle"]
 
 
 def middle(values):
@@ -24,97 +18,139 @@ def middle(values):
 
 
 # --------------------------------------------------------------------- phases
-def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None,
-              points: dict | None = None) -> tuple[list, dict]:
-    """Evaluate every point; returns rows and golden.run check times.
+def _progress(cfg, total: int, desc: str):
+    if not cfg.progress:
+        return None
+    from tqdm import tqdm
 
-    ``ids`` maps a scene to its per-pixel ID words (points with ``id_bits``);
-    ``points`` maps a scene to the points to evaluate (default: the grid's).
-    """
-    from .metrics import rows_to_update
-    from .point_eval import SceneEvaluator
-    from .trace_timing import off_grid_rays
+    return tqdm(total=total, desc=desc, unit="task", file=sys.stderr, dynamic_ncols=True)
 
-    pool = MetricPool(refs, cfg.jobs, cfg.encoding == "srgb", getattr(cfg, "scheduler", None))
-    rows: list = []
-    checks: dict = {}
-    if points is None:
-        points = {spec.name: cfg.grid.points(spec.name) for spec in cfg.scenes}
-    total = sum(len(points.get(spec.name, ())) for spec in cfg.scenes)
-    bar = None
-    if cfg.progress:
-        from tqdm import tqdm
 
-        bar = tqdm(total=total, desc="sweep", unit="pt", file=sys.stderr, dynamic_ncols=True)
-        pool.on_rows_done = bar.update
-    s_mid, e_mid = middle(cfg.grid.steps), middle(cfg.grid.eps)
+def _run_tasks(pool, tasks: list, cfg, desc: str, meanwhile=None) -> list:
+    """Run ``(fn, scene, *args)`` tasks on the pool; their results in the tasks' order.
+    ``meanwhile()`` runs in this process once they are queued."""
+    futures = {pool.submit(*t): i for i, t in enumerate(tasks)}
+    if meanwhile is not None:
+        meanwhile()
+    results = [None] * len(tasks)
+    bar = _progress(cfg, len(tasks), desc)
     try:
-        for spec in cfg.scenes:
-            ev = SceneEvaluator(refs[spec.name], (ids or {}).get(spec.name))
-            first_of: dict = {}
-            last: dict = {}  # (method, fill) -> (frame, hash) of the last frame submitted
-            for out in ev.evaluate(points.get(spec.name, ())):
-                p = out.point
-                if (p.method in ("fixed", "variable") and not p.options and p.fill == cfg.grid.fills[-1]
-                        and p.step == s_mid and p.eps == e_mid):
-                    checks[p.key] = ev.check_against_golden(out)
-                digest = frame_digest(out.frame)
-                acc = out.accounting
-                row = dict(p.as_dict(), key=p.key, width=cfg.width, height=cfg.height,
-                           rays=out.rays, ray_fraction=out.ray_fraction,
-                           ok_segments=acc["ok_segments"], failed_tests=acc["failed_tests"],
-                           trace_calls=out.trace_calls, model_seconds=out.model_seconds,
-                           off_grid_rays=off_grid_rays(out.traced, p.step),
-                           pairs_share_below_1pct=acc["share_below_1pct"],
-                           pairs_share_above_25pct=acc["share_above_25pct"],
-                           frame_hash=digest, same_frame_as=first_of.get(digest, ""))
-                first_of.setdefault(digest, p.key)
-                rows.append(row)
-                base = None
-                prev = last.get((p.variant, p.fill))
-                if prev is not None and not pool.known(digest):
-                    fr, sr = rows_to_update(prev[0], out.frame)
-                    if fr.size <= cfg.height // 2:
-                        base = (prev[1], fr, sr)
-                pool.submit(digest, spec.name, out.frame, base)
-                last[(p.variant, p.fill)] = (out.frame, digest)
-                pool.poll()
-                if bar is not None:
-                    bar.set_postfix_str(spec.name, refresh=False)
-        pool.drain()
+        for fut in pool.as_completed(futures):
+            results[futures[fut]] = fut.result()
+            if bar is not None:
+                bar.update(1)
     finally:
         if bar is not None:
             bar.close()
+    return results
+
+
+def _shown_points(cfg, rows: list) -> dict:
+    """The points whose FLIP and SSIM the report shows: per scene and method the point with
+    the fewest rays meeting the target (or the closest to it), the recommendations and the
+    full reference. ``{key: row}``."""
+    from .goal_tables import fewest_rays
+    from .recommend import recommend
+
+    out = {}
+    for spec in cfg.scenes:
+        for _, r in fewest_rays(rows, spec.name, cfg.target).values():
+            out[r["key"]] = r
+    for rec in recommend(rows, cfg.target).values():
+        for kind in ("overall", "hardware", "paper"):
+            if rec[kind] is not None:
+                key = rec[kind]["key"]
+                out[key] = next(r for r in rows if r["key"] == key)
+    return out
+
+
+def _checked_points(cfg, rows: list) -> list:
+    """One ``fixed`` and one ``variable`` point per scene (paper's options, last fill, the
+    middle step, the fewest rays meeting the target or else the largest tolerance tried),
+    checked against golden.run."""
+    from .study_points import point_of_row
+
+    out = []
+    for spec in cfg.scenes:
+        for mode in ("fixed", "variable"):
+            mine = [r for r in rows if r["scene"] == spec.name and r["variant"] == mode
+                    and r["fill"] == cfg.grid.fills[-1]]
+            if not mine:
+                continue
+            s_mid = middle(sorted({r["step"] for r in mine}))
+            at = [r for r in mine if r["step"] == s_mid]
+            met = [r for r in at if cfg.target.met_by(r)]
+            pick = min(met, key=lambda r: r["rays"]) if met else max(at, key=lambda r: r["eps"])
+            out.append(point_of_row(pick))
+    return out
+
+
+def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None,
+              meanwhile=None) -> tuple[list, dict, dict]:
+    """Evaluate every line of the study; returns rows, golden.run checks and statistics.
+
+    Every line (method, fill, step) of ``cfg.grid`` on every scene is a task: its tolerance
+    searched (or its grid of tolerances) with the cheap errors. Then FLIP and SSIM of the
+    points the report shows (:func:`_shown_points`) and the shortcut checks. ``meanwhile()``
+    runs in this process while the workers search (the timing runs).
+    """
+    from .line_tasks import check_shortcut, evaluate_line, evaluate_points, perceptual_errors
+    from .study_points import point_of_row
+    from .task_pool import TaskPool
+
+    ids = ids or {}
+    srgb = cfg.encoding == "srgb"
+    pool = TaskPool({n: (refs[n], ids.get(n)) for n in refs}, cfg.jobs, cfg.scheduler)
+    log(f"evaluating on {pool.where}")
+    t0 = time.perf_counter()
+    try:
+        tasks = [(evaluate_points, s.name, [cfg.grid.full_point(s.name)], cfg.target, srgb)
+                 for s in cfg.scenes]
+        tasks += [(evaluate_line, s.name, line, cfg.target, srgb)
+                  for s in cfg.scenes for line in cfg.grid.lines(s.name)]
+        results = _run_tasks(pool, tasks, cfg, "lines", meanwhile)
+        order = {s.name: i for i, s in enumerate(cfg.scenes)}
+        rows = sorted((r for rs in results for r in rs), key=lambda r: order[r["scene"]])
+        t_lines = time.perf_counter() - t0
+        shown = [r for r in _shown_points(cfg, rows).values() if r.get("flip_mean") is None]
+        errs = _run_tasks(pool, [(perceptual_errors, r["scene"], point_of_row(r), srgb)
+                                 for r in shown], cfg, "FLIP")
+        by_hash = {(r["scene"], r["frame_hash"]): e for r, e in zip(shown, errs)}
+        for r in rows:
+            r.update(by_hash.get((r["scene"], r["frame_hash"]), {}))
+        points = _checked_points(cfg, rows)
+        checks = dict(zip((p.key for p in points), _run_tasks(
+            pool, [(check_shortcut, p.scene, p) for p in points], cfg, "checks")))
+    finally:
         pool.close()
-    for row in rows:
-        row.update(pool.metrics(row["frame_hash"], cfg.width))
-    stats = {"points": len(rows), "distinct_frames": pool.computed, "delta_frames": pool.deltas,
-             "metric_cpu_seconds": pool.cpu_seconds}
-    log(f"sweep: {len(rows)} points, {pool.computed} distinct frames ({pool.deltas} of them as "
-        f"row deltas), {pool.cpu_seconds:.0f} s of metric CPU time")
+    first_of: dict = {}
+    for r in rows:
+        r["same_frame_as"] = first_of.get((r["scene"], r["frame_hash"]), "")
+        first_of.setdefault((r["scene"], r["frame_hash"]), r["key"])
+    stats = {"points": len(rows), "lines": len(tasks) - len(cfg.scenes),
+             "searched": cfg.grid.searched, "perceptual_points": len(shown),
+             "where": pool.where, "workers": pool.jobs,
+             "line_seconds": t_lines, "seconds": time.perf_counter() - t0}
+    log(f"sweep: {stats['lines']} lines, {len(rows)} points in {t_lines:.0f} s, FLIP and SSIM "
+        f"of {len(shown)} of them; on {pool.where}")
     return rows, checks, stats
 
 
-def run_timing(cfg: ReportConfig, rows: list, log) -> dict:
-    """Measure the tracing subset per scene and fill in every point's wall time."""
+def run_timing(cfg: ReportConfig, log) -> dict:
+    """Measure the tracing subset of every scene and fit its tracing-time model."""
     import golden
     from tracer import Tracer
 
     from .baselines import naive_params
-    from .study_points import SweepPoint
     from .trace_timing import TraceTimeModel, default_timing_points, measure_full, measure_point
 
-    by_key = {r["key"]: r for r in rows}
     out: dict = {}
     for spec in cfg.scenes:
         t0 = time.perf_counter()
         tracer = Tracer(spec.build(), cfg.width, cfg.height, encoding=cfg.encoding)
-        full_key = SweepPoint(spec.name, "full", "none", 1, None).key
-        meas = [measure_full(tracer, full_key, cfg.repeats)]
+        meas = [measure_full(tracer, cfg.grid.full_point(spec.name).key, cfg.repeats)]
         if cfg.timing:
-            for p in default_timing_points(spec.name, cfg.grid.steps, cfg.grid.eps):
-                if p.key not in by_key:
-                    continue
+            for p in default_timing_points(spec.name):
                 if p.method == "naive":
                     params = naive_params(cfg.width, cfg.height, p.step)
                 else:
@@ -122,28 +158,31 @@ def run_timing(cfg: ReportConfig, rows: list, log) -> dict:
                                            eps=p.eps, fill=p.fill, mode=p.method)
                 meas.append(measure_point(tracer, p.key, params, cfg.repeats))
         fit = TraceTimeModel(meas)
-        for m in meas:
-            r = by_key.get(m.key)
-            if r is not None:
-                if r["rays"] != m.rays:
-                    raise RuntimeError(f"{m.key}: on-demand run traced {m.rays} rays, "
-                                       f"the cached evaluation {r['rays']}")
-                r["trace_seconds"] = m.trace_seconds
-                if m.key != full_key:
-                    r["model_seconds"] = m.model_seconds
-                r["time_source"] = "measured"
-        for r in rows:
-            if r["scene"] == spec.name and r.get("time_source") != "measured":
-                r["trace_seconds"] = fit.predict(r["rays"], r["trace_calls"], r["off_grid_rays"])
-                r["time_source"] = "modelled"
         out[spec.name] = {"measurements": [m.as_dict() for m in meas], "fit": fit.as_dict(),
                           "seconds": time.perf_counter() - t0}
         log(f"timing {spec.name}: {len(meas)} measured runs, {fit.seconds_per_ray * 1e6:.2f} us/ray "
             f"+ {fit.seconds_per_off_grid_ray * 1e6:.2f} us/off-grid ray, "
             f"{fit.seconds_per_call * 1e3:.3f} ms/call, fit within {100 * fit.max_rel_error:.0f}%")
-    for r in rows:
-        r["wall_seconds"] = r["trace_seconds"] + (r["model_seconds"] or 0.0)
     return out
+
+
+def apply_timing(rows: list, timing: dict) -> None:
+    """Give every row its tracing and wall time: measured where the row was measured (same
+    key and rays), else from its scene's fit."""
+    for r in rows:
+        t = timing[r["scene"]]
+        m = next((m for m in t["measurements"] if m["key"] == r["key"]), None)
+        if m is not None and m["rays"] == r["rays"]:
+            r["trace_seconds"], r["time_source"] = m["trace_seconds"], "measured"
+            if r["method"] != "full":
+                r["model_seconds"] = m["model_seconds"]
+        else:
+            fit = t["fit"]
+            r["trace_seconds"] = (fit["seconds_per_ray"] * r["rays"]
+                                  + fit["seconds_per_off_grid_ray"] * r["off_grid_rays"]
+                                  + fit["seconds_per_call"] * r["trace_calls"])
+            r["time_source"] = "modelled"
+        r["wall_seconds"] = r["trace_seconds"] + (r["model_seconds"] or 0.0)
 
 
 def add_hw_times(rows: list, width: int, height: int, rate: float, model=None) -> None:
@@ -159,7 +198,8 @@ def add_hw_times(rows: list, width: int, height: int, rate: float, model=None) -
         r["hw_frame_ms_r1"] = 1e3 * model.seconds(width, height, r["rays"], 1.0, pc)
 
 
-def run_hardware(cfg: ReportConfig, rows: list, refs: dict, log) -> dict:
+def run_hardware(cfg: ReportConfig, refs: dict, log) -> dict:
+    """The cycle model, checked against Amaranth simulations of a crop of the first scene."""
     from .hw_cycles import CycleModel, simulate_cycles
 
     model = CycleModel()
@@ -176,6 +216,5 @@ def run_hardware(cfg: ReportConfig, rows: list, refs: dict, log) -> dict:
                 sims.append(sim)
                 log(f"hardware check 64x16 r={rate:g}: simulated {sim['cycles']} cycles, "
                     f"model {sim['model_cycles']}, exact={sim['exact']} ({sim['seconds']:.0f} s)")
-    add_hw_times(rows, cfg.width, cfg.height, cfg.tracer_rate, model)
     return {"model": {"c0": model.c0, "c1": model.c1, "clock_hz": model.clock_hz},
             "rate": cfg.tracer_rate, "simulations": sims}

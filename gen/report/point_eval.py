@@ -21,8 +21,8 @@ How each method is computed (all rays and fills come from :mod:`golden`):
   ``run_variable`` assembles. :meth:`SceneEvaluator.check_against_golden`
   compares this with :func:`golden.run` bit for bit (the report runs it on
   one point per mode and scene and stops if anything differs).
-* ``refine2d`` and every point with options beyond the paper (``step_y``,
-  ``coherence``, ``stagger``, ``id_bits``) -- :func:`golden.interpolate` on
+* ``refine2d``, any other mode, and every point with options beyond the paper --
+  :func:`golden.interpolate` on
   the reference (and its ID words when ``id_bits > 0``); the golden model's
   own fast path for frames known in advance (``docs/METHODS.md`` section 6).
 * ``full`` -- :func:`golden.run` with ``s = 1`` (every pixel traced; its
@@ -284,12 +284,14 @@ class SceneEvaluator:
                 yield self._golden_run(p, self._params(p))
             elif p.method == "naive":
                 yield self._golden_run(p, naive_params(self.width, self.height, p.step))
-            else:  # full
+            elif p.method == "full":
                 import golden
 
                 yield self._golden_run(p, golden.Params(width=self.width, height=self.height,
                                                         step=1, eps=0, fill="average",
                                                         mode="refine"))
+            else:  # any other mode of the golden model
+                yield self._interpolate(p)
         for (s, e), group in fixed.items():
             yield from self._fixed_family(s, e, group)
         for (e, s), group in sorted(variable.items()):

@@ -4,13 +4,10 @@ A run of ``python -m gen.report`` keeps every point in ``points.json`` and the t
 measurements, the hardware check and the run's statistics in ``run.json``. Nothing
 the sweep computed depends on how the report presents or chooses among the points,
 so ``python -m gen.report --from-run DIR`` re-reads those two files and writes
-``REPORT.md``, ``recommendation.json``, the plots and the strips again with the
-present code (the reference frames come from the reference cache, rendered afresh
-only if the tracer changed), without the 25 minutes of the sweep. Points of the
-present grid that the earlier run did not have are evaluated now
-(:func:`complete_study`: rays, frames and errors exactly as in a run; their
-tracing time modelled with the earlier run's per-scene fit, their hardware time
-from the cycle model); stored points the grid no longer has are kept.
+``REPORT.md``, ``recommendation.json``, the plots, strips and error maps again with
+the present code (the reference frames come from the reference cache, rendered afresh
+only if the tracer changed), without evaluating the lines again; the hardware times come
+from the present cycle model.
 """
 
 from __future__ import annotations
@@ -21,7 +18,7 @@ from pathlib import Path
 
 from .config import ReportConfig
 
-__all__ = ["load_study", "complete_study", "rebuild_report", "RebuildError"]
+__all__ = ["load_study", "rebuild_report", "RebuildError"]
 
 _NON_FINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
 
@@ -90,43 +87,6 @@ def load_study(folder: str | Path, cfg: ReportConfig) -> dict:
         raise RebuildError(f"{str(folder / 'run.json')!r} has no {exc} entry") from None
 
 
-def complete_study(cfg: ReportConfig, study: dict, refs: dict, ids: dict, log=print) -> int:
-    """Evaluate the points of ``cfg.grid`` that ``study`` lacks and add them; returns how many.
-
-    The new rows are those of a run (:func:`gen.report.phases.run_sweep`), with
-    ``time_source = "modelled"`` from the study's fit of their scene and the hardware
-    times of :func:`gen.report.phases.add_hw_times`, placed after the other rows of their scene.
-    """
-    from .phases import add_hw_times, run_sweep
-
-    have = {r["key"] for r in study["rows"]}
-    grid = {s.name: cfg.grid.points(s.name) for s in cfg.scenes}
-    missing = {name: [p for p in pts if p.key not in have] for name, pts in grid.items()}
-    n = sum(len(v) for v in missing.values())
-    if n == 0:
-        return 0
-    log(f"evaluating {n} points of the grid the stored run does not have")
-    rows, checks, stats = run_sweep(cfg, refs, log, ids, points=missing)
-    for r in rows:
-        fit = study["timing"][r["scene"]]["fit"]
-        r["trace_seconds"] = (fit["seconds_per_ray"] * r["rays"]
-                              + fit["seconds_per_off_grid_ray"] * r["off_grid_rays"]
-                              + fit["seconds_per_call"] * r["trace_calls"])
-        r["time_source"] = "modelled"
-        r["wall_seconds"] = r["trace_seconds"] + (r["model_seconds"] or 0.0)
-    add_hw_times(rows, cfg.width, cfg.height, float(study["hardware"]["rate"]))
-    scene_at = {name: i for i, name in enumerate(grid)}
-    study["rows"] = sorted(study["rows"] + rows,  # stable: each scene's new rows after its others
-                           key=lambda r: scene_at.get(r["scene"], len(scene_at)))
-    study["checks"].update(checks)
-    sweep = dict(study["sweep"])
-    for k in ("points", "distinct_frames", "delta_frames", "metric_cpu_seconds"):
-        sweep[k] = sweep.get(k, 0) + stats[k]
-    sweep["completed_points"] = sweep.get("completed_points", 0) + n
-    study["sweep"] = sweep
-    return n
-
-
 def rebuild_report(cfg: ReportConfig, folder: str | Path, log=print) -> dict:
     """Write the report of ``cfg`` from the results stored in ``folder``.
 
@@ -146,8 +106,7 @@ def rebuild_report(cfg: ReportConfig, folder: str | Path, log=print) -> dict:
     cfg.out.mkdir(parents=True, exist_ok=True)
     refs, ids = references(cfg, log)
     log(f"rebuilding from {len(study['rows'])} stored points of {folder}")
-    complete_study(cfg, study, refs, ids, log)
-    # the hardware times come from the current cycle model (not the stored run's)
-    from .phases import add_hw_times
+    from .phases import add_hw_times  # the present cycle model's, not the stored run's
+
     add_hw_times(study["rows"], cfg.width, cfg.height, float(study["hardware"]["rate"]))
     return write_outputs(cfg, study, refs, ids, log)

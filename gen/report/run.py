@@ -14,7 +14,7 @@ from contract import MODES
 
 from .config import CSV_COLUMNS, ReportConfig
 from .markdown import fmt, write_markdown
-from .phases import run_hardware, run_sweep, run_timing
+from .phases import add_hw_times, apply_timing, run_hardware, run_sweep, run_timing
 
 __all__ = ["run_report", "write_outputs", "references"]
 
@@ -70,47 +70,68 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
     t_start = time.perf_counter()
     cfg.out.mkdir(parents=True, exist_ok=True)
     refs, ids = references(cfg, log)
+    side: dict = {}
+
+    def meanwhile():  # in this process, while the workers evaluate the lines
+        t0 = time.perf_counter()
+        side["timing"] = run_timing(cfg, log)
+        side["timing_seconds"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        side["hw"] = run_hardware(cfg, refs, log)
+        side["hw_seconds"] = time.perf_counter() - t0
+
     t0 = time.perf_counter()
-    rows, checks, sweep_stats = run_sweep(cfg, refs, log, ids)
-    elapsed = {"sweep": time.perf_counter() - t0}
-    t0 = time.perf_counter()
-    timing = run_timing(cfg, rows, log)
-    elapsed["timing"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    hw = run_hardware(cfg, rows, refs, log)
-    elapsed["hw"] = time.perf_counter() - t0
-    study = {"rows": rows, "timing": timing, "hardware": hw, "checks": checks,
+    rows, checks, sweep_stats = run_sweep(cfg, refs, log, ids, meanwhile)
+    elapsed = {"sweep": time.perf_counter() - t0, "timing": side["timing_seconds"],
+               "hw": side["hw_seconds"]}
+    apply_timing(rows, side["timing"])
+    add_hw_times(rows, cfg.width, cfg.height, cfg.tracer_rate)
+    study = {"rows": rows, "timing": side["timing"], "hardware": side["hw"], "checks": checks,
              "elapsed": elapsed, "sweep": sweep_stats}
     return write_outputs(cfg, study, refs, ids, log, t_start)
 
 
-def _strips(cfg: ReportConfig, rows: list, recs: dict, refs: dict, ids: dict) -> None:
-    """The plots and the image strip of every scene."""
+def _pictures(cfg: ReportConfig, rows: list, recs: dict, refs: dict, ids: dict) -> dict:
+    """The Pareto plots, the image strip and the error maps of every scene; returns what
+    each method leaves wrong, ``{scene: {method: {"row", "met", "regions", "png"}}}``."""
+    from cmdline import write_png
+
+    from .goal_tables import fewest_rays
+    from .misses import error_class_map, wrong_regions
     from .pareto_plots import plot_fronts
-    from .plots import image_strip, plot_scene
+    from .plots import image_strip
     from .point_eval import SceneEvaluator
     from .study_points import point_of_row
 
+    misses: dict = {}
     for spec in cfg.scenes:
-        rec = recs[spec.name]["overall"] or recs[spec.name]["hardware"]
-        plot_scene(rows, spec.name, cfg.out / "plots" / f"{spec.name}.png",
-                   recommended=rec["key"] if rec else None, target_flip=cfg.target.flip_max)
-        plot_fronts(rows, spec.name, cfg.out / "plots" / f"{spec.name}_fronts.png",
-                    target=cfg.target, recommended=rec["key"] if rec else None)
+        name = spec.name
+        plot_fronts(rows, name, cfg.out / "plots" / f"{name}_fronts.png", target=cfg.target,
+                    recs=recs[name])
+        ev = SceneEvaluator(refs[name], ids[name])
+        table = fewest_rays(rows, name, cfg.target)
+        misses[name] = {}
+        for method, (met, r) in sorted(table.items()):
+            out = next(iter(ev.evaluate([point_of_row(r)])))
+            png = f"errors/{name}/{method}.png"
+            (cfg.out / png).parent.mkdir(parents=True, exist_ok=True)
+            write_png(cfg.out / png, error_class_map(refs[name], out.frame))
+            misses[name][method] = {"row": r, "met": met, "png": png,
+                                    "regions": wrong_regions(refs[name], out.frame)}
+        rec = recs[name]["overall"] or recs[name]["hardware"]
         if rec is None:  # no setting met the target: show the model point closest to it
-            model = [r for r in rows if r["scene"] == spec.name
-                     and r["method"] in MODES]
-            best = min(model, key=lambda r: (r["share_over_25pct"], r["share_over_1pct"], r["rays"]))
-            key, note = best["key"], "target NOT met; setting closest to it shown"
+            model = [(ok, r) for ok, r in table.values() if r["method"] in MODES]
+            r = min((r for _, r in model), key=lambda r: (r["share_over_25pct"], r["share_over_1pct"], r["rays"]))
+            note = "target NOT met; setting closest to it shown"
         else:
-            key, note = rec["key"], "recommended"
-        r = next(x for x in rows if x["key"] == key)
+            r, note = next(x for x in rows if x["key"] == rec["key"]), "recommended"
         p = point_of_row(r)
-        out = next(iter(SceneEvaluator(refs[spec.name], ids[spec.name]).evaluate([p])))
-        image_strip(refs[spec.name], out.frame, out.traced, cfg.out / "strips" / f"{spec.name}.png",
-                    title=f"{spec.name}: {p.label} ({note}); rays {100 * r['ray_fraction']:.1f}%, "
+        out = next(iter(ev.evaluate([p])))
+        image_strip(refs[name], out.frame, out.traced, cfg.out / "strips" / f"{name}.png",
+                    title=f"{name}: {p.label} ({note}); rays {100 * r['ray_fraction']:.1f}%, "
                           f"> 1% {100 * r['share_over_1pct']:.3f}%, > 25% {100 * r['share_over_25pct']:.4f}%, "
                           f"FLIP {fmt(r['flip_mean'], '.4f')}")
+    return misses
 
 
 def write_outputs(cfg: ReportConfig, study: dict, refs: dict, ids: dict, log=print,
@@ -138,7 +159,7 @@ def write_outputs(cfg: ReportConfig, study: dict, refs: dict, ids: dict, log=pri
     write_recommendation(cfg.out / "recommendation.json", recs, cfg.target, (cfg.width, cfg.height),
                          cfg.encoding)
     t0 = time.perf_counter()
-    _strips(cfg, rows, recs, refs, ids)
+    misses = _pictures(cfg, rows, recs, refs, ids)
     if t_start is not None:
         elapsed["plots"] = time.perf_counter() - t0
         elapsed["total"] = time.perf_counter() - t_start
@@ -151,7 +172,7 @@ def write_outputs(cfg: ReportConfig, study: dict, refs: dict, ids: dict, log=pri
          "target": cfg.target.as_dict(), "size": [cfg.width, cfg.height],
          "argv": list(cfg.argv)}), indent=1) + "\n")
     write_markdown(cfg, rows, recs, study["timing"], study["hardware"], checks, elapsed,
-                   study["sweep"], cfg.out / "REPORT.md")
+                   study["sweep"], misses, cfg.out / "REPORT.md")
     _log_recommendations(cfg, recs, log)
     log(f"wrote {cfg.shown_out}/REPORT.md, points.csv, points.json, recommendation.json, plots/, strips/ "
         f"in {time.perf_counter() - (t_start if t_start is not None else t0):.0f} s")

@@ -1,8 +1,7 @@
-"""The points of the error-against-run-time sweep (``python -m gen.report``).
+"""The points of the study (``python -m gen.report``) and the lines they lie on.
 
 A :class:`SweepPoint` is one setting evaluated on one scene: a model point
-(``method`` is a golden-model mode: ``refine``, ``fixed`` or ``variable``)
-or a baseline:
+(``method`` is a golden-model mode, :data:`contract.MODES`) or a baseline:
 
 * ``full`` -- every pixel traced: the reference (zero error, all rays);
 * ``naive`` -- naive subsampling: trace every ``s``-th pixel of a row (and
@@ -11,53 +10,25 @@ or a baseline:
   walk, but ``ColAvrg`` is written over the ``s + 1`` pixels of an OK
   segment, its traced end pixels (and traced pixels inside it) included.
 
-A model point may carry the options of the methods beyond the paper
-(``docs/METHODS.md``): ``step_y`` (``refine2d``), ``coherence`` and ``stagger``
-(``refine``), ``id_bits`` (any mode) and ``test`` (``'contrast'``, Mitchell's
-contrast test, ``refine`` and ``refine2d``); at their defaults it is the paper's.
+A model point may carry options beyond the paper (``docs/METHODS.md``): every field
+of :class:`golden.Params` past the paper's (:data:`OPTION_DEFAULTS`); at their defaults
+it is the paper's.
 
-A :class:`SweepGrid` is the cross product the issue asks for (modes x fills
-x steps x tolerances) plus the baselines at every step (``fig1_literal`` at
-the tolerances of ``literal_eps``), plus, with ``beyond``, the variants of
-:data:`BEYOND_VARIANTS` (linear fill, at :data:`BEYOND_STEPS` x
-:data:`BEYOND_EPS`) and those of :data:`CONTRAST_VARIANTS` (linear fill, at
-:data:`CONTRAST_STEPS` x :data:`CONTRAST_EPS`), the leading variants of
-:data:`LOW_EPS_VARIANTS` again at the low tolerances :data:`LOW_EPS` with both fills, and
-the settings the hardware builds, :data:`HARDWARE_VARIANTS`, at :data:`HARDWARE_STEPS` x
-:data:`HARDWARE_EPS` with both fills, and the paper's refine on the variants' grid; a
-setting two grids share is one point.
+A :class:`StudyLine` is a method (:mod:`gen.report.methods`) at one fill and step on
+one scene, its tolerance searched (:mod:`gen.report.eps_search`) or taken from a list;
+:class:`SweepGrid` says which lines a study has.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from dataclasses import dataclass
 
-from contract import FILLS, MODES
+from contract import FILLS, MAX_EPS, MODES
 
-__all__ = [
-    "MODEL_METHODS",
-    "BASELINE_METHODS",
-    "METHODS",
-    "DEFAULT_STEPS",
-    "DEFAULT_EPS",
-    "DEFAULT_MODES",
-    "DEFAULT_FILLS",
-    "BEYOND_VARIANTS",
-    "BEYOND_STEPS",
-    "BEYOND_EPS",
-    "CONTRAST_VARIANTS",
-    "LOW_EPS_VARIANTS",
-    "CONTRAST_STEPS",
-    "CONTRAST_EPS",
-    "HARDWARE_VARIANTS",
-    "HARDWARE_STEPS",
-    "HARDWARE_EPS",
-    "OPTION_DEFAULTS",
-    "SweepPoint",
-    "SweepGrid",
-    "point_of_row",
-]
+__all__ = ["MODEL_METHODS", "BASELINE_METHODS", "METHODS", "DEFAULT_FILLS", "OPTION_DEFAULTS",
+           "SweepPoint", "StudyLine", "SweepGrid", "point_of_row"]
 
 #: Golden-model modes.
 MODEL_METHODS: tuple[str, ...] = MODES
@@ -65,80 +36,24 @@ MODEL_METHODS: tuple[str, ...] = MODES
 BASELINE_METHODS: tuple[str, ...] = ("full", "naive", "fig1_literal")
 #: Every method a point can have.
 METHODS: tuple[str, ...] = MODEL_METHODS + BASELINE_METHODS
-#: Steps of the default sweep, ``s = 2..8``.
-DEFAULT_STEPS: tuple[int, ...] = tuple(range(2, 9))
-#: Tolerances of the default sweep.
-DEFAULT_EPS: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64)
-#: Modes of the default sweep.
-DEFAULT_MODES: tuple[str, ...] = MODEL_METHODS
-#: Fills of the default sweep.
+#: Fills of the study.
 DEFAULT_FILLS: tuple[str, ...] = FILLS
+#: Fields of golden.Params that every run has (not options beyond the paper).
+_BASE_FIELDS = ("width", "height", "step", "eps", "fill", "mode", "p_hi", "p_lo", "s_min", "s_max")
 
-#: Variants beyond the paper swept with ``beyond``: (mode, options); every
-#: option the model has, alone and in the combinations worth having.
-BEYOND_VARIANTS: tuple[tuple[str, tuple], ...] = (
-    ("refine", (("stagger", 1),)),
-    ("refine", (("coherence", 1),)),
-    ("refine", (("coherence", 1), ("stagger", 1))),
-    ("refine", (("id_bits", 8),)),
-    ("refine", (("id_bits", 11),)),
-    ("refine", (("coherence", 1), ("stagger", 1), ("id_bits", 11))),
-    ("refine2d", (("step_y", 4),)),
-    ("refine2d", (("step_y", 8),)),
-    ("refine2d", (("step_y", 8), ("id_bits", 11))),
-)
-#: Steps of the variants beyond the paper (their point is to reach larger steps).
-BEYOND_STEPS: tuple[int, ...] = (4, 6, 8, 12, 16)
-#: Tolerances of the variants beyond the paper.
-BEYOND_EPS: tuple[int, ...] = (4, 8, 16, 32)
-#: Variants with Mitchell's contrast test (``docs/METHODS.md`` section 5), swept with
-#: ``beyond`` on their own grid: the paper's refine, the best row method and the 2D step.
-CONTRAST_VARIANTS: tuple[tuple[str, tuple], ...] = (
-    ("refine", (("test", "contrast"),)),
-    ("refine", (("coherence", 1), ("stagger", 1), ("test", "contrast"))),
-    ("refine2d", (("step_y", 8), ("test", "contrast"))),
-)
-#: Steps of the contrast variants (``s = 2`` too: the contrast test's best refine settings
-#: on cornell use it).
-CONTRAST_STEPS: tuple[int, ...] = (2, 4, 8, 16)
-#: Tolerances of the contrast variants; ``eps = 32`` is Mitchell's thresholds, ``64`` twice them.
-CONTRAST_EPS: tuple[int, ...] = (4, 8, 16, 32, 64)
-#: The leading variants swept again at low tolerances with both fills: the paper's refine
-#: meets the target on the meshes at eps 1 with average fill, where the grids above never go.
-LOW_EPS_VARIANTS: tuple[tuple[str, tuple], ...] = (
-    ("refine", (("coherence", 1),)),
-    ("refine", (("coherence", 1), ("stagger", 1))),
-    ("refine2d", (("step_y", 4),)),
-    ("refine2d", (("step_y", 8),)),
-) + CONTRAST_VARIANTS
-#: Steps, tolerances and fills of :data:`LOW_EPS_VARIANTS`.
-LOW_EPS_STEPS: tuple[int, ...] = (2, 4, 8, 12, 16)
-LOW_EPS: tuple[int, ...] = (1, 2)
-LOW_EPS_FILLS: tuple[str, ...] = ("average", "linear")
-#: The row-unit settings the hardware builds (``contract.HW_MODES`` with ``contract.HW_OPTIONS``:
-#: ``refine`` with the staggered grid and/or the ID test), the paper's ``refine`` among them,
-#: swept with ``beyond`` on one grid with both fills, so that the report's ``hardware``
-#: recommendation is chosen among them and the paper's refine on the same steps. The
-#: hardware builds ``refine2d`` (with ``step_y``, ``id_bits``) too: its points of the default
-#: grid, :data:`BEYOND_VARIANTS` and :data:`LOW_EPS_VARIANTS` with the paper's test are
-#: candidates of the ``hardware`` recommendation as well.
-HARDWARE_VARIANTS: tuple[tuple[str, tuple], ...] = (
-    ("refine", ()),
-    ("refine", (("stagger", 1),)),
-    ("refine", (("id_bits", 8),)),
-    ("refine", (("id_bits", 11),)),
-    ("refine", (("stagger", 1), ("id_bits", 8))),
-    ("refine", (("stagger", 1), ("id_bits", 11))),
-)
-#: Steps, tolerances (and both fills) of :data:`HARDWARE_VARIANTS`.
-HARDWARE_STEPS: tuple[int, ...] = (3, 4, 6, 8, 12, 16)
-HARDWARE_EPS: tuple[int, ...] = (1, 2, 4)
-#: The paper's refine is swept on the grid of :data:`BEYOND_VARIANTS` too (linear fill,
-#: :data:`BEYOND_STEPS` x :data:`BEYOND_EPS`), so that every variant of ``refine`` is
-#: compared with it on the same settings.
-#: Options of a model point beyond the paper, and their defaults (the paper's).
-OPTION_DEFAULTS: dict = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0,
-                         "test": "abs"}
+
+def _option_defaults() -> dict:
+    import golden
+
+    return {f.name: f.default for f in dataclasses.fields(golden.Params)
+            if f.name not in _BASE_FIELDS}
+
+
+#: Options of a model point beyond the paper (every other field of golden.Params), and
+#: their defaults (the paper's).
+OPTION_DEFAULTS: dict = _option_defaults()
+#: Options a SweepPoint has a field for; any other option goes in its ``extra``.
+_NAMED = ("step_y", "coherence", "stagger", "id_bits", "test")
 _SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": ""}
 #: How a non-default ``test`` is named in a variant (``refine+ctr``).
 _TEST_SHORT = {"contrast": "ctr"}
@@ -186,6 +101,7 @@ class SweepPoint:
     stagger: int = 0
     id_bits: int = 0
     test: str = "abs"
+    extra: tuple = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.scene, str) or not self.scene:
@@ -225,7 +141,8 @@ class SweepPoint:
     @property
     def options(self) -> dict:
         """The options beyond the paper that are not at their defaults."""
-        return {k: getattr(self, k) for k, d in OPTION_DEFAULTS.items() if getattr(self, k) != d}
+        named = {k: getattr(self, k) for k in _NAMED if getattr(self, k) != OPTION_DEFAULTS.get(k)}
+        return {**named, **{k: v for k, v in self.extra if v != OPTION_DEFAULTS.get(k)}}
 
     @property
     def is_paper(self) -> bool:
@@ -240,8 +157,13 @@ class SweepPoint:
             if k == "test":
                 parts.append(_TEST_SHORT[v])
                 continue
-            parts.append(_SHORT[k] + ("" if k in ("coherence", "stagger") else str(v)))
+            parts.append(_SHORT.get(k, k) + ("" if k in ("coherence", "stagger") else str(v)))
         return "+".join(parts)
+
+    @property
+    def is_model(self) -> bool:
+        """Whether the point is a golden-model mode (not a baseline)."""
+        return self.method in MODEL_METHODS
 
     def params(self, width: int, height: int):
         """The :class:`golden.Params` of a model point on a ``width x height`` frame."""
@@ -275,143 +197,144 @@ class SweepPoint:
                 "fill": self.fill, "step": int(self.step),
                 "eps": None if self.eps is None else int(self.eps),
                 "step_y": self.step_y, "coherence": int(self.coherence),
-                "stagger": int(self.stagger), "id_bits": int(self.id_bits), "test": self.test}
+                "stagger": int(self.stagger), "id_bits": int(self.id_bits), "test": self.test,
+                **dict(self.extra)}
+
+
+@dataclass(frozen=True)
+class StudyLine:
+    """A method at one fill and step on one scene.
+
+    Parameters
+    ----------
+    scene : str
+    method : gen.report.methods.ReportMethod
+    fill : str
+        The fill (a baseline's own).
+    step : int
+    eps : tuple of int or None
+        Tolerances to evaluate; ``None``: search for the largest that meets the target
+        (every method with a tolerance); a method without one (``naive``) has ``()``.
+    """
+
+    scene: str
+    method: object
+    fill: str
+    step: int
+    eps: tuple | None
+
+    def point(self, eps: int | None) -> SweepPoint:
+        """The line's point at tolerance ``eps``."""
+        named = {k: v for k, v in self.method.options if k in _NAMED}
+        extra = tuple((k, v) for k, v in self.method.options if k not in _NAMED)
+        return SweepPoint(self.scene, self.method.mode, self.fill, self.step, eps, extra=extra,
+                          **named)
+
+    @property
+    def label(self) -> str:
+        """``scene/variant/fill/sS`` (the keys of its points without the tolerance)."""
+        return self.point(None if not self.has_eps else 0).key.rsplit("/", 1)[0]
+
+    @property
+    def has_eps(self) -> bool:
+        """Whether the method has a tolerance (every one but ``naive``)."""
+        return self.method.mode != "naive"
 
 
 def _int_tuple(name: str, values: object, lo: int, hi: int) -> tuple[int, ...]:
-    """Validate a non-empty collection of distinct integers in ``lo..hi``."""
-    try:
-        items = list(values)  # type: ignore[arg-type]
-    except TypeError:
-        raise TypeError(f"{name} must be a collection of integers in {lo}..{hi}, got {values!r}") from None
+    from contract.validate import check_int
+
+    items = list(values)
     if not items:
         raise ValueError(f"{name} must not be empty (integers in {lo}..{hi})")
-    out = []
-    for v in items:
-        if isinstance(v, bool) or not isinstance(v, numbers.Integral):
-            raise TypeError(f"{name} must hold integers in {lo}..{hi}, got {v!r}")
-        if not lo <= int(v) <= hi:
-            raise ValueError(f"{name} must hold integers in {lo}..{hi}, got {v}")
-        out.append(int(v))
-    if len(set(out)) != len(out):
-        raise ValueError(f"{name} must hold distinct values, got {out}")
-    return tuple(sorted(out))
-
-
-def _str_tuple(name: str, values: object, allowed: tuple[str, ...]) -> tuple[str, ...]:
-    """Validate a non-empty collection of distinct names from ``allowed``."""
-    items = [values] if isinstance(values, str) else list(values)  # type: ignore[arg-type]
-    if not items:
-        raise ValueError(f"{name} must not be empty (choose from {allowed})")
-    for v in items:
-        if v not in allowed:
-            raise ValueError(f"{name} must hold values from {allowed}, got {v!r}")
-    if len(set(items)) != len(items):
+    out = sorted({check_int(name, v, lo, hi) for v in items})
+    if len(out) != len(items):
         raise ValueError(f"{name} must hold distinct values, got {items}")
-    return tuple(a for a in allowed if a in items)
+    return tuple(out)
 
 
 @dataclass(frozen=True)
 class SweepGrid:
-    """The settings swept on every scene.
+    """Which lines a study has.
 
     Parameters
     ----------
     modes : collection of str
-        Golden-model modes, from :data:`MODEL_METHODS`.
+        Golden-model modes, from :data:`MODEL_METHODS` (their methods of
+        :mod:`gen.report.methods`).
     fills : collection of str
         ``average`` and/or ``linear``.
-    steps : collection of int
-        Steps ``s``, each in 2..64 (``s = 1`` is full tracing, always in the
-        sweep as the reference).
-    eps : collection of int
-        Tolerances, each in 0..256.
+    steps : collection of int or None
+        Steps, each in 2..64, replacing every method's own (None: the registry's).
+    eps : collection of int or None
+        Tolerances 0..256 evaluated on every line (a grid, for small studies); None
+        (default): each line's tolerance is searched.
     baselines : bool
         Add the ``naive`` and ``fig1_literal`` baselines.
-    literal_eps : collection of int or None
-        Tolerances of the ``fig1_literal`` baseline (at every step); ``None``
-        (default): the middle tolerance of ``eps`` only, which keeps the
-        default report within its time budget.
     beyond : bool
-        Add the variants of :data:`BEYOND_VARIANTS` (linear fill,
-        :data:`BEYOND_STEPS` x :data:`BEYOND_EPS`) and of
-        :data:`CONTRAST_VARIANTS` (:data:`CONTRAST_STEPS` x
-        :data:`CONTRAST_EPS`), default True.
+        Add the methods beyond the paper.
 
     Raises
     ------
     ValueError, TypeError
-        On an empty, repeated or out-of-range value (the message names the
-        field and the allowed range).
+        On an empty, repeated or out-of-range value (the message names the field and
+        the allowed range).
     """
 
-    modes: tuple[str, ...] = DEFAULT_MODES
-    fills: tuple[str, ...] = DEFAULT_FILLS
-    steps: tuple[int, ...] = DEFAULT_STEPS
-    eps: tuple[int, ...] = DEFAULT_EPS
+    modes: tuple = MODEL_METHODS
+    fills: tuple = DEFAULT_FILLS
+    steps: tuple | None = None
+    eps: tuple | None = None
     baselines: bool = True
-    literal_eps: tuple[int, ...] | None = None
     beyond: bool = True
 
     def __post_init__(self) -> None:
+        from contract.validate import check_choice
+
         put = object.__setattr__
-        put(self, "modes", _str_tuple("modes", self.modes, MODEL_METHODS))
-        put(self, "fills", _str_tuple("fills", self.fills, DEFAULT_FILLS))
-        put(self, "steps", _int_tuple("steps", self.steps, 2, 64))
-        put(self, "eps", _int_tuple("eps", self.eps, 0, 256))
+        modes = tuple(check_choice("modes", m, MODEL_METHODS) for m in self.modes)
+        fills = tuple(check_choice("fills", f, DEFAULT_FILLS) for f in self.fills)
+        for name, values in (("modes", modes), ("fills", fills)):
+            if not values or len(set(values)) != len(values):
+                raise ValueError(f"{name} must be distinct and not empty, got {list(values)}")
+        put(self, "modes", modes)
+        put(self, "fills", fills)
+        if self.steps is not None:
+            put(self, "steps", _int_tuple("steps", self.steps, 2, 64))
+        if self.eps is not None:
+            put(self, "eps", _int_tuple("eps", self.eps, 0, MAX_EPS))
         put(self, "baselines", bool(self.baselines))
         put(self, "beyond", bool(self.beyond))
-        if self.literal_eps is None:
-            put(self, "literal_eps", (self.eps[len(self.eps) // 2],))
-        else:
-            put(self, "literal_eps", _int_tuple("literal_eps", self.literal_eps, 0, 256))
 
-    def points(self, scene: str) -> list[SweepPoint]:
-        """Every point of the grid on ``scene``: full, model points, baselines.
+    @property
+    def searched(self) -> bool:
+        """Whether tolerances are searched (no ``eps`` grid given)."""
+        return self.eps is None
 
-        Returns
-        -------
-        list of SweepPoint
-            ``full`` first, then the model points (mode, fill, step, eps
-            order), then ``naive`` per step and ``fig1_literal`` per step
-            and tolerance of ``literal_eps``.
-        """
-        out = [SweepPoint(scene, "full", "none", 1, None)]
-        for mode in self.modes:
-            for fill in self.fills:
-                for s in self.steps:
-                    for e in self.eps:
-                        out.append(SweepPoint(scene, mode, fill, s, e))
-        if self.baselines:
-            out += [SweepPoint(scene, "naive", "linear", s, None) for s in self.steps]
-            out += [SweepPoint(scene, "fig1_literal", "colavrg", s, e)
-                    for s in self.steps for e in self.literal_eps]
-        if self.beyond:
-            out += [SweepPoint(scene, mode, "linear", s, e, **dict(opts))
-                    for mode, opts in BEYOND_VARIANTS for s in BEYOND_STEPS for e in BEYOND_EPS]
-            out += [SweepPoint(scene, mode, "linear", s, e, **dict(opts))
-                    for mode, opts in CONTRAST_VARIANTS for s in CONTRAST_STEPS
-                    for e in CONTRAST_EPS]
-            out += [SweepPoint(scene, mode, fill, s, e, **dict(opts))
-                    for mode, opts in LOW_EPS_VARIANTS for fill in LOW_EPS_FILLS
-                    for s in LOW_EPS_STEPS for e in LOW_EPS]
-            out += [SweepPoint(scene, mode, fill, s, e, **dict(opts))
-                    for mode, opts in HARDWARE_VARIANTS for fill in DEFAULT_FILLS
-                    for s in HARDWARE_STEPS for e in HARDWARE_EPS]
-            out += [SweepPoint(scene, "refine", "linear", s, e)
-                    for s in BEYOND_STEPS for e in BEYOND_EPS]
-        seen: set = set()  # the grids overlap: each setting once, where it first appears
-        return [p for p in out if not (p.key in seen or seen.add(p.key))]
+    def lines(self, scene: str) -> list:
+        """The study's lines on ``scene`` (every method, fill and step)."""
+        from .methods import report_methods
 
-    def size(self) -> int:
-        """Number of points per scene (distinct settings of :meth:`points`)."""
-        return len(self.points("size"))
+        out = []
+        for m in report_methods(self.modes, self.beyond, self.baselines):
+            fills = (_BASELINE_FILL[m.mode],) if m.mode in _BASELINE_FILL else self.fills
+            for fill in fills:
+                for s in (m.steps if self.steps is None else self.steps):
+                    eps = () if m.mode == "naive" else self.eps
+                    out.append(StudyLine(scene, m, fill, s, eps))
+        return out
+
+    def full_point(self, scene: str) -> SweepPoint:
+        """The reference point of ``scene`` (every pixel traced)."""
+        return SweepPoint(scene, "full", "none", 1, None)
 
 
 def point_of_row(row: dict) -> SweepPoint:
-    """The :class:`SweepPoint` of a row of ``points.json`` (or of the sweep)."""
+    """The :class:`SweepPoint` of a row of ``points.json`` (or of the study)."""
+    extra = tuple((k, row[k]) for k in OPTION_DEFAULTS
+                  if k not in _NAMED and row.get(k) not in (None, OPTION_DEFAULTS[k]))
     return SweepPoint(row["scene"], row["method"], row["fill"], int(row["step"]),
                       None if row.get("eps") is None else int(row["eps"]),
                       step_y=row.get("step_y"), coherence=int(row.get("coherence") or 0),
                       stagger=int(row.get("stagger") or 0), id_bits=int(row.get("id_bits") or 0),
-                      test=row.get("test") or "abs")
+                      test=row.get("test") or "abs", extra=extra)

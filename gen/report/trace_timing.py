@@ -165,28 +165,21 @@ def measure_point(tracer, key: str, params, repeats: int = 3) -> Measurement:
                        repeats, traces, off)
 
 
-def default_timing_points(scene: str, steps, eps) -> list:
+def default_timing_points(scene: str) -> list:
     """The documented subset whose tracing time is measured on every scene.
 
-    Up to six points: ``refine linear`` at the smallest, a middle and the
-    largest step with a middle tolerance, ``refine linear`` at the middle
-    step with the largest tolerance, ``fixed linear`` at the middle step and
-    tolerance, and ``naive`` at the middle step (plus the full render,
-    measured by :func:`measure_full`). ``variable`` is not measured by
-    default: ``golden.run`` walks its rows one segment test at a time, one
-    tracer call each (tens of thousands of calls per frame).
+    ``refine linear`` at ``s = 2, 5, 8`` with ``eps = 8`` and at ``s = 5`` with
+    ``eps = 64``, ``fixed linear`` at ``s = 5, eps = 8`` and ``naive`` at ``s = 5`` (plus
+    the full render, measured by :func:`measure_full`): rays, off-grid rays and calls
+    spread enough to fit the three coefficients. ``variable`` is not measured:
+    ``golden.run`` walks its rows one segment test at a time, one tracer call each.
     """
     from .study_points import SweepPoint
 
-    steps = sorted(steps)
-    eps = sorted(eps)
-    s_mid = steps[len(steps) // 2]
-    e_mid = eps[len(eps) // 2]
-    pts = [SweepPoint(scene, "refine", "linear", s, e_mid) for s in sorted({steps[0], s_mid, steps[-1]})]
-    if eps[-1] != e_mid:
-        pts.append(SweepPoint(scene, "refine", "linear", s_mid, eps[-1]))
-    pts.append(SweepPoint(scene, "fixed", "linear", s_mid, e_mid))
-    pts.append(SweepPoint(scene, "naive", "linear", s_mid, None))
+    pts = [SweepPoint(scene, "refine", "linear", s, 8) for s in (2, 5, 8)]
+    pts.append(SweepPoint(scene, "refine", "linear", 5, 64))
+    pts.append(SweepPoint(scene, "fixed", "linear", 5, 8))
+    pts.append(SweepPoint(scene, "naive", "linear", 5, None))
     return pts
 
 
