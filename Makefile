@@ -57,12 +57,13 @@ FRAME   ?= 1024x768
 bench-frame: $(STAMP)
 	$(PY) -m tb.bench_frame --scene $(SCENE) --size $(FRAME) --latency $(LATENCY) --sim verilator --out $(OUT)/bench
 
-# Error against rays and run time, every method (the paper's and those beyond it), the
-# built-in scenes and the pybullet_data meshes duck and soccerball: build/report/ (REPORT.md,
-# points.csv/json, recommendation.json, plots/ with the Pareto fronts, strips/). Default target:
-# <= 0.1% of pixels off by > 1% and <= 0.01% off by > 25% (--target-share1/--target-share25).
-# REPORT_ARGS="--size 256x256" for a quicker run, "--hires" for 1024x1024, "--mesh FILE" adds
-# a mesh scene; SCHEDULER=tcp://host:8786 runs the point evaluations on a Dask cluster.
+# Error against rays and run time at 1024x768, every method of gen/report/methods.py, the
+# built-in scenes and the pybullet_data meshes duck and soccerball, each line's largest eps
+# meeting the target searched: build/report/ (REPORT.md, points.csv/json, recommendation.json,
+# plots/ with the Pareto fronts, strips/, errors/). Default target: <= 0.1% of pixels off by
+# > 1% and <= 0.01% off by > 25% (--target-share1/--target-share25). REPORT_ARGS="--size
+# 256x256" for a quicker run, "--mesh FILE" adds a mesh scene; SCHEDULER=tcp://host:8786 runs
+# the point evaluations on a Dask cluster.
 REPORT_ARGS ?=
 SCHEDULER ?=
 report: $(STAMP)

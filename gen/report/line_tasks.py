@@ -85,15 +85,12 @@ def evaluate_line(ref, ids, line, target, srgb: bool) -> list:
 
 def perceptual_errors(ref, ids, point, srgb: bool) -> dict:
     """``flip_mean`` and ``ssim`` of a point (its frame made again by the golden model)."""
-    from .metrics import means_from_row_sums, perceptual_row_sums
+    from .metrics import image_errors
     from .point_eval import SceneEvaluator
 
     out = next(iter(SceneEvaluator(ref, ids).evaluate([point])))
-    if np.array_equal(ref, out.frame):
-        return {"flip_mean": 0.0, "ssim": 1.0}
-    flip, ssim_rows = perceptual_row_sums(ref, out.frame, srgb=srgb)
-    f, s = means_from_row_sums(flip, ssim_rows, ref.shape[1])
-    return {"flip_mean": f, "ssim": s}
+    errors = image_errors(ref, out.frame, srgb=srgb)
+    return {"flip_mean": errors["flip_mean"], "ssim": errors["ssim"]}
 
 
 def check_shortcut(ref, ids, point) -> tuple:

@@ -20,17 +20,6 @@ produce) or an RGB888 array of shape ``(H, W, 3)`` and dtype ``uint8``.
   mean absolute channel error, and the shares of pixels whose largest
   channel error is above 1% (2.55) and above 25% (63.75) of full scale.
 * :func:`image_errors` -- all of the above in one ``dict``.
-
-Both perceptual metrics are local: FLIP's error at a pixel depends only on
-the pixels within :data:`FLIP_RADIUS` rows and columns of it (the widest
-filter at 67 pixels per degree), SSIM's map on those within
-:data:`SSIM_RADIUS`. :func:`perceptual_row_sums` therefore computes the
-per-row sums of both maps either for every row or for chosen rows only,
-from row bands cropped with that margin, bit for bit the rows of the whole
-map for FLIP. When a frame differs from one already measured in a few rows
-only (``variable`` mode at neighbouring start steps), its means follow from
-the other frame's row sums with those rows recomputed
-(:func:`rows_to_update`).
 """
 
 from __future__ import annotations
@@ -47,11 +36,7 @@ __all__ = [
     "flip_mean",
     "channel_error_stats",
     "image_errors",
-    "FLIP_RADIUS",
     "SSIM_RADIUS",
-    "perceptual_row_sums",
-    "rows_to_update",
-    "means_from_row_sums",
     "ERROR_FULL_SCALE",
     "error_map_rgb",
 ]
@@ -59,9 +44,6 @@ __all__ = [
 #: Largest channel error (levels of 255) an error map shows at full brightness.
 ERROR_FULL_SCALE: float = 16.0
 
-#: Rows (and columns) of context FLIP's error at a pixel depends on, at
-#: 67 pixels per degree: ``ceil(3 * sqrt(0.04 / (2 pi^2)) * 67) = 10``.
-FLIP_RADIUS: int = 10
 #: Rows of context of scikit-image's 7x7 SSIM window (and its border).
 SSIM_RADIUS: int = 3
 
@@ -172,138 +154,6 @@ def _ssim_map(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return smap
 
 
-def _runs(rows: np.ndarray) -> list[tuple[int, int]]:
-    """Sorted distinct rows as inclusive runs ``(y0, y1)``."""
-    if rows.size == 0:
-        return []
-    breaks = np.flatnonzero(np.diff(rows) > 1)
-    starts = np.concatenate([[rows[0]], rows[breaks + 1]])
-    ends = np.concatenate([rows[breaks], [rows[-1]]])
-    return list(zip(starts.tolist(), ends.tolist()))
-
-
-def _check_rows(rows: object, height: int, name: str) -> np.ndarray | None:
-    if rows is None:
-        return None
-    r = np.unique(np.asarray(rows, dtype=np.int64).reshape(-1))
-    if r.size and (r[0] < 0 or r[-1] >= height):
-        raise ValueError(f"{name} must be row indices in 0..{height - 1}, got {r[0]}..{r[-1]}")
-    return r
-
-
-def perceptual_row_sums(reference: object, image: object, flip_rows: object = None,
-                        ssim_rows: object = None, *, srgb: bool = True,
-                        full: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """Per-row sums of the FLIP error map and of the SSIM map.
-
-    Parameters
-    ----------
-    reference, image : array_like
-        The images (see the module docstring), at least 7x7 pixels.
-    flip_rows, ssim_rows : array_like of int or None
-        Rows to compute. ``None`` with ``full=True``: every row (one call of
-        each library on the whole image); otherwise only the given rows,
-        each band of neighbouring rows computed on a crop with
-        :data:`FLIP_RADIUS` / :data:`SSIM_RADIUS` rows of context.
-    srgb : bool
-        Passed to FLIP (``inputsRGB``).
-    full : bool
-        See above; ``False`` with ``None`` computes no row.
-
-    Returns
-    -------
-    flip : numpy.ndarray of float64, shape (H,)
-        ``flip[y]`` = sum of the FLIP map over row ``y``; NaN where not
-        computed.
-    ssim : numpy.ndarray of float64, shape (H,)
-        ``ssim[y]`` = sum of the SSIM map over row ``y``, the three
-        channels, and the columns ``3..W-4`` (scikit-image leaves out a
-        3-pixel border); ``0`` for the border rows ``y < 3`` and ``y >=
-        H-3``; NaN where not computed.
-
-    Raises
-    ------
-    ValueError
-        On mismatched or too small images, or rows out of range.
-    """
-    a, b = _pair(reference, image)
-    h, w = a.shape[:2]
-    if min(h, w) < 7:
-        raise ValueError(f"perceptual metrics need images of at least 7x7 pixels, got shape {(h, w)}")
-    fr = _check_rows(flip_rows, h, "flip_rows")
-    sr = _check_rows(ssim_rows, h, "ssim_rows")
-    flip = np.full(h, np.nan)
-    ssim_sum = np.full(h, np.nan)
-    pad = SSIM_RADIUS
-    if fr is None and full:
-        flip[:] = _flip_map(a, b, srgb).sum(axis=1, dtype=np.float64)
-    else:
-        for y0, y1 in _runs(fr if fr is not None else np.zeros(0, np.int64)):
-            c0, c1 = max(0, y0 - FLIP_RADIUS), min(h, y1 + 1 + FLIP_RADIUS)
-            emap = _flip_map(a[c0:c1], b[c0:c1], srgb)
-            flip[y0:y1 + 1] = emap[y0 - c0:y1 + 1 - c0].sum(axis=1, dtype=np.float64)
-    if sr is None and full:
-        smap = _ssim_map(a, b)
-        ssim_sum[:] = 0.0
-        ssim_sum[pad:h - pad] = smap[pad:h - pad, pad:w - pad].sum(axis=(1, 2), dtype=np.float64)
-    else:
-        for y0, y1 in _runs(sr if sr is not None else np.zeros(0, np.int64)):
-            ssim_sum[y0:y1 + 1] = 0.0
-            lo, hi = max(y0, pad), min(y1, h - 1 - pad)  # rows inside the averaged area
-            if lo > hi:
-                continue
-            c0, c1 = max(0, lo - SSIM_RADIUS), min(h, hi + 1 + SSIM_RADIUS)
-            if c1 - c0 < 7:  # keep the crop at least one window tall
-                c0, c1 = max(0, min(c0, h - 7)), min(h, max(c1, 7))
-            smap = _ssim_map(a[c0:c1], b[c0:c1])
-            ssim_sum[lo:hi + 1] = smap[lo - c0:hi + 1 - c0, pad:w - pad].sum(axis=(1, 2), dtype=np.float64)
-    return flip, ssim_sum
-
-
-def means_from_row_sums(flip: np.ndarray, ssim_rows: np.ndarray, width: int) -> tuple[float, float]:
-    """Mean FLIP and SSIM from the row sums of :func:`perceptual_row_sums`.
-
-    Raises
-    ------
-    ValueError
-        If a row sum is NaN (not computed).
-    """
-    flip = np.asarray(flip, dtype=np.float64)
-    ssim_rows = np.asarray(ssim_rows, dtype=np.float64)
-    h = flip.size
-    if np.isnan(flip).any() or np.isnan(ssim_rows).any():
-        raise ValueError("every row sum must be computed (found NaN)")
-    count = 3 * (h - 2 * SSIM_RADIUS) * (width - 2 * SSIM_RADIUS)
-    return float(flip.sum() / (h * width)), float(ssim_rows.sum() / count)
-
-
-def rows_to_update(base: object, image: object) -> tuple[np.ndarray, np.ndarray]:
-    """Rows whose FLIP and SSIM row sums can differ between two frames.
-
-    Parameters
-    ----------
-    base, image : array_like
-        Two frames of one size.
-
-    Returns
-    -------
-    flip_rows, ssim_rows : numpy.ndarray of int64
-        Rows within :data:`FLIP_RADIUS` (resp. :data:`SSIM_RADIUS`) of a
-        row where the frames differ.
-    """
-    a = np.asarray(base)
-    b = np.asarray(image)
-    if a.shape != b.shape:
-        raise ValueError(f"base shape {a.shape} must equal image shape {b.shape}")
-    changed = np.asarray(a != b).reshape(a.shape[0], -1).any(axis=1)
-
-    def dilate(radius: int) -> np.ndarray:
-        k = np.convolve(changed.astype(np.int64), np.ones(2 * radius + 1, dtype=np.int64), "same")
-        return np.flatnonzero(k > 0).astype(np.int64)
-
-    return dilate(FLIP_RADIUS), dilate(SSIM_RADIUS)
-
-
 def ssim(reference: object, image: object) -> float:
     """Mean structural similarity (scikit-image map), ``data_range = 255``.
 
@@ -405,8 +255,7 @@ def image_errors(reference: object, image: object, *, perceptual: bool = True,
         if min(a.shape[:2]) < 7:
             raise ValueError(f"perceptual metrics need images of at least 7x7 pixels, "
                              f"got shape {a.shape[:2]}")
-        flip_rows, ssim_rows = perceptual_row_sums(a, b, srgb=srgb)
-        out["flip_mean"], out["ssim"] = means_from_row_sums(flip_rows, ssim_rows, a.shape[1])
+        out["flip_mean"], out["ssim"] = flip_mean(a, b, srgb=srgb), ssim(a, b)
     out.update(channel_error_stats(a, b))
     return {k: out[k] for k in ERROR_KEYS}
 

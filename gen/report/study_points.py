@@ -331,10 +331,8 @@ class SweepGrid:
 
 def point_of_row(row: dict) -> SweepPoint:
     """The :class:`SweepPoint` of a row of ``points.json`` (or of the study)."""
+    named = {k: row[k] for k in _NAMED if row.get(k) is not None}
     extra = tuple((k, row[k]) for k in OPTION_DEFAULTS
                   if k not in _NAMED and row.get(k) not in (None, OPTION_DEFAULTS[k]))
     return SweepPoint(row["scene"], row["method"], row["fill"], int(row["step"]),
-                      None if row.get("eps") is None else int(row["eps"]),
-                      step_y=row.get("step_y"), coherence=int(row.get("coherence") or 0),
-                      stagger=int(row.get("stagger") or 0), id_bits=int(row.get("id_bits") or 0),
-                      test=row.get("test") or "abs", extra=extra)
+                      None if row.get("eps") is None else int(row["eps"]), extra=extra, **named)

@@ -125,35 +125,6 @@ def test_bad_inputs_are_clear_errors():
         metrics.as_rgb8(np.zeros((0, 3), dtype=np.uint32))
 
 
-def test_row_sums_of_bands_equal_the_whole_maps_and_give_the_means():
-    ref = _scene_like(h=60, w=40, seed=4)
-    img = ref.copy()
-    img[20:23, 5:30] = 255 - img[20:23, 5:30]   # a changed band of rows 20..22
-    img[0, :3] = 0                             # and a change in the first row
-    flip, ssim_rows = metrics.perceptual_row_sums(ref, img)
-    assert metrics.means_from_row_sums(flip, ssim_rows, 40) == pytest.approx(
-        (metrics.flip_mean(ref, img), metrics.ssim(ref, img)), rel=1e-12)
-    fr, sr = metrics.rows_to_update(ref, img)
-    assert fr.tolist() == sorted(set(range(0, 11)) | set(range(10, 33)))
-    assert sr.tolist() == sorted(set(range(0, 4)) | set(range(17, 26)))
-    f2, s2 = metrics.perceptual_row_sums(ref, img, fr, sr, full=False)
-    assert np.array_equal(f2[fr], flip[fr])          # FLIP is local: bit for bit
-    assert np.allclose(s2[sr], ssim_rows[sr], rtol=1e-6, atol=1e-9)
-    assert np.isnan(f2[40]) and np.isnan(s2[40])     # rows not asked for are not computed
-    # Outside the dilated rows the frames' maps agree with the identical-frame values.
-    assert np.all(flip[np.setdiff1d(np.arange(60), fr)] == 0.0)
-
-
-def test_row_sum_arguments_are_checked():
-    ref = _scene_like()
-    with pytest.raises(ValueError, match="flip_rows must be row indices in 0..47"):
-        metrics.perceptual_row_sums(ref, ref, flip_rows=[48], full=False)
-    with pytest.raises(ValueError, match="NaN"):
-        metrics.means_from_row_sums(np.array([np.nan] * 10), np.zeros(10), 10)
-    with pytest.raises(ValueError, match="shape"):
-        metrics.rows_to_update(ref[:, :, 0], ref[:10, :, 0])
-
-
 def test_cheap_errors_known_cases():
     """PSNR and the channel statistics without the perceptual metrics (what tracer render prints)."""
     a = np.full((4, 4), 0x808080, dtype=np.uint32)

@@ -27,7 +27,7 @@ def tiny(tmp_path_factory):
     mesh = tmp / "box.ply"
     trimesh.creation.box(extents=(1.0, 2.0, 0.5)).export(mesh)
     scenes = [SceneSpec("thin"), SceneSpec.from_mesh(mesh)]
-    grid = SweepGrid(steps=(3,), eps=(4, 64))
+    grid = SweepGrid(steps=(3, 4))
     target = QualityTarget(flip_max=0.05, share_over_25pct_max=0.05)
     cfg = report.ReportConfig(scenes, grid, W, H, tmp / "out", target=target, repeats=1, jobs=0,
                               hw_sim=False, progress=False)
@@ -47,11 +47,14 @@ def test_writes_every_output(tiny):
     for name in ("REPORT.md", "points.csv", "points.json", "recommendation.json", "run.json"):
         assert (out / name).is_file(), name
     for scene in ("thin", "box"):
-        for png in (out / "plots" / f"{scene}.png", out / "strips" / f"{scene}.png",
-                    out / "plots" / f"{scene}_fronts.png"):
+        for png in (out / "strips" / f"{scene}.png", out / "plots" / f"{scene}_fronts.png",
+                    out / "errors" / scene / "refine.png"):
             assert png.is_file() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     md = (out / "REPORT.md").read_text()
-    for needle in ("## What is measured and what is modelled", "## Scene `thin`", "## Scene `box`",
+    for needle in ("# Image error against run time (48x32)", "Frames of **48x32** pixels",
+                   "**Where the points were evaluated:** the main process",
+                   "### What each method leaves wrong", "Rays at the target per step",
+                   "## What is measured and what is modelled", "## Scene `thin`", "## Scene `box`",
                    "### The paper's figures", "### Pareto front", "### Baselines", "## Timing",
                    "## Hardware cycle model", "## The default quality target", "## The goal, measured",
                    "## Fewest rays meeting the target, per scene and method", "FLIP 0.0155",
@@ -61,12 +64,14 @@ def test_writes_every_output(tiny):
 
 def test_one_row_per_point_with_all_columns(tiny):
     rows, grid = tiny["rows"], tiny["grid"]
-    assert len(rows) == 2 * grid.size()
     assert len({r["key"] for r in rows}) == len(rows)
     with open(tiny["out"] / "points.csv") as f:
         table = list(csv.DictReader(f))
     assert [r["key"] for r in table] == [r["key"] for r in rows]
     assert set(table[0]) == set(report.CSV_COLUMNS)
+    for scene in ("thin", "box"):
+        assert {r["line"] for r in rows if r["scene"] == scene and r["method"] != "full"} == \
+            {ln.label for ln in grid.lines(scene)}
     methods = {r["method"] for r in rows}
     assert methods == {"full", "refine", "fixed", "variable", "refine2d", "naive", "fig1_literal"}
     variants = {r["variant"] for r in rows}
@@ -74,6 +79,23 @@ def test_one_row_per_point_with_all_columns(tiny):
             "refine+ctr", "refine2d+sy8+ctr"} <= variants
 
 
+def test_each_line_reaches_the_largest_tolerance_meeting_the_target(tiny):
+    """On the real frames: a searched line's largest tolerance meeting the target has its
+    next one evaluated and failing (or is 256); a line that never meets has eps 0..2 failing."""
+    target = tiny["target"]
+    lines: dict = {}
+    for r in tiny["rows"]:
+        if r.get("searched"):
+            lines.setdefault(r["line"], {})[r["eps"]] = target.met_by(
+                {k: _num(v) for k, v in r.items()})
+    assert len(lines) > 50
+    for label, tried in lines.items():
+        met = [e for e, ok in tried.items() if ok]
+        if not met:
+            assert {0, 1, 2} <= set(tried), label
+            continue
+        assert max(met) == 256 or tried.get(max(met) + 1) is False, (label, sorted(tried))
+        assert len(tried) <= 14, label
 def test_full_reference_row(tiny):
     for r in (r for r in tiny["rows"] if r["method"] == "full"):
         assert r["rays"] == W * H and r["ray_fraction"] == 1.0
@@ -114,10 +136,11 @@ def test_wall_and_hardware_times(tiny):
         assert r["hw_cycles"] == model.cycles(W, H, r["rays"], cfg.tracer_rate,
                                               pixel_cycles_of(r["method"]))
         assert r["hw_frame_ms"] == pytest.approx(1e3 * r["hw_cycles"] / 90e6)
-    # The documented subset: full, refine, fixed and naive are measured on every scene.
+    # The documented subset is measured on every scene (the full render is a row).
+    run = json.loads((tiny["out"] / "run.json").read_text())
     for scene in ("thin", "box"):
-        for m in ("full", "refine", "fixed", "naive"):
-            assert (scene, m) in measured
+        assert (scene, "full") in measured
+        assert len(run["timing"][scene]["measurements"]) == 7
 
 
 def test_recommendation_is_the_fewest_rays_meeting_the_target(tiny):
@@ -172,8 +195,20 @@ def test_cli_rejects_bad_arguments(tmp_path, capsys):
     assert "--steps values must be in 2..64" in capsys.readouterr().err
     bad = tmp_path / "broken.obj"
     bad.write_text("this is not a mesh\n")
-    assert report_cli.main(["--scenes", "gradient", "--mesh", str(bad), "-o", str(tmp_path)]) == 2
-    assert "error:" in capsys.readouterr().err
+    empty = tmp_path / "empty.ply"
+    empty.write_bytes(b"")
+    out = tmp_path / "out"
+    for args, needle in ((["--mesh", str(bad)], "broken.obj"), (["--mesh", str(empty)], "empty"),
+                         (["--size", "6x6"], "at least 8x8"),
+                         (["--target-share25", "101"], "--target-share25 must be in [0.0, 100.0]")):
+        try:
+            rc = report_cli.main(["--scenes", "gradient", *args, "-o", str(out)])
+        except SystemExit as stop:  # argparse's own refusal
+            rc = stop.code
+        err = capsys.readouterr().err
+        assert rc == 2 and err.startswith("error: ") and err.count("\n") == 1, (args, err)
+        assert needle in err, (args, err)
+        assert not out.exists()
 
 
 def test_rebuild_from_the_stored_results_gives_the_same_report(tiny, tmp_path):
@@ -196,27 +231,6 @@ def test_rebuild_from_the_stored_results_gives_the_same_report(tiny, tmp_path):
     new = (tmp_path / "again" / "REPORT.md").read_text()
     assert new.startswith(old.rstrip("\n")) and "written again from that run's stored points" in new
     assert "--from-run" in new and any("rebuilding from" in ln for ln in lines)
-    # a stored run without some points of the grid: they are evaluated, as a run would
-    import shutil
-
-    trimmed = tmp_path / "trimmed"
-    shutil.copytree(tiny["out"], trimmed, ignore=shutil.ignore_patterns("cache"))
-    rows = json.loads((trimmed / "points.json").read_text())
-    gone = {r["key"]: r for r in rows if r["time_source"] == "modelled"
-            and r["variant"] in ("refine+stag+ids11", "fixed", "refine2d+sy8")}
-    assert len(gone) >= 3
-    (trimmed / "points.json").write_text(json.dumps([r for r in rows if r["key"] not in gone]))
-    lines = []
-    rebuild_report(cfg(tmp_path / "completed"), trimmed, log=lines.append)
-    assert any(f"evaluating {len(gone)} points" in ln for ln in lines)
-    assert (tmp_path / "completed" / "recommendation.json").read_text() == \
-        (tiny["out"] / "recommendation.json").read_text()
-    back = {r["key"]: r for r in json.loads((tmp_path / "completed" / "points.json").read_text())}
-    assert sorted(back) == sorted(r["key"] for r in rows)
-    for key, old_row in gone.items():
-        for k, v in old_row.items():
-            if k not in ("model_seconds", "wall_seconds", "same_frame_as"):
-                assert back[key][k] == v, (key, k)
     with pytest.raises(RebuildError, match=r"\[48, 32\] run; the report asked for 64x32"):
         rebuild_report(cfg(tmp_path / "x", (64, 32)), tiny["out"])
     with pytest.raises(RebuildError, match="points.json.*does not exist"):

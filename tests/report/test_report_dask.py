@@ -1,43 +1,42 @@
-"""The sweep on a Dask cluster (``--scheduler``) gives the same points as the local run."""
+"""The report on a Dask cluster (``--scheduler``): the same points as in this process, and the
+run record names the scheduler and its workers."""
+
+import json
 
 import pytest
 
 from gen import report
-from gen.report.metric_pool import connect
-from gen.report.phases import run_sweep
 from gen.report.recommend import QualityTarget
-from gen.report.reference_cache import ReferenceCache, SceneSpec
+from gen.report.reference_cache import SceneSpec
 from gen.report.study_points import SweepGrid
+from gen.report.task_pool import connect
 
 W, H = 24, 16
 
 
-def _sweep(tmp_path, scheduler, jobs):
-    specs = [SceneSpec("thin"), SceneSpec("gradient")]
-    grid = SweepGrid(modes=("refine", "variable"), fills=("linear",), steps=(3, 5), eps=(8,),
-                     beyond=False)
-    cfg = report.ReportConfig(specs, grid, W, H, tmp_path / "out", target=QualityTarget(),
-                              repeats=1, jobs=jobs, hw_sim=False, progress=False)
+def _run(tmp_path, name, scheduler):
+    grid = SweepGrid(modes=("refine",), fills=("linear",), steps=(3,), beyond=False)
+    cfg = report.ReportConfig([SceneSpec("thin")], grid, W, H, tmp_path / name,
+                              cache=tmp_path / "cache", target=QualityTarget(), repeats=1,
+                              timing=False, jobs=0, hw_sim=False, progress=False)
     cfg.scheduler = scheduler
-    cache = ReferenceCache(tmp_path / "cache", W, H)
-    refs = {s.name: cache.get(s)[0] for s in specs}
-    ids = {s.name: cache.ids(s) for s in specs}
-    rows, _, stats = run_sweep(cfg, refs, lambda line: None, ids)
-    return rows, stats
+    report.run_report(cfg, log=lambda line: None)
+    rows = json.loads((tmp_path / name / "points.json").read_text())
+    drop = ("model_seconds", "wall_seconds", "trace_seconds")  # wall times, measured afresh
+    return [{k: v for k, v in r.items() if k not in drop} for r in rows], \
+        (tmp_path / name / "REPORT.md").read_text()
 
 
-def test_dask_cluster_gives_the_same_points_as_local_processes(tmp_path):
+def test_a_dask_cluster_gives_the_same_points_and_is_in_the_run_record(tmp_path):
     distributed = pytest.importorskip("distributed")
-    local, _ = _sweep(tmp_path, None, 0)
+    local, md_local = _run(tmp_path, "local", None)
     with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
                                   dashboard_address=None) as cluster:
-        with distributed.Client(cluster) as client:
-            on_dask, stats = _sweep(tmp_path, client, 0)
-            assert len(client.scheduler_info()["workers"]) == 1
-    assert stats["distinct_frames"] > 0
-    drop = ("model_seconds",)  # wall time of the model, measured afresh
-    assert [{k: v for k, v in r.items() if k not in drop} for r in on_dask] == \
-        [{k: v for k, v in r.items() if k not in drop} for r in local]
+        on_dask, md = _run(tmp_path, "dask", cluster.scheduler_address)
+        address = cluster.scheduler_address
+    assert on_dask == local and len(local) > 10
+    assert f"**Where the points were evaluated:** the Dask scheduler {address} (1 worker)." in md
+    assert "**Where the points were evaluated:** the main process" in md_local
 
 
 def test_an_address_without_a_scheduler_is_a_clear_error():

@@ -15,8 +15,7 @@ from gen.report.pareto import pareto_mask
 from gen.report.point_eval import SceneEvaluator
 from gen.report.recommend import (QualityTarget, RecommendationError, load_recommendation, recommend,
                            write_recommendation)
-from gen.report.study_points import (BEYOND_STEPS, HARDWARE_EPS, HARDWARE_STEPS, SweepGrid,
-                                     SweepPoint, point_of_row)
+from gen.report.study_points import SweepGrid, SweepPoint, point_of_row
 from gen.report.trace_timing import Measurement, TraceTimeModel, off_grid_rays
 from golden.colour import pack, unpack
 
@@ -52,66 +51,88 @@ def test_sweep_point_validation_names_the_field():
         SweepPoint("cornell", "refine", "average", 3, 300)
 
 
-def test_default_grid_is_the_issue_sweep():
+def test_default_study_has_every_method_fill_and_step_once():
+    from contract import MODES
+    from gen.report.methods import REGISTRY
+
     g = SweepGrid()
-    pts = g.points("x")
-    assert len(pts) == g.size() == len({p.key for p in pts})
-    model = [p for p in pts if not p.is_baseline]
-    # the settings the hardware builds: the paper's refine, stag, ids8, ids11, stag+ids8,
-    # stag+ids11 at s in 3..16, eps 1, 2, 4, both fills (a setting another grid has is one point)
-    hw_variants = {"refine", "refine+stag", "refine+ids8", "refine+ids11", "refine+stag+ids8",
-                   "refine+stag+ids11"}
-    hw = {(p.variant, p.fill, p.step, p.eps) for p in model
-          if p.variant in hw_variants and p.step in HARDWARE_STEPS and p.eps in HARDWARE_EPS}
-    assert hw == {(v, f, s, e) for v in hw_variants for f in ("average", "linear")
-                  for s in (3, 4, 6, 8, 12, 16) for e in (1, 2, 4)}
-    hw_only = {p.key for p in model if p.variant in hw_variants and p.step in HARDWARE_STEPS
-               and p.eps in HARDWARE_EPS
-               and not (p.variant == "refine" and p.step <= 8)                    # paper grid
-               and not (p.variant in ("refine+stag", "refine+ids8", "refine+ids11")
-                        and p.fill == "linear" and p.step in BEYOND_STEPS and p.eps == 4)}
-    assert len(hw_only) == 6 * 2 * 6 * 3 - 2 * 4 * 3 - 3 * 5
-    # the paper's refine on the variants' grid too (linear, s in 4..16, eps 4..32)
-    on_beyond = {(p.step, p.eps) for p in model
-                 if p.variant == "refine" and p.fill == "linear" and p.step in BEYOND_STEPS}
-    assert {(s, e) for s in BEYOND_STEPS for e in (4, 8, 16, 32)} <= on_beyond
-    cmp = {p.key for p in model if p.variant == "refine" and p.step > 8 and p.eps > 4}
-    assert len(cmp) == 2 * 3
-    hw_only |= cmp
-    paper = [p for p in model if not p.options and p.key not in hw_only]
-    beyond = [p for p in model if p.options and p.key not in hw_only]
-    # the four modes (refine2d at its default s_y) x fills x steps x tolerances
-    assert len(paper) == 4 * 2 * 7 * 7
-    assert {p.step for p in paper} == set(range(2, 9))
-    assert {p.eps for p in paper} == {1, 2, 4, 8, 16, 32, 64}
-    # nine variants beyond the paper, linear fill, s in 4..16, eps 4..32, and three with
-    # Mitchell's contrast test at s in 2..16, eps 4..64
-    low = [p for p in beyond if p.eps in (1, 2)]
-    contrast = [p for p in beyond if p.test == "contrast" and p not in low]
-    assert len(beyond) == 9 * 5 * 4 + 3 * 4 * 5 + 7 * 2 * 5 * 2 and len(contrast) == 3 * 4 * 5
-    assert {p.variant for p in beyond} == {
-        "refine+stag", "refine+coh", "refine+coh+stag", "refine+ids8", "refine+ids11",
-        "refine+coh+stag+ids11", "refine2d+sy4", "refine2d+sy8", "refine2d+sy8+ids11",
-        "refine+ctr", "refine+coh+stag+ctr", "refine2d+sy8+ctr"}
-    assert {p.step for p in contrast} == {2, 4, 8, 16} and {p.eps for p in contrast} == {4, 8, 16, 32, 64}
-    # the contrast variants grow the default sweep by at most 15%
-    assert len(contrast) <= 0.15 * (g.size() - len(contrast))
-    assert {p.fill for p in beyond if p not in low} == {"linear"}
-    # the leading variants again at eps 1 and 2 with both fills, where the paper's refine
-    # meets the target on the meshes
-    assert {p.variant for p in low} == {
-        "refine+coh", "refine+coh+stag", "refine2d+sy4", "refine2d+sy8",
-        "refine+ctr", "refine+coh+stag+ctr", "refine2d+sy8+ctr"}
-    assert {p.fill for p in low} == {"average", "linear"} and {p.eps for p in low} == {1, 2}
-    assert {p.step for p in low} == {2, 4, 8, 12, 16}
-    assert len(SweepGrid(beyond=False).points("x")) == g.size() - len(beyond) - len(hw_only)
-    assert sum(p.method == "naive" for p in pts) == 7
-    assert sum(p.method == "full" for p in pts) == 1
-    assert {p.eps for p in pts if p.method == "fig1_literal"} == {8}
+    lines = g.lines("x")
+    labels = [ln.label for ln in lines]
+    assert len(labels) == len(set(labels)) and g.searched
+    variants = {ln.point(None if not ln.has_eps else 0).variant for ln in lines}
+    # every registry entry, every mode, the baselines
+    assert {ln.point(0).variant for ln in (l for l in lines if l.method in REGISTRY)} <= variants
+    assert set(MODES) | {"naive", "fig1_literal", "refine+coh+stag+ids11", "refine2d+sy8+ctr"} <= variants
+    model = [ln for ln in lines if ln.method.mode in MODES]
+    assert {ln.fill for ln in model} == {"average", "linear"}
+    assert all(ln.eps is None for ln in model)                   # tolerances searched
+    assert {ln.step for ln in lines if ln.method.mode == "refine" and not ln.method.options} == \
+        {2, 3, 4, 5, 6, 8, 12, 16}
+    paper = SweepGrid(beyond=False, baselines=False).lines("x")
+    assert {ln.point(0).variant for ln in paper} == {"refine", "fixed", "variable"}
+    fixed = SweepGrid(modes=("refine",), fills=("linear",), steps=(3, 5), eps=(4, 8),
+                      beyond=False).lines("x")
+    assert [(ln.method.mode, ln.step, ln.eps) for ln in fixed] == [
+        ("refine", 3, (4, 8)), ("refine", 5, (4, 8)), ("naive", 3, ()), ("naive", 5, ()),
+        ("fig1_literal", 3, (4, 8)), ("fig1_literal", 5, (4, 8))]
     with pytest.raises(ValueError, match="steps"):
         SweepGrid(steps=(1, 2))
     with pytest.raises(ValueError, match="distinct"):
         SweepGrid(eps=(4, 4))
+
+
+def test_a_new_option_of_the_golden_model_is_one_registry_entry(monkeypatch):
+    """An option SweepPoint has no field for (here coherence, as if it were new) is named,
+    evaluated and round-trips through a row."""
+    from gen.report import methods, study_points
+
+    monkeypatch.setattr(study_points, "_NAMED", ("step_y", "stagger", "id_bits", "test"))
+    line = study_points.StudyLine("x", methods.ReportMethod("refine", (("coherence", 1),)),
+                                  "linear", 4, None)
+    p = line.point(8)
+    assert p.extra == (("coherence", 1),) and p.options == {"coherence": 1}
+    assert p.variant == "refine+coh" and p.params(9, 2).coherence == 1
+    assert point_of_row(p.as_dict()) == p
+
+
+@pytest.mark.parametrize("limit", [0, 1, 7, 100, 255, 256])
+def test_eps_search_finds_the_largest_tolerance_of_a_monotone_error(limit):
+    from gen.report.eps_search import search_eps
+
+    calls = []
+    found = search_eps(lambda e: calls.append(e) or e <= limit)
+    assert found == limit and len(calls) == len(set(calls)) <= 12
+
+
+def test_eps_search_never_met_and_not_monotone():
+    from gen.report.eps_search import search_eps
+
+    assert search_eps(lambda e: False) is None
+    assert search_eps(lambda e: e == 2) == 2                 # met only above the start
+    # met on 0..9, fails at 10, met again at 11..40: the local check steps over the hole
+    assert search_eps(lambda e: e <= 9 or 11 <= e <= 40) == 40
+    # a hole wider than the check is not crossed: a tolerance that meets is still returned
+    assert search_eps(lambda e: e <= 9 or 100 <= e <= 110) == 9
+    with pytest.raises(ValueError, match="lo <= hi"):
+        search_eps(lambda e: True, 5, 4)
+
+
+def test_wrong_regions_count_sizes_and_one_pixel_wide_features():
+    from gen.report.misses import error_class_map, wrong_regions
+
+    ref = np.zeros((20, 30), dtype=np.uint32)
+    img = ref.copy()
+    img[2, 3:15] = 0xFF0000          # a line one pixel wide, 12 px
+    img[10:13, 10:13] = 0x00FF00     # a 3x3 blob
+    img[18, 28] = 0x0000FF           # a speck
+    img[15, 5] = 0x000002            # off by 2 levels: not a region
+    g = wrong_regions(ref, img)
+    assert g["regions"] == 3 and g["pixels"] == 12 + 9 + 1 and g["largest"] == 12
+    assert g["sizes"] == [12, 9, 1] and g["thin_regions"] == 1 and g["thin_pixels"] == 12
+    rgb = error_class_map(ref, img)
+    assert tuple(rgb[2, 5]) == (255, 255, 0) and tuple(rgb[11, 11]) == (220, 0, 0)
+    assert tuple(rgb[15, 5]) == (60, 60, 60) and tuple(rgb[0, 0]) == (0, 0, 0)
+    assert wrong_regions(ref, ref)["regions"] == 0
 
 
 # --------------------------------------------------------------- baselines
