@@ -42,7 +42,10 @@ def _measured(ref, out, target, srgb: bool) -> dict:
 
     h, w = ref.shape
     perceptual = target is not None and (target.flip_max is not None or target.ssim_min is not None)
-    return {**_row(out, w, h), **image_errors(ref, out.frame, perceptual=perceptual, srgb=srgb)}
+    errors = image_errors(ref, out.frame, perceptual=perceptual, srgb=srgb)
+    if errors["flip_mean"] is None and errors["max_channel_error"] == 0:  # the frame is exact
+        errors.update(flip_mean=0.0, ssim=1.0)
+    return {**_row(out, w, h), **errors}
 
 
 def evaluate_points(ref, ids, points: list, target, srgb: bool) -> list:

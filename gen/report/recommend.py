@@ -40,6 +40,7 @@ from pathlib import Path
 
 from contract import FILLS, HW_MODES, HW_OPTIONS, MODES, MAX_EPS, MAX_SIDE, MAX_STEP
 
+from .study_points import OPTION_DEFAULTS
 from .hw_builds import (HardwareOptionError, describe_hardware, hardware_builds,
                         hardware_options, unit_kwargs)
 
@@ -188,7 +189,7 @@ def _sort_key(row: dict):
 
 
 #: Options beyond the paper a row may carry, with the paper's values.
-_OPTIONS = {"step_y": None, "coherence": 0, "stagger": 0, "id_bits": 0, "test": "abs"}
+_OPTIONS = OPTION_DEFAULTS
 
 
 def variant_of(row: dict) -> str:

@@ -54,7 +54,8 @@ def _option_defaults() -> dict:
 OPTION_DEFAULTS: dict = _option_defaults()
 #: Options a SweepPoint has a field for; any other option goes in its ``extra``.
 _NAMED = ("step_y", "coherence", "stagger", "id_bits", "test")
-_SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": ""}
+_SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": "",
+          "probe": "probe", "recheck": "rchk"}
 #: How a non-default ``test`` is named in a variant (``refine+ctr``).
 _TEST_SHORT = {"contrast": "ctr"}
 

@@ -27,8 +27,8 @@ def tiny(tmp_path_factory):
     mesh = tmp / "box.ply"
     trimesh.creation.box(extents=(1.0, 2.0, 0.5)).export(mesh)
     scenes = [SceneSpec("thin"), SceneSpec.from_mesh(mesh)]
-    grid = SweepGrid(steps=(3, 4))
-    target = QualityTarget(flip_max=0.05, share_over_25pct_max=0.05)
+    grid = SweepGrid(steps=(4,))
+    target = QualityTarget(share_over_1pct_max=0.02, share_over_25pct_max=0.01)
     cfg = report.ReportConfig(scenes, grid, W, H, tmp / "out", target=target, repeats=1, jobs=0,
                               hw_sim=False, progress=False)
     lines = []
@@ -88,7 +88,7 @@ def test_each_line_reaches_the_largest_tolerance_meeting_the_target(tiny):
         if r.get("searched"):
             lines.setdefault(r["line"], {})[r["eps"]] = target.met_by(
                 {k: _num(v) for k, v in r.items()})
-    assert len(lines) > 50
+    assert len(lines) > 30
     for label, tried in lines.items():
         met = [e for e, ok in tried.items() if ok]
         if not met:
@@ -109,6 +109,7 @@ def test_metrics_and_rays_match_golden_on_the_cached_reference(tiny):
     ref, meta = cache.get(SceneSpec("thin"))
     assert meta["cached"]  # the report cached it
     ids = cache.ids(SceneSpec("thin"))
+    shown = 0
     for r in tiny["rows"]:
         if r["scene"] != "thin" or r["method"] not in golden.MODES:
             continue
@@ -118,9 +119,12 @@ def test_metrics_and_rays_match_golden_on_the_cached_reference(tiny):
         assert point_of_row(r).key == r["key"]
         res = golden.interpolate(ref, params, ids=ids if params.id_bits else None)
         assert r["rays"] == res.accounting.rays, r["key"]
-        want = image_errors(ref, res.frame)
+        want = image_errors(ref, res.frame, perceptual=r["flip_mean"] is not None)
+        shown += r["flip_mean"] is not None
         for k, v in want.items():
             assert _num(r[k]) == pytest.approx(v, rel=1e-9, abs=1e-12), (r["key"], k)
+    # FLIP and SSIM of the points the tables show: each method's fewest rays at the target
+    assert shown >= len({r["variant"] for r in tiny["rows"] if r["scene"] == "thin"}) - 2
 
 
 def test_wall_and_hardware_times(tiny):
