@@ -70,6 +70,11 @@ REGISTRY: tuple[ReportMethod, ...] = (
     ReportMethod("refine", (("coherence", 1), ("stagger", 1), ("test", "contrast")),
                  (2, 4, 8, 12, 16)),
     ReportMethod("refine2d", (("step_y", 8), ("test", "contrast")), (4, 8, 12, 16)),
+    # the checks of what the grid skipped (docs/METHODS.md; studied once golden has them)
+    ReportMethod("refine2d", (("step_y", 16), ("recheck", 1)), WIDE_STEPS),
+    ReportMethod("refine2d", (("step_y", 16), ("probe", 1), ("recheck", 1)), WIDE_STEPS),
+    ReportMethod("refine2d", (("step_y", 16), ("probe", 1), ("recheck", 1), ("id_bits", 11)),
+                 WIDE_STEPS),
 )
 
 #: The baselines (no option; ``naive`` has no tolerance, ``fig1_literal`` the fixed walk's).
@@ -81,9 +86,13 @@ BASELINES: tuple[ReportMethod, ...] = (
 
 def report_methods(modes=MODES, beyond: bool = True, baselines: bool = True) -> list:
     """The methods of a study: the registry's entries of ``modes`` (those beyond the
-    paper only with ``beyond``), a plain entry for every mode of ``modes`` the registry
-    lacks, then the baselines (with ``baselines``)."""
-    out = [m for m in REGISTRY if m.mode in modes and (beyond or m.is_paper)]
+    paper only with ``beyond``; an entry whose options :class:`golden.Params` does not
+    have is not studied), a plain entry for every mode of ``modes`` the registry lacks,
+    then the baselines (with ``baselines``)."""
+    from .study_points import OPTION_DEFAULTS
+
+    out = [m for m in REGISTRY if m.mode in modes and (beyond or m.is_paper)
+           and all(k in OPTION_DEFAULTS for k, _ in m.options)]
     out += [ReportMethod(mode) for mode in modes
             if not any(m.mode == mode and not m.options for m in REGISTRY)
             and (beyond or mode in PAPER_MODES)]
