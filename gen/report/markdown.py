@@ -64,9 +64,9 @@ def _intro(cfg, rows, hw, elapsed, sweep_stats) -> list:
           f"{elapsed['total']:.0f} s on {platform.node()} ({os.cpu_count()} cores; lines "
           f"{elapsed['sweep']:.0f} s, with the timing runs ({elapsed['timing']:.0f} s) and the "
           f"hardware check ({elapsed['hw']:.0f} s) in the main process meanwhile; plots "
-          f"{elapsed['plots']:.0f} s). {sweep_stats['lines']} lines (method, fill, step) and "
+          f"{elapsed['plots']:.0f} s). {sweep_stats.get('lines', 'n/a')} lines (method, fill, step) and "
           f"{len(rows)} points: {how}. Every point is in `points.csv` / `points.json`; FLIP and "
-          f"SSIM were computed for the {sweep_stats['perceptual_points']} points the tables show "
+          f"SSIM were computed for the {sweep_stats.get('perceptual_points', 'n/a')} points the tables show "
           "(empty elsewhere: the target does not bound them).", "",
           f"**Where the points were evaluated:** {sweep_stats.get('where', 'n/a')}.", "",
           "## What is measured and what is modelled", "",

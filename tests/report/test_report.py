@@ -122,6 +122,9 @@ def test_metrics_and_rays_match_golden_on_the_cached_reference(tiny):
         want = image_errors(ref, res.frame, perceptual=r["flip_mean"] is not None)
         shown += r["flip_mean"] is not None
         for k, v in want.items():
+            if v is None:
+                assert r[k] is None, (r["key"], k)
+                continue
             assert _num(r[k]) == pytest.approx(v, rel=1e-9, abs=1e-12), (r["key"], k)
     # FLIP and SSIM of the points the tables show: each method's fewest rays at the target
     assert shown >= len({r["variant"] for r in tiny["rows"] if r["scene"] == "thin"}) - 2
