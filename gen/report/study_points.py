@@ -42,18 +42,22 @@ DEFAULT_FILLS: tuple[str, ...] = FILLS
 _BASE_FIELDS = ("width", "height", "step", "eps", "fill", "mode", "p_hi", "p_lo", "s_min", "s_max")
 
 
+#: Options a SweepPoint has a field for; any other option goes in its ``extra``.
+_NAMED = ("step_y", "coherence", "stagger", "id_bits", "test")
+
+
 def _option_defaults() -> dict:
+    """The options of golden.Params with their defaults: those of :data:`_NAMED` first."""
     import golden
 
-    return {f.name: f.default for f in dataclasses.fields(golden.Params)
-            if f.name not in _BASE_FIELDS}
+    fields = [f for f in dataclasses.fields(golden.Params) if f.name not in _BASE_FIELDS]
+    fields.sort(key=lambda f: _NAMED.index(f.name) if f.name in _NAMED else len(_NAMED))
+    return {f.name: f.default for f in fields}
 
 
 #: Options of a model point beyond the paper (every other field of golden.Params), and
 #: their defaults (the paper's).
 OPTION_DEFAULTS: dict = _option_defaults()
-#: Options a SweepPoint has a field for; any other option goes in its ``extra``.
-_NAMED = ("step_y", "coherence", "stagger", "id_bits", "test")
 _SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": "",
           "probe": "probe", "recheck": "rchk"}
 #: How a non-default ``test`` is named in a variant (``refine+ctr``).
