@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["wrong_regions", "error_class_map", "THIN_MIN_PIXELS", "QUARTER_LEVELS"]
+__all__ = ["wrong_regions", "error_class_map", "save_error_map", "THIN_MIN_PIXELS",
+           "QUARTER_LEVELS"]
 
 #: Largest channel error above which a pixel is off by more than 25% (of 255).
 QUARTER_LEVELS = 63.75
@@ -81,8 +82,8 @@ def wrong_regions(reference, image) -> dict:
             "thin_regions": int(thin.sum()), "thin_pixels": int(sizes[thin].sum())}
 
 
-def error_class_map(reference, image) -> np.ndarray:
-    """The error classes of a frame as an ``(H, W, 3)`` RGB image (module docstring)."""
+def _classes(reference, image) -> np.ndarray:
+    """The error class of every pixel, 0..4 (rows of ``_COLOURS``)."""
     worst, labels, count = _labels(reference, image)
     cls = np.zeros(worst.shape, dtype=np.uint8)
     cls[worst > 0] = 1
@@ -90,4 +91,23 @@ def error_class_map(reference, image) -> np.ndarray:
     cls[worst > QUARTER_LEVELS] = 3
     thin = np.concatenate([[False], _thin(labels, count)])
     cls[thin[labels]] = 4
-    return _COLOURS[cls]
+    return cls
+
+
+def error_class_map(reference, image) -> np.ndarray:
+    """The error classes of a frame as an ``(H, W, 3)`` RGB image (module docstring)."""
+    return _COLOURS[_classes(reference, image)]
+
+
+def save_error_map(path, reference, image):
+    """Write :func:`error_class_map` as a palette PNG (a few colours: small files)."""
+    from pathlib import Path
+
+    from PIL import Image
+
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    img = Image.fromarray(_classes(reference, image), mode="P")
+    img.putpalette(_COLOURS.ravel().tolist())
+    img.save(p, optimize=True)
+    return p

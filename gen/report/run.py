@@ -94,10 +94,8 @@ def run_report(cfg: ReportConfig, log=print) -> dict:
 def _pictures(cfg: ReportConfig, rows: list, recs: dict, refs: dict, ids: dict) -> dict:
     """The Pareto plots, the image strip and the error maps of every scene; returns what
     each method leaves wrong, ``{scene: {method: {"row", "met", "regions", "png"}}}``."""
-    from cmdline import write_png
-
     from .goal_tables import fewest_rays
-    from .misses import error_class_map, wrong_regions
+    from .misses import save_error_map, wrong_regions
     from .pareto_plots import plot_fronts
     from .plots import image_strip
     from .point_eval import SceneEvaluator
@@ -114,8 +112,7 @@ def _pictures(cfg: ReportConfig, rows: list, recs: dict, refs: dict, ids: dict) 
         for method, (met, r) in sorted(table.items()):
             out = next(iter(ev.evaluate([point_of_row(r)])))
             png = f"errors/{name}/{method}.png"
-            (cfg.out / png).parent.mkdir(parents=True, exist_ok=True)
-            write_png(cfg.out / png, error_class_map(refs[name], out.frame))
+            save_error_map(cfg.out / png, refs[name], out.frame)
             misses[name][method] = {"row": r, "met": met, "png": png,
                                     "regions": wrong_regions(refs[name], out.frame)}
         rec = recs[name]["overall"] or recs[name]["hardware"]

@@ -117,8 +117,10 @@ def test_eps_search_never_met_and_not_monotone():
         search_eps(lambda e: True, 5, 4)
 
 
-def test_wrong_regions_count_sizes_and_one_pixel_wide_features():
-    from gen.report.misses import error_class_map, wrong_regions
+def test_wrong_regions_count_sizes_and_one_pixel_wide_features(tmp_path):
+    from PIL import Image
+
+    from gen.report.misses import error_class_map, save_error_map, wrong_regions
 
     ref = np.zeros((20, 30), dtype=np.uint32)
     img = ref.copy()
@@ -133,6 +135,8 @@ def test_wrong_regions_count_sizes_and_one_pixel_wide_features():
     assert tuple(rgb[2, 5]) == (255, 255, 0) and tuple(rgb[11, 11]) == (220, 0, 0)
     assert tuple(rgb[15, 5]) == (60, 60, 60) and tuple(rgb[0, 0]) == (0, 0, 0)
     assert wrong_regions(ref, ref)["regions"] == 0
+    png = save_error_map(tmp_path / "e" / "m.png", ref, img)
+    assert np.array_equal(np.asarray(Image.open(png).convert("RGB")), rgb)
 
 
 # --------------------------------------------------------------- baselines
