@@ -7,7 +7,8 @@ so ``python -m gen.report --from-run DIR`` re-reads those two files and writes
 ``REPORT.md``, ``recommendation.json``, the plots, strips and error maps again with
 the present code (the reference frames come from the reference cache, rendered afresh
 only if the tracer changed), without evaluating the lines again; the hardware times come
-from the present cycle model.
+from the present cycle model. A study with lines the earlier run did not have is
+refused (:class:`RebuildError`, as a size or scenes mismatch is).
 """
 
 from __future__ import annotations
@@ -87,6 +88,17 @@ def load_study(folder: str | Path, cfg: ReportConfig) -> dict:
         raise RebuildError(f"{str(folder / 'run.json')!r} has no {exc} entry") from None
 
 
+def _refuse_missing_lines(cfg: ReportConfig, study: dict, folder) -> None:
+    """Raise :class:`RebuildError` when ``cfg.grid`` has lines the stored run lacks."""
+    have = {r.get("line") for r in study["rows"]}
+    missing = [ln.label for s in cfg.scenes for ln in cfg.grid.lines(s.name) if ln.label not in have]
+    if missing:
+        made = " ".join(study["argv"]) or "(not recorded)"
+        raise RebuildError(
+            f"{str(folder)!r} lacks {len(missing)} lines of the study asked for (e.g. "
+            f"{missing[0]}): give the flags of that run (its arguments: {made})")
+
+
 def rebuild_report(cfg: ReportConfig, folder: str | Path, log=print) -> dict:
     """Write the report of ``cfg`` from the results stored in ``folder``.
 
@@ -101,6 +113,7 @@ def rebuild_report(cfg: ReportConfig, folder: str | Path, log=print) -> dict:
     from .run import references, write_outputs
 
     study = load_study(folder, cfg)
+    _refuse_missing_lines(cfg, study, folder)
     cfg.rebuilt_from = list(cfg.argv)
     cfg.argv = study.pop("argv")
     cfg.out.mkdir(parents=True, exist_ok=True)

@@ -162,7 +162,7 @@ class SweepPoint:
             if k == "test":
                 parts.append(_TEST_SHORT[v])
                 continue
-            parts.append(_SHORT.get(k, k) + ("" if k in ("coherence", "stagger") else str(v)))
+            parts.append(_SHORT.get(k, k) + ("" if k in ("coherence", "stagger", "recheck") else str(v)))
         return "+".join(parts)
 
     @property

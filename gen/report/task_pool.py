@@ -18,7 +18,10 @@ _WORKER_REFS: dict = {}
 
 
 def _init_worker(refs: dict, threads: int) -> None:
-    """Pool initializer: the reference frames and ID words, and FLIP's OpenMP threads."""
+    """Pool initializer: the references, FLIP's OpenMP threads, Ctrl-C left to the command."""
+    from cmdline import ignore_interrupts
+
+    ignore_interrupts()
     os.environ["OMP_NUM_THREADS"] = str(threads)
     global _WORKER_REFS
     _WORKER_REFS = refs

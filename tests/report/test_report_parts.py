@@ -62,7 +62,8 @@ def test_default_study_has_every_method_fill_and_step_once():
     variants = {ln.point(None if not ln.has_eps else 0).variant for ln in lines}
     # every registry entry, every mode, the baselines
     assert {ln.point(0).variant for ln in (l for l in lines if l.method in REGISTRY)} <= variants
-    assert set(MODES) | {"naive", "fig1_literal", "refine+coh+stag+ids11", "refine2d+sy8+ctr"} <= variants
+    assert set(MODES) | {"naive", "fig1_literal", "refine+coh+stag+ids11", "refine2d+sy8+ctr",
+                         "refine2d+sy16+rchk", "refine2d+sy16+ids11+probe1+rchk"} <= variants
     model = [ln for ln in lines if ln.method.mode in MODES]
     assert {ln.fill for ln in model} == {"average", "linear"}
     assert all(ln.eps is None for ln in model)                   # tolerances searched
