@@ -108,7 +108,7 @@ def run_sweep(cfg: ReportConfig, refs: dict, log, ids: dict | None = None,
                  for s in cfg.scenes]
         tasks += [(evaluate_line, s.name, line, cfg.target, srgb)
                   for s in cfg.scenes for line in cfg.grid.lines(s.name)]
-        results = _run_tasks(pool, tasks, cfg, "lines", meanwhile)
+        results = _run_tasks(pool, tasks, cfg, "sweep", meanwhile)
         order = {s.name: i for i, s in enumerate(cfg.scenes)}
         rows = sorted((r for rs in results for r in rs), key=lambda r: order[r["scene"]])
         t_lines = time.perf_counter() - t0
