@@ -27,6 +27,10 @@ def _init_worker(refs: dict, threads: int) -> None:
     _WORKER_REFS = refs
 
 
+def _ready(_) -> bool:
+    return True
+
+
 def _call(fn, scene: str, *args):
     ref, ids = _WORKER_REFS[scene]
     return fn(ref, ids, *args)
@@ -90,6 +94,8 @@ class TaskPool:
             self._pool = ProcessPoolExecutor(max_workers=jobs,
                                              mp_context=multiprocessing.get_context("spawn"),
                                              initializer=_init_worker, initargs=(refs, threads))
+            # every worker started (Ctrl-C left to the command) before the caller goes on
+            list(self._pool.map(_ready, range(4 * jobs)))
             self.jobs = jobs
             self.where = f"{jobs} local worker process{'es' if jobs != 1 else ''} on {os.uname().nodename}"
         else:
