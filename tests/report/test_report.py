@@ -113,10 +113,8 @@ def test_metrics_and_rays_match_golden_on_the_cached_reference(tiny):
     for r in tiny["rows"]:
         if r["scene"] != "thin" or r["method"] not in golden.MODES:
             continue
-        params = golden.Params(width=W, height=H, step=r["step"], eps=r["eps"], fill=r["fill"],
-                               mode=r["method"], step_y=r["step_y"], coherence=r["coherence"],
-                               stagger=r["stagger"], id_bits=r["id_bits"], test=r["test"])
-        assert point_of_row(r).key == r["key"]
+        params = point_of_row(r).params(W, H)         # every option of the row
+        assert point_of_row(r).key == r["key"] and params.mode == r["method"]
         res = golden.interpolate(ref, params, ids=ids if params.id_bits else None)
         assert r["rays"] == res.accounting.rays, r["key"]
         want = image_errors(ref, res.frame, perceptual=r["flip_mean"] is not None)
