@@ -10,7 +10,8 @@ no property holds only because its precondition never happened.
 from dataclasses import dataclass, field
 
 __all__ = ["Check", "SMALL", "TINY", "TINY_IDS", "COLOUR", "COLOUR_FRAME", "COLOUR_IDS",
-           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "STAGGER", "STAGGER_FRAME", "CELLS",
+           "COLOUR_IDS_FRAME", "COLOUR_IDS_WORDS", "TINY_TIDS", "COLOUR_TIDS",
+           "COLOUR_TIDS_FRAME", "STAGGER", "STAGGER_FRAME", "CELLS",
            "CELLS_COLOUR", "CELLS_FRAME", "COLUMN", "COLUMN_FRAME", "COLUMN_AVERAGE",
            "CELLS_OUTPUT_SKIP", "CHECKS",
            "LONG_CHECKS", "BMC", "checks_named"]
@@ -111,6 +112,18 @@ COLOUR_IDS_FRAME = (0x10F000, 0x405060, 0x1FEF0A)
 COLOUR_IDS_WORDS = (0xF001, 0x0002, 0x0A03)
 
 
+#: Request IDs (``tid_bits = 2``: the two entries' IDs 0, 1 and the grid ID 3) on the tiny
+#: configuration: a return addresses its entry by the ID it echoes (:data:`TINY`'s
+#: frame, eps a free input, so centres are requested and returned in any order).
+TINY_TIDS = dict(TINY, tid_bits=2)
+
+#: The ID colour configuration: W=5, H=1, s=4, linear fill, eps fixed at 16, ``tid_bits
+#: = 2``. Its frame refines twice: (0, 4) fails (red differs by 32), the centre 2 is
+#: traced; (0, 2) passes (15, pixel 1 filled), (2, 4) fails (17): the centre 3 is
+#: traced, so both entries' IDs go out and come back. Pixel 1 is never traced.
+COLOUR_TIDS = dict(COLOUR, tid_bits=2)
+COLOUR_TIDS_FRAME = (0x100000, 0x000000, 0x1F0000, 0x280000, 0x300000)
+
 #: The staggered configuration: W=4, H=2, s=3 with ``stagger = 1``: row 0's grid is 0, 3,
 #: row 1's (offset 2) is 0, 2, 3; linear fill, eps fixed at 16.
 STAGGER = dict(width=4, height=2, step=3, eps=16, fill="linear", rows=2, pending=2,
@@ -189,7 +202,10 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, co
 #: ``refine2d`` unit (:data:`COLUMN_AVERAGE`: frame-buffer order, golden colours and ray
 #: set, idle) to depth 45, its ``done`` at step 44, in the environment of one frame (no
 #: reset after cycle 0, ``start`` at step 1, a tracer that takes each ray at once and
-#: returns it in the next cycle; ``m_fb_tready`` free): 62 s of CPU.
+#: returns it in the next cycle; ``m_fb_tready`` free): 62 s of CPU; the stray count of the
+#: request-ID unit (:data:`TINY_TIDS`: strays also a requested pixel with another ID, in
+#: flight or returned, or returned twice with its own) to depth 20, past the first centre's
+#: return by its entry's ID (step 19).
 CHECKS = (
     _pair("tiny", TINY, ("reset", "stable", "idle", "fb_order", "done", "rays"), 28),
     _pair("stray_errors", TINY, ("errors",), 16, strays=True),
@@ -202,6 +218,7 @@ CHECKS = (
           colours=COLUMN_FRAME,
           resets=False, start_at_once=True, ray_ready=True, prompt_returns=True,
           flatten=True, cover_skip=CELLS_OUTPUT_SKIP),
+    _pair("tid_stray_errors", TINY_TIDS, ("errors",), 20, strays=True),
 )
 
 #: Longer checks behind ``python -m formal --long``: the frame-buffer order with stray

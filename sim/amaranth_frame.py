@@ -39,6 +39,7 @@ class FrameRun:
     fb_writes: int = 0
     errors: list = field(default_factory=list)
     request_cycles: list = field(default_factory=list)
+    request_tids: list = field(default_factory=list)
 
     @property
     def traced(self):
@@ -83,18 +84,26 @@ class TracerModel:
         self.rng = rng or random.Random(0)
         self.queue = ReturnQueue(self.rng)
         self.current = None  # (y, x) or (y, x, colour): the return being offered
+        self.tids = {}       # (y, x) -> the request ID to echo (units with tid_bits)
 
     def accept_ray(self):
         """Whether ``m_ray_tready`` is high this cycle."""
         return self.ray_rate >= 1.0 or self.rng.random() < self.ray_rate
 
-    def push(self, cycle, y, x):
-        """The request for ``(y, x)`` was accepted in ``cycle``."""
+    def push(self, cycle, y, x, tid=0):
+        """The request for ``(y, x)`` (with request ID ``tid``) was accepted in ``cycle``."""
+        self.tids[(y, x)] = tid
         self.queue.push(cycle + 1 + self.timing.draw_latency(self.rng), (y, x))
 
+    def tid(self, item):
+        """The request ID a return echoes: an injected item's fourth field, else its request's."""
+        return item[3] if len(item) > 3 else self.tids.get((item[0], item[1]), 0)
+
     def inject(self, cycle, item):
-        """Offer ``item`` ``(y, x[, colour])`` from ``cycle`` on, as if it had been requested."""
-        self.queue.push(cycle, tuple(item))
+        """Offer ``item`` ``(y, x[, colour[, tid]])`` from ``cycle`` on, as if it had been
+        requested (kept with its colour, so it is told apart from a request's ``(y, x)``)."""
+        item = tuple(item)
+        self.queue.push(cycle, item if len(item) > 2 else (*item, self.colour(item)))
 
     def offer(self, cycle):
         """The return on offer in ``cycle`` (``None``: ``s_pix_tvalid`` low)."""
@@ -146,9 +155,11 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
         frame and a reset); ``rst`` is the unit's synchronous reset signal.
     extra_starts : iterable of int
         Cycles (after start) at which ``start`` is pulsed again while busy.
-    inject : iterable of (int, int, int) or (int, int, int, int)
-        ``(cycle, y, x[, colour])``: a return nobody requested, offered from that
-        cycle on, with the frame's colour of ``(y, x)`` unless ``colour`` is given.
+    inject : iterable of (int, int, int) or (int, int, int, int) or 5-tuples
+        ``(cycle, y, x[, colour[, tid]])``: a return nobody requested, offered from that
+        cycle on, with the frame's colour of ``(y, x)`` unless ``colour`` is given (and,
+        on a unit with ``tid_bits``, the request ID ``tid``, else that of ``(y, x)``'s
+        request if there was one, else 0).
     start_return : (int, int) or None
         ``(y, x)``: a return (colour ``0x777777``) transferred in the very cycle
         the frame's ``start`` is accepted.
@@ -184,6 +195,7 @@ def simulate_frame(unit, frame, *, latency=0, ray_rate=1.0, fb_rate=1.0, reorder
     sim.run()
     r = bench.result
     return FrameRun(frame=bench.out, requests=r["requests"], request_cycles=r["request_cycles"],
+                    request_tids=r["request_tids"],
                     cycles=r["cycles"], stats=r["stats"], done_cycle=r["done_cycle"],
                     fb_writes=r["fb_writes"])
 
@@ -198,14 +210,19 @@ class _FrameBench:
         self.extra, self.stall, self.injections = extra, stall, injections
         self.xw = self.p.xw
         self.out = np.zeros((self.p.height, self.p.width), dtype=np.uint32)
-        self.requests, self.request_cycles = [], []
+        self.requests, self.request_cycles, self.request_tids = [], [], []
         self.fb_pos = 0
         self.prev_ray = self.prev_fb = None
         self.result = {}
+        self.tids_in_flight = set()      # centre-ray IDs requested and not yet returned
+        self._grid = set(self.p.grid)
+        self._ctx = None
 
-    def _set_return(self, ctx, y, x, colour, id_word=0):
+    def _set_return(self, ctx, y, x, colour, id_word=0, tid=0):
         p = self.p
         id_low = (id_word & ((1 << p.id_bits) - 1)) << p.coord_bytes_width
+        if p.tid_bits:
+            ctx.set(self.dut.s_pix_tid, tid)
         ctx.set(self.dut.s_pix_tvalid, 1)
         ctx.set(self.dut.s_pix_tuser, id_low | (y << self.xw) | x)
         ctx.set(self.dut.s_pix_tdata, colour)
@@ -255,31 +272,67 @@ class _FrameBench:
         if ctx.get(dut.m_fb_tvalid) or ctx.get(dut.m_ray_tvalid):
             raise StreamRuleError("output valid after done")
         self.result.update(
-            requests=self.requests, request_cycles=self.request_cycles, cycles=cycle,
+            requests=self.requests, request_cycles=self.request_cycles,
+            request_tids=self.request_tids, cycles=cycle,
             done_cycle=done_cycle, fb_writes=self.fb_pos,
             stats={k: ctx.get(getattr(dut, k)) for k in _STATS})
 
     def _rays(self, ctx, cycle):
         """``m_ray``: the tracer's ready, the hold rule, accepted requests."""
         dut, p = self.dut, self.p
+        self._ctx = ctx
         rr = self.tracer.accept_ray() and cycle not in self.stall
         ctx.set(dut.m_ray_tready, rr)
         rv = ctx.get(dut.m_ray_tvalid)
-        if self.prev_ray is not None and (not rv or ctx.get(dut.m_ray_tdata) != self.prev_ray):
+        if self.prev_ray is not None and (not rv or self._ray_beat(ctx) != self.prev_ray):
             raise StreamRuleError(f"cycle {cycle}: m_ray payload/valid changed before transfer")
         self.prev_ray = None
         if not rv:
             return
         d = ctx.get(dut.m_ray_tdata)
         if not rr:
-            self.prev_ray = d
+            self.prev_ray = self._ray_beat(ctx)
             return
         y, x = d >> self.xw, d & ((1 << self.xw) - 1)
         if not (0 <= y < p.height and 0 <= x < p.width):
             raise StreamRuleError(f"cycle {cycle}: ray request out of frame: {(y, x)}")
         self.requests.append((y, x))
         self.request_cycles.append(cycle)
-        self.tracer.push(cycle, y, x)
+        tid = self._request_tid(cycle, y, x)
+        self.request_tids.append(tid)
+        self.tracer.push(cycle, y, x, tid)
+
+    def _ray_beat(self, ctx):
+        """``m_ray``'s payload: ``tdata`` and, with ``tid_bits``, ``m_ray_tid``."""
+        d = self.dut
+        return (ctx.get(d.m_ray_tdata), ctx.get(d.m_ray_tid) if self.p.tid_bits else 0)
+
+    def _request_tid(self, cycle, y, x):
+        """``m_ray_tid`` of an accepted request, checked (``tid_bits``; else 0): the grid ID
+        on a grid pixel, else an entry number ``0..pending-1`` not in flight."""
+        p = self.p
+        if not p.tid_bits:
+            return 0
+        tid = self._ctx.get(self.dut.m_ray_tid)
+        if x in self._grid_of_row(y):
+            if tid != p.grid_tid:
+                raise StreamRuleError(f"cycle {cycle}: grid ray {(y, x)} with ID {tid}, "
+                                      f"not the grid ID {p.grid_tid}")
+            return tid
+        if not 0 <= tid < p.pending or tid in self.tids_in_flight:
+            raise StreamRuleError(f"cycle {cycle}: centre ray {(y, x)} with ID {tid}, not a free "
+                                  f"entry number 0..{p.pending - 1} (in flight: "
+                                  f"{sorted(self.tids_in_flight)})")
+        self.tids_in_flight.add(tid)
+        return tid
+
+    def _grid_of_row(self, y):
+        """The grid x positions of row ``y`` (its staggered grid with ``stagger``)."""
+        p = self.p
+        if p.staggered:
+            from hdl.stagger import row_offset, stagger_grid_points
+            return set(stagger_grid_points(p.width, p.step, row_offset(p.step, y)))
+        return self._grid
 
     def _returns(self, ctx, cycle):
         """``s_pix``: the return on offer, held until it transfers."""
@@ -287,9 +340,13 @@ class _FrameBench:
         if cur is None:
             ctx.set(self.dut.s_pix_tvalid, 0)
             return
-        self._set_return(ctx, cur[0], cur[1], self.tracer.colour(cur), self.tracer.id_word(cur))
+        tid = self.tracer.tid(cur)
+        self._set_return(ctx, cur[0], cur[1], self.tracer.colour(cur), self.tracer.id_word(cur),
+                         tid)
         if ctx.get(self.dut.s_pix_tready):
             self.tracer.current = None
+            if len(cur) == 2:        # a request's return (not an injected one)
+                self.tids_in_flight.discard(tid)
 
     def _fb_beat(self, ctx):
         d = self.dut
