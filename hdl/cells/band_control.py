@@ -95,6 +95,7 @@ class BandControl(wiring.Component):
 
     def elaborate(self, platform):
         m = Module()
+        self.phase = Signal(range(len(Phase)))
         s = self._parts(m)
         self._memories(m, s)
         self._phases(m, s)
@@ -130,7 +131,8 @@ class BandControl(wiring.Component):
                      s.rq.top.eq(s.top), s.rq.ptop.eq(s.ptop), s.rq.stall.eq(r.busy),
                      s.rq.ret.eq(r.accept),
                      s.t.ptop.eq(s.ptop), s.f.ptop.eq(s.ptop), s.f.dbot.eq(s.dbot),
-                     s.f.stall.eq(r.busy), s.rp.ptop.eq(s.ptop), s.o.ptop.eq(s.ptop),
+                     s.f.stall.eq(r.busy), s.f.stall_next.eq(r.busy_next),
+                     s.rp.ptop.eq(s.ptop), s.o.ptop.eq(s.ptop),
                      s.o.stall.eq(r.busy),
                      self.ok_inc.eq(s.t.ok_inc), self.fail_inc.eq(s.t.fail_inc),
                      self.err.eq(r.err)]
@@ -151,9 +153,11 @@ class BandControl(wiring.Component):
         s.fw = flg.write_port()
         s.fr_ret, s.fr_a, s.fr_fill = flg.read_port(), flg.read_port(), flg.read_port()
         r = s.ret
+        # the write ports' users are chosen by registers: a return writes only while
+        # ``busy``, when every other writer yields; the others by phase
         m.d.comb += [
-            s.pw.en.eq(r.w_en | s.f.w_en), s.pw.addr.eq(Mux(r.w_en, r.w_addr, s.f.w_addr)),
-            s.pw.data.eq(Mux(r.w_en, r.w_data, s.f.w_data)),
+            s.pw.en.eq(r.w_en | s.f.w_en), s.pw.addr.eq(Mux(r.busy, r.w_addr, s.f.w_addr)),
+            s.pw.data.eq(Mux(r.busy, r.w_data, s.f.w_data)),
             s.fr_ret.addr.eq(r.f_addr), r.f_req.eq(s.fr_ret.data[0]), r.f_ret.eq(s.fr_ret.data[1]),
             s.fr_fill.addr.eq(s.f.f_addr), s.f.f_req.eq(s.fr_fill.data[0]),
             s.rq.f_req.eq(s.fr_a.data[0]), s.rp.req.eq(s.fr_a.data[0]),
@@ -161,14 +165,15 @@ class BandControl(wiring.Component):
         ]
         s.clear = Signal()                       # the frame's flag clear
         s.clear_addr = Signal.like(s.fw.addr)
-        with m.If(r.w_en):
-            m.d.comb += [s.fw.en.eq(1), s.fw.addr.eq(r.w_addr), s.fw.data.eq(0b11)]
-        with m.Elif(s.rq.fw_en):
-            m.d.comb += [s.fw.en.eq(1), s.fw.addr.eq(s.rq.fw_addr), s.fw.data.eq(0b01)]
-        with m.Elif(s.o.fw_en):
-            m.d.comb += [s.fw.en.eq(1), s.fw.addr.eq(s.o.fw_addr), s.fw.data.eq(0)]
-        with m.Elif(s.clear):
-            m.d.comb += [s.fw.en.eq(1), s.fw.addr.eq(s.clear_addr), s.fw.data.eq(0)]
+        with m.If(r.busy):
+            m.d.comb += [s.fw.en.eq(r.w_en), s.fw.addr.eq(r.w_addr), s.fw.data.eq(0b11)]
+        with m.Elif(self.phase == Phase.OUT):
+            m.d.comb += [s.fw.en.eq(s.o.fw_en), s.fw.addr.eq(s.o.fw_addr), s.fw.data.eq(0)]
+        with m.Elif(self.phase == Phase.CLEAR):
+            m.d.comb += [s.fw.en.eq(s.clear), s.fw.addr.eq(s.clear_addr), s.fw.data.eq(0)]
+        with m.Else():
+            m.d.comb += [s.fw.en.eq(s.rq.fw_en), s.fw.addr.eq(s.rq.fw_addr),
+                         s.fw.data.eq(0b01)]
 
     def _phases(self, m, s):
         p = self.p
@@ -190,7 +195,8 @@ class BandControl(wiring.Component):
         with m.If(push_cell):
             m.d.sync += lvl_next.eq(lvl_next + 1)
         # default readers: the dedupe reads the flags, the tester the pixels
-        m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.pr.addr.eq(s.t.c_addr)]
+        m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.fr_a.en.eq(s.rq.f_en),
+                     s.pr.addr.eq(s.t.c_addr)]
         # the next band's last row and its physical row, computed over three registered
         # steps from bot and pbot (they stay put for far longer: a band takes more than
         # three cycles), so that the band switch is a plain load
@@ -203,7 +209,7 @@ class BandControl(wiring.Component):
         m.d.sync += pbn_r.eq(Mux(pb >= self.geo.rows, pb - self.geo.rows, pb))
         # an If chain ending in END (so every code of the register is covered, and
         # Verilator's CASEINCOMPLETE has nothing to say)
-        self.phase = phase = Signal(range(len(Phase)))
+        phase = self.phase
         with m.If(phase == Phase.START):
             with m.If(self.run):
                 m.d.sync += [s.top.eq(0), s.bot.eq(min(p.step_y, p.height - 1)),
@@ -244,7 +250,7 @@ class BandControl(wiring.Component):
                 m.d.comb += [s.o.go.eq(1), s.o.last.eq(s.dbot)]
                 m.d.sync += self.phase.eq(Phase.OUT)
         with m.Elif(phase == Phase.OUT):
-            m.d.comb += s.pr.addr.eq(s.o.addr)
+            m.d.comb += [s.pr.addr.eq(s.o.addr), s.pr.en.eq(s.o.en)]
             with m.If(s.o.idle):
                 with m.If(last_band):
                     m.d.comb += self.frame_done.eq(1)
@@ -258,7 +264,8 @@ class BandControl(wiring.Component):
 
     def _wire_pass(self, m, s):
         wiring.connect(m, s.rp.job, s.jq.w)
-        m.d.comb += [s.pr.addr.eq(s.rp.addr), s.fr_a.addr.eq(s.rp.addr)]
+        m.d.comb += [s.pr.addr.eq(s.rp.addr), s.fr_a.addr.eq(s.rp.addr),
+                     s.pr.en.eq(s.rp.en), s.fr_a.en.eq(s.rp.en)]
 
     def _pass(self, m, s, last_band):
         """Row pass on the first row; then on the last (last band), else the output."""

@@ -7,7 +7,7 @@ on from one band to the next (``base + y*W + x``). The flag clear yields the
 flags' write port to a return (``stall``).
 """
 
-from amaranth import Module, Signal, Mux
+from amaranth import Module, Signal
 from amaranth.lib import wiring, data, stream
 from amaranth.lib.wiring import In, Out
 
@@ -34,8 +34,9 @@ class BandOutput(wiring.Component):
         Write out band rows ``0..last`` (while idle).
     last, ptop : in
     stall : in
-    addr : out; pix : in
-        Band-buffer read (address now, pixel the next cycle).
+    addr, en : out; pix : in
+        Band-buffer read (address and enable now, pixel the next cycle; held while the
+        enable is low).
     fw_en, fw_addr : out
         Flag clear.
     fb : Out(stream.Signature(fb_beat_layout))
@@ -48,7 +49,7 @@ class BandOutput(wiring.Component):
         aw = bits_for(geo.depth - 1)
         super().__init__({
             "go": In(1), "last": In(geo.dyw), "ptop": In(geo.prw), "stall": In(1),
-            "addr": Out(aw), "pix": In(p.pixel_width), "fw_en": Out(1), "fw_addr": Out(aw),
+            "addr": Out(aw), "en": Out(1), "pix": In(p.pixel_width), "fw_en": Out(1), "fw_addr": Out(aw),
             "fb": Out(stream.Signature(fb_beat_layout(p))), "idle": Out(1),
         })
 
@@ -64,12 +65,12 @@ class BandOutput(wiring.Component):
         d_addr = Signal(p.addr_width)
         take = ~self.fb.valid | self.fb.ready        # the output register is free now
         # a new read while the data stage is free or moves out; never while a return
-        # writes the flags (the clear would collide)
+        # writes the flags (the clear would collide). The read port keeps the data
+        # stage's pixel while no new read is made (its enable is the read).
         rd = run & ~self.stall & (~dv | take)
         pr = geo.prow(m, self.ptop, dy, "out_prow")
         here = geo.addr(x, pr)
-        held = Signal.like(self.addr)                # the data stage's pixel, read again
-        m.d.comb += [self.addr.eq(Mux(rd, here, held)), self.fw_en.eq(rd),
+        m.d.comb += [self.addr.eq(here), self.en.eq(rd), self.fw_en.eq(rd),
                      self.fw_addr.eq(here), self.idle.eq(~run & ~dv & ~self.fb.valid)]
         with m.If(self.go & ~run):
             m.d.sync += [run.eq(1), x.eq(0), dy.eq(0), last.eq(self.last)]
@@ -79,7 +80,7 @@ class BandOutput(wiring.Component):
                          self.fb.payload.first.eq(d_addr == p.base)]
         m.d.sync += dv.eq(rd | (dv & ~take))
         with m.If(rd):
-            m.d.sync += [d_last.eq(x == w - 1), d_addr.eq(fa), held.eq(here),
+            m.d.sync += [d_last.eq(x == w - 1), d_addr.eq(fa),
                          fa.eq(fa + 1), x.eq(x + 1)]
             with m.If(x == w - 1):
                 m.d.sync += [x.eq(0), dy.eq(dy + 1)]

@@ -15,9 +15,13 @@ the row pass's):
 Jobs are taken in order, so a deeper cell's writes come after a shallower one's
 and win on the edges they share, as in ``golden.refine2d``. A position takes four
 stages (the walk's register, the operands, the two datapath registers) to its write.
-While ``stall`` is high (a return writes the band buffer) nothing advances and the flag
-of the position waiting to be written is read again, so a pixel requested meanwhile
-(its return may be written any cycle after) is never overwritten by a fill.
+While ``stall`` is high (a return writes the band buffer) nothing advances. The
+request flag of a write is read two cycles before it (one cycle to the block RAM's
+output, one to a register after it): the address read is that of the position that
+will be in the write stage two cycles later, chosen by this cycle's ``stall`` and the
+next one's (``stall_next``, known a cycle ahead), so a pixel requested any cycle
+until then (its return is written at least three cycles after its request) is never
+overwritten by a fill.
 """
 
 from amaranth import Module, Signal, Mux
@@ -57,7 +61,8 @@ class CellFill(wiring.Component):
         The band's last row (band rows ``0..dbot``).
     ptop : Signal, in
         Physical row of the band's first row.
-    stall : Signal(1), in
+    stall, stall_next : Signal(1), in
+        This cycle's stall, and the next cycle's.
     f_addr : Signal, out; f_req : Signal(1), in
         Flag memory read port (address this cycle, request flag the next).
     w_en, w_addr, w_data : out
@@ -72,7 +77,7 @@ class CellFill(wiring.Component):
         super().__init__({
             "job": In(stream.Signature(fill_job_layout(geo))),
             "dbot": In(geo.dyw), "ptop": In(geo.prw), "stall": In(1),
-            "f_addr": Out(aw), "f_req": In(1),
+            "stall_next": In(1), "f_addr": Out(aw), "f_req": In(1),
             "w_en": Out(1), "w_addr": Out(aw), "w_data": Out(24), "idle": Out(1),
         })
 
@@ -115,14 +120,18 @@ class CellFill(wiring.Component):
             for st in stages:
                 m.d.sync += [st[k].eq(src[k]) for k in st]
                 src = st
-        s3, s4 = stages[1], stages[2]
-        # the flag of the position about to be written is read in the cycle before (and
-        # again while a stall holds it there)
+        s2, s3, s4 = stages
+        # the flag of the position in the write stage two cycles from now: the one in
+        # stage 2, 3 or 4 now, as this cycle and the next move or stall
+        go_next = ~self.stall_next
+        req = Signal()
+        m.d.sync += req.eq(self.f_req)
         m.d.comb += [
-            self.f_addr.eq(Mux(go, s3["addr"], s4["addr"])),
-            self.w_en.eq(s4["v"] & go & ~s4["corner"] & ~self.f_req),
+            self.f_addr.eq(Mux(go & go_next, s2["addr"],
+                               Mux(go | go_next, s3["addr"], s4["addr"]))),
+            self.w_en.eq(s4["v"] & go & ~s4["corner"] & ~req),
             self.w_addr.eq(s4["addr"]), self.w_data.eq(Mux(s4["edge"], line.c, inside.out)),
-            self.idle.eq(~busy & ~v1 & ~stages[0]["v"] & ~s3["v"] & ~s4["v"]),
+            self.idle.eq(~busy & ~v1 & ~s2["v"] & ~s3["v"] & ~s4["v"]),
         ]
         return m
 

@@ -1,7 +1,8 @@
 """Tests one cell after another and decides what becomes of each.
 
 Two stages. The read stage takes a cell (``x0, x1`` and band rows ``dy0, dy1``) from
-the queue and reads its four corners from the band buffer (one per cycle) into a
+the queue and reads its four corners from the band buffer (one per cycle; each
+registered after the block RAM's output) into a
 :class:`~hdl.cells.corner_test.CornerTest`; the emit stage meanwhile finishes the cell
 before: an OK cell becomes a fill job with its corners' colours; a failed cell is cut through its centre (only along a side longer
 than 1, as ``golden.refine2d``): its new pixels (the centre and the edge midpoints,
@@ -78,7 +79,9 @@ class CellTester(wiring.Component):
         # read stage: the cell whose corners are read
         rc = Signal(cell_layout(geo))
         cols = [Signal(24, name=f"corner{k}") for k in range(4)]
-        k = Signal(range(5))
+        k = Signal(range(6))
+        c_reg = Signal.like(self.c_data)             # the pixel read the cycle before last
+        m.d.sync += c_reg.eq(self.c_data)
         # emit stage: a tested cell, its corners' colours and its result
         e_full, e_ok, ek = Signal(), Signal(), Signal(range(5))
         c = Signal(cell_layout(geo))
@@ -106,14 +109,15 @@ class CellTester(wiring.Component):
                 m.d.sync += [rc.eq(self.cell.payload), k.eq(0)]
                 m.d.sync += state.eq(1)
         with m.Elif(state == 1):
-            # address of corner k this cycle, its pixel the next; k = 4: the last pixel
+            # address of corner k this cycle, its pixel in c_reg two cycles later;
+            # k = 5: the last pixel
             m.d.sync += k.eq(k + 1)
-            with m.If(k != 0):
-                m.d.comb += [t.en.eq(1), t.first.eq(k == 1), t.pix.eq(self.c_data)]
+            with m.If(k >= 2):
+                m.d.comb += [t.en.eq(1), t.first.eq(k == 2), t.pix.eq(c_reg)]
                 for n, col in enumerate(cols):
-                    with m.If(k == n + 1):
-                        m.d.sync += col.eq(self.c_data[:24])
-            with m.If(k == 4):
+                    with m.If(k == n + 2):
+                        m.d.sync += col.eq(c_reg[:24])
+            with m.If(k == 5):
                 m.d.sync += state.eq(2)
         with m.Else():
             with m.If(~e_full | e_done):

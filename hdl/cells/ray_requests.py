@@ -5,11 +5,15 @@ from the cut points of failed cells; neighbouring cells share cut points, so a
 candidate whose request flag is already set is dropped. Otherwise its flag is set
 and ``{y, x}`` goes to the ``ray`` register (on offer until it transfers; a return
 naming it before that is never-requested, :class:`~hdl.cells.return_port.ReturnPort`
-compares with it). One candidate per cycle: its flag is read in
-the cycle it is taken and checked and written in the next (the flag written in the
-cycle before is compared by address, as it is not readable yet); a decision waits
-while ``stall`` is high (a return writes the flags) or the register is full, and the
-flag is read again meanwhile. ``outstanding`` counts rays queued and not yet returned.
+compares with it). One candidate per cycle, in two stages: its flag is read in the
+cycle it is taken (stage A holds it while the read port keeps its data: the read
+enable is the take), registered as it moves on to stage B, and checked and written
+there. A decision waits while ``stall`` is high (a return writes the flags) or the
+register is full. Only this component sets request flags while it works, so the
+flags its read did not see are those of the (at most two) candidates decided after
+the read, the ones ahead of it in stages A and B: the last two decisions are kept and
+compared by address (forgotten once both stages are empty, when every write is
+visible). ``outstanding`` counts rays queued and not yet returned.
 """
 
 from amaranth import Module, Signal, Mux
@@ -39,8 +43,9 @@ class RayRequests(wiring.Component):
     top, ptop : in
         The band's first row ``y`` and its physical row.
     stall : in
-    f_addr : out; f_req : in
-        Flag read port (address now, request flag the next cycle).
+    f_addr, f_en : out; f_req : in
+        Flag read port (address and enable now, request flag the next cycle; held
+        while the enable is low).
     fw_en, fw_addr : out
         Flag write (request flag set, return flag clear).
     ray : Out(stream.Signature({x, y}))
@@ -60,7 +65,8 @@ class RayRequests(wiring.Component):
         super().__init__({
             "cand": In(stream.Signature(candidate_layout(geo))),
             "top": In(p.yw), "ptop": In(geo.prw), "stall": In(1),
-            "f_addr": Out(aw), "f_req": In(1), "fw_en": Out(1), "fw_addr": Out(aw),
+            "f_addr": Out(aw), "f_en": Out(1), "f_req": In(1),
+            "fw_en": Out(1), "fw_addr": Out(aw),
             "ray": Out(stream.Signature(self.ray_layout)),
             "ret": In(1), "outstanding": Out(bits_for(geo.depth)), "idle": Out(1),
         })
@@ -73,36 +79,46 @@ class RayRequests(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         geo = self.geo
+        aw = len(self.f_addr)
         # the request on offer is a register (no queue): a return naming a pixel whose
         # request has not been transferred yet is recognised by comparing with it
         room = ~self.ray.valid | self.ray.ready
-        held = Signal()                          # a candidate whose flag is being read
-        c = Signal(candidate_layout(geo))
-        pr = geo.prow(m, self.ptop, c.dy, "held_prow")
-        addr = geo.addr(c.x, pr)
+        # stage A: a candidate whose flag is being read; stage B: its flag registered
+        a_full, b_full, b_req = Signal(), Signal(), Signal()
+        a_c, b_c = Signal(candidate_layout(geo)), Signal(candidate_layout(geo))
+        a_addr, b_addr = Signal(aw), Signal(aw)
         pn = geo.prow(m, self.ptop, self.cand.payload.dy, "cand_prow")
-        # decided this cycle: once the flag write may go and the queue has room
-        decide = held & ~self.stall & room
-        # the flag written in the cycle before is not visible to this cycle's read yet
-        last_new, last_addr = Signal(), Signal.like(addr)
-        dup = last_new & (last_addr == addr)
-        new = decide & ~self.f_req & ~dup
-        take = ~held | decide
+        decide = b_full & ~self.stall & room
+        b_free = ~b_full | decide
+        take = ~a_full | b_free
+        # the last two decisions that set a flag (flag writes a stage-B read may miss)
+        last = [(Signal(name=f"last{n}_new"), Signal(aw, name=f"last{n}_addr")) for n in (1, 2)]
+        dup = Signal()
+        m.d.comb += dup.eq((last[0][0] & (last[0][1] == b_addr))
+                           | (last[1][0] & (last[1][1] == b_addr)))
+        new = decide & ~b_req & ~dup
         m.d.comb += [
-            # the flag is read in the cycle a candidate is taken, and again while it waits
-            self.f_addr.eq(Mux(take, geo.addr(self.cand.payload.x, pn), addr)),
-            self.fw_addr.eq(addr), self.cand.ready.eq(take), self.fw_en.eq(new),
+            self.f_addr.eq(geo.addr(self.cand.payload.x, pn)), self.f_en.eq(take),
+            self.fw_addr.eq(b_addr), self.cand.ready.eq(take), self.fw_en.eq(new),
         ]
         with m.If(new):
-            m.d.sync += [self.ray.valid.eq(1), self.ray.payload.x.eq(c.x),
-                         self.ray.payload.y.eq(self.top + c.dy)]
+            m.d.sync += [self.ray.valid.eq(1), self.ray.payload.x.eq(b_c.x),
+                         self.ray.payload.y.eq(self.top + b_c.dy)]
         with m.Elif(self.ray.ready):
             m.d.sync += self.ray.valid.eq(0)
         with m.If(take):
-            m.d.sync += [c.eq(self.cand.payload), held.eq(self.cand.valid)]
-        m.d.sync += [last_new.eq(new), last_addr.eq(addr)]
+            m.d.sync += [a_c.eq(self.cand.payload), a_addr.eq(self.f_addr),
+                         a_full.eq(self.cand.valid)]
+        with m.If(b_free):
+            m.d.sync += [b_c.eq(a_c), b_addr.eq(a_addr), b_req.eq(self.f_req),
+                         b_full.eq(a_full)]
+        with m.If(decide):
+            m.d.sync += [last[0][0].eq(new), last[0][1].eq(b_addr),
+                         last[1][0].eq(last[0][0]), last[1][1].eq(last[0][1])]
+        with m.Elif(~a_full & ~b_full):
+            m.d.sync += [last[0][0].eq(0), last[1][0].eq(0)]
         # (a return is taken only for a pixel whose ray went out: never below 0)
         dec = self.ret & ((self.outstanding != 0) | new)
         m.d.sync += self.outstanding.eq(self.outstanding + new - dec)
-        m.d.comb += self.idle.eq(~held & ~self.ray.valid)
+        m.d.comb += self.idle.eq(~a_full & ~b_full & ~self.ray.valid)
         return m

@@ -1,14 +1,17 @@
 """Returns of ``refine2d``: checked against the request flags, then written.
 
-A return is taken every cycle (``s_pix_tready`` stays high). In its first cycle
-its band row and address are formed and its flags are read; in the second it is
-accepted when it is in the band being processed (``top <= y <= bot``, ``x < W``,
-zero padding), was requested and its request has left (it is not the one still on
-offer on ``m_ray``), and has not been returned yet (the return accepted in
-the cycle before, whose flag write is not visible yet, is compared by address).
-An accepted return writes its pixel and sets its return flag; any other is counted
-(``err``) and dropped. ``busy`` (the second cycle holds a return) is a register,
-so the writers that yield the memories' write ports to a return look only at it.
+A return is taken every cycle (``s_pix_tready`` stays high) and takes three cycles.
+In its first its band row and address are formed and its flags are read; in the
+second the flags are registered (nothing but a register after the block RAM's
+output); in the third it is accepted when it is in the band being processed
+(``top <= y <= bot``, ``x < W``, zero padding), was requested and its request has
+left (it is not the one still on offer on ``m_ray``), and has not been returned yet
+(the returns accepted in the two cycles before, whose flag writes its read did not
+see, are compared by address, the compares made a cycle ahead). An accepted return
+writes its pixel and sets its return flag; any other is counted (``err``) and
+dropped. ``busy`` (the third cycle holds a return) and ``busy_next`` (the second
+does: ``busy`` of the next cycle) are registers, so the writers that yield the
+memories' write ports to a return look only at them.
 """
 
 from amaranth import Module, Signal
@@ -40,8 +43,8 @@ class ReturnPort(wiring.Component):
     top, bot, ptop : in
         The band: first and last row, the first row's physical row.
     f_addr : out; f_req, f_ret : in
-        Flag read port.
-    busy : out
+        Flag read port (address now, flags the next cycle).
+    busy, busy_next : out
     w_en, w_addr, w_data : out
         Band-buffer and flag write (the flags become requested and returned).
     accept, err : out
@@ -56,6 +59,7 @@ class ReturnPort(wiring.Component):
             "pad_ok": In(1), "run": In(1), "q_valid": In(1), "q_x": In(p.xw), "q_y": In(p.yw),
             "top": In(p.yw), "bot": In(p.yw), "ptop": In(geo.prw),
             "f_addr": Out(aw), "f_req": In(1), "f_ret": In(1), "busy": Out(1),
+            "busy_next": Out(1),
             "w_en": Out(1), "w_addr": Out(aw), "w_data": Out(p.pixel_width),
             "accept": Out(1), "err": Out(1),
         })
@@ -73,17 +77,25 @@ class ReturnPort(wiring.Component):
                        & ~(self.q_valid & (self.q_x == self.x) & (self.q_y == self.y))),
             self.f_addr.eq(geo.addr(self.x, pr)),
         ]
-        r_band = Signal()
-        r_addr = Signal.like(self.f_addr)
-        r_data = Signal.like(self.data)
-        m.d.sync += [self.busy.eq(self.valid), r_band.eq(in_band), r_addr.eq(self.f_addr),
-                     r_data.eq(self.data)]
-        last_ok, last_addr = Signal(), Signal.like(self.f_addr)
-        seen = last_ok & (last_addr == r_addr)
+        # stage 2: the flags registered; stage 3 (``busy``): the decision
+        band2, addr2, data2 = Signal(), Signal.like(self.f_addr), Signal.like(self.data)
+        req3, ret3, band3 = Signal(), Signal(), Signal()
+        addr3, data3 = Signal.like(self.f_addr), Signal.like(self.data)
+        m.d.sync += [self.busy_next.eq(self.valid), band2.eq(in_band), addr2.eq(self.f_addr),
+                     data2.eq(self.data),
+                     self.busy.eq(self.busy_next), band3.eq(band2), addr3.eq(addr2),
+                     data3.eq(data2), req3.eq(self.f_req), ret3.eq(self.f_ret)]
+        # the returns accepted in the two cycles before stage 3: the one in stage 3 now
+        # (compared with stage 2's address, ANDed with its accept next cycle) and the
+        # one accepted a cycle ago (compared now, registered)
+        same_as_3, last_ok, seen_older = Signal(), Signal(), Signal()
+        last_addr = Signal.like(self.f_addr)
+        m.d.sync += [same_as_3.eq(addr2 == addr3), last_ok.eq(self.accept),
+                     last_addr.eq(addr3), seen_older.eq(last_ok & (last_addr == addr2))]
+        seen = (last_ok & same_as_3) | seen_older
         m.d.comb += [
-            self.accept.eq(self.busy & r_band & self.f_req & ~self.f_ret & ~seen),
+            self.accept.eq(self.busy & band3 & req3 & ~ret3 & ~seen),
             self.err.eq(self.busy & ~self.accept),
-            self.w_en.eq(self.accept), self.w_addr.eq(r_addr), self.w_data.eq(r_data),
+            self.w_en.eq(self.accept), self.w_addr.eq(addr3), self.w_data.eq(data3),
         ]
-        m.d.sync += [last_ok.eq(self.accept), last_addr.eq(r_addr)]
         return m

@@ -7,7 +7,9 @@ shorter and no traced pixel lies inside the deepest one). So its fill is the 1D 
 between those two traced pixels, which is what ``golden.refine2d`` writes there. The
 pass reads the row's request flags and pixels left to right and hands each span
 between two traced pixels that has a pixel inside to the fill engine as a ``row``
-job.
+job. A pixel takes two stages: read (the read ports keep their data while the
+enable is low), and its flag and colour registered, where the span it ends is
+decided; while the fill-job queue refuses a span, both stages hold.
 """
 
 from amaranth import Module, Signal, Mux
@@ -32,8 +34,9 @@ class RowPass(wiring.Component):
     go : in
         Start a pass over band row ``dy`` (while idle).
     dy, ptop : in
-    addr : out; pix, req : in
-        Read of the band buffer and the flags (address now, data the next cycle).
+    addr, en : out; pix, req : in
+        Read of the band buffer and the flags (address and enable now, data the next
+        cycle; held while the enable is low).
     job : Out(stream.Signature(fill_job_layout))
     idle : out
     """
@@ -42,7 +45,7 @@ class RowPass(wiring.Component):
         self.geo = geo
         super().__init__({
             "go": In(1), "dy": In(geo.dyw), "ptop": In(geo.prw),
-            "addr": Out(bits_for(geo.depth - 1)), "pix": In(geo.p.pixel_width), "req": In(1),
+            "addr": Out(bits_for(geo.depth - 1)), "en": Out(1), "pix": In(geo.p.pixel_width), "req": In(1),
             "job": Out(stream.Signature(fill_job_layout(geo))), "idle": Out(1),
         })
 
@@ -51,25 +54,28 @@ class RowPass(wiring.Component):
         geo, w = self.geo, self.geo.p.width
         run = Signal()
         x = Signal(range(w + 1))
-        dv, dx = Signal(), Signal(geo.xw)
+        # stage A: the pixel read; stage B: its flag and colour registered
+        a_v, a_x = Signal(), Signal(geo.xw)
+        dv, dx, d_req, d_pix = Signal(), Signal(geo.xw), Signal(), Signal(24)
         xa, ca = Signal(geo.xw), Signal(24)
         row = Signal(geo.dyw)
-        emit = dv & self.req & (dx - xa > 1)
+        emit = dv & d_req & (dx - xa > 1)
         adv = ~(emit & ~self.job.ready)
         pr = geo.prow(m, self.ptop, row, "pass_prow")
-        m.d.comb += self.addr.eq(geo.addr(Mux(adv, x, dx), pr))
+        m.d.comb += [self.addr.eq(geo.addr(x, pr)), self.en.eq(adv)]
         j = self.job.payload
         m.d.comb += [
             self.job.valid.eq(emit), j.x0.eq(xa), j.x1.eq(dx), j.dy0.eq(row), j.dy1.eq(row),
-            j.row.eq(1), j.a.eq(ca), j.b.eq(self.pix[:24]), j.c.eq(ca), j.d.eq(self.pix[:24]),
-            self.idle.eq(~run & ~dv),
+            j.row.eq(1), j.a.eq(ca), j.b.eq(d_pix), j.c.eq(ca), j.d.eq(d_pix),
+            self.idle.eq(~run & ~a_v & ~dv),
         ]
-        with m.If(self.go & ~run & ~dv):
+        with m.If(self.go & ~run & ~a_v & ~dv):
             m.d.sync += [run.eq(1), x.eq(0), row.eq(self.dy), xa.eq(0)]
         with m.If(adv):
-            with m.If(dv & self.req):
-                m.d.sync += [xa.eq(dx), ca.eq(self.pix[:24])]
-            m.d.sync += [dv.eq(run & (x < w)), dx.eq(x)]
+            with m.If(dv & d_req):
+                m.d.sync += [xa.eq(dx), ca.eq(d_pix)]
+            m.d.sync += [dv.eq(a_v), dx.eq(a_x), d_req.eq(self.req), d_pix.eq(self.pix[:24]),
+                         a_v.eq(run & (x < w)), a_x.eq(x)]
             with m.If(run):
                 m.d.sync += x.eq(x + 1)
                 with m.If(x == w - 1):
