@@ -2,8 +2,9 @@
 
 :class:`SyncMemory` models a block RAM the way the band control instantiates its
 memories (``amaranth.lib.memory.Memory`` read ports without transparency): the data
-of the address presented in a cycle is visible in the next cycle, and a write lands
-at the clock edge (a read of the address written in the same cycle sees the old word).
+of the address presented in a cycle is visible in the next cycle (and stays while the
+read enable is low), and a write lands at the clock edge (a read of the address written
+in the same cycle sees the old word).
 """
 
 from amaranth.sim import Simulator
@@ -31,12 +32,15 @@ class SyncMemory:
         self.words, self.junk = list(words), junk
         self.out = 0                   # read data visible in this cycle
 
-    def edge(self, addr, writes=()):
-        """Clock edge: latch the word at ``addr`` (before the writes), then write.
+    def edge(self, addr, writes=(), en=True):
+        """Clock edge: latch the word at ``addr`` (before the writes) when ``en`` (the
+        read port's enable; without it the data stays), then write.
 
         ``writes`` is a list of ``(addr, data)``.
         """
-        if addr >= len(self.words):
+        if not en:
+            pass
+        elif addr >= len(self.words):
             assert self.junk is not None, f"read of address {addr} past the end"
             self.out = self.junk
         else:

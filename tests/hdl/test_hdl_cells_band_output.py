@@ -83,7 +83,7 @@ def _run(w, h, sy, base, seed, ready_p=0.6, stall_p=0.3, stall_on_transfer=True)
                     assert ctx.get(dut.fw_addr) == a, "the clear is not the pixel read"
                     band_clears.append(a)
                     writes = [(a, 0)]
-                mp.edge(a)
+                mp.edge(a, en=ctx.get(dut.en))
                 mf.edge(a, writes)
                 await ctx.tick()
                 n += 1

@@ -6,7 +6,9 @@ The expected colours are ``golden.refine2d.cell_fill`` of each job's cell on a r
 band image (the job's corner colours taken from it), restricted to the pixels the
 engine owns: not a corner, not traced (flag set), and for a cell (not a ``row`` job)
 not on band row 0 or ``dbot``. Jobs are written in order (each job's writes come
-after the previous one's), nothing is written while ``stall`` is high.
+after the previous one's), nothing is written while ``stall`` is high (given a cycle
+ahead on ``stall_next``), and the flag of every write is the one read at its address
+two cycles before it.
 """
 
 import random
@@ -81,11 +83,14 @@ def _run(geo_key, fill, seed, n_jobs=25, stall_p=0.3, gap_p=0.3, traced_p=0.2, d
         ctx.set(dut.dbot, dbot)
         ctx.set(dut.ptop, ptop)
         todo, quiet = list(jobs), 0
+        stalls = random.Random(seed + 1000)
+        st_next, read_addrs = stalls.random() < stall_p, []
         assert ctx.get(dut.idle)
         for n in range(20000):
-            st = rng.random() < stall_p
+            st, st_next = st_next, stalls.random() < stall_p
             jv = bool(todo) and rng.random() >= gap_p
             ctx.set(dut.stall, st)
+            ctx.set(dut.stall_next, st_next)
             ctx.set(dut.f_req, mem.out)
             ctx.set(dut.job.valid, jv)
             if todo:
@@ -96,12 +101,14 @@ def _run(geo_key, fill, seed, n_jobs=25, stall_p=0.3, gap_p=0.3, traced_p=0.2, d
             if ctx.get(dut.w_en):
                 assert not st, f"write while stall is high (cycle {n})"
                 writes.append((ctx.get(dut.w_addr), ctx.get(dut.w_data)))
+                assert read_addrs[-2] == writes[-1][0], f"flag not read two cycles before (cycle {n})"
             if st:
                 assert not ctx.get(dut.job.ready), f"job taken while stall is high (cycle {n})"
             if jv and ctx.get(dut.job.ready):
                 todo.pop(0)
             quiet = quiet + 1 if not todo and ctx.get(dut.idle) else 0
-            mem.edge(ctx.get(dut.f_addr))
+            read_addrs.append(ctx.get(dut.f_addr))
+            mem.edge(read_addrs[-1])
             await ctx.tick()
             if quiet > 8:                            # idle stays idle, nothing written
                 break

@@ -2,9 +2,9 @@
 with the request-flag memory modelled in the testbench (synchronous read).
 
 Documented behaviour checked: a candidate is requested once (its flag read in the
-cycle it is taken, checked and written in the next, the flag written in the cycle
-before compared by address), also when it comes twice back to back, two apart or
-while ``stall`` holds the decision; the flag write goes with the request;
+cycle it is taken, registered in the next, checked and written in the one after, the
+flags of the two decisions before compared by address), also when it comes twice
+back to back, two or three apart or while ``stall`` holds the decision; the flag write goes with the request;
 ``outstanding`` counts requests minus ``ret``; ``idle``; the AXI rule on ``ray``.
 """
 
@@ -68,7 +68,7 @@ def _drive(cands, flags0, top=2, ptop=3, stall=lambda n: False, ready=lambda n: 
             model += fw - rt
             if cv and cr:
                 log["taken"].append(todo.pop(0))
-            mem.edge(ctx.get(dut.f_addr), [(fa, 1)] if fw else [])
+            mem.edge(ctx.get(dut.f_addr), [(fa, 1)] if fw else [], en=ctx.get(dut.f_en))
             await ctx.tick()
             if not todo and idle and n > 2:
                 break
@@ -110,14 +110,15 @@ def test_repeats_requested_once(order):
 
 def test_repeat_while_stall_holds_the_decision():
     """A is taken, its decision held by a stall for 5 cycles, A comes again right
-    behind it (and once more after B): one request."""
+    behind it (and once more after B): one request. The copy behind it is taken into
+    the read stage while A moves to the decision stage; then nothing more is taken."""
     geo = _geo()
     order = [A, A, B, A]
     log = _drive(order, _empty(geo), stall=lambda n: 1 <= n <= 5)
     _check_set(log, order, _empty(geo), 2, 3)
     cyc = log["cycles"]
     # while the stall holds the decision, no further candidate is taken
-    assert not any(c["cand_ready"] for c in cyc[1:6])
+    assert cyc[1]["cand_ready"] and not any(c["cand_ready"] for c in cyc[2:6])
     assert cyc[6]["fw"]                      # the decision in the first cycle after
 
 

@@ -4,10 +4,11 @@ read; an accepted return sets both flags at the clock edge, as the band control
 writes them).
 
 Documented behaviour checked against a sequential reference: a return is accepted
-in its second cycle when ``run``, zero padding, ``x < W``, ``top <= y <= bot``, it
-was requested and not yet returned (the return accepted in the cycle before is
-compared by address); every other return is an error; ``busy`` is the registered
-``valid``; an accepted return writes its data to ``{(ptop + y - top) mod R, x}``.
+in its third cycle when ``run``, zero padding, ``x < W``, ``top <= y <= bot``, it
+was requested and not yet returned (the returns accepted in the two cycles before are
+compared by address); every other return is an error; ``busy_next`` is the registered
+``valid`` and ``busy`` the registered ``busy_next``; an accepted return writes its
+data to ``{(ptop + y - top) mod R, x}``.
 """
 
 import random
@@ -39,8 +40,8 @@ def _drive(rets, flags0, run=lambda n: True, band=(TOP, BOT, PTOP)):
         ctx.set(dut.top, top)
         ctx.set(dut.bot, bot)
         ctx.set(dut.ptop, ptop)
-        prev = None                        # the return presented in the cycle before
-        for n, r in enumerate(list(rets) + [None, None]):
+        prevs = [None, None]               # the returns presented one and two cycles before
+        for n, r in enumerate(list(rets) + [None, None, None]):
             rn = run(n)
             ctx.set(dut.run, rn)
             ctx.set(dut.valid, r is not None)
@@ -52,6 +53,8 @@ def _drive(rets, flags0, run=lambda n: True, band=(TOP, BOT, PTOP)):
                 ctx.set(dut.pad_ok, pad)
             ctx.set(dut.f_req, mem.out & 1)
             ctx.set(dut.f_ret, mem.out >> 1)
+            prev = prevs[1]
+            assert ctx.get(dut.busy_next) == (prevs[0] is not None), f"busy_next at cycle {n}"
             assert ctx.get(dut.busy) == (prev is not None), f"busy at cycle {n}"
             acc, err, wen = ctx.get(dut.accept), ctx.get(dut.err), ctx.get(dut.w_en)
             want = False
@@ -65,7 +68,7 @@ def _drive(rets, flags0, run=lambda n: True, band=(TOP, BOT, PTOP)):
                 (out["acc"] if want else out["err"]).append(prev[0])
             assert (acc, err, wen) == (want, prev is not None and not want, want), \
                 f"cycle {n}: return {prev}"
-            prev = (r, rn) if r is not None else None
+            prevs = [(r, rn) if r is not None else None, prevs[0]]
             mem.edge(ctx.get(dut.f_addr), [(ctx.get(dut.w_addr), 3)] if wen else [])
             await ctx.tick()
         out["flags"] = mem.words
@@ -92,11 +95,12 @@ def _ret(pix, data=0x3ABCDEF, pad=1):
 @pytest.mark.parametrize("rets,n_acc", [
     ([_ret(P)], 1),
     ([_ret(P), _ret(P, 7)], 1),                    # back to back: the last-address compare
-    ([_ret(P), None, _ret(P, 7)], 1),              # two apart: the flag is visible by then
+    ([_ret(P), None, _ret(P, 7)], 1),              # two apart: the older compare
     ([_ret(P), _ret(Q), _ret(P, 7)], 2),           # two apart with another in between
+    ([_ret(P), None, None, _ret(P, 7)], 1),        # three apart: the flag is visible
     ([_ret(P), None, None, None, _ret(P, 7)], 1),
     ([_ret(P), _ret(Q), _ret(Q), _ret(P)], 2),
-], ids=["once", "back-to-back", "gap", "two-apart", "late", "mixed"])
+], ids=["once", "back-to-back", "gap", "two-apart", "three-apart", "late", "mixed"])
 def test_duplicates_are_errors(rets, n_acc):
     geo = _geo()
     acc, err, flags = _drive(rets, _requested(geo, [P, Q]))

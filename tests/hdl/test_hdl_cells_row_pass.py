@@ -67,8 +67,9 @@ def _run(w, sy, passes, seed, ready_p=0.6):
                 if v and rd:
                     got.append(job)
                 a = ctx.get(dut.addr)
-                mp.edge(a)
-                mf.edge(a)
+                en = ctx.get(dut.en)
+                mp.edge(a, en=en)
+                mf.edge(a, en=en)
                 await ctx.tick()
                 n += 1
             else:
