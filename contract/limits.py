@@ -6,7 +6,8 @@ and the limits of their parameters (``step_y``, ``id_bits``, ``coherence``,
 """
 
 __all__ = ["MAX_SIDE", "MAX_STEP", "MAX_EPS", "EPS_BITS", "FILLS", "MODES", "PAPER_MODES",
-           "HW_MODES", "HW_OPTIONS", "ENCODINGS", "MAX_BASE", "MAX_STEP_Y", "MAX_ID_BITS",
+           "HW_MODES", "HW_OPTIONS", "ENCODINGS", "MAX_BASE", "MAX_STEP_Y", "MAX_BAND_BITS",
+           "MAX_ID_BITS",
            "ID_WORD_BITS", "COHERENCE_MODES", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
            "CONTRAST_FLOOR"]
 
@@ -36,6 +37,11 @@ ENCODINGS: tuple[str, ...] = ("srgb", "linear")
 MAX_BASE: int = 2 ** 32 - 1
 #: Largest vertical step ``s_y`` of ``refine2d`` (its line buffer holds ``s_y + 1`` rows).
 MAX_STEP_Y: int = 16
+#: Most block-RAM bits the memories of the ``refine2d`` unit may take (band buffer, its
+#: request/return flags in one copy per read port, cell queue): the XC2V6000's block RAM in
+#: total, 144 RAMB16 of 18 Kbit (Xilinx DS031). A unit above it cannot be built on the
+#: project's target device, whatever else it holds.
+MAX_BAND_BITS: int = 144 * 18 * 1024
 #: Width of the per-pixel ID word the tracer returns beside each colour.
 ID_WORD_BITS: int = 16
 #: Largest ``id_bits`` (the low bits of the ID word that the geometry-aware test compares).

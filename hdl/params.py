@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from amaranth import Cat, C
 
 from contract import FILLS, MAX_SIDE, MAX_STEP, MAX_EPS, MAX_BASE, check_int
-from contract.limits import MAX_ID_BITS, MAX_STEP_Y
+from contract.limits import MAX_BAND_BITS, MAX_ID_BITS, MAX_STEP_Y
 
 __all__ = ["UnitParams", "FILLS", "bits_for", "grid_points", "slot_of"]
 
@@ -38,6 +38,11 @@ def grid_points(width, step):
     if pts[-1] != width - 1:
         pts.append(width - 1)
     return pts
+
+
+def _xw(width):
+    """Bits of a column ``x`` (0..W-1)."""
+    return max(1, (width - 1).bit_length())
 
 
 def slot_of(y, sw):
@@ -169,7 +174,7 @@ class UnitParams:
             raise ValueError(f"stagger must be 0 or 1 (allowed values 0, 1), got {self.stagger!r}")
         check_int("id_bits", self.id_bits, 0, MAX_ID_BITS)
         self._check_step_y()
-        object.__setattr__(self, "xw", max(1, (self.width - 1).bit_length()))
+        object.__setattr__(self, "xw", _xw(self.width))
         object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
 
     def _check_step_y(self):
@@ -186,6 +191,28 @@ class UnitParams:
                 raise ValueError(f"{name} belongs to the row unit (step_y = 0) and must stay at "
                                  f"its default {default} with step_y={self.step_y}, got "
                                  f"{getattr(self, name)}")
+        bits = self.band_storage_bits
+        if bits > MAX_BAND_BITS:
+            rows = min(self.step_y + 1, self.height)
+            raise ValueError(
+                f"the band storage of step_y={self.step_y} at width={self.width} (band buffer "
+                f"and flags of {rows} rows x {1 << _xw(self.width)} words, cell queue) must be at "
+                f"most {MAX_BAND_BITS:,} bits (the XC2V6000's 144 RAMB16), got {bits:,}: lower "
+                f"step_y or the width")
+
+    @property
+    def band_storage_bits(self):
+        """Block-RAM bits of the ``refine2d`` memories (0 without :attr:`step_y`): the band
+        buffer (``R x 2**XW`` pixels), its 2 flag bits per word in three copies (one per
+        read port) and the cell queue (``hdl.cells``)."""
+        if not self.step_y:
+            return 0
+        from .cells.geometry import CellGeometry
+        g = CellGeometry(self.width, self.height, self.step, self.step_y)
+        xw = _xw(self.width)
+        words = g.rows << xw
+        cell_bits = 2 * xw + 2 * bits_for(self.step_y)
+        return words * (24 + self.id_bits) + 3 * 2 * words + g.queue_depth * cell_bits
 
     # ---- derived geometry -------------------------------------------------
     @property

@@ -202,3 +202,55 @@ def test_bench_frame_step_y_flag(flags, words, tmp_path, capsys):
     err = _exit_message(main, ["--size", "24x6", "--out", str(tmp_path / "o"), *flags], capsys)
     assert words in err
     assert not (tmp_path / "o").exists()
+
+
+# ---- a 2D unit too large to build, from every entry point ------------------------------------
+
+#: 9 band rows of 8,192 words: band buffer, flags and cell queue over the XC2V6000's block RAM.
+TOO_BIG = ["--width", "8192", "--height", "16", "--step", "8", "--step-y", "8"]
+TOO_BIG_WORDS = ("band storage of step_y=8 at width=8192", "at most 2,654,208 bits",
+                 "144 RAMB16")
+
+
+def test_band_storage_limit_in_unit_params():
+    from contract.limits import MAX_BAND_BITS
+    p = UnitParams(1024, 768, 8, 8, "linear", step_y=8)
+    assert 0 < p.band_storage_bits <= MAX_BAND_BITS and UnitParams(1024, 768, 8).band_storage_bits == 0
+    # the figure grows with the band rows and the width's power of two, the ID bits per pixel
+    assert UnitParams(1024, 768, 8, 8, step_y=4).band_storage_bits < p.band_storage_bits
+    assert UnitParams(1024, 768, 8, 8, step_y=8, id_bits=4).band_storage_bits > p.band_storage_bits
+    with pytest.raises(ValueError) as exc:
+        UnitParams(8192, 16, 8, 8, "linear", step_y=8)
+    assert all(w in str(exc.value) for w in TOO_BIG_WORDS)
+    UnitParams(8192, 16, 8, 8, "linear", step_y=4)       # 5 rows fit
+    UnitParams(8192, 16, 8, 8, "linear")                 # the row unit has no band storage
+
+
+@pytest.mark.parametrize("entry", ["gen.verilog", "gen.resources", "ecp5", "cycle_bench"])
+def test_band_storage_too_large_is_one_error_and_no_output(entry, tmp_path, capsys):
+    out = tmp_path / "out"
+    if entry == "gen.verilog":
+        from gen.verilog import main
+        argv = [*TOO_BIG, "--eps", "8", "--fill", "linear", "-o", str(tmp_path / "x.v")]
+    elif entry == "cycle_bench":
+        from sim.cycle_bench import main
+        argv = ["--sizes", "8192x16", "--latencies", "0", "--step-y", "8"]
+    else:
+        from gen.resources.cli import main
+        argv = [*TOO_BIG, "--out", str(out)] + (["--family", "ecp5"] if entry == "ecp5" else [])
+    err = _exit_message(main, argv, capsys)
+    assert all(w in err for w in TOO_BIG_WORDS), err
+    assert len([line for line in err.splitlines() if "error" in line]) == 1, err
+    assert not list(tmp_path.iterdir())
+
+
+def test_fusesoc_generator_refuses_a_band_storage_too_large(tmp_path, capsys):
+    from gen import fusesoc_generator as fg
+    gapi = tmp_path / "in.yml"
+    gapi.write_text(yaml.safe_dump({"gapi": "1.0", "vlnv": "x:y:unit:0", "files_root": ".",
+                                    "parameters": {"width": 8192, "height": 16, "step": 8,
+                                                   "step_y": 8}}))
+    assert fg.main([str(gapi)]) == 2
+    err = capsys.readouterr().err
+    assert all(w in err for w in TOO_BIG_WORDS), err
+    assert [p.name for p in tmp_path.iterdir()] == ["in.yml"]
