@@ -63,7 +63,7 @@ transfer names a pixel the golden model traces, and at ``done`` every pixel it
 traces was requested (the ray set is golden's).
 
 ``errors`` (``strays=True``): ``stat_errors`` equals the number of stray
-returns of this frame (three cycles later; on a ``refine2d`` unit two cycles
+returns of this frame (three cycles later; on a ``refine2d`` unit three cycles
 later while busy, one while idle) and ``error`` is high exactly when a stray
 has been seen since reset.
 
@@ -511,27 +511,29 @@ class UnitProperties(Elaboratable):
         return stray_d2
 
     def _strays_cells(self, m, u, c, exp_errors, exp_flag):
-        """The ``refine2d`` unit's count: a stray while busy two cycles after it arrives
-        (the return port registers it and classifies it), one while idle in the next
-        cycle; one in the cycle a start is accepted counts for the new frame; one in the
-        cycle before an accepted start sets ``error`` but is cleared with the old frame."""
+        """The ``refine2d`` unit's count: a stray while busy three cycles after it arrives
+        (the return port reads its flags, registers them and classifies it; a start
+        accepted in between drops it with the old frame), one while idle in the next
+        cycle; one in the cycle a start is accepted counts for the new frame; one
+        classified in the cycle of an accepted start sets ``error`` but is cleared with
+        the old frame."""
         p = u.params
         npix = p.width * p.height
         stray_now = c.pix_fire & ~c.legit
         idle_stray = Signal(name="idle_stray")
-        busy_d1 = Signal(name="busy_stray_d1")
+        busy_d1, busy_d2 = Signal(name="busy_stray_d1"), Signal(name="busy_stray_d2")
         m.d.comb += idle_stray.eq(stray_now & ~u.busy & ~c.accept)
-        m.d.sync += busy_d1.eq(stray_now & u.busy)
-        with m.If(busy_d1 | idle_stray | (c.accept & stray_now)):
+        m.d.sync += [busy_d1.eq(stray_now & u.busy), busy_d2.eq(busy_d1 & ~c.accept)]
+        with m.If(busy_d2 | idle_stray | (c.accept & stray_now)):
             m.d.sync += exp_flag.eq(1)
         with m.If(c.accept):
             m.d.sync += exp_errors.eq(Mux(self.mutate != "errors", stray_now, 0))
         with m.Else():
             if self.mutate != "errors":
-                m.d.sync += exp_errors.eq(exp_errors + busy_d1 + idle_stray)
+                m.d.sync += exp_errors.eq(exp_errors + busy_d2 + idle_stray)
         if self.strays and self.exclude_known_defects:
             # D9: two strays counted in one cycle (the last busy one and the first idle one)
-            m.d.comb += Assume(~(busy_d1 & idle_stray))
+            m.d.comb += Assume(~(busy_d2 & idle_stray))
             # L1 (a stray naming a pixel whose ray is queued: its request flag is set when
             # it is queued, before the transfer) and D10 (after a reset while busy, the
             # flags of the abandoned frame stay until the next frame has cleared them):
@@ -542,4 +544,4 @@ class UnitProperties(Elaboratable):
                 untraced = C(sum(1 << i for i, t in enumerate(self.traced) if not t), npix)
                 untraced = untraced.bit_select(c.q_idx, 1)
             m.d.comb += Assume(~(stray_now & c.q_inside) | untraced)
-        return busy_d1 | idle_stray
+        return busy_d2 | idle_stray

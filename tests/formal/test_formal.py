@@ -107,7 +107,7 @@ def test_id_expectation_comes_from_the_golden_model_with_ids():
 
 
 def test_refine2d_stray_properties_hold_to_a_shallow_depth(tmp_path):
-    """The ``refine2d`` count model (two cycles while busy, one while idle) with strays on
+    """The ``refine2d`` count model (three cycles while busy, one while idle) with strays on
     the pixels the frame never traces and outside it, from reset through the flag clear."""
     status, _, log = _run(tmp_path, "shallow_cells_strays", CELLS_COLOUR, 12, strays=True,
                           exclude_known_defects=True, colours=CELLS_FRAME, groups=("errors",))
