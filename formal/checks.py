@@ -160,11 +160,13 @@ COLUMN_FRAME = (0x10F000, 0x000000, 0x1FEF0A)
 COLUMN_AVERAGE = dict(COLUMN, fill="average")
 
 #: The first step the cover task of ``cells_output`` searches (and the mutant test's BMC
-#: checks). COLUMN_AVERAGE writes first at step 40 at the earliest, last at 42, is done at
-#: 44; stalls on ``m_fb`` delay the writes to any later step, so at step 44 every cover is
-#: reached (47 s of CPU; searched from step 38, with every earlier step proven
-#: unreachable, 146 s).
-CELLS_OUTPUT_SKIP = 44
+#: checks). COLUMN_AVERAGE writes first at step 45 at the earliest, last at 47, is done at
+#: 49 (5 steps later than before the 2D unit's block-RAM reads were registered: a
+#: return's flags and a candidate's flag registered, a corner tested a cycle later, the
+#: row pass's decision a cycle later); stalls on ``m_fb`` delay the writes to any later
+#: step, so at step 49 every cover is reached (at 44, before the registered reads: 47 s
+#: of CPU; searched from step 38, with every earlier step proven unreachable, 146 s).
+CELLS_OUTPUT_SKIP = 49
 
 
 def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, cover_skip=0,
@@ -185,9 +187,9 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, co
 #: bits free (:data:`TINY_IDS`, ``done`` at step 24, the next ``start`` at 25); the stray
 #: count of the ``refine2d`` unit (:data:`CELLS_COLOUR`, strays on the pixels golden
 #: never traces and outside the frame) to depth 24, past its flag clear and its first
-#: requests (a stray counted while a ray is outstanding at step 19); the output of the
+#: requests (a stray counted while a ray is outstanding at step 20); the output of the
 #: ``refine2d`` unit (:data:`COLUMN_AVERAGE`: frame-buffer order, golden colours and ray
-#: set, idle) to depth 45, its ``done`` at step 44, in the environment of one frame (no
+#: set, idle) to depth 50, its ``done`` at step 49, in the environment of one frame (no
 #: reset after cycle 0, ``start`` at step 1, a tracer that takes each ray at once and
 #: returns it in the next cycle; ``m_fb_tready`` free): 62 s of CPU.
 CHECKS = (
@@ -198,7 +200,7 @@ CHECKS = (
     _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 26),
     _pair("cells_stray_errors", CELLS_COLOUR, ("errors",), 24, strays=True,
           exclude_known_defects=True, colours=CELLS_FRAME),
-    _pair("cells_output", COLUMN_AVERAGE, ("fb_order", "colour", "idle"), 45,
+    _pair("cells_output", COLUMN_AVERAGE, ("fb_order", "colour", "idle"), 50,
           colours=COLUMN_FRAME,
           resets=False, start_at_once=True, ray_ready=True, prompt_returns=True,
           flatten=True, cover_skip=CELLS_OUTPUT_SKIP),
