@@ -109,7 +109,7 @@ class CellFill(wiring.Component):
         on_h = (dy1_ == j1.dy0) | (dy1_ == j1.dy1)
         on_v = (x1_ == j1.x0) | (x1_ == j1.x1)
         # stages 2..4: the two datapaths' registers, and the position moving along
-        line, inside = self._datapaths(m, j1, x1_, dy1_, go)
+        line, inside = self._datapaths(m, j, j1, x1_, dy1_, go)
         stages = []
         for n in (2, 3, 4):
             st = {"v": Signal(name=f"v{n}"), "addr": Signal.like(self.w_addr, name=f"addr{n}"),
@@ -148,9 +148,12 @@ class CellFill(wiring.Component):
             # nothing to walk when both rows are boundaries and no row lies between
             m.d.sync += busy.eq(~((skip_top | skip_bot) & (job.dy1 < ys + skip_bot)))
 
-    def _datapaths(self, m, j, px, pdy, go):
+    def _datapaths(self, m, walk_job, j, px, pdy, go):
         """The 1D fill of an edge pixel and the 2D fill of an inside pixel at stage 1's
-        position, their operands registered into stage 2; their results are stage 4's."""
+        position (job ``j``), their operands registered into stage 2; their results are
+        stage 4's. The cell's area halved and its reciprocal, which depend on the job
+        only, are looked up from the walk's job (``walk_job``, by the cell's sides: no
+        multiply before the table) into registers that move to stage 1 with it."""
         cells, fill = self.cells, self.fill
         nw = bits_for(cells.max_n)
         nx, ny, i, jj = (Signal(nw, name=n) for n in ("nx", "ny", "i", "jj"))
@@ -181,13 +184,18 @@ class CellFill(wiring.Component):
         m.d.comb += [port.eq(reg(v, f"in_{n}")) for port, v, n in
                      ((ins.a, j.a, "a"), (ins.b, j.b, "b"), (ins.c, j.c, "c"), (ins.d, j.d, "d"))]
         if fill == "linear":
-            area, recip = Signal(ww), Signal(rw)
-            m.d.comb += area.eq(nx * ny)
+            nw = len(nx)
+            walk_nx, walk_ny = Signal(nw, name="walk_nx"), Signal(nw, name="walk_ny")
+            m.d.comb += [walk_nx.eq(walk_job.x1 - walk_job.x0),
+                         walk_ny.eq(walk_job.dy1 - walk_job.dy0)]
+            recip, half = Signal(rw, name="recip1"), Signal(ww, name="half1")
+            sides = [(a, b) for a in cells.sizes_x for b in cells.sizes_y if a > 1 and b > 1]
             # an If chain (not a Switch: every code covered for Verilator's CASEINCOMPLETE)
-            for n, (a, r) in enumerate(table.items()):
-                with (m.If if n == 0 else m.Elif)(area == a):
-                    m.d.comb += recip.eq(r)
-            for port, v, n in ((ins.half, area >> 1, "half"), (ins.recip, recip, "recip"),
+            for n, (a, b) in enumerate(sides):
+                with (m.If if n == 0 else m.Elif)((walk_nx == a) & (walk_ny == b)):
+                    with m.If(go):
+                        m.d.sync += [recip.eq(table[a * b]), half.eq((a * b) >> 1)]
+            for port, v, n in ((ins.half, half, "half"), (ins.recip, recip, "recip"),
                                (ins.wa, (nx - i) * (ny - jj), "wa"), (ins.wb, i * (ny - jj), "wb"),
                                (ins.wc, (nx - i) * jj, "wc"), (ins.wd, i * jj, "wd")):
                 m.d.comb += port.eq(reg(v[:len(port)], f"in_{n}"))
