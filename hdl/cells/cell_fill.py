@@ -15,9 +15,13 @@ the row pass's):
 Jobs are taken in order, so a deeper cell's writes come after a shallower one's
 and win on the edges they share, as in ``golden.refine2d``. A position takes four
 stages (the walk's register, the operands, the two datapath registers) to its write.
-While ``stall`` is high (a return writes the band buffer) nothing advances and the flag
-of the position waiting to be written is read again, so a pixel requested meanwhile
-(its return may be written any cycle after) is never overwritten by a fill.
+While ``stall`` is high (a return writes the band buffer) nothing advances. The
+request flag of a write is read two cycles before it (one cycle to the block RAM's
+output, one to a register after it): the address read is that of the position that
+will be in the write stage two cycles later, chosen by this cycle's ``stall`` and the
+next one's (``stall_next``, known a cycle ahead), so a pixel requested any cycle
+until then (its return is written at least three cycles after its request) is never
+overwritten by a fill.
 """
 
 from amaranth import Module, Signal, Mux
@@ -57,7 +61,8 @@ class CellFill(wiring.Component):
         The band's last row (band rows ``0..dbot``).
     ptop : Signal, in
         Physical row of the band's first row.
-    stall : Signal(1), in
+    stall, stall_next : Signal(1), in
+        This cycle's stall, and the next cycle's.
     f_addr : Signal, out; f_req : Signal(1), in
         Flag memory read port (address this cycle, request flag the next).
     w_en, w_addr, w_data : out
@@ -72,7 +77,7 @@ class CellFill(wiring.Component):
         super().__init__({
             "job": In(stream.Signature(fill_job_layout(geo))),
             "dbot": In(geo.dyw), "ptop": In(geo.prw), "stall": In(1),
-            "f_addr": Out(aw), "f_req": In(1),
+            "stall_next": In(1), "f_addr": Out(aw), "f_req": In(1),
             "w_en": Out(1), "w_addr": Out(aw), "w_data": Out(24), "idle": Out(1),
         })
 
@@ -104,7 +109,7 @@ class CellFill(wiring.Component):
         on_h = (dy1_ == j1.dy0) | (dy1_ == j1.dy1)
         on_v = (x1_ == j1.x0) | (x1_ == j1.x1)
         # stages 2..4: the two datapaths' registers, and the position moving along
-        line, inside = self._datapaths(m, j1, x1_, dy1_, go)
+        line, inside = self._datapaths(m, j, j1, x1_, dy1_, go)
         stages = []
         for n in (2, 3, 4):
             st = {"v": Signal(name=f"v{n}"), "addr": Signal.like(self.w_addr, name=f"addr{n}"),
@@ -115,14 +120,18 @@ class CellFill(wiring.Component):
             for st in stages:
                 m.d.sync += [st[k].eq(src[k]) for k in st]
                 src = st
-        s3, s4 = stages[1], stages[2]
-        # the flag of the position about to be written is read in the cycle before (and
-        # again while a stall holds it there)
+        s2, s3, s4 = stages
+        # the flag of the position in the write stage two cycles from now: the one in
+        # stage 2, 3 or 4 now, as this cycle and the next move or stall
+        go_next = ~self.stall_next
+        req = Signal()
+        m.d.sync += req.eq(self.f_req)
         m.d.comb += [
-            self.f_addr.eq(Mux(go, s3["addr"], s4["addr"])),
-            self.w_en.eq(s4["v"] & go & ~s4["corner"] & ~self.f_req),
+            self.f_addr.eq(Mux(go & go_next, s2["addr"],
+                               Mux(go | go_next, s3["addr"], s4["addr"]))),
+            self.w_en.eq(s4["v"] & go & ~s4["corner"] & ~req),
             self.w_addr.eq(s4["addr"]), self.w_data.eq(Mux(s4["edge"], line.c, inside.out)),
-            self.idle.eq(~busy & ~v1 & ~stages[0]["v"] & ~s3["v"] & ~s4["v"]),
+            self.idle.eq(~busy & ~v1 & ~s2["v"] & ~s3["v"] & ~s4["v"]),
         ]
         return m
 
@@ -139,9 +148,12 @@ class CellFill(wiring.Component):
             # nothing to walk when both rows are boundaries and no row lies between
             m.d.sync += busy.eq(~((skip_top | skip_bot) & (job.dy1 < ys + skip_bot)))
 
-    def _datapaths(self, m, j, px, pdy, go):
+    def _datapaths(self, m, walk_job, j, px, pdy, go):
         """The 1D fill of an edge pixel and the 2D fill of an inside pixel at stage 1's
-        position, their operands registered into stage 2; their results are stage 4's."""
+        position (job ``j``), their operands registered into stage 2; their results are
+        stage 4's. The cell's area halved and its reciprocal, which depend on the job
+        only, are looked up from the walk's job (``walk_job``, by the cell's sides: no
+        multiply before the table) into registers that move to stage 1 with it."""
         cells, fill = self.cells, self.fill
         nw = bits_for(cells.max_n)
         nx, ny, i, jj = (Signal(nw, name=n) for n in ("nx", "ny", "i", "jj"))
@@ -172,13 +184,18 @@ class CellFill(wiring.Component):
         m.d.comb += [port.eq(reg(v, f"in_{n}")) for port, v, n in
                      ((ins.a, j.a, "a"), (ins.b, j.b, "b"), (ins.c, j.c, "c"), (ins.d, j.d, "d"))]
         if fill == "linear":
-            area, recip = Signal(ww), Signal(rw)
-            m.d.comb += area.eq(nx * ny)
+            nw = len(nx)
+            walk_nx, walk_ny = Signal(nw, name="walk_nx"), Signal(nw, name="walk_ny")
+            m.d.comb += [walk_nx.eq(walk_job.x1 - walk_job.x0),
+                         walk_ny.eq(walk_job.dy1 - walk_job.dy0)]
+            recip, half = Signal(rw, name="recip1"), Signal(ww, name="half1")
+            sides = [(a, b) for a in cells.sizes_x for b in cells.sizes_y if a > 1 and b > 1]
             # an If chain (not a Switch: every code covered for Verilator's CASEINCOMPLETE)
-            for n, (a, r) in enumerate(table.items()):
-                with (m.If if n == 0 else m.Elif)(area == a):
-                    m.d.comb += recip.eq(r)
-            for port, v, n in ((ins.half, area >> 1, "half"), (ins.recip, recip, "recip"),
+            for n, (a, b) in enumerate(sides):
+                with (m.If if n == 0 else m.Elif)((walk_nx == a) & (walk_ny == b)):
+                    with m.If(go):
+                        m.d.sync += [recip.eq(table[a * b]), half.eq((a * b) >> 1)]
+            for port, v, n in ((ins.half, half, "half"), (ins.recip, recip, "recip"),
                                (ins.wa, (nx - i) * (ny - jj), "wa"), (ins.wb, i * (ny - jj), "wb"),
                                (ins.wc, (nx - i) * jj, "wc"), (ins.wd, i * jj, "wd")):
                 m.d.comb += port.eq(reg(v[:len(port)], f"in_{n}"))

@@ -138,7 +138,7 @@ def test_id_expectation_comes_from_the_golden_model_with_ids():
 
 
 def test_refine2d_stray_properties_hold_to_a_shallow_depth(tmp_path):
-    """The ``refine2d`` count model (two cycles while busy, one while idle) with strays on
+    """The ``refine2d`` count model (three cycles while busy, one while idle) with strays on
     the pixels the frame never traces and outside it, from reset through the flag clear."""
     status, _, log = _run(tmp_path, "shallow_cells_strays", CELLS_COLOUR, 12, strays=True,
                           exclude_known_defects=True, colours=CELLS_FRAME, groups=("errors",))
@@ -181,7 +181,7 @@ def _refine2d_fb_addr_plus_one(monkeypatch):
 def test_the_refine2d_output_check_fails_on_a_unit_writing_address_plus_one(tmp_path, monkeypatch):
     """The ``make formal`` check of the ``refine2d`` unit's output (``cells_output``) on a
     unit whose ``m_fb_addr`` is one too high: its BMC fails on ``fb_order`` at the first
-    write (step 40). The BMC is the check's own (configuration, groups, depth) but checks
+    write (step 45). The BMC is the check's own (configuration, groups, depth) but checks
     nothing before step ``CELLS_OUTPUT_SKIP`` (``skip``: a failure needs no proof of the
     steps before it)."""
     check = next(c for c in CHECKS if c.name == "cells_output")
