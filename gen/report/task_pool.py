@@ -91,11 +91,22 @@ class TaskPool:
             import multiprocessing
 
             threads = max(1, (os.cpu_count() or 1) // jobs)
+            import signal
+
             self._pool = ProcessPoolExecutor(max_workers=jobs,
                                              mp_context=multiprocessing.get_context("spawn"),
                                              initializer=_init_worker, initargs=(refs, threads))
-            # every worker started (Ctrl-C left to the command) before the caller goes on
-            list(self._pool.map(_ready, range(4 * jobs)))
+            # Every worker started before the caller goes on. The submissions start the
+            # processes; with Ctrl-C ignored for those milliseconds, each is born ignoring it
+            # (an ignored signal stays ignored across exec), so a Ctrl-C while a worker still
+            # imports is not a traceback from it: the command alone answers Ctrl-C.
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:
+                started = [self._pool.submit(_ready, n) for n in range(4 * jobs)]
+            finally:
+                signal.signal(signal.SIGINT, previous)
+            for future in started:
+                future.result()
             self.jobs = jobs
             self.where = f"{jobs} local worker process{'es' if jobs != 1 else ''} on {os.uname().nodename}"
         else:
