@@ -24,7 +24,7 @@ venv: $(STAMP)
 test: unit sim resources formal
 
 unit: $(STAMP)
-	@$(PY) -m pytest -n $(JOBS) tests; rc=$$?; \
+	@$(PY) -m pytest -n $(JOBS) --durations=25 tests; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
 
 # cocotb regression of the generated Verilog (Icarus by default; SIM=verilator,

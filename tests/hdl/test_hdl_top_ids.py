@@ -133,4 +133,4 @@ def test_cycle_bench_feeds_ids_and_checks_them_against_the_model(capsys):
         measure(40, 3, 0, frame=frame, id_bits=2)
     with pytest.raises(SystemExit):
         main(["--sizes", "8x2", "--latencies", "0", "--id-bits", "17"])
-    assert "id_bits must be an integer in 0..16" in capsys.readouterr().err
+    assert "--id-bits must be in 0..16" in capsys.readouterr().err
