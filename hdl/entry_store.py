@@ -16,14 +16,26 @@ memory depth:
 
 All three queues hold every entry, so a writer never waits (their ``ready`` is
 not looked at; the PE array's reservation keeps the live entries at most ``P``).
+
+With :attr:`~hdl.params.UnitParams.block_ram_entries` (``tid_bits``) the payloads
+(as :func:`~hdl.payloads.stored_entry_layout`) and the need and return queues
+(:class:`~hdl.block_queue.BlockQueue`, the entry number inside the queue's word)
+are block RAM read synchronously: the need queue's head is its memory's output
+register; the return queue's head is read out of its memory into the output
+register, its number addresses the payload memory, and the payload, registered by
+that memory one cycle later, is offered on ``fetch`` with the number and the centre
+colour copied beside it (a pipeline stage that holds while ``fetch`` is refused).
+The free queue stays a LUT-RAM ``StreamQueue`` (a freed number is handed out again
+from the next cycle, which the reservation argument relies on).
 """
 
 from amaranth import Module, Signal, Mux
 from amaranth.lib import wiring, memory, stream
 from amaranth.lib.wiring import In, Out
 
+from .block_queue import BlockQueue
 from .payloads import (entry_id_bits, entry_layout, entry_write_layout, need_layout,
-                       centre_layout, returned_entry_layout)
+                       centre_layout, returned_entry_layout, stored_entry_layout)
 from .stream_queue import StreamQueue
 
 __all__ = ["EntryStore"]
@@ -69,6 +81,12 @@ class EntryStore(wiring.Component):
 
     def elaborate(self, platform):
         m = Module()
+        store = self._block_ram_store if self.p.block_ram_entries else self._lut_ram_store
+        self._numbering(m, store(m))
+        return m
+
+    def _lut_ram_store(self, m):
+        """Payload LUT-RAM read asynchronously at the return queue's head; LUT-RAM queues."""
         p = self.p
         P = p.pending
         m.submodules.pay = pay = memory.Memory(shape=entry_layout(p), depth=P, init=[])
@@ -98,7 +116,51 @@ class EntryStore(wiring.Component):
             fe.id.eq(head_id), fe.cm.eq(ret_q.r.payload), fe.entry.eq(pay_r.data),
             self.fetch.valid.eq(ret_q.r.valid), ret_q.r.ready.eq(self.fetch.ready),
         ]
+        return free_q
 
+    def _block_ram_store(self, m):
+        """Payload block RAM read synchronously after the return queue's head; block-RAM
+        need and return queues."""
+        p = self.p
+        P, nw = p.pending, p.nw
+        m.submodules.pay = pay = memory.Memory(shape=stored_entry_layout(p), depth=P, init=[],
+                                               attrs={"ram_style": "block"})
+        pay_w = pay.write_port()
+        pay_r = pay.read_port(domain="sync")
+        m.submodules.need_q = need_q = BlockQueue(need_layout(p), P)
+        m.submodules.ret_q = ret_q = BlockQueue(centre_layout(p), P)
+        m.submodules.free_q = free_q = StreamQueue(entry_id_bits(p), P)
+        wr, e = self.write.payload, self.write.payload.entry
+        m.d.comb += [
+            pay_w.addr.eq(wr.id), pay_w.en.eq(self.write.valid),
+            pay_w.data.y.eq(e.y), pay_w.data.x0.eq(e.x0), pay_w.data.n.eq(e.x1[:nw] - e.x0[:nw]),
+            pay_w.data.a.eq(e.a), pay_w.data.b.eq(e.b),
+            need_q.w.payload.id.eq(wr.id), need_q.w.payload.y.eq(e.y),
+            need_q.w.payload.m.eq(e.m), need_q.w.valid.eq(self.write.valid),
+        ]
+        wiring.connect(m, need_q.r, wiring.flipped(self.need))
+        m.d.comb += [ret_q.w.payload.eq(self.centre.payload), ret_q.w.valid.eq(self.centre.valid)]
+        # the fetch stage: the payload read at the return queue's head number, registered
+        # by the memory, with the number and the centre colour copied beside it
+        fetch_id, fetch_cm = Signal(entry_id_bits(p)), Signal(p.pixel_width)
+        advance = ~self.fetch.valid | self.fetch.ready
+        head = ret_q.r.payload
+        m.d.comb += [pay_r.addr.eq(head.id), pay_r.en.eq(advance), ret_q.r.ready.eq(advance)]
+        with m.If(advance):
+            m.d.sync += [self.fetch.valid.eq(ret_q.r.valid), fetch_id.eq(head.id),
+                         fetch_cm.eq(head.cm)]
+        stored, fe = pay_r.data, self.fetch.payload
+        m.d.comb += [
+            fe.id.eq(fetch_id), fe.cm.eq(fetch_cm),
+            fe.entry.y.eq(stored.y), fe.entry.x0.eq(stored.x0), fe.entry.a.eq(stored.a),
+            fe.entry.b.eq(stored.b), fe.entry.x1.eq(stored.x0 + stored.n),
+            fe.entry.m.eq(stored.x0 + (stored.n >> 1)),
+        ]
+        return free_q
+
+    def _numbering(self, m, free_q):
+        """Entry numbers: ``0..P-1`` once after a start, then the free queue's."""
+        P = self.p.pending
         fresh = Signal(range(P + 1))     # numbers 0..fresh-1 have been handed out
         live = Signal(range(P + 1))
         from_fresh = fresh < P
@@ -111,7 +173,6 @@ class EntryStore(wiring.Component):
         with m.If(self.alloc & from_fresh):
             m.d.sync += fresh.eq(fresh + 1)
         m.d.sync += live.eq(live + self.alloc - self.free.valid)
-        return m
 
     def _head_ids(self, m, name, q, push_id):
         """Entry numbers of queue ``q`` (beside it); returns the head's, a register.

@@ -50,7 +50,9 @@ class FillEngine(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         p = self.p
-        m.submodules.q = q = StreamQueue(fill_job_layout(p), p.fill_fifo)
+        # with block-RAM entries (tid_bits) the job queue is LUT-RAM, not flip-flops
+        m.submodules.q = q = StreamQueue(fill_job_layout(p), p.fill_fifo,
+                                         distributed=p.block_ram_entries)
         wiring.connect(m, wiring.flipped(self.job), q.w)
         rj = q.r.payload
         wr = self.fill.payload

@@ -6,13 +6,19 @@ a return names the entry it belongs to: there is no associative match. In place
 of :class:`~hdl.tag_match.TagMatch`'s ``P`` tag registers and comparators, its
 ``P``-input OR and encoder, this keeps
 
-- the ``wait`` bit of every entry in a register (set when its centre ray is
-  loaded into ``m_ray``, cleared by its return), read at the return's ID;
-- the centre tag ``(slot, m)`` of every entry in one LUT-RAM of ``P`` words
-  (written when the ray is loaded, read at the return's ID), compared with the
-  return's own ``{y, x}`` by *one* comparator: an ID that is in flight but came
-  back with another pixel's coordinates (a late duplicate of an entry's earlier
-  centre ray, after the entry was reused, or a tracer fault) is not taken.
+- the centre tag ``(slot, m)`` of every entry in one block RAM of ``P`` words (written
+  when the ray is loaded, read synchronously at the arriving return's ID, ``arrive``, so
+  the word is in the memory's output register when the return is on stage A), compared
+  with the return's own ``{y, x}`` by *one* comparator: an ID that is in flight but came
+  back with another pixel's coordinates (a late duplicate of an entry's earlier centre
+  ray, after the entry was reused, or a tracer fault) is not taken;
+- the ``wait`` bit of every entry as a pair that needs no clearing: ``set`` in the tag's
+  word, written ``~clear[id]`` when the ray is loaded, and ``clear``, a 1-bit LUT-RAM
+  written ``set[id]`` by the return taken; entry ``id`` waits iff ``set[id] != clear[id]``.
+  What the pair holds after a start is stale, so an entry also counts as waiting only once
+  it has been requested since the start: entries are handed out fresh in the order
+  ``0, 1, ...`` and the need queue keeps that order, so their first requests come in
+  that order too and one counter (``requested``) says which have had one.
 
 A return is taken (``ret.ready``) when its ID is below ``P``, that entry waits,
 the stored tag equals the return's and its ``y`` lies in the rows in flight: the
@@ -27,11 +33,12 @@ grid pixel.
 """
 
 from amaranth import Module, Signal, Cat
-from amaranth.lib import memory
+from amaranth.lib import memory, data
+from amaranth.lib.wiring import In
 
 from .params import slot_of
 from .payloads import entry_id_bits
-from .tag_match import TagMatch, centre_requests
+from .tag_match import TagMatch, centre_requests, match_signature
 
 __all__ = ["IdMatch"]
 
@@ -49,12 +56,16 @@ class IdMatch(TagMatch):
     need, ref, y_drain, pre, ret, centre
         As :class:`~hdl.tag_match.TagMatch`'s; ``ref`` carries the entry number as
         its ``tid``, ``pre`` and ``ret`` the echoed ``tid``.
+    arrive : in
+        The ID of the return arriving now (one cycle before it is on ``pre``): the
+        tag memory's read address.
     """
 
     def __init__(self, params):
         if not params.tid_bits:
             raise ValueError("IdMatch needs tid_bits > 0 (TagMatch matches returns without IDs)")
-        super().__init__(params)
+        self.p = params
+        super(TagMatch, self).__init__({**match_signature(params), "arrive": In(params.tid_bits)})
 
     def elaborate(self, platform):
         m = Module()
@@ -63,31 +74,40 @@ class IdMatch(TagMatch):
         nh, pre, ret = self.need.payload, self.pre, self.ret.payload
         req_fire = centre_requests(m, self.need, self.ref)
         m.d.comb += self.ref.payload.tid.eq(nh.id)      # the entry number is the request's ID
-        # centre tags {slot, m} by entry number
-        m.submodules.tags = tags = memory.Memory(shape=sw + p.xw, depth=P, init=[])
+        # by entry number: the centre tag {slot, m} and the set half of the wait pair
+        tag_layout = data.StructLayout({"m": p.xw, "slot": sw, "set": 1})
+        m.submodules.tags = tags = memory.Memory(shape=tag_layout, depth=P, init=[],
+                                                 attrs={"ram_style": "block"})
         tag_w = tags.write_port()
-        tag_r = tags.read_port(domain="comb")
-        m.d.comb += [tag_w.addr.eq(nh.id), tag_w.data.eq(Cat(nh.m, slot_of(nh.y, sw))),
-                     tag_w.en.eq(req_fire), tag_r.addr.eq(pre.tid[:iw])]
-        waiting = Signal(P)
-        # stage A: the arriving return's entry waits (an ID >= P has no wait bit) with its tag
-        pre_waits = (waiting >> pre.tid)[0]
-        pre_same = tag_r.data == Cat(pre.x, slot_of(pre.y, sw))
+        tag_r = tags.read_port(domain="sync")           # at the arriving ID: on stage A
+        m.submodules.clears = clears = memory.Memory(shape=1, depth=P, init=[])
+        clear_w = clears.write_port()
+        clear_r = clears.read_port(domain="comb")       # at stage A's ID
+        clear_rn = clears.read_port(domain="comb")      # at the need queue's head
+        requested = Signal(range(P + 1))                # entries 0..requested-1 asked for
+        m.d.comb += [tag_w.addr.eq(nh.id), tag_w.en.eq(req_fire), tag_w.data.m.eq(nh.m),
+                     tag_w.data.slot.eq(slot_of(nh.y, sw)), tag_w.data.set.eq(~clear_rn.data),
+                     clear_rn.addr.eq(nh.id),
+                     tag_r.addr.eq(self.arrive[:iw]), clear_r.addr.eq(pre.tid[:iw])]
+        with m.If(req_fire & (nh.id == requested)):
+            m.d.sync += requested.eq(requested + 1)
+        # stage A: the arriving return's entry waits (an ID >= P is never below requested)
+        # with its tag
+        tag = tag_r.data
+        pre_waits = (tag.set != clear_r.data) & (pre.tid < requested)
+        pre_same = Cat(tag.m, tag.slot) == Cat(pre.x, slot_of(pre.y, sw))
         in_window = (pre.y >= self.y_drain) & (pre.y < self.y_drain + p.rows)
         hit = self.ret.ready
         # a duplicate right behind: the same ID as the return taken this cycle (its wait
-        # bit is cleared at this edge, after pre_waits was read)
+        # pair is made equal at this edge, after pre_waits was read)
         dup = (pre.tid == ret.tid) & hit
-        # two registers, so the wait-bit multiplexer and the tag compare do not share a
-        # cycle's logic with the window's carry compares and the duplicate term
-        entry_ok, win_ok = Signal(), Signal()
-        m.d.sync += [entry_ok.eq(pre_waits & pre_same), win_ok.eq(in_window & ~dup)]
+        # two registers, so the wait test and the tag compare do not share a cycle's
+        # logic with the window's carry compares and the duplicate term
+        entry_ok, win_ok, r_set = Signal(), Signal(), Signal()
+        m.d.sync += [entry_ok.eq(pre_waits & pre_same), win_ok.eq(in_window & ~dup),
+                     r_set.eq(tag.set)]
         m.d.comb += hit.eq(self.ret.valid & entry_ok & win_ok)
         c = self.centre.payload
         m.d.sync += [self.centre.valid.eq(hit), c.id.eq(ret.tid[:iw]), c.cm.eq(ret.data)]
-        wait_set, wait_clr = Signal(P), Signal(P)
-        for j in range(P):
-            m.d.comb += [wait_set[j].eq(req_fire & (nh.id == j)),
-                         wait_clr[j].eq(hit & (ret.tid == j))]
-        m.d.sync += waiting.eq((waiting & ~wait_clr) | wait_set)
+        m.d.comb += [clear_w.addr.eq(ret.tid[:iw]), clear_w.data.eq(r_set), clear_w.en.eq(hit)]
         return m

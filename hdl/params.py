@@ -243,6 +243,13 @@ class UnitParams:
         PE entry's number)."""
         return (1 << self.tid_bits) - 1
 
+    @property
+    def block_ram_entries(self):
+        """The PE entries, their need and return queues, the centre tags and the returned-grid
+        bitmaps are in block RAM (read synchronously): with ``tid_bits`` only (the unit
+        without IDs keeps its LUT-RAM and its cycles)."""
+        return bool(self.tid_bits)
+
     # ---- derived geometry -------------------------------------------------
     @property
     def grid(self):

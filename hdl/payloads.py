@@ -48,7 +48,7 @@ from amaranth.lib import data
 __all__ = ["ray_layout", "return_layout", "segment_layout", "fill_job_layout",
            "lb_write_layout", "fb_beat_layout", "grid_return_layout", "entry_id_bits",
            "entry_layout", "entry_write_layout", "need_layout", "centre_layout",
-           "returned_entry_layout", "rgb_of"]
+           "returned_entry_layout", "stored_entry_layout", "rgb_of"]
 
 
 def rgb_of(pixel):
@@ -112,6 +112,14 @@ def entry_id_bits(p):
 def entry_layout(p):
     """A PE entry's payload: failing segment ``(y, x0, x1)``, centre ``m``, end colours ``a, b``."""
     return data.StructLayout({"y": p.yw, "x0": p.xw, "x1": p.xw, "m": p.xw,
+                              "a": p.pixel_width, "b": p.pixel_width})
+
+
+def stored_entry_layout(p):
+    """A PE entry's payload as the block-RAM entry store keeps it (``tid_bits``): the
+    segment as ``(y, x0, n = x1 - x0)`` (``x1`` and ``m = x0 + n // 2`` are recomputed on
+    the read), so that it fits two 36-bit block-RAM words at the default widths."""
+    return data.StructLayout({"y": p.yw, "x0": p.xw, "n": p.nw,
                               "a": p.pixel_width, "b": p.pixel_width})
 
 

@@ -90,6 +90,9 @@ class PEArray(wiring.Component):
         OK / failed ``ok()`` tests performed this cycle.
     eps : in
         Tolerance (only with an eps port).
+    arrive : in
+        With ``tid_bits``: the ID of the return arriving now, one cycle before ``pre``
+        (the ID match's tag memory is read at it).
     idle : out
         No entry is live and the processor is empty.
     """
@@ -107,6 +110,8 @@ class PEArray(wiring.Component):
         }
         if p.eps is None:
             sig["eps"] = In(9)
+        if p.tid_bits:
+            sig["arrive"] = In(p.tid_bits)
         super().__init__(sig)
 
     def elaborate(self, platform):
@@ -118,6 +123,8 @@ class PEArray(wiring.Component):
         m.submodules.pipe = pipe = SegmentPipeline(p)
         if p.eps is None:
             m.d.comb += pipe.eps.eq(self.eps)
+        if p.tid_bits:
+            m.d.comb += match.arrive.eq(self.arrive)
         m.d.comb += [
             match.y_drain.eq(self.y_drain), match.pre.eq(self.pre),
             store.alloc.eq(pipe.alloc), pipe.alloc_id.eq(store.alloc_id),

@@ -202,13 +202,36 @@ class ReturnRouter(wiring.Component):
         a_addr = Cat(pre.x[t:], a_slot)
         r_addr = Cat(ret.x[t:], rslot)
         i_addr = Cat(pos.x[t:], slot_of(pos.y, p.sw))
-        m.submodules.g_iss = g_iss = memory.Memory(shape=1, depth=depth, init=[])
-        m.submodules.g_rtn = g_rtn = memory.Memory(shape=1, depth=depth, init=[])
-        iss_w = g_iss.write_port()
-        iss_r = g_iss.read_port(domain="comb")      # at stage A's address
-        rtn_w = g_rtn.write_port()
-        rtn_r = g_rtn.read_port(domain="comb")      # at stage A's address
-        rtn_ri = g_rtn.read_port(domain="comb")     # at the issue address
+        m.submodules.g_iss = g_iss = memory.Memory(shape=1, depth=depth, init=[],
+                                                   **self._bitmap_attrs())
+        m.submodules.g_rtn = g_rtn = memory.Memory(shape=1, depth=depth, init=[],
+                                                   **self._bitmap_attrs())
+        if p.block_ram_entries:
+            # block RAM: read at the arriving return's address (the word is in the
+            # memory's output register on stage A), transparent for the write of the
+            # same cycle; the issue's read of rtn lands a cycle later, so its iss write
+            # is made a cycle after the issue (a return that early is a stray anyway, the
+            # ray was not yet transferred; one in the cycle of the transfer reads it
+            # through the transparency)
+            pix = self.pix.payload
+            read_addr = Cat(pix.x[t:], slot_of(pix.y, p.sw))
+            iss_w = g_iss.write_port()
+            iss_r = g_iss.read_port(domain="sync", transparent_for=(iss_w,))
+            rtn_w = g_rtn.write_port()
+            rtn_r = g_rtn.read_port(domain="sync", transparent_for=(rtn_w,))
+            rtn_ri = g_rtn.read_port(domain="sync")     # at the issue address
+            iss_issue = Signal()     # the issue writes iss (a cycle later)
+            iss_addr, iss_write = Signal.like(i_addr), Signal()
+            m.d.sync += [iss_addr.eq(i_addr), iss_write.eq(iss_issue)]
+            m.d.comb += iss_w.en.eq(iss_write)
+        else:
+            read_addr, iss_addr = a_addr, i_addr
+            iss_w = g_iss.write_port()
+            iss_r = g_iss.read_port(domain="comb")      # at stage A's address
+            rtn_w = g_rtn.write_port()
+            rtn_r = g_rtn.read_port(domain="comb")      # at stage A's address
+            rtn_ri = g_rtn.read_port(domain="comb")     # at the issue address
+            iss_issue = iss_w.en     # the issue writes iss (not W-1, nor 0 when staggered)
         # the last column W-1 (not s from its neighbour): flag pairs per slot
         iss_l, rtn_l = Signal(R), Signal(R)
         a_last, i_last = pre.x == W - 1, pos.x == W - 1
@@ -218,9 +241,9 @@ class ReturnRouter(wiring.Component):
         r_iss = Signal()             # iss at stage B's address, read on stage A
         grid_ret = self.grid.valid
         m.d.comb += [
-            iss_r.addr.eq(a_addr), rtn_r.addr.eq(a_addr), rtn_ri.addr.eq(i_addr),
-            iss_w.addr.eq(i_addr), iss_w.data.eq(~rtn_ri.data),
-            iss_w.en.eq(self.issue & ~i_last),
+            iss_r.addr.eq(read_addr), rtn_r.addr.eq(read_addr), rtn_ri.addr.eq(i_addr),
+            iss_w.addr.eq(iss_addr), iss_w.data.eq(~rtn_ri.data),
+            iss_issue.eq(self.issue & ~i_last),
             rtn_w.addr.eq(r_addr), rtn_w.data.eq(r_iss), rtn_w.en.eq(grid_ret & ~r_last),
         ]
         i_slot = slot_of(pos.y, p.sw)
@@ -233,7 +256,7 @@ class ReturnRouter(wiring.Component):
         a_rtn = Mux(a_last, (rtn_l >> a_slot)[0], rtn_r.data)
         if p.staggered:
             a_iss, a_rtn = self._first_column(m, a_iss, a_rtn, a_slot, i_slot, rslot, r_iss,
-                                              iss_w, rtn_w)
+                                              iss_issue, rtn_w)
         # stage B's grid return this cycle writes the same address: forwarded
         fwd = grid_ret & (pre.x == ret.x) & (a_slot == rslot)
         requested = Signal()
@@ -244,14 +267,14 @@ class ReturnRouter(wiring.Component):
         ]
         return requested
 
-    def _first_column(self, m, a_iss, a_rtn, a_slot, i_slot, rslot, r_iss, iss_w, rtn_w):
+    def _first_column(self, m, a_iss, a_rtn, a_slot, i_slot, rslot, r_iss, iss_issue, rtn_w):
         """Staggered grid: pixel 0's flag pair per slot (``o_y`` may be closer than ``2**t``)."""
         R, pos = self.p.rows, self.pos
         iss_f, rtn_f, r_first = Signal(R), Signal(R), Signal()
         i_first = pos.x == 0
         grid_ret = self.grid.valid
         m.d.sync += r_first.eq(self._a_first)
-        m.d.comb += [iss_w.en.eq(self.issue & ~(pos.x == self.p.width - 1) & ~i_first),
+        m.d.comb += [iss_issue.eq(self.issue & ~(pos.x == self.p.width - 1) & ~i_first),
                      rtn_w.en.eq(grid_ret & ~self._r_last & ~r_first)]
         for j in range(R):
             with m.If(self.issue & i_first & (i_slot == j)):
@@ -260,6 +283,11 @@ class ReturnRouter(wiring.Component):
                 m.d.sync += rtn_f[j].eq(r_iss)
         return (Mux(self._a_first, (iss_f >> a_slot)[0], a_iss),
                 Mux(self._a_first, (rtn_f >> a_slot)[0], a_rtn))
+
+    def _bitmap_attrs(self):
+        """Memory arguments of a bitmap: in block RAM with :attr:`~hdl.params.UnitParams.
+        block_ram_entries`, else none (LUT-RAM)."""
+        return {"attrs": {"ram_style": "block"}} if self.p.block_ram_entries else {}
 
     def _a_valid_next(self, stalled_next):
         """Stage A becomes a valid return on stage B (``ret.valid`` one cycle early)."""

@@ -115,7 +115,8 @@ class InterpUnit(wiring.Component):
             self.m_fb_tlast.eq(beat.last), self.m_fb_addr.eq(beat.addr),
         ]
         if p.tid_bits:      # the request ID out with the ray, echoed back with the return
-            m.d.comb += [self.m_ray_tid.eq(ray.tid), pix.tid.eq(self.s_pix_tid)]
+            m.d.comb += [self.m_ray_tid.eq(ray.tid), pix.tid.eq(self.s_pix_tid),
+                         pe.arrive.eq(self.s_pix_tid)]
         m.d.comb += [rc.run.eq(self.busy), rc.y_drain.eq(fb.y_drain), pe.y_drain.eq(fb.y_drain),
                      pe.pre.eq(rc.pre)]
         wiring.connect(m, pe.ref, rc.ref)             # centre-ray requests

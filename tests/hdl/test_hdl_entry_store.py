@@ -15,9 +15,20 @@ def _entry(k, m=0):
             "b": 0xABC + k | ((mask ^ k) << 24 if m else 0)}
 
 
-@pytest.mark.parametrize("m", [0, 11])
-def test_numbers_queues_and_payloads(m):
-    p = UnitParams(64, 8, 8, 8, pending=4, id_bits=m)
+async def _until(ctx, signal, limit=4):
+    """Tick until ``signal`` is high (the block-RAM queues take a few cycles more)."""
+    for _ in range(limit):
+        if ctx.get(signal):
+            return
+        await ctx.tick()
+    assert ctx.get(signal)
+
+
+@pytest.mark.parametrize("m, tid", [(0, 0), (11, 0), (0, 3), (11, 3)])
+def test_numbers_queues_and_payloads(m, tid):
+    """Also with ``tid_bits`` (block RAM: the payload stored as ``(y, x0, n)``, ``x1`` and
+    ``m`` recomputed on the read, the queues' heads a few cycles later)."""
+    p = UnitParams(64, 8, 8, 8, pending=4, id_bits=m, tid_bits=tid)
     dut = EntryStore(p)
     cm = lambda k: 0x5000 + k | (((3 * k + 2) & ((1 << m) - 1)) << 24)    # noqa: E731
 
@@ -48,7 +59,7 @@ def test_numbers_queues_and_payloads(m):
         ctx.set(dut.centre.valid, 0)
         for k in (2, 0):                        # fetched with their payloads, then freed
             f = dut.fetch.payload
-            assert ctx.get(dut.fetch.valid)
+            await _until(ctx, dut.fetch.valid)
             assert ctx.get(f.id) == k and ctx.get(f.cm) == cm(k)
             assert {n: ctx.get(getattr(f.entry, n)) for n in _entry(k, m)} == _entry(k, m)
             ctx.set(dut.fetch.ready, 1)
@@ -153,3 +164,66 @@ def test_need_queue_head_under_simultaneous_push_and_pop():
 
     run_sim(dut, bench)
     assert len(popped) > 150
+
+
+@pytest.mark.parametrize("lanes_ready", [0.3, 0.8])
+def test_block_ram_fetch_in_return_order_with_payloads_held_while_refused(lanes_ready):
+    """``tid_bits``: the return queue and the payload read behind it in block RAM. Under
+    random centre returns and a fetch that refuses at random, every returned entry comes
+    out once, in return order, with its own payload (``x1``, ``m`` recomputed), and a
+    refused fetch keeps its payload."""
+    import random
+    P = 8
+    p = UnitParams(64, 8, 8, 8, pending=P, tid_bits=4)
+    dut = EntryStore(p)
+    rng = random.Random(int(lanes_ready * 10))
+    fetched, returned = [], []
+
+    def entry(k, gen):
+        return {"y": (k + gen) % 8, "x0": 3 * k + gen, "x1": 3 * k + gen + 1 + (k + gen) % 8,
+                "m": 3 * k + gen + (1 + (k + gen) % 8) // 2, "a": 0x10101 * k + gen,
+                "b": 0xF0F0F0 ^ (k << 4 | gen)}
+
+    async def bench(ctx):
+        waiting = list(range(P))               # entries whose centre may return
+        gens = [0] * P
+        for k in range(P):
+            ctx.set(dut.write.valid, 1)
+            ctx.set(dut.write.payload, {"id": k, "entry": entry(k, 0)})
+            await ctx.tick()
+        ctx.set(dut.write.valid, 0)
+        held = None
+        for cyc in range(500):
+            valid = ctx.get(dut.fetch.valid)
+            if valid:
+                f = dut.fetch.payload
+                got = (ctx.get(f.id), ctx.get(f.cm),
+                       {n: ctx.get(getattr(f.entry, n)) for n in entry(0, 0)})
+                if held is not None:
+                    assert got == held, cyc
+            ready = rng.random() < lanes_ready
+            ctx.set(dut.fetch.ready, ready)
+            held = got if valid and not ready else None
+            rewrite = None
+            if valid and ready:
+                fetched.append(got)
+                k = got[0]                     # rewritten (a new generation), returns again
+                gens[k] += 1
+                rewrite = k
+            ret = rng.random() < 0.4 and bool(waiting)
+            if ret:
+                k = waiting.pop(rng.randrange(len(waiting)))
+                returned.append((k, cyc, entry(k, gens[k])))
+            ctx.set(dut.centre.valid, bool(ret))
+            if ret:
+                ctx.set(dut.centre.payload, {"id": k, "cm": cyc})
+            ctx.set(dut.write.valid, rewrite is not None)
+            if rewrite is not None:
+                ctx.set(dut.write.payload, {"id": rewrite, "entry": entry(rewrite, gens[rewrite])})
+            await ctx.tick()
+            if rewrite is not None:
+                waiting.append(rewrite)
+
+    run_sim(dut, bench)
+    assert len(fetched) > 100
+    assert fetched == [(k, cm, e) for k, cm, e in returned[:len(fetched)]]

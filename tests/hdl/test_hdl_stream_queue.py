@@ -2,6 +2,7 @@
 
 import random
 
+import pytest
 from amaranth.lib import data
 
 from conftest import run_sim, stream_get, stream_put
@@ -10,8 +11,9 @@ from hdl.stream_queue import StreamQueue
 LAYOUT = data.StructLayout({"a": 5, "b": 11})
 
 
-def test_payloads_come_out_in_order_with_random_pauses():
-    dut = StreamQueue(LAYOUT, 4)
+@pytest.mark.parametrize("kind", [{}, {"distributed": True}])
+def test_payloads_come_out_in_order_with_random_pauses(kind):
+    dut = StreamQueue(LAYOUT, 4, **kind)
     sent = [{"a": k % 32, "b": (k * 97) % 2048} for k in range(40)]
     got = []
     rng = random.Random(5)
@@ -32,8 +34,9 @@ def test_payloads_come_out_in_order_with_random_pauses():
     assert [{"a": g.a, "b": g.b} for g in got] == sent
 
 
-def test_full_queue_refuses_and_level_counts():
-    dut = StreamQueue(LAYOUT, 3)
+@pytest.mark.parametrize("kind", [{}, {"distributed": True}])
+def test_full_queue_refuses_and_level_counts(kind):
+    dut = StreamQueue(LAYOUT, 3, **kind)
 
     async def bench(ctx):
         for k in range(3):
@@ -46,10 +49,11 @@ def test_full_queue_refuses_and_level_counts():
     run_sim(dut, bench)
 
 
-def test_registered_valid_and_ready_follow_the_level_under_random_traffic():
+@pytest.mark.parametrize("kind", [{}, {"distributed": True}])
+def test_registered_valid_and_ready_follow_the_level_under_random_traffic(kind):
     """r.valid and w.ready are registers: they must equal level != 0 and level != depth."""
     depth = 3
-    dut = StreamQueue(LAYOUT, depth)
+    dut = StreamQueue(LAYOUT, depth, **kind)
     rng = random.Random(11)
     seen = set()
 
