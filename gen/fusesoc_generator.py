@@ -18,7 +18,7 @@ eps         fixed tolerance 0..256, or ``port`` for a 9-bit ``eps`` input (defau
 fill        ``average`` or ``linear`` (default linear)
 base        frame-buffer base address (default 0)
 rows        rows in flight, a power of two 2..64 (default from W, H)
-pending     PE-array entries (default max(64, s // 2))
+pending     PE-array entries (default max(64, s // 2); with tid_bits min(160, 2**T - 1))
 lanes       segments compared in parallel, 1..2 (default 2)
 fill_fifo   fill-job queue depth, 2..64 (default 4)
 stagger     staggered grid, 0 or 1 (default 0: the paper's grid)

@@ -69,7 +69,8 @@ def add_unit_options(parser, *, frame_size=True, eps=True, defaults=None):
                         help="rows in flight, a power of two 2..64 (default clamp(min(4096 // "
                              "2**XW, 2**YW), 2, 16) rounded down to a power of two: 4 at W=1024)")
     parser.add_argument("--pending", type=int_in(1, 256, "--pending"), default=None,
-                        help="PE-array entries, max(1, s//2)..256 (default max(64, s//2))")
+                        help="PE-array entries, max(1, s//2)..256 (default max(64, s//2); with "
+                             "--tid-bits T min(160, 2**T-1), Little's law for latency 256)")
     parser.add_argument("--lanes", type=int_in(1, 2, "--lanes"), default=2,
                         help="segments compared in parallel, 1..2 (default 2)")
     parser.add_argument("--fill-fifo", type=int, default=4,

@@ -1,7 +1,8 @@
 """A FIFO in block RAM between two streams: its head is the memory's output register.
 
 :class:`BlockQueue` keeps its payloads in a memory read synchronously (so synthesis
-maps it to block RAM, ``ram_style = "block"``) and presents the oldest one in the
+maps it to block RAM; the memory is also marked ``ram_style = "block"`` for flows that
+keep attributes) and presents the oldest one in the
 read port's output register: ``r.payload`` is a register, and ``r.valid`` too. A
 payload written into an empty queue reaches the output two cycles later (one more
 than :class:`~hdl.stream_queue.StreamQueue`, whose LUT-RAM is read asynchronously);

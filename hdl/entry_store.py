@@ -18,15 +18,16 @@ All three queues hold every entry, so a writer never waits (their ``ready`` is
 not looked at; the PE array's reservation keeps the live entries at most ``P``).
 
 With :attr:`~hdl.params.UnitParams.block_ram_entries` (``tid_bits``) the payloads
-(as :func:`~hdl.payloads.stored_entry_layout`) and the need and return queues
-(:class:`~hdl.block_queue.BlockQueue`, the entry number inside the queue's word)
-are block RAM read synchronously: the need queue's head is its memory's output
-register; the return queue's head is read out of its memory into the output
-register, its number addresses the payload memory, and the payload, registered by
-that memory one cycle later, is offered on ``fetch`` with the number and the centre
-colour copied beside it (a pipeline stage that holds while ``fetch`` is refused).
-The free queue stays a LUT-RAM ``StreamQueue`` (a freed number is handed out again
-from the next cycle, which the reservation argument relies on).
+(as :func:`~hdl.payloads.stored_entry_layout`), the return queue
+(:class:`~hdl.block_queue.BlockQueue`, the entry number inside the queue's word) and
+the need queue and free list (:class:`~hdl.need_free_queues.NeedFreeQueues`, one
+memory) are block RAM read synchronously: the need queue's and the free list's heads
+are their memory's output registers (a number freed into an empty list is handed out
+from the next cycle, which the reservation argument relies on); the return queue's
+head is read out of its memory into the output register, its number addresses the
+payload memory, and the payload, registered by that memory one cycle later, is offered
+on ``fetch`` with the number and the centre colour copied beside it (a pipeline stage
+that holds while ``fetch`` is refused).
 """
 
 from amaranth import Module, Signal, Mux
@@ -34,6 +35,7 @@ from amaranth.lib import wiring, memory, stream
 from amaranth.lib.wiring import In, Out
 
 from .block_queue import BlockQueue
+from .need_free_queues import NeedFreeQueues
 from .payloads import (entry_id_bits, entry_layout, entry_write_layout, need_layout,
                        centre_layout, returned_entry_layout, stored_entry_layout)
 from .stream_queue import StreamQueue
@@ -95,6 +97,7 @@ class EntryStore(wiring.Component):
         m.submodules.need_q = need_q = StreamQueue(need_layout(p), P)
         m.submodules.ret_q = ret_q = StreamQueue(p.pixel_width, P)     # centre colours (and ID bits)
         m.submodules.free_q = free_q = StreamQueue(entry_id_bits(p), P)
+        free = (free_q.w, free_q.r)
 
         wr = self.write.payload
         m.d.comb += [
@@ -116,7 +119,7 @@ class EntryStore(wiring.Component):
             fe.id.eq(head_id), fe.cm.eq(ret_q.r.payload), fe.entry.eq(pay_r.data),
             self.fetch.valid.eq(ret_q.r.valid), ret_q.r.ready.eq(self.fetch.ready),
         ]
-        return free_q
+        return free
 
     def _block_ram_store(self, m):
         """Payload block RAM read synchronously after the return queue's head; block-RAM
@@ -127,18 +130,18 @@ class EntryStore(wiring.Component):
                                                attrs={"ram_style": "block"})
         pay_w = pay.write_port()
         pay_r = pay.read_port(domain="sync")
-        m.submodules.need_q = need_q = BlockQueue(need_layout(p), P)
+        m.submodules.queues = queues = NeedFreeQueues(p, P)
         m.submodules.ret_q = ret_q = BlockQueue(centre_layout(p), P)
-        m.submodules.free_q = free_q = StreamQueue(entry_id_bits(p), P)
         wr, e = self.write.payload, self.write.payload.entry
+        need_q = queues.need_w
         m.d.comb += [
             pay_w.addr.eq(wr.id), pay_w.en.eq(self.write.valid),
             pay_w.data.y.eq(e.y), pay_w.data.x0.eq(e.x0), pay_w.data.n.eq(e.x1[:nw] - e.x0[:nw]),
             pay_w.data.a.eq(e.a), pay_w.data.b.eq(e.b),
-            need_q.w.payload.id.eq(wr.id), need_q.w.payload.y.eq(e.y),
-            need_q.w.payload.m.eq(e.m), need_q.w.valid.eq(self.write.valid),
+            need_q.payload.id.eq(wr.id), need_q.payload.y.eq(e.y),
+            need_q.payload.m.eq(e.m), need_q.valid.eq(self.write.valid),
         ]
-        wiring.connect(m, need_q.r, wiring.flipped(self.need))
+        wiring.connect(m, queues.need, wiring.flipped(self.need))
         m.d.comb += [ret_q.w.payload.eq(self.centre.payload), ret_q.w.valid.eq(self.centre.valid)]
         # the fetch stage: the payload read at the return queue's head number, registered
         # by the memory, with the number and the centre colour copied beside it
@@ -156,18 +159,20 @@ class EntryStore(wiring.Component):
             fe.entry.b.eq(stored.b), fe.entry.x1.eq(stored.x0 + stored.n),
             fe.entry.m.eq(stored.x0 + (stored.n >> 1)),
         ]
-        return free_q
+        return queues.free_w, queues.free
 
-    def _numbering(self, m, free_q):
-        """Entry numbers: ``0..P-1`` once after a start, then the free queue's."""
+    def _numbering(self, m, free):
+        """Entry numbers: ``0..P-1`` once after a start, then the free list's (``free``: its
+        sink and source)."""
         P = self.p.pending
+        free_w, free_r = free
         fresh = Signal(range(P + 1))     # numbers 0..fresh-1 have been handed out
         live = Signal(range(P + 1))
         from_fresh = fresh < P
         m.d.comb += [
-            self.alloc_id.eq(Mux(from_fresh, fresh, free_q.r.payload)),
-            free_q.r.ready.eq(self.alloc & ~from_fresh),
-            free_q.w.payload.eq(self.free.payload), free_q.w.valid.eq(self.free.valid),
+            self.alloc_id.eq(Mux(from_fresh, fresh, free_r.payload)),
+            free_r.ready.eq(self.alloc & ~from_fresh),
+            free_w.payload.eq(self.free.payload), free_w.valid.eq(self.free.valid),
             self.empty.eq(live == 0),
         ]
         with m.If(self.alloc & from_fresh):

@@ -84,7 +84,8 @@ class FrameBufferWriter(wiring.Component):
         m.d.comb += dslot.eq(slot_of(yd, p.sw))
         rx = Signal(p.xw)
         reading = Signal()
-        m.submodules.ob = ob = StreamQueue(24, self._out_depth)
+        # with block-RAM entries (tid_bits) the output queue is LUT-RAM, not flip-flops
+        m.submodules.ob = ob = StreamQueue(24, self._out_depth, distributed=p.block_ram_entries)
         pend = Signal()
         space = (ob.level + pend) < self._out_depth
         # per-slot "row complete" flags and "yd < H", kept in registers (the

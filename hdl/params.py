@@ -85,6 +85,33 @@ def _default_rows(width, height):
     return 1 << (r.bit_length() - 1)
 
 
+#: Design point of the request-ID unit's default ``pending``: the tracer latency it hides
+#: (the largest of the benches), the unit's own round trip besides it (return registers, ID
+#: match, return queue and payload read, segment pipeline, need queue, ``m_ray``), and the
+#: reserved entries per pixel it sustains (measured on spheres at one pixel per clock).
+TID_DESIGN_LATENCY = 256
+TID_LOOP_CYCLES = 12
+TID_ENTRIES_PER_PIXEL = 0.6
+
+
+def default_pending(step, tid_bits=0):
+    """Default PE-array entries (see :class:`UnitParams`).
+
+    Without request IDs ``max(64, s // 2)`` (entries in LUT-RAM with a tag comparator each).
+    With ``tid_bits`` the entries are in block RAM and Little's law sizes them: entries held
+    = reserved entries per pixel (:data:`TID_ENTRIES_PER_PIXEL`, at one pixel per clock) x
+    the cycles each is held (:data:`TID_DESIGN_LATENCY` + :data:`TID_LOOP_CYCLES`), 0.6 x
+    268 = 161 -> 160 (a multiple of 32), limited to the IDs ``2**tid_bits - 1`` below the
+    grid ID and to 256.
+    """
+    lo = max(1, step // 2)
+    if not tid_bits:
+        return max(64, lo)
+    held = TID_ENTRIES_PER_PIXEL * (TID_DESIGN_LATENCY + TID_LOOP_CYCLES)
+    little = int(held) // 32 * 32
+    return max(lo, min(little, (1 << tid_bits) - 1, 256))
+
+
 @dataclass(frozen=True)
 class UnitParams:
     """Parameters of one generated interpolation unit.
@@ -108,6 +135,8 @@ class UnitParams:
     pending : int or None
         Pending-segment entries of the PE array, ``max(1, s // 2)``..256.
         Default ``max(64, s // 2)``: enough to hide a 128-cycle tracer latency at one ray per clock on the measured scenes (entries sit in LUT-RAM; see ARCHITECTURE.md).
+        With ``tid_bits`` (entries in block RAM) :func:`default_pending`: Little's law for
+        latency 256, ``min(160, 2**tid_bits - 1)``.
     lanes : int
         Segments compared in parallel (comparators), 1 or 2.
     fill_fifo : int
@@ -173,7 +202,12 @@ class UnitParams:
                              f"got {self.rows}")
         lo_p = max(1, self.step // 2)
         if self.pending is None:
-            object.__setattr__(self, "pending", max(64, lo_p))
+            # the IDs' default only for a valid tid_bits of the row unit (the checks below
+            # name a bad one)
+            tid = self.tid_bits if isinstance(self.tid_bits, int) and not isinstance(
+                self.tid_bits, bool) and 0 < self.tid_bits <= MAX_TID_BITS \
+                and self.step_y == 0 else 0
+            object.__setattr__(self, "pending", default_pending(self.step, tid))
         check_int("pending", self.pending, lo_p, 256)
         check_int("lanes", self.lanes, 1, 2)
         check_int("fill_fifo", self.fill_fifo, 2, 64)
@@ -193,7 +227,7 @@ class UnitParams:
         if self.stagger:
             raise ValueError(f"stagger applies to the row unit only (step_y = 0), got stagger="
                              f"{self.stagger} with step_y={self.step_y}")
-        for name, default in (("pending", max(64, max(1, self.step // 2))), ("lanes", 2),
+        for name, default in (("pending", default_pending(self.step)), ("lanes", 2),
                               ("fill_fifo", 4),
                               ("rows", _default_rows(self.width, self.height))):
             if getattr(self, name) != default:

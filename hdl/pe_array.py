@@ -27,6 +27,10 @@ comparator per entry:
   its line-buffer slot, since the rows in flight ``y_drain .. y_drain + R - 1``
   have distinct slots, and the return's ``y`` is checked to be in that window).
 
+With ``tid_bits`` the payloads, the need, return and free queues and the centre tags are
+in block RAM instead (``UnitParams.block_ram_entries``; ``hdl/ARCHITECTURE.md``, "Entries
+in block RAM"), and the match is :class:`~hdl.id_match.IdMatch`.
+
 The segment processor is a three-stage pipeline: *fetch* (a returned entry, or
 a grid segment from the row launcher, with returned entries first; payload
 read), *test* (``lanes`` comparators; 2 test both children of a returned entry

@@ -64,7 +64,7 @@ def test_resources_flows_take_tid_bits(tmp_path, capsys):
     assert ecp5["tid_bits"] == 7 and "tid_bits=7" in _config_line(ecp5)
     assert "tid_bits" not in _config_line(_config(ecp5_parser().parse_args([])))
     out = tmp_path / "res"
-    err = _exit_message(main, ["--tid-bits", "6", "--out", str(out)], capsys)
+    err = _exit_message(main, ["--tid-bits", "6", "--pending", "64", "--out", str(out)], capsys)
     assert "tid_bits=6 is too small for pending=64" in err
     assert not out.exists()
 
@@ -76,12 +76,12 @@ def test_fusesoc_generator_takes_tid_bits(tmp_path):
     assert p.tid_bits == 8 and p.as_dict()["tid_bits"] == 8
     assert "tid_bits" not in fg.unit_params({}).as_dict()
     with pytest.raises(ValueError, match=r"tid_bits=5 is too small for pending=64"):
-        fg.unit_params({"tid_bits": 5})
+        fg.unit_params({"tid_bits": 5, "pending": 64})
 
 
 @pytest.mark.parametrize("flags,words", [
     (["--tid-bits", "17"], "--tid-bits must be in 0..16"),
-    (["--tid-bits", "3"], "tid_bits=3 is too small for pending=64"),
+    (["--tid-bits", "3", "--pending", "64"], "tid_bits=3 is too small for pending=64"),
 ])
 def test_cycle_bench_tid_bits_flag(flags, words, capsys):
     from sim.cycle_bench import main
@@ -101,6 +101,6 @@ def test_bench_frame_tid_bits_flag(tmp_path, capsys):
     err = _exit_message(main, ["--size", "24x6", "--tid-bits", "17", "--out", str(tmp_path)],
                         capsys)
     assert "--tid-bits must be in 0..16" in err
-    err = _exit_message(main, ["--size", "24x6", "--tid-bits", "5", "--out", str(tmp_path)],
-                        capsys)
+    err = _exit_message(main, ["--size", "24x6", "--tid-bits", "5", "--pending", "64",
+                               "--out", str(tmp_path)], capsys)
     assert "tid_bits=5 is too small for pending=64" in err

@@ -1,4 +1,5 @@
-"""BlockQueue: order, the head held while refused, two cycles into an empty queue, capacity."""
+"""BlockQueue: the head held while refused, two cycles into an empty queue, capacity (its
+order under random pauses: ``test_hdl_stream_queue.py``)."""
 
 import random
 
@@ -9,29 +10,6 @@ from conftest import run_sim, stream_get, stream_put
 from hdl.block_queue import BlockQueue
 
 LAYOUT = data.StructLayout({"a": 5, "b": 11})
-
-
-@pytest.mark.parametrize("depth", [4, 5])
-def test_payloads_come_out_in_order_with_random_pauses(depth):
-    dut = BlockQueue(LAYOUT, depth)
-    sent = [{"a": k % 32, "b": (k * 97) % 2048} for k in range(60)]
-    got = []
-    rng = random.Random(depth)
-
-    async def producer(ctx):
-        for v in sent:
-            for _ in range(rng.randrange(3)):
-                await ctx.tick()
-            await stream_put(ctx, dut.w, v)
-
-    async def consumer(ctx):
-        for _ in sent:
-            for _ in range(rng.randrange(4)):
-                await ctx.tick()
-            got.append(await stream_get(ctx, dut.r))
-
-    run_sim(dut, producer, consumer)
-    assert [{"a": g.a, "b": g.b} for g in got] == sent
 
 
 @pytest.mark.parametrize("depth", [3, 8])

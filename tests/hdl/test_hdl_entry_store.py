@@ -45,7 +45,7 @@ def test_numbers_queues_and_payloads(m, tid):
         assert ids == [0, 1, 2, 3]
         assert not ctx.get(dut.empty)
         for k in range(4):                      # the need queue in write order
-            assert ctx.get(dut.need.valid)
+            await _until(ctx, dut.need.valid)
             n = dut.need.payload
             assert (ctx.get(n.id), ctx.get(n.y), ctx.get(n.m)) == (k, k % 4, k + 3)
             ctx.set(dut.need.ready, 1)

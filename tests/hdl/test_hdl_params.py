@@ -25,3 +25,16 @@ def test_default_rows_never_exceed_the_row_numbers(height):
     # no more slots than 2**YW row numbers (at least 2)
     p = UnitParams(64, height, 5)
     assert p.rows == max(2, min(16, 1 << p.yw))
+
+
+@pytest.mark.parametrize("tid_bits, pending", [(0, 64), (3, 7), (7, 127), (8, 160), (16, 160)])
+def test_default_pending_is_littles_law_with_request_ids(tid_bits, pending):
+    """With IDs the entries are in block RAM and the default is Little's law for latency 256
+    (0.6 reserved entries per pixel x (256 + 12) cycles -> 160), within the IDs below the grid
+    ID; without, today's 64."""
+    from hdl.params import (TID_DESIGN_LATENCY, TID_ENTRIES_PER_PIXEL, TID_LOOP_CYCLES,
+                            default_pending)
+    assert UnitParams(1024, 768, 5, None, "linear", tid_bits=tid_bits).pending == pending
+    little = TID_ENTRIES_PER_PIXEL * (TID_DESIGN_LATENCY + TID_LOOP_CYCLES)
+    assert default_pending(5, 8) <= little < default_pending(5, 8) + 32
+    assert default_pending(64, 16) == 160 and default_pending(64, 5) == 32   # never below s // 2

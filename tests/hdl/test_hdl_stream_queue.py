@@ -6,14 +6,19 @@ import pytest
 from amaranth.lib import data
 
 from conftest import run_sim, stream_get, stream_put
+from hdl.block_queue import BlockQueue
 from hdl.stream_queue import StreamQueue
 
 LAYOUT = data.StructLayout({"a": 5, "b": 11})
 
 
-@pytest.mark.parametrize("kind", [{}, {"distributed": True}])
-def test_payloads_come_out_in_order_with_random_pauses(kind):
-    dut = StreamQueue(LAYOUT, 4, **kind)
+@pytest.mark.parametrize("make", [
+    lambda: StreamQueue(LAYOUT, 4), lambda: StreamQueue(LAYOUT, 4, distributed=True),
+    lambda: BlockQueue(LAYOUT, 4), lambda: BlockQueue(LAYOUT, 5),
+], ids=["lut", "distributed", "block4", "block5"])
+def test_payloads_come_out_in_order_with_random_pauses(make):
+    """Also the block-RAM queue (``hdl/block_queue.py``), at a depth that is not a power of two."""
+    dut = make()
     sent = [{"a": k % 32, "b": (k * 97) % 2048} for k in range(40)]
     got = []
     rng = random.Random(5)
