@@ -23,6 +23,7 @@ quiet_interrupt_while_starting()
 import numpy as np
 
 from .colour import fill_average, fill_linear, max_channel_diff, ok, pack, unpack
+from .coherent import run_coherent
 from .fixed import run_fixed
 from .params import FILLS, MODES, Params
 from .refine import depth_levels, grid_positions, refine_row, run_refine
@@ -55,7 +56,12 @@ __all__ = [
     "run_refine2d",
 ]
 
-_RUNNERS = {"refine": run_refine, "fixed": run_fixed, "variable": run_variable,
+def _run_refine_mode(trace: Trace, params: Params) -> Result:
+    """The ``refine`` mode: rows one after another with ``coherence``, else all at once."""
+    return (run_coherent if params.coherence else run_refine)(trace, params)
+
+
+_RUNNERS = {"refine": _run_refine_mode, "fixed": run_fixed, "variable": run_variable,
             "refine2d": run_refine2d}
 
 

@@ -33,28 +33,10 @@ from .assemble import assemble_result
 from .params import Params
 from .result import Result
 from .trace_source import Trace
+from .row_walk import RowWalk
 from .trace_state import TraceState
 
 __all__ = ["RowWalk", "walk_rows", "run_fixed"]
-
-
-class RowWalk:
-    """Outcome of :func:`walk_rows`.
-
-    Attributes
-    ----------
-    ok_row_offset, ok_x0, ok_x1 : numpy.ndarray of int64
-        The OK (filled) segments: flat offset ``y * W`` of their row, ends.
-    ok_per_row, failed_per_row : numpy.ndarray of int64
-        OK and failed tests of each walked row (in the order given).
-    """
-
-    def __init__(self, ok_row_offset, ok_x0, ok_x1, ok_per_row, failed_per_row) -> None:
-        self.ok_row_offset = ok_row_offset
-        self.ok_x0 = ok_x0
-        self.ok_x1 = ok_x1
-        self.ok_per_row = ok_per_row
-        self.failed_per_row = failed_per_row
 
 
 def _ranges(start: np.ndarray, stop: np.ndarray) -> np.ndarray:

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .fixed import RowWalk
 from .kernels import coherent_kernel, walk_rows_kernel
 from .params import Params
 from .refine import depth_levels
+from .row_walk import RowWalk
 from .trace_state import TraceState
 
 __all__ = ["oracle_walk", "oracle_coherent"]

@@ -154,27 +154,22 @@ def refine_segments(state: TraceState, y: np.ndarray, x0: np.ndarray, x1: np.nda
 
 
 def run_refine(trace: Trace, params: Params) -> Result:
-    """Run the ``refine`` algorithm on a whole frame.
-
-    With ``coherence = 1`` the rows are run one after another
-    (:func:`golden.coherent.run_coherent`); otherwise all rows at once.
+    """Run the ``refine`` algorithm on a whole frame, all rows at once (``coherence = 1``,
+    rows one after another, is :func:`golden.coherent.run_coherent`, which
+    :func:`golden.run` chooses for it).
 
     Parameters
     ----------
     trace : Trace
         The trace callback.
     params : Params
-        Parameters (``params.mode`` is not consulted).
+        Parameters (``params.mode`` and ``params.coherence`` are not consulted).
 
     Returns
     -------
     Result
         With ``depth_histogram`` and ``failed_depth_histogram`` set.
     """
-    if params.coherence:
-        from .coherent import run_coherent
-
-        return run_coherent(trace, params)
     W, H, s, eps = params.width, params.height, params.step, params.eps
     state = TraceState(trace, W, H, params.id_bits, params.test)
     if params.stagger:

@@ -10,7 +10,7 @@ from amaranth import Module, Signal, C, Mux
 from amaranth.lib import wiring
 from amaranth.lib.wiring import In, Out
 
-from .params import grid_points
+from .widths import grid_points
 
 __all__ = ["const_mul", "divisibility_reciprocal", "GridMap"]
 

@@ -7,61 +7,12 @@ and derives the coordinate, address, counter and memory geometry.
 
 from dataclasses import dataclass, field
 
-from amaranth import Cat, C
-
 from contract import FILLS, MAX_SIDE, MAX_STEP, MAX_EPS, MAX_BASE, check_int
 from contract.limits import MAX_BAND_BITS, MAX_ID_BITS, MAX_STEP_Y, MAX_TID_BITS
 
+from .widths import bits_for, column_bits, grid_points, slot_of
+
 __all__ = ["UnitParams", "FILLS", "bits_for", "grid_points", "slot_of"]
-
-
-def bits_for(value):
-    """Number of bits of an unsigned integer that holds ``0..value`` (at least 1)."""
-    return max(1, int(value).bit_length())
-
-
-def grid_points(width, step):
-    """Grid of CONTRACT section 3: ``0, s, 2s, ... <= W-1`` plus ``W-1``.
-
-    Parameters
-    ----------
-    width : int
-        Frame width ``W``.
-    step : int
-        Grid step ``s``.
-
-    Returns
-    -------
-    list of int
-    """
-    pts = list(range(0, width, step))
-    if pts[-1] != width - 1:
-        pts.append(width - 1)
-    return pts
-
-
-def _xw(width):
-    """Bits of a column ``x`` (0..W-1)."""
-    return max(1, (width - 1).bit_length())
-
-
-def slot_of(y, sw):
-    """Line-buffer slot of row ``y``: ``y mod 2**sw`` (``y`` zero-extended if narrower).
-
-    Parameters
-    ----------
-    y : Value
-        A row number (unsigned).
-    sw : int
-        Slot bits (:attr:`UnitParams.sw`).
-
-    Returns
-    -------
-    Value
-        ``sw`` bits.
-    """
-    pad = max(0, sw - len(y))
-    return Cat(y, C(0, pad))[:sw] if pad else y[:sw]
 
 
 #: Line-buffer pixels the default ``rows`` may spend: 4096 x 24 bits is 6 RAMB16
@@ -183,7 +134,7 @@ class UnitParams:
         check_int("id_bits", self.id_bits, 0, MAX_ID_BITS)
         self._check_step_y()
         self._check_tid_bits()
-        object.__setattr__(self, "xw", _xw(self.width))
+        object.__setattr__(self, "xw", column_bits(self.width))
         object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
 
     def _check_step_y(self):
@@ -205,7 +156,7 @@ class UnitParams:
             rows = min(self.step_y + 1, self.height)
             raise ValueError(
                 f"the band storage of step_y={self.step_y} at width={self.width} (band buffer "
-                f"and flags of {rows} rows x {1 << _xw(self.width)} words, cell queue) must be at "
+                f"and flags of {rows} rows x {1 << column_bits(self.width)} words, cell queue) must be at "
                 f"most {MAX_BAND_BITS:,} bits (the XC2V6000's 144 RAMB16), got {bits:,}: lower "
                 f"step_y or the width")
 
@@ -218,7 +169,7 @@ class UnitParams:
             return 0
         from .cells.geometry import CellGeometry
         g = CellGeometry(self.width, self.height, self.step, self.step_y)
-        xw = _xw(self.width)
+        xw = column_bits(self.width)
         words = g.rows << xw
         cell_bits = 2 * xw + 2 * bits_for(self.step_y)
         return words * (24 + self.id_bits) + 3 * 2 * words + g.queue_depth * cell_bits

@@ -11,12 +11,35 @@ none (every mode of :data:`contract.MODES` without an entry is studied at
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from contract import MODES
 from contract.limits import PAPER_MODES
 
-__all__ = ["ReportMethod", "REGISTRY", "BASELINES", "ROW_STEPS", "WIDE_STEPS", "report_methods"]
+__all__ = ["ReportMethod", "REGISTRY", "BASELINES", "ROW_STEPS", "WIDE_STEPS", "report_methods",
+           "OPTION_DEFAULTS", "POINT_OPTIONS"]
+
+#: Fields of golden.Params that every run has (not options beyond the paper).
+_BASE_FIELDS = ("width", "height", "step", "eps", "fill", "mode", "p_hi", "p_lo", "s_min", "s_max")
+#: Options a point of the study has a named field (and a CSV column) for, in that order;
+#: the others ride in its ``extra``.
+POINT_OPTIONS = ("step_y", "coherence", "stagger", "id_bits", "test")
+
+
+def _option_defaults() -> dict:
+    """The options of golden.Params with their defaults: those of :data:`POINT_OPTIONS` first."""
+    import golden
+
+    fields = [f for f in dataclasses.fields(golden.Params) if f.name not in _BASE_FIELDS]
+    fields.sort(key=lambda f: (POINT_OPTIONS.index(f.name) if f.name in POINT_OPTIONS
+                               else len(POINT_OPTIONS)))
+    return {f.name: f.default for f in fields}
+
+
+#: Options of a model point beyond the paper (every other field of golden.Params), and
+#: their defaults (the paper's).
+OPTION_DEFAULTS: dict = _option_defaults()
 
 #: Steps of the paper's row methods (the paper's own range, and two wider ones).
 ROW_STEPS: tuple[int, ...] = (2, 3, 4, 5, 6, 8, 12, 16)
@@ -89,8 +112,6 @@ def report_methods(modes=MODES, beyond: bool = True, baselines: bool = True) -> 
     paper only with ``beyond``; an entry whose options :class:`golden.Params` does not
     have is not studied), a plain entry for every mode of ``modes`` the registry lacks,
     then the baselines (with ``baselines``)."""
-    from .study_points import OPTION_DEFAULTS
-
     out = [m for m in REGISTRY if m.mode in modes and (beyond or m.is_paper)
            and all(k in OPTION_DEFAULTS for k, _ in m.options)]
     out += [ReportMethod(mode) for mode in modes

@@ -21,11 +21,12 @@ one scene, its tolerance searched (:mod:`gen.report.eps_search`) or taken from a
 
 from __future__ import annotations
 
-import dataclasses
 import numbers
 from dataclasses import dataclass
 
 from contract import FILLS, MAX_EPS, MODES
+
+from .methods import OPTION_DEFAULTS, POINT_OPTIONS, report_methods
 
 __all__ = ["MODEL_METHODS", "BASELINE_METHODS", "METHODS", "DEFAULT_FILLS", "OPTION_DEFAULTS",
            "SweepPoint", "StudyLine", "SweepGrid", "point_of_row"]
@@ -38,26 +39,8 @@ BASELINE_METHODS: tuple[str, ...] = ("full", "naive", "fig1_literal")
 METHODS: tuple[str, ...] = MODEL_METHODS + BASELINE_METHODS
 #: Fills of the study.
 DEFAULT_FILLS: tuple[str, ...] = FILLS
-#: Fields of golden.Params that every run has (not options beyond the paper).
-_BASE_FIELDS = ("width", "height", "step", "eps", "fill", "mode", "p_hi", "p_lo", "s_min", "s_max")
-
-
 #: Options a SweepPoint has a field for; any other option goes in its ``extra``.
-_NAMED = ("step_y", "coherence", "stagger", "id_bits", "test")
-
-
-def _option_defaults() -> dict:
-    """The options of golden.Params with their defaults: those of :data:`_NAMED` first."""
-    import golden
-
-    fields = [f for f in dataclasses.fields(golden.Params) if f.name not in _BASE_FIELDS]
-    fields.sort(key=lambda f: _NAMED.index(f.name) if f.name in _NAMED else len(_NAMED))
-    return {f.name: f.default for f in fields}
-
-
-#: Options of a model point beyond the paper (every other field of golden.Params), and
-#: their defaults (the paper's).
-OPTION_DEFAULTS: dict = _option_defaults()
+_NAMED = POINT_OPTIONS
 _SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": "",
           "probe": "probe", "recheck": "rchk"}
 #: How a non-default ``test`` is named in a variant (``refine+ctr``).
@@ -318,8 +301,6 @@ class SweepGrid:
 
     def lines(self, scene: str) -> list:
         """The study's lines on ``scene`` (every method, fill and step)."""
-        from .methods import report_methods
-
         out = []
         for m in report_methods(self.modes, self.beyond, self.baselines):
             fills = (_BASELINE_FILL[m.mode],) if m.mode in _BASELINE_FILL else self.fills

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["Device", "HostUsage", "DEVICES", "SAARCOR", "FAMILIES", "device_for_family"]
+__all__ = ["Device", "HostUsage", "DEVICES", "SAARCOR", "FAMILIES", "device_for_family", "ECP5_PNR_DEVICE"]
 
 
 @dataclass(frozen=True)
@@ -206,3 +206,8 @@ def device_for_family(family):
         return DEVICES[family]
     except (KeyError, TypeError):
         raise ValueError(f"family must be one of {', '.join(FAMILIES)}, got {family!r}") from None
+
+
+#: The part the ECP5 place-and-route check (:mod:`gen.resources.ecp5_pnr`) places on:
+#: LFE5UM-85F (nextpnr ``--85k``), speed grade 6, CABGA381.
+ECP5_PNR_DEVICE = {"name": "LFE5UM-85F", "nextpnr": "--85k", "package": "CABGA381", "speed": 6}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+from .devices import ECP5_PNR_DEVICE as DEVICE
 from .ecp5_calibration import MEASURED_FACTOR
 
 __all__ = ["format_table", "format_markdown", "result_json"]
@@ -25,7 +26,6 @@ def _config_line(config):
 
 
 def _summary_rows(result, calibration=None):
-    from .ecp5_pnr import DEVICE
     crit = result.critical
     res = result.resources()
     verdict = "meets" if result.meets_target else "FAILS"

@@ -28,6 +28,7 @@ from pathlib import Path
 
 from .ecp5_calibration import (MEASURED_FACTOR, Calibration, calibrate, calibrated_ns,
                                   estimate_from_resources)
+from .devices import ECP5_PNR_DEVICE
 from .ecp5_format import format_markdown, format_table, result_json
 
 __all__ = [
@@ -37,8 +38,8 @@ __all__ = [
     "build_parser", "main",
 ]
 
-#: The part nextpnr places on: LFE5UM-85F (``--85k``), speed grade 6, CABGA381.
-DEVICE = {"name": "LFE5UM-85F", "nextpnr": "--85k", "package": "CABGA381", "speed": 6}
+#: The part nextpnr places on (:data:`gen.resources.devices.ECP5_PNR_DEVICE`).
+DEVICE = ECP5_PNR_DEVICE
 
 #: Default target clock (SaarCOR's 90 MHz).
 DEFAULT_FREQ_MHZ = 90.0

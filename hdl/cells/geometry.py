@@ -6,7 +6,7 @@ is used.
 
 import numpy as np
 
-from ..params import bits_for, grid_points
+from ..widths import bits_for, grid_points
 
 __all__ = ["CellGeometry"]
 
