@@ -112,6 +112,9 @@ from amaranth.asserts import AnyConst, AnySeq, Initial
 
 from hdl import InterpUnit
 
+from .expected_frame import expected_frame
+from .stray_count import stray_count
+
 __all__ = ["UnitProperties", "GROUPS", "MUTATIONS", "expected_frame"]
 
 #: Property groups (the prefix of every assertion's and cover's message).
@@ -123,45 +126,6 @@ MUTATIONS = (None, "rays", "errors", "fb_addr", "colour", "ids", "row_model", "t
 
 #: Largest frame the wrapper accepts (``W*H`` bits of scoreboard state per table).
 MAX_PIXELS = 256
-
-
-def expected_frame(colours, params, ids=None, row_model=False):
-    """The golden model's frame for a traced frame ``colours`` (the algorithm the unit runs:
-    ``refine`` with its ``stagger``, or ``refine2d`` with its ``step_y``; see
-    :meth:`hdl.UnitParams.golden_kwargs`).
-
-    Parameters
-    ----------
-    colours : sequence of int
-        ``W*H`` packed traced colours in raster order.
-    params : hdl.UnitParams
-        The unit's parameters (``eps`` must be fixed).
-    ids : sequence of int or None
-        ``W*H`` ID words (raster order): the model runs with ``params.id_bits`` on
-        them; ``None``: the paper's test (``id_bits = 0``).
-    row_model : bool
-        For a ``step_y`` unit: the frame of the row algorithm (``refine``) instead (the
-        ``row_model`` mutant).
-
-    Returns
-    -------
-    (list of int, list of bool)
-        The expected colour and the traced flag of every pixel, raster order.
-    """
-    import numpy as np
-    import golden
-    frame = np.array(colours, dtype=np.uint32).reshape(params.height, params.width)
-    id_bits = params.id_bits if ids is not None else 0
-    kw = params.golden_kwargs()
-    if row_model and params.step_y:
-        kw = {k: v for k, v in kw.items() if k != "step_y"}
-        kw.update(mode="refine", stagger=0)
-    gp = golden.Params(**{**kw, "id_bits": id_bits})
-    id_map = (np.array(ids, dtype=np.uint16).reshape(params.height, params.width)
-              if id_bits else None)
-    result = golden.interpolate(frame, gp, ids=id_map)
-    return ([int(v) for v in result.frame.reshape(-1)],
-            [bool(t) for t in result.traced.reshape(-1)])
 
 
 class _Ctx:
@@ -294,11 +258,11 @@ class UnitProperties(Elaboratable):
         return ids
 
     # ---- helpers --------------------------------------------------------------
-    def _assert(self, test, message):
+    def assertion(self, test, message):
         group = message.split(":")[0]
         return [_Assert(test, message, src_loc_at=1)] if group in self.groups else []
 
-    def _cover(self, test, message):
+    def cover(self, test, message):
         group = message.split(":")[0]
         return [_Cover(test, message, src_loc_at=1)] if group in self.groups else []
 
@@ -335,7 +299,7 @@ class UnitProperties(Elaboratable):
         self._frame_buffer(m, u, c)
         if self.colours is not None:
             self._colour(m, u, c)
-        self._strays(m, u, c)
+        stray_count(self, m, u, c)
         return m
 
     def _environment(self, m, u, c):
@@ -380,7 +344,7 @@ class UnitProperties(Elaboratable):
         c.ray_fire = u.m_ray_tvalid & u.m_ray_tready
 
     def _reset_and_stable(self, m, u, c):
-        A, V = self._assert, self._cover
+        A, V = self.assertion, self.cover
         p_busy = self._past(m, u.busy, "busy")
         p_ray_valid = self._past(m, u.m_ray_tvalid, "ray_valid")
         p_fb_valid = self._past(m, u.m_fb_tvalid, "fb_valid")
@@ -411,7 +375,7 @@ class UnitProperties(Elaboratable):
         c.p_busy = p_busy
 
     def _rays(self, m, u, c):
-        A, V = self._assert, self._cover
+        A, V = self.assertion, self.cover
         p = u.params
         npix = p.width * p.height
         r_idx, r_inside = self._pixel(m, u.m_ray_tdata)
@@ -501,7 +465,7 @@ class UnitProperties(Elaboratable):
         seen, req = c.seen.bit_select(q_idx, 1), c.req.bit_select(q_idx, 1)
         wrong = Signal(name="wrong_or_twice")
         m.d.comb += wrong.eq(q_inside & ((req & ~tid_ok) | (seen & ~req)))
-        V, live = self._cover, c.pix_fire & ~ResetSignal()
+        V, live = self.cover, c.pix_fire & ~ResetSignal()
         m.d.comb += V(live & q_inside & req & ~tid_ok,
                       "errors: a ray in flight returned with another ID")
         m.d.comb += V(live & q_inside & seen & ~req & tid_ok,
@@ -511,7 +475,7 @@ class UnitProperties(Elaboratable):
         return tid_ok, wrong
 
     def _frame_buffer(self, m, u, c):
-        A, V = self._assert, self._cover
+        A, V = self.assertion, self.cover
         p = u.params
         W, npix = p.width, p.width * p.height
         c.fbn = fbn = Signal(range(npix + 1), name="fb_written")
@@ -540,7 +504,7 @@ class UnitProperties(Elaboratable):
         m.d.comb += V(c.accept & p_done, "done: a start in the cycle after done")
 
     def _colour(self, m, u, c):
-        A, V = self._assert, self._cover
+        A, V = self.assertion, self.cover
         npix = len(self.expected)
         data = c.fb_data
         if self.mutate == "colour":
@@ -561,74 +525,3 @@ class UnitProperties(Elaboratable):
         with m.If(u.done):
             m.d.comb += A(c.seen == traced, "colour: at done every golden-traced pixel was requested")
         m.d.comb += V(u.done, "colour: done")
-
-    def _strays(self, m, u, c):
-        A, V = self._assert, self._cover
-        exp_errors = Signal(len(u.stat_errors), name="exp_errors")
-        exp_flag = Signal(name="exp_error_flag")
-        if u.params.step_y:
-            counted = self._strays_cells(m, u, c, exp_errors, exp_flag)
-        else:
-            counted = self._strays_rows(m, u, c, exp_errors, exp_flag)
-        m.d.comb += A(u.stat_errors == exp_errors, "errors: stat_errors counts the stray returns")
-        m.d.comb += A(u.error == exp_flag, "errors: error is high exactly after a stray return")
-        if self.strays:
-            m.d.comb += V(counted & ~ResetSignal(), "errors: a stray is counted")
-            m.d.comb += V(u.done & (exp_errors != 0), "done: a frame completes after a stray")
-            if u.params.step_y:
-                busy_count = counted & ~ResetSignal() & (c.req != 0)
-                m.d.comb += V(busy_count, "errors: a stray counted with a ray outstanding")
-
-    def _strays_rows(self, m, u, c, exp_errors, exp_flag):
-        """The row unit's count: every stray three cycles after it arrives."""
-        stray_d1 = Signal(name="stray_d1")
-        stray_d2 = Signal(name="stray_d2")
-        stray_now = c.pix_fire & ~c.legit
-        # a stray is counted three cycles after it arrives (the unit registers it
-        # twice, classifies it, then counts it); one in the cycle a start is accepted
-        # counts for the new frame, from the next cycle on; one in the cycle before an
-        # accepted start is cleared with the abandoned frame: neither flagged nor counted
-        m.d.sync += [stray_d1.eq(stray_now & ~c.accept), stray_d2.eq(stray_d1 & ~c.accept)]
-        with m.If(stray_d2 | (c.accept & stray_now)):
-            m.d.sync += exp_flag.eq(1)
-        with m.If(c.accept):
-            m.d.sync += exp_errors.eq(Mux(self.mutate != "errors", stray_now, 0))
-        with m.Elif(stray_d2 & (self.mutate != "errors")):
-            m.d.sync += exp_errors.eq(exp_errors + 1)
-        return stray_d2
-
-    def _strays_cells(self, m, u, c, exp_errors, exp_flag):
-        """The ``refine2d`` unit's count: a stray while busy three cycles after it arrives
-        (the return port reads its flags, registers them and classifies it; a start
-        accepted in between drops it with the old frame), one while idle in the next
-        cycle; one in the cycle a start is accepted counts for the new frame; one
-        classified in the cycle of an accepted start sets ``error`` but is cleared with
-        the old frame."""
-        p = u.params
-        npix = p.width * p.height
-        stray_now = c.pix_fire & ~c.legit
-        idle_stray = Signal(name="idle_stray")
-        busy_d1, busy_d2 = Signal(name="busy_stray_d1"), Signal(name="busy_stray_d2")
-        m.d.comb += idle_stray.eq(stray_now & ~u.busy & ~c.accept)
-        m.d.sync += [busy_d1.eq(stray_now & u.busy), busy_d2.eq(busy_d1 & ~c.accept)]
-        with m.If(busy_d2 | idle_stray | (c.accept & stray_now)):
-            m.d.sync += exp_flag.eq(1)
-        with m.If(c.accept):
-            m.d.sync += exp_errors.eq(Mux(self.mutate != "errors", stray_now, 0))
-        with m.Else():
-            if self.mutate != "errors":
-                m.d.sync += exp_errors.eq(exp_errors + busy_d2 + idle_stray)
-        if self.strays and self.exclude_known_defects:
-            # D9: two strays counted in one cycle (the last busy one and the first idle one)
-            m.d.comb += Assume(~(busy_d2 & idle_stray))
-            # L1 (a stray naming a pixel whose ray is queued: its request flag is set when
-            # it is queued, before the transfer) and D10 (after a reset while busy, the
-            # flags of the abandoned frame stay until the next frame has cleared them):
-            # a stray names a pixel inside the frame only if the frame never traces it
-            # (golden, with colours); without colours, only tags outside the frame
-            untraced = 0
-            if self.traced is not None:
-                untraced = C(sum(1 << i for i, t in enumerate(self.traced) if not t), npix)
-                untraced = untraced.bit_select(c.q_idx, 1)
-            m.d.comb += Assume(~(stray_now & c.q_inside) | untraced)
-        return busy_d2 | idle_stray

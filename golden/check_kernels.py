@@ -100,6 +100,56 @@ def _need(traced, known, oracle, y, x):
     return new, known[y, x]
 
 
+@njit(cache=True, inline="always")
+def _cell_verdict(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, oracle,
+                  x0, x1, y0, y1, d):
+    """The verdict on a cell whose corners are available: its corner test, then (at a depth
+    below ``probe``) the probe of its centre, then (``recheck``) its traced edge pixels.
+    Returns ``(verdict, newly marked)``: 1 OK, 0 failed, -1 waiting for the probe's ray."""
+    good = _cell_ok(c, ids, mask, eps, contrast, x0, x1, y0, y1)
+    fresh = 0
+    if good and d < probe:
+        px = (x0 + x1) // 2 if x1 - x0 > 1 else x0
+        py = (y0 + y1) // 2 if y1 - y0 > 1 else y0
+        fresh, avail = _need(traced, known, oracle, py, px)
+        if not avail:
+            return -1, fresh
+        good = _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, px, py)
+    if good and recheck:
+        # Only the edges can hold traced pixels besides the probe (checked above): a
+        # pixel strictly inside a cell is traced only by the cell's own probe or its
+        # children, and a cell with children failed for good.
+        good = _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced, known, oracle)
+    return (1 if good else 0), fresh
+
+
+@njit(cache=True, inline="always")
+def _need_split(traced, known, oracle, x0, x1, y0, y1):
+    """Marks the pixels the children of a failed cell need: the midpoints of the edges
+    it splits and its centre. Returns ``(newly marked, all of them available)``."""
+    xcut = x1 - x0 > 1
+    ycut = y1 - y0 > 1
+    xm = (x0 + x1) // 2
+    ym = (y0 + y1) // 2
+    fresh = 0
+    ready = True
+    if xcut:
+        for yy in (y0, y1):
+            new, avail = _need(traced, known, oracle, yy, xm)
+            fresh += new
+            ready &= avail
+    if ycut:
+        for xx in (x0, x1):
+            new, avail = _need(traced, known, oracle, ym, xx)
+            fresh += new
+            ready &= avail
+    if xcut and ycut:
+        new, avail = _need(traced, known, oracle, ym, xm)
+        fresh += new
+        ready &= avail
+    return fresh, ready
+
+
 @njit(cache=True)
 def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, recheck, gx, gy,
                    dirty, traced, cells, ok_hist, fail_hist):
@@ -151,23 +201,13 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
                     continue
                 xm = (x0 + x1) // 2
                 ym = (y0 + y1) // 2
-                good = _cell_ok(c, ids, mask, eps, contrast, x0, x1, y0, y1)
-                if good and d < probe:
-                    px = xm if xcut else x0
-                    py = ym if ycut else y0
-                    new, avail = _need(traced, known, oracle, py, px)
-                    fresh += new
-                    if not avail:
-                        opened += 1
-                        continue
-                    good = _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, px, py)
-                if good and recheck:
-                    # Only the edges can hold traced pixels besides the probe (checked
-                    # above): a pixel strictly inside a cell is traced only by the cell's
-                    # own probe or its children, and a cell with children failed for good.
-                    good = _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced,
-                                        known, oracle)
-                if good:
+                verdict, new = _cell_verdict(c, ids, mask, eps, contrast, linear, probe, recheck,
+                                             traced, known, oracle, x0, x1, y0, y1, d)
+                fresh += new
+                if verdict < 0:
+                    opened += 1
+                    continue
+                if verdict:
                     ok_hist[d] += 1
                     cells[0, n] = x0
                     cells[1, n] = x1
@@ -177,21 +217,8 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
                     n += 1
                     continue
                 fail_hist[d] += 1
-                ready = True
-                if xcut:
-                    for yy in (y0, y1):
-                        new, avail = _need(traced, known, oracle, yy, xm)
-                        fresh += new
-                        ready &= avail
-                if ycut:
-                    for xx in (x0, x1):
-                        new, avail = _need(traced, known, oracle, ym, xx)
-                        fresh += new
-                        ready &= avail
-                if xcut and ycut:
-                    new, avail = _need(traced, known, oracle, ym, xm)
-                    fresh += new
-                    ready &= avail
+                new, ready = _need_split(traced, known, oracle, x0, x1, y0, y1)
+                fresh += new
                 if not ready:
                     opened += 1
                     continue

@@ -4,26 +4,32 @@ rays per method, and the goal check.
 :func:`fewest_rays` gives, per scene and method (a mode with its options beyond the
 paper, ``variant`` of a row), the point with the fewest rays that meets the target,
 or, when none does, the point closest to it. :func:`goal_check` compares the best
-method with the paper's best ``refine`` setting (the issue's goal: at most half the
-rays on every goal scene, and at most 40% of the rays on spheres and thin).
+method with the paper's best ``refine`` setting (the goal: at most half the rays on
+every scene, and at most 30% of the rays on spheres; on a scene where no method meets the
+default target, the same comparison at :data:`RELAXED_FACTOR` times its bounds).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from contract import MODES
 
 from .hw_tables import in_hardware
 
-__all__ = ["GOAL_SCENES", "HARD_SCENES", "fewest_rays", "goal_check", "goal_sections"]
+__all__ = ["GOAL_SCENES", "HARD_SCENES", "HARD_FRACTION", "RELAXED_FACTOR", "fewest_rays",
+           "relaxed_target", "goal_check", "goal_sections"]
 
 #: Scenes of the goal (the real meshes as in the report's default scenes).
 GOAL_SCENES = ("cornell", "spheres", "thin", "gradient", "duck", "soccerball")
-#: Scenes where the best method must meet the target with at most 40% of the rays.
-HARD_SCENES = ("spheres", "thin")
+#: Scenes where the best method must meet the target with at most HARD_FRACTION of the rays.
+HARD_SCENES = ("spheres",)
 #: Ray fraction bound of :data:`HARD_SCENES`.
-HARD_FRACTION = 0.40
+HARD_FRACTION = 0.30
+#: Where no method meets the default target on a scene (one-pixel aliasing of a real mesh),
+#: the methods are also compared at this many times its share bounds.
+RELAXED_FACTOR = 5
 
 
 def _variant(r: dict) -> str:
@@ -66,24 +72,49 @@ def fewest_rays(rows: list, scene: str, target, by_step: bool = False) -> dict:
     return out
 
 
+def relaxed_target(target, factor: int = RELAXED_FACTOR):
+    """``target`` with its two share bounds ``factor`` times larger (the others as they are)."""
+    scale = {k: None if v is None else min(1.0, factor * v)
+             for k, v in (("share_over_1pct_max", target.share_over_1pct_max),
+                          ("share_over_25pct_max", target.share_over_25pct_max))}
+    return dataclasses.replace(target, **scale)
+
+
+def _compare(rows: list, scene: str, target) -> dict:
+    """The paper's best refine and the best model method of ``scene`` at ``target``."""
+    table = fewest_rays(rows, scene, target)
+    paper = table.get("refine")
+    paper = paper[1] if paper and paper[0] else None
+    model = [r for ok, r in table.values() if ok and r["method"] in MODES]
+    best = min(model, key=lambda r: (r["rays"], r["key"])) if model else None
+    ratio = None if (paper is None or best is None) else best["rays"] / paper["rays"]
+    return {"paper": paper, "best": best, "ratio": ratio,
+            "half": None if ratio is None else ratio <= 0.5}
+
+
 def goal_check(rows: list, target, scenes=GOAL_SCENES) -> list:
     """The goal per scene: dicts with ``scene``, ``paper`` (row or None), ``best`` (row or
     None), ``ratio`` (best rays / paper rays or None), ``half`` (bool or None: None when the
-    paper's refine does not meet the target), ``under_40`` (bool, for every scene)."""
+    paper's refine does not meet the target), ``under_bound`` (bool: the best method's ray
+    fraction is at most :data:`HARD_FRACTION`) and ``relaxed`` (when no method meets the
+    target: the same ``paper``, ``best``, ``ratio``, ``half`` at :func:`relaxed_target`,
+    from the points evaluated, whose tolerances were searched for the default target;
+    else None)."""
     out = []
     for scene in scenes:
-        table = fewest_rays(rows, scene, target)
-        if not table:
+        if not any(r["scene"] == scene for r in rows):
             continue
-        paper = table.get("refine")
-        paper = paper[1] if paper and paper[0] else None
-        model = [(ok, r) for name, (ok, r) in table.items() if ok and r["method"] in MODES]
-        best = min((r for _, r in model), key=lambda r: (r["rays"], r["key"])) if model else None
-        ratio = None if (paper is None or best is None) else best["rays"] / paper["rays"]
-        out.append({"scene": scene, "paper": paper, "best": best, "ratio": ratio,
-                    "half": None if ratio is None else ratio <= 0.5,
-                    "under_40": best is not None and best["ray_fraction"] <= HARD_FRACTION})
+        g = {"scene": scene, **_compare(rows, scene, target)}
+        g["under_bound"] = g["best"] is not None and g["best"]["ray_fraction"] <= HARD_FRACTION
+        g["relaxed"] = _compare(rows, scene, relaxed_target(target)) if g["best"] is None else None
+        out.append(g)
     return out
+
+
+def _verdict(g: dict) -> str:
+    if g["paper"] is None and g["best"] is not None:
+        return "n/a: refine never meets the target"
+    return "n/a" if g["half"] is None else ("**met**" if g["half"] else "**missed**")
 
 
 def _pct(v, d=2):
@@ -144,23 +175,31 @@ def goal_sections(cfg, rows) -> list:
     t = cfg.target
     L = _justification(cfg)
     L += ["## The goal, measured", "",
-          "Issue 12's goal at the default target: on each goal scene the best method needs at most "
-          "half the rays of the paper's best `refine` setting, and on spheres and thin it meets the "
-          f"target with at most {100 * HARD_FRACTION:.0f}% of the rays. Measured, not bent:", "",
+          "The goal at the default target: on each scene the best method needs at most half the "
+          "rays of the paper's best `refine` setting, and on spheres it meets the target with at "
+          f"most {100 * HARD_FRACTION:.0f}% of the rays. Where no method meets the default target "
+          f"(one-pixel aliasing of a real mesh), the last column compares them at {RELAXED_FACTOR} "
+          "times its bounds, from the points the search evaluated (their tolerances were searched "
+          "for the default target, so a method may need fewer rays than shown there). Measured, "
+          "not bent:", "",
           "| scene | paper's best refine | best method | its rays | ratio | <= half | "
-          f"<= {100 * HARD_FRACTION:.0f}% |", "|---|---|---|---|---|---|---|"]
+          f"<= {100 * HARD_FRACTION:.0f}% | at {RELAXED_FACTOR}x the bounds |",
+          "|---|---|---|---|---|---|---|---|"]
     for g in goal_check(rows, t, [s.name for s in cfg.scenes]):
-        p, b = g["paper"], g["best"]
+        p, b, x = g["paper"], g["best"], g["relaxed"]
         L.append("| " + " | ".join([
             g["scene"],
             "not met" if p is None else f"{_pct(p['ray_fraction'], 1)} ({_setting(p)})",
             "none meets it" if b is None else _setting(b),
             "n/a" if b is None else _pct(b["ray_fraction"], 1),
             "n/a" if g["ratio"] is None else f"{g['ratio']:.2f}",
-            ("n/a: refine never meets the target" if p is None and b is not None
-             else "n/a" if g["half"] is None else ("**met**" if g["half"] else "**missed**")),
-            ("**met**" if g["under_40"] else "**missed**") if g["scene"] in HARD_SCENES
-            else ("yes" if g["under_40"] else "no"),
+            _verdict(g),
+            ("**met**" if g["under_bound"] else "**missed**") if g["scene"] in HARD_SCENES
+            else ("yes" if g["under_bound"] else "no"),
+            "-" if x is None else (
+                f"paper {_pct(x['paper']['ray_fraction'], 1) if x['paper'] else 'not met'}, "
+                f"best {_setting(x['best']) + ' ' + _pct(x['best']['ray_fraction'], 1) if x['best'] else 'none'}"
+                f", ratio {'n/a' if x['ratio'] is None else format(x['ratio'], '.2f')}: {_verdict(x)}"),
         ]) + " |")
     L += ["", "## Fewest rays meeting the target, per scene and method", "",
           "For each method (a mode with its options beyond the paper: `coh` coherence across rows, "

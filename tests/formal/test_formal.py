@@ -9,6 +9,7 @@ and an interrupted run is shown to leave no process behind.
 
 import dataclasses
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -26,6 +27,9 @@ from formal.processes import session_members
 from formal.runner import cover_steps, run_check, write_check
 from hdl import UnitParams
 
+#: A failing assertion of the property wrapper (not of the unit or a library) in a log.
+WRAPPER_FILE = re.compile(r"formal/(unit_properties|stray_count)\.py:\d+")
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -37,13 +41,14 @@ def _run(tmp_path, name, unit, depth, mode="bmc", **kw):
 
 def _failed_groups(log):
     """The groups of the assertions a BMC log names as failed (read from the wrapper's source)."""
+    import importlib
     import inspect
-    import re
-    from formal import unit_properties
-    lines = inspect.getsource(unit_properties).splitlines()
-    found = re.findall(r"Assert failed in top: \S*unit_properties\.py:(\d+)", log)
-    # the message is on the line of the call or on the next
-    return {re.search(r'"([a-z_]+): ', lines[int(n) - 1] + lines[int(n)]).group(1) for n in found}
+    groups = set()
+    for module, n in re.findall(r"Assert failed in top: \S*formal/(unit_properties|stray_count)\.py:(\d+)", log):
+        lines = inspect.getsource(importlib.import_module(f"formal.{module}")).splitlines()
+        # the message is on the line of the call or on the next
+        groups.add(re.search(r'"([a-z_]+): ', lines[int(n) - 1] + lines[int(n)]).group(1))
+    return groups
 
 
 def test_every_property_holds_to_a_shallow_depth(tmp_path):
@@ -71,7 +76,7 @@ def test_mutants_are_caught(tmp_path, mutate, strays, group, unit, depth, colour
     status, _, log = _run(tmp_path, f"mutant_{mutate}", unit, depth, strays=strays,
                           groups=(group,), mutate=mutate, colours=colours)
     assert status == "FAIL", log
-    assert "Assert failed" in log and "unit_properties.py" in log
+    assert "Assert failed" in log and WRAPPER_FILE.search(log)
 
 
 def test_properties_hold_with_free_id_bits_to_a_shallow_depth(tmp_path):
@@ -97,7 +102,7 @@ def test_a_unit_that_ignores_s_pix_tid_is_caught(tmp_path):
     status, _, log = _run(tmp_path, "mutant_tid", TINY_TIDS, 10, strays=True,
                           groups=("errors",), mutate="tid")
     assert status == "FAIL", log
-    assert "Assert failed" in log and "unit_properties.py" in log
+    assert "Assert failed" in log and WRAPPER_FILE.search(log)
     with pytest.raises(ValueError, match="tid_bits"):
         UnitProperties(mutate="tid", **TINY)
 
@@ -115,7 +120,7 @@ def test_the_ids_mutant_is_caught(tmp_path):
     status, _, log = _run(tmp_path, "mutant_ids", COLOUR_IDS, 24, groups=("colour",),
                           mutate="ids", colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS)
     assert status == "FAIL", log
-    assert "Assert failed" in log and "unit_properties.py" in log
+    assert "Assert failed" in log and WRAPPER_FILE.search(log)
 
 
 def test_id_expectation_comes_from_the_golden_model_with_ids():

@@ -453,9 +453,28 @@ def test_goal_check_compares_the_best_method_with_the_paper_refine():
     assert table["naive"] == (False, rows[4])
     g = {x["scene"]: x for x in goal_check(rows, t, ["spheres", "thin"])}
     assert g["spheres"]["ratio"] == pytest.approx(900 / 1200) and g["spheres"]["half"] is False
-    assert g["spheres"]["under_40"] is False          # 900 / 2048 = 44% of the rays
+    assert g["spheres"]["under_bound"] is False       # 900 / 2048 = 44% of the rays > 30%
     assert g["thin"]["paper"] is None and g["thin"]["half"] is None
-    assert g["thin"]["best"] is rows[6] and g["thin"]["under_40"] is True   # 400 / 2048
+    assert g["thin"]["best"] is rows[6] and g["thin"]["under_bound"] is True  # 400 / 2048 = 20%
+    assert g["spheres"]["relaxed"] is None and g["thin"]["relaxed"] is None   # a method met it
+
+
+def test_goal_check_ranks_at_the_relaxed_target_where_no_method_meets_the_default():
+    from gen.report.goal_tables import RELAXED_FACTOR, goal_check, relaxed_target
+
+    t = QualityTarget()
+    x = relaxed_target(t)
+    assert (x.share_over_1pct_max, x.share_over_25pct_max) == pytest.approx(
+        (RELAXED_FACTOR * 0.001, RELAXED_FACTOR * 0.0001)) and x.flip_max is None
+    rows = [_row("p1", "refine", 1000, 0.01, 0.0, scene="mesh", share1=0.004),   # 4x the bound
+            _row("p2", "refine", 700, 0.01, 0.0, scene="mesh", share1=0.006),    # 6x: misses 5x
+            _row("b1", "refine2d", 450, 0.01, 0.0003, scene="mesh", step_y=8),   # 3x the > 25% one
+            _row("b2", "refine2d", 300, 0.01, 0.0006, scene="mesh", step_y=8)]   # 6x: misses 5x
+    (g,) = goal_check(rows, t, ["mesh"])
+    assert g["best"] is None and g["paper"] is None and g["half"] is None
+    r = g["relaxed"]
+    assert r["paper"] is rows[0] and r["best"] is rows[2]
+    assert r["ratio"] == pytest.approx(0.45) and r["half"] is True
 
 
 def test_contrast_points_are_named_and_round_trip():
