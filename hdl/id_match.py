@@ -7,8 +7,9 @@ of :class:`~hdl.tag_match.TagMatch`'s ``P`` tag registers and comparators, its
 ``P``-input OR and encoder, this keeps
 
 - the centre tag ``(slot, m)`` of every entry in one block RAM of ``P`` words (written
-  when the ray is loaded, read synchronously at the arriving return's ID, ``arrive``, so
-  the word is in the memory's output register when the return is on stage A), compared
+  the cycle after the ray is loaded, read synchronously, and transparently, at the
+  arriving return's ID, ``arrive``, so the word is in the memory's output register when
+  the return is on stage A), compared
   with the return's own ``{y, x}`` by *one* comparator: an ID that is in flight but came
   back with another pixel's coordinates (a late duplicate of an entry's earlier centre
   ray, after the entry was reused, or a tracer fault) is not taken;
@@ -79,15 +80,23 @@ class IdMatch(TagMatch):
         m.submodules.tags = tags = memory.Memory(shape=tag_layout, depth=P, init=[],
                                                  attrs={"ram_style": "block"})
         tag_w = tags.write_port()
-        tag_r = tags.read_port(domain="sync")           # at the arriving ID: on stage A
+        # at the arriving ID: on stage A; transparent, as the tag is written a cycle after
+        # the request (a return in the cycle of its ray's transfer reads it then)
+        tag_r = tags.read_port(domain="sync", transparent_for=(tag_w,))
         m.submodules.clears = clears = memory.Memory(shape=1, depth=P, init=[])
         clear_w = clears.write_port()
         clear_r = clears.read_port(domain="comb")       # at stage A's ID
-        clear_rn = clears.read_port(domain="comb")      # at the need queue's head
+        clear_rn = clears.read_port(domain="comb")      # at the request's ID, registered
         requested = Signal(range(P + 1))                # entries 0..requested-1 asked for
-        m.d.comb += [tag_w.addr.eq(nh.id), tag_w.en.eq(req_fire), tag_w.data.m.eq(nh.m),
-                     tag_w.data.slot.eq(slot_of(nh.y, sw)), tag_w.data.set.eq(~clear_rn.data),
-                     clear_rn.addr.eq(nh.id),
+        # the request registered, so that the clear bit is read at a register (not at the
+        # need queue's block-RAM output) and the tag written in the next cycle
+        req_id, req_write = Signal(iw), Signal()
+        req_m, req_slot = Signal(p.xw), Signal(sw)
+        m.d.sync += [req_id.eq(nh.id), req_write.eq(req_fire), req_m.eq(nh.m),
+                     req_slot.eq(slot_of(nh.y, sw))]
+        m.d.comb += [tag_w.addr.eq(req_id), tag_w.en.eq(req_write), tag_w.data.m.eq(req_m),
+                     tag_w.data.slot.eq(req_slot), tag_w.data.set.eq(~clear_rn.data),
+                     clear_rn.addr.eq(req_id),
                      tag_r.addr.eq(self.arrive[:iw]), clear_r.addr.eq(pre.tid[:iw])]
         with m.If(req_fire & (nh.id == requested)):
             m.d.sync += requested.eq(requested + 1)
