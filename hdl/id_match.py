@@ -98,7 +98,9 @@ class IdMatch(TagMatch):
                      tag_w.data.slot.eq(req_slot), tag_w.data.set.eq(~clear_rn.data),
                      clear_rn.addr.eq(req_id),
                      tag_r.addr.eq(self.arrive[:iw]), clear_r.addr.eq(pre.tid[:iw])]
-        with m.If(req_fire & (nh.id == requested)):
+        # counted from the registered request too (a return of it is on stage A two cycles
+        # after the request at the earliest)
+        with m.If(req_write & (req_id == requested)):
             m.d.sync += requested.eq(requested + 1)
         # stage A: the arriving return's entry waits (an ID >= P is never below requested)
         # with its tag
