@@ -24,10 +24,10 @@ the need queue and free list (:class:`~hdl.need_free_queues.NeedFreeQueues`, one
 memory) are block RAM read synchronously: the need queue's and the free list's heads
 are their memory's output registers (a number freed into an empty list is handed out
 from the next cycle, which the reservation argument relies on); the return queue's
-head is read out of its memory into the output register and registered once more, that
-register's number addresses the payload memory, and the payload, registered by that
-memory one cycle later, is offered on ``fetch`` with the number and the centre colour
-copied beside it (pipeline stages that hold while ``fetch`` is refused).
+head is read out of its memory into the output register, its number addresses the
+payload memory, and the payload, registered by that memory one cycle later, is offered
+on ``fetch`` with the number and the centre colour copied beside it (a pipeline stage
+that holds while ``fetch`` is refused).
 """
 
 from amaranth import Module, Signal, Mux
@@ -143,22 +143,15 @@ class EntryStore(wiring.Component):
         ]
         wiring.connect(m, queues.need, wiring.flipped(self.need))
         m.d.comb += [ret_q.w.payload.eq(self.centre.payload), ret_q.w.valid.eq(self.centre.valid)]
-        # two stages behind the return queue's head: the head registered (so the payload's
-        # read address is a register, not the queue's block-RAM output), then the payload
-        # read at it, registered by the memory, with the number and the centre colour copied
-        # beside it; each holds while the one after it is full and refused
-        iw = entry_id_bits(p)
-        read_valid, read_id, read_cm = Signal(), Signal(iw), Signal(p.pixel_width)
-        fetch_id, fetch_cm = Signal(iw), Signal(p.pixel_width)
+        # the fetch stage: the payload read at the return queue's head number, registered
+        # by the memory, with the number and the centre colour copied beside it
+        fetch_id, fetch_cm = Signal(entry_id_bits(p)), Signal(p.pixel_width)
         advance = ~self.fetch.valid | self.fetch.ready
-        take = ~read_valid | advance
         head = ret_q.r.payload
-        m.d.comb += [ret_q.r.ready.eq(take), pay_r.addr.eq(read_id), pay_r.en.eq(advance)]
-        with m.If(take):
-            m.d.sync += [read_valid.eq(ret_q.r.valid), read_id.eq(head.id), read_cm.eq(head.cm)]
+        m.d.comb += [pay_r.addr.eq(head.id), pay_r.en.eq(advance), ret_q.r.ready.eq(advance)]
         with m.If(advance):
-            m.d.sync += [self.fetch.valid.eq(read_valid), fetch_id.eq(read_id),
-                         fetch_cm.eq(read_cm)]
+            m.d.sync += [self.fetch.valid.eq(ret_q.r.valid), fetch_id.eq(head.id),
+                         fetch_cm.eq(head.cm)]
         stored, fe = pay_r.data, self.fetch.payload
         m.d.comb += [
             fe.id.eq(fetch_id), fe.cm.eq(fetch_cm),
