@@ -185,6 +185,7 @@ def _log_recommendations(cfg: ReportConfig, recs: dict, log) -> None:
                 log(f"  {spec.name:10s} {kind:8s}: no setting meets the target")
             else:
                 m = e["metrics"]
+                flip = "n/a" if m.get("flip_mean") is None else f"{m['flip_mean']:.4f}"
                 log(f"  {spec.name:10s} {kind:8s}: {e['key'].split('/', 1)[1]:40s} rays "
                     f"{100 * e['ray_fraction']:5.1f}%  > 1%: {100 * m['share_over_1pct']:.3f}%  "
-                    f"> 25%: {100 * m['share_over_25pct']:.4f}%  FLIP {m['flip_mean']:.4f}")
+                    f"> 25%: {100 * m['share_over_25pct']:.4f}%  FLIP {flip}")

@@ -489,3 +489,20 @@ def test_contrast_points_are_named_and_round_trip():
     with pytest.raises(ValueError, match="takes no option beyond the paper"):
         SweepPoint("x", "naive", "linear", 4, None, test="contrast")
 
+
+
+def test_the_recommendation_log_names_a_missing_flip():
+    """FLIP is computed for some points only (at 1024x768 not for every one): a recommended
+    point without it is logged as n/a, not a crash after every file was written."""
+    from types import SimpleNamespace
+
+    from gen.report.run import _log_recommendations
+
+    entry = {"key": "sc/refine/linear/s5/e8", "ray_fraction": 0.25,
+             "metrics": {"share_over_1pct": 0.0005, "share_over_25pct": 0.0, "flip_mean": None}}
+    cfg = SimpleNamespace(target=QualityTarget(), scenes=[SimpleNamespace(name="sc")])
+    lines = []
+    _log_recommendations(cfg, {"sc": {"paper": entry, "hardware": None, "overall": entry}},
+                         lines.append)
+    assert any("refine/linear/s5/e8" in ln and "FLIP n/a" in ln for ln in lines)
+    assert any("hardware" in ln and "no setting meets the target" in ln for ln in lines)
