@@ -90,10 +90,11 @@ pnr: $(STAMP)
 	$(PY) -m gen.resources --family ecp5 --out build/pnr $(PNR_ARGS)
 
 # Formal checks (SymbiYosys + Yices via PyPI): W=4,H=1,s=2 past done, a W=5 s=4 linear-fill colour
-# check against golden, the stray count to depth 16 (the refine2d unit's, W=H=3 step_y=2, to 24),
-# the refine2d unit's output (W=1,H=3,step_y=2) to depth 45, its done at step 44;
+# check against golden, the stray count to depth 16 (the refine2d unit's, W=H=3 step_y=2, to 24;
+# the request-ID unit's to 20), the tiny unit with id_bits, the refine2d unit's output (W=1,H=3,
+# step_y=2: order, golden colours and rays) to depth 50, its done at step 49 (formal/checks.py);
 # `python -m formal --long` for W=8,H=2,s=3 and the refine2d frames past done.
-# Every property with covers of its preconditions at its depth; about 4 minutes on 2 idle cores.
+# Every property with covers of its preconditions at its depth; about 7 minutes on 2 idle cores.
 formal: $(STAMP)
 	$(PY) -m formal
 

@@ -191,7 +191,7 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, co
                  skip=(("cover", cover_skip),) if cover_skip else (), **kw)
 
 
-#: Default checks run by ``make formal`` (about 4 minutes on 2 idle cores): the tiny
+#: Default checks run by ``make formal`` (about 7 minutes on 2 idle cores): the tiny
 #: configuration to a depth past ``done`` (reached at step 26) and the next ``start``
 #: (step 27); the stray-return count to depth 16 (each step beyond costs about twice the
 #: one before); the colours of a linear fill past ``done`` (step 28); the stray-return
