@@ -16,6 +16,7 @@ from pathlib import Path
 from cmdline import Outputs, guarded
 
 from .devices import FAMILIES
+from .fit import GOAL_BRAMS
 from .resource_report import DEFAULT_CONFIG, build_report, format_markdown, format_table, report_json
 from .yosys import hierarchical_verilog, hierarchy_breakdown, synthesize
 
@@ -49,7 +50,7 @@ def build_parser():
                         help="exit 1 when the unit does not fit the SaarCOR headroom "
                              "(44%% of the XC2V6000's LUTs, 22%% of its block RAM)")
     parser.add_argument("--check-goal", action="store_true",
-                        help="exit 1 when the goal (<= 3%% LUTs, <= 8 RAMB16) is not met")
+                        help=f"exit 1 when the goal (<= 3%% LUTs, <= {GOAL_BRAMS} RAMB16) is not met")
     parser.add_argument("--breakdown", action="store_true",
                         help="also synthesise without flattening and list cells per submodule")
     parser.add_argument("--no-depth", action="store_true",
@@ -207,6 +208,6 @@ def main(argv=None):
         print("FAIL: the unit does not fit the SaarCOR headroom", file=sys.stderr)
         status = 1
     if args.check_goal and report.host is not None and not report.host.goal_met:
-        print("FAIL: the unit misses the goal (<= 3% LUTs, <= 8 RAMB16)", file=sys.stderr)
+        print(f"FAIL: the unit misses the goal (<= 3% LUTs, <= {GOAL_BRAMS} RAMB16)", file=sys.stderr)
         status = 1
     return status

@@ -12,9 +12,10 @@ __all__ = ["GOAL_LUT_FRACTION", "GOAL_BRAMS", "slice_bound", "DeviceShare", "dev
 
 #: Goal (issue 13): the unit takes at most this share of the XC2V6000's LUTs ...
 GOAL_LUT_FRACTION = 0.03
-#: ... and at most this many RAMB16 (of the 31 SaarCOR leaves; 4 before issue 13, which
-#: spends block RAM on rows in flight).
-GOAL_BRAMS = 8
+#: ... and at most this many RAMB16 (of the 31 SaarCOR leaves): the lean row unit's budget,
+#: whose PE entries and queues sit in block RAM (``--tid-bits``); 8 before it, 4 before
+#: issue 13, which spends block RAM on rows in flight.
+GOAL_BRAMS = 16
 
 
 def slice_bound(counts, device):
@@ -97,7 +98,7 @@ class HostFit:
         Both totals at most 1, i.e. the unit needs at most the 44% of LUTs and
         22% of block RAM that SaarCOR leaves.
     goal_met : bool
-        The goal: at most 3% of the LUTs and at most 8 RAMB16.
+        The goal: at most 3% of the LUTs and at most :data:`GOAL_BRAMS` RAMB16.
     """
 
     host: HostUsage

@@ -110,9 +110,10 @@ def test_share_and_host_line():
     assert fit.logic_total == pytest.approx(0.56 + 2000 / 67_584)
     assert fit.memory_total == pytest.approx(0.78 + 8 / 144)
     assert fit.logic_margin == pytest.approx(0.44 - 2000 / 67_584)
-    assert fit.fits and fit.goal_met                 # 2.96% LUTs, 8 RAMB16: the goal's edge
+    assert fit.fits and fit.goal_met                 # 2.96% LUTs, 8 RAMB16
     assert not R.host_fit(_counts(luts=2100, brams=8), v2).goal_met      # 3.11% LUTs
-    assert not R.host_fit(_counts(luts=100, brams=9), v2).goal_met
+    assert R.host_fit(_counts(luts=100, brams=16), v2).goal_met          # the RAMB16 edge
+    assert not R.host_fit(_counts(luts=100, brams=17), v2).goal_met
 
 
 def test_headroom_boundaries():
