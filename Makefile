@@ -33,7 +33,7 @@ sim: $(STAMP)
 	@$(PY) -m pytest -n $(JOBS) tb; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no cocotb tests: failing" >&2; exit 1; fi; exit $$rc
 
-# The main job on the default scene (cornell 256x256): the report's best hardware setting
+# The main job on the default scene (cornell): the report's best hardware setting
 # beside the paper's refine, both read from $(DEMO_REPORT) at run time (golden-model frames,
 # rays, visible error, error maps as PNGs, summary.md), each co-simulated in Icarus at 64x48
 # (the hardware one once hdl.params.UnitParams takes its options); the tracer's own full and

@@ -13,7 +13,7 @@ paper's refine met the target), that one is shown alone and the demo says why. A
 file, a scene it does not have or with neither entry, or an entry the hardware does not
 build is an error naming the file (exit status 2).
 
-1. **Golden model, at the report's frame size** (256x256): the scene is traced in full
+1. **Golden model, at the report's frame size** (1024x768 for the committed report): the scene is traced in full
    and both settings run on it; their rays and errors (the report's target metrics and
    FLIP, ``gen.report.metrics.image_errors``) are printed, with the report's figures
    beside them, and written to ``summary.md``; the frames, error maps and ray masks go
