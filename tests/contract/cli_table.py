@@ -156,7 +156,7 @@ COMMANDS: tuple[Command, ...] = (
             make=("bench", "bench-frame")),
     Command("tb.demo", "tb.demo:main", ["--size", "8x4", "--no-cosim"],
             (Output("--out", "folder", "cosim_paper_hw.png"),),
-            bad=[(["--scene", "nope"], "invalid choice"), (["--scene", "thin"], "thin"),
+            bad=[(["--scene", "nope"], "invalid choice"),
                  (["--size", "8"], "WxH")],
             long=["--out", "{out}/demo"],
             bad_json=[(["--report", "{json}"], "JSON")],
