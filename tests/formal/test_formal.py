@@ -380,3 +380,20 @@ def test_an_interrupted_run_leaves_no_process(tmp_path, sig):
     left = _wait_until_gone(tmp_path, 5)
     assert not left, f"processes left running after {sig.name}: {left}"
     assert not session_members(proc.pid)
+
+
+def test_tasks_of_one_job_run_side_by_side_with_their_own_status(tmp_path):
+    # `python -m formal` runs the bmc and cover tasks of one job at once. sby's default gives
+    # the tasks of one .sby file one status database, which a second task starting in the same
+    # instant finds locked (an ERROR after 0.4 s in CI); each task must keep its own.
+    from concurrent.futures import ThreadPoolExecutor
+    check = next(c for c in CHECKS if c.name == "stray_errors")
+    job = Path(write_check(check, str(tmp_path)))
+    tasks = [t[0] for t in check.tasks]
+    assert len(tasks) == 2
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(lambda task: run_check(str(job), task, timeout=600), tasks))
+    assert [r[0] for r in results] == ["PASS", "PASS"], results
+    assert not (job / "props").exists()
+    for task in tasks:
+        assert (job / f"props_{task}" / "status.sqlite").exists()
