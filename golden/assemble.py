@@ -10,10 +10,10 @@ from .result import Accounting, Result
 from .segment_fill import segment_interiors
 from .trace_state import TraceState
 
-__all__ = ["assemble_result"]
+__all__ = ["assemble_result", "UNWRITTEN"]
 
 #: Marks a pixel not written yet; not a valid 24-bit colour.
-_UNWRITTEN = np.uint32(0xFFFFFFFF)
+UNWRITTEN = np.uint32(0xFFFFFFFF)
 
 
 def assemble_result(
@@ -47,8 +47,9 @@ def assemble_result(
     depth_histogram, failed_depth_histogram, steps_per_row : tuple of int, optional
         Mode-specific accounting.
     filled : numpy.ndarray of uint32, optional
-        Flat fill of every pixel made by the caller (``refine2d``); then the
-        ``ok_*`` segments are not used (pass ``None``).
+        Flat fill of every pixel not traced, made by the caller (``refine2d``,
+        the compiled row walks; :data:`UNWRITTEN` where it wrote nothing); then
+        the ``ok_*`` segments are not used (pass ``None``).
 
     Returns
     -------
@@ -64,13 +65,13 @@ def assemble_result(
     if filled is not None:
         frame = filled.copy()
     else:
-        frame = np.full(W * H, _UNWRITTEN, dtype=np.uint32)
+        frame = np.full(W * H, UNWRITTEN, dtype=np.uint32)
         index, values = segment_interiors(state.colours, ok_row_offset, ok_x0, ok_x1, params.fill)
         frame[index] = values
     # Traced pixels keep their traced colour, also inside a filled segment.
     np.copyto(frame, state.colours, where=state.traced)
-    if (frame == _UNWRITTEN).any():
-        k = int(np.flatnonzero(frame == _UNWRITTEN)[0])
+    if (frame == UNWRITTEN).any():
+        k = int(np.flatnonzero(frame == UNWRITTEN)[0])
         raise RuntimeError(f"internal error: pixel (x={k % W}, y={k // W}) was never written")
     rays = int(state.traced.sum())
     pairs, below, above = pair_statistics(state.colours, state.traced, W)

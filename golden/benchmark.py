@@ -1,7 +1,10 @@
 """Throughput of the golden model on frames traced in advance (printed only).
 
-Run ``python -m golden.benchmark [--size 1024] [--repeat 5]`` (pin it to one
-core with ``taskset -c 0``). The frames are synthetic and deterministic:
+Run ``python -m golden.benchmark [--size 1024] [--repeat 5] [--modes ...] [--cases ...]``
+(pin it to one core with ``taskset -c 0``). Every figure is also printed as a
+ratio to ``refine`` on the same case and fill, and at the end each mode's
+slowest ratio, flagged when below :data:`MIN_RATIO` (the goal: every mode at
+least half as fast as the paper's ``refine``). The frames are synthetic and deterministic:
 ``smooth`` (a gradient with a few hard-edged discs and some fine noise,
 roughly the paper's "medium complexity" mix), and ``noise`` (uniform random
 colours, the worst case: every test fails and every pixel is traced).
@@ -17,7 +20,7 @@ from contract import FILLS
 
 from . import Params, interpolate
 
-__all__ = ["synthetic_frame", "measure", "main", "METHODS"]
+__all__ = ["synthetic_frame", "measure", "main", "METHODS", "CASES", "MIN_RATIO", "slowest_ratios"]
 
 #: Benchmarked methods: name -> Params options (``docs/METHODS.md`` for those beyond the paper).
 METHODS: dict[str, dict] = {
@@ -90,9 +93,46 @@ def measure(frame: np.ndarray, params: Params, repeat: int, ids: np.ndarray | No
     return params.pixels / best / 1e6, result.accounting.ray_fraction
 
 
+#: Benchmark cases: name -> (frame kind, step, eps); each runs with both fills.
+CASES: dict[str, tuple[str, int, int]] = {
+    "smooth-s4-e8": ("smooth", 4, 8),
+    "smooth-s8-e8": ("smooth", 8, 8),
+    "smooth-s16-e16": ("smooth", 16, 16),
+    "noise-s8-e0": ("noise", 8, 0),
+    "smooth-s8-e256": ("smooth", 8, 256),
+}
+
+#: The speed every mode must keep: this share of the Mpixel/s of ``refine`` on the same case.
+MIN_RATIO = 0.5
+
+
+def slowest_ratios(speeds: dict[tuple[str, str, str], float]) -> dict[str, tuple[float, str, str]]:
+    """Per mode, its slowest Mpixel/s over ``refine``'s on the same case and fill.
+
+    Parameters
+    ----------
+    speeds : dict
+        ``(mode, case, fill) -> Mpixel/s``; ``refine`` measured on every case and fill given.
+
+    Returns
+    -------
+    dict
+        ``mode -> (ratio, case, fill)`` of its slowest case, for every mode but ``refine``.
+    """
+    out: dict[str, tuple[float, str, str]] = {}
+    for (mode, case, fill), mpix in speeds.items():
+        if mode == "refine":
+            continue
+        ratio = mpix / speeds[("refine", case, fill)]
+        if mode not in out or ratio < out[mode][0]:
+            out[mode] = (ratio, case, fill)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Print Mpixel/s for several modes and settings; exit status 0, 2 with one ``error:`` line
-    on a bad argument, 130 on Ctrl-C."""
+    """Print Mpixel/s for several modes and settings, each as a ratio to ``refine`` on the same
+    case, and per mode the slowest ratio (flagged below :data:`MIN_RATIO`); exit status 0, 2
+    with one ``error:`` line on a bad argument, 130 on Ctrl-C."""
     from cmdline import guarded
 
     return guarded(_main)(argv)
@@ -108,20 +148,34 @@ def _main(argv):
     ap.add_argument("--repeat", type=int_in(1, 1000, "--repeat"), default=5,
                     help="runs per figure, 1..1000, the fastest counts (default 5)")
     ap.add_argument("--modes", type=name_list(METHODS, "--modes"), default=list(METHODS),
-                    help=f"comma-separated, of {', '.join(METHODS)} (default all)")
+                    help=f"comma-separated, of {', '.join(METHODS)} (default all; refine, "
+                         f"which the ratios are to, is always measured)")
+    ap.add_argument("--cases", type=name_list(CASES, "--cases"), default=list(CASES),
+                    help=f"comma-separated, of {', '.join(CASES)} (default all; each with both "
+                         f"fills)")
     args = ap.parse_args(argv)
-    modes = args.modes
+    modes = ["refine"] + [m for m in args.modes if m != "refine"]
     n = args.size
     frames = {k: synthetic_frame(k, n, n) for k in ("smooth", "noise")}
     ids = {k: (f >> 20).astype(np.uint16) for k, f in frames.items()}  # 16 colour classes
-    cases = [("smooth", 4, 8), ("smooth", 8, 8), ("smooth", 16, 16), ("noise", 8, 0), ("smooth", 8, 256)]
-    for mode in modes:
-        for kind, step, eps in cases:
-            for fill in FILLS:
+    speeds: dict[tuple[str, str, str], float] = {}
+    width = max(len(m) for m in modes)
+    for case in args.cases:               # case by case: a ratio's two figures measured close
+        kind, step, eps = CASES[case]
+        for fill in FILLS:
+            for mode in modes:
                 p = Params(width=n, height=n, step=step, eps=eps, fill=fill, **METHODS[mode])
                 mpix, frac = measure(frames[kind], p, args.repeat, ids[kind] if p.id_bits else None)
-                print(f"{mode:9s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "
-                      f"{mpix:7.2f} Mpixel/s  rays {100 * frac:6.2f}%", flush=True)
+                speeds[(mode, case, fill)] = mpix
+                ratio = mpix / speeds[("refine", case, fill)]
+                print(f"{mode:{width}s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "
+                      f"{mpix:7.2f} Mpixel/s  rays {100 * frac:6.2f}%  {ratio:5.2f} x refine",
+                      flush=True)
+    print(f"slowest ratio to refine on the same case and fill ({len(args.cases)} cases x "
+          f"{len(FILLS)} fills; the goal is >= {MIN_RATIO}):")
+    for mode, (ratio, case, fill) in slowest_ratios(speeds).items():
+        flag = "  BELOW HALF" if ratio < MIN_RATIO else ""
+        print(f"  {mode:{width}s} {ratio:5.2f}  ({case} {fill}){flag}")
     return 0
 
 

@@ -2,9 +2,11 @@
 
 ``docs/METHODS.md`` section 6 is the definition (section 2 with ``probe = 0``,
 ``recheck = 0``: then one pass is the whole ``refine2d`` walk); this is its pseudo-code as
-plain loops compiled with numba. One call is one *pass* over every grid
-cell's quadtree, depth first; :func:`golden.refine2d_checks.run_checked` repeats
-passes until one traces nothing new (the least fixpoint of the definition).
+plain loops compiled with numba. :func:`checked2d_pass` is one *pass* over every grid
+cell's quadtree, depth first; :func:`golden.refine2d_checks.checked_cells_by_passes` repeats
+passes until one traces nothing new (the least fixpoint of the definition). With every
+colour known in advance, :func:`checked2d_fixpoint` reaches the same fixpoint with a
+queue of grid cells, walking again only those whose verdicts a new pixel changes.
 
 A pass reads the colour of a pixel only when it is *available*: traced
 before the pass (``known``), or, with ``oracle`` (every colour of the frame is
@@ -19,9 +21,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .fill_kernels import fill_run, reciprocal
 from .kernels import _cell_ok
 
-__all__ = ["checked2d_pass"]
+__all__ = ["checked2d_pass", "checked2d_fixpoint", "fill_cells"]
+
+#: Room of a walk's stack: a cell's children replace it, so at most 3 more per depth (<= 6).
+#: Rows: x0, x1, y0, y1, depth, visited by the grid cell's last walk (1) or not (0).
+_STACK = 4 * 64 + 8
 
 
 @njit(cache=True, inline="always")
@@ -31,9 +38,10 @@ def _chan(c, y, x, sh):
 
 @njit(cache=True, inline="always")
 def _fill_1d(p, q, n, i, linear):
-    """CONTRACT section 3's fill of one channel at offset ``i`` of ``n``."""
+    """CONTRACT section 3's fill of one channel at offset ``i`` of ``n`` (``n <= 64``; the
+    division by :func:`golden.fill_kernels.reciprocal`)."""
     if linear:
-        return (p * (n - i) + q * i + n // 2) // n
+        return ((p * (n - i) + q * i + n // 2) * reciprocal(n)) >> 32
     return (p + q) >> 1
 
 
@@ -54,9 +62,9 @@ def _fill_value(c, linear, x0, x1, y0, y1, x, y, sh):
     b = _chan(c, y0, x1, sh)
     cc = _chan(c, y1, x0, sh)
     d = _chan(c, y1, x1, sh)
-    if linear:
-        return (a * ((nx - i) * (ny - j)) + b * (i * (ny - j)) + cc * ((nx - i) * j)
-                + d * (i * j) + (nx * ny) // 2) // (nx * ny)
+    if linear:                            # nx ny <= 64 x 16: by reciprocal
+        return ((a * ((nx - i) * (ny - j)) + b * (i * (ny - j)) + cc * ((nx - i) * j)
+                 + d * (i * j) + (nx * ny) // 2) * reciprocal(nx * ny)) >> 32
     return (a + b + cc + d) >> 2
 
 
@@ -73,20 +81,49 @@ def _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y):
     return True
 
 
-@njit(cache=True)
-def _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced, known, oracle):
-    """Every available traced pixel on the cell's four edges (corners aside) agrees with it."""
-    for x in range(x0 + 1, x1):
-        for y in (y0, y1):
-            if (traced[y, x] and (oracle or known[y, x])
-                    and not _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y)):
-                return False
-    for y in range(y0 + 1, y1):
-        for x in (x0, x1):
-            if (traced[y, x] and (oracle or known[y, x])
-                    and not _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y)):
+@njit(cache=True, inline="always")
+def _edge_agrees(c, ids, mask, eps, linear, traced, known, oracle, xa, ya, dx, dy, n, id0):
+    """Every available traced pixel strictly between the end pixels ``(xa, ya)`` and ``(xa + n
+    dx, ya + n dy)`` of a cell's edge agrees with the edge's fill (:func:`_agrees`: the 1D
+    fill of those ends, here with the division by a reciprocal) and has the ID bits ``id0``."""
+    if n < 2:
+        return True
+    p = np.int64(c[ya, xa])
+    q = np.int64(c[ya + n * dy, xa + n * dx])
+    inv = reciprocal(n)
+    half = n // 2
+    for k in range(1, n):
+        x = xa + k * dx
+        y = ya + k * dy
+        if not traced[y, x] or not (oracle or known[y, x]):
+            continue
+        if mask != 0 and ((np.int64(ids[y, x]) ^ id0) & mask) != 0:
+            return False
+        v = np.int64(c[y, x])
+        for sh in (16, 8, 0):
+            a = (p >> sh) & 255
+            b = (q >> sh) & 255
+            want = ((a * (n - k) + b * k + half) * inv) >> 32 if linear else (a + b) >> 1
+            diff = ((v >> sh) & 255) - want
+            if diff >= eps or -diff >= eps:
                 return False
     return True
+
+
+@njit(cache=True)
+def _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced, known, oracle):
+    """Every available traced pixel on the cell's four edges (corners aside) agrees with it
+    (:func:`_agrees`)."""
+    nx = x1 - x0
+    ny = y1 - y0
+    id0 = np.int64(ids[y0, x0]) if mask != 0 else np.int64(0)
+    return (_edge_agrees(c, ids, mask, eps, linear, traced, known, oracle, x0, y0, 1, 0, nx, id0)
+            and _edge_agrees(c, ids, mask, eps, linear, traced, known, oracle, x0, y1, 1, 0, nx,
+                             id0)
+            and _edge_agrees(c, ids, mask, eps, linear, traced, known, oracle, x0, y0, 0, 1, ny,
+                             id0)
+            and _edge_agrees(c, ids, mask, eps, linear, traced, known, oracle, x1, y0, 0, 1, ny,
+                             id0))
 
 
 @njit(cache=True, inline="always")
@@ -150,6 +187,122 @@ def _need_split(traced, known, oracle, x0, x1, y0, y1):
     return fresh, ready
 
 
+@njit(cache=True, inline="always")
+def _push_children(st, top, x0, x1, y0, y1, d, walked):
+    """Push the two or four children of a failed cell on the walk's stack (``walked``: the
+    last walk visited them); the new top."""
+    xcut = x1 - x0 > 1
+    ycut = y1 - y0 > 1
+    xm = (x0 + x1) // 2
+    ym = (y0 + y1) // 2
+    for b in range(2 if ycut else 1):
+        for a in range(2 if xcut else 1):
+            st[0, top] = x0 if a == 0 else xm
+            st[1, top] = (xm if xcut else x1) if a == 0 else x1
+            st[2, top] = y0 if b == 0 else ym
+            st[3, top] = (ym if ycut else y1) if b == 0 else y1
+            st[4, top] = d + 1
+            st[5, top] = walked
+            top += 1
+    return top
+
+
+@njit(cache=True, inline="always")
+def _push_root(st, gx, gy, i, j, walked):
+    """Put grid cell ``(i, j)`` (column, row) alone on the walk's stack (``walked``: walked
+    before)."""
+    st[0, 0] = gx[i]
+    st[1, 0] = gx[min(i + 1, gx.size - 1)]
+    st[2, 0] = gy[j]
+    st[3, 0] = gy[min(j + 1, gy.size - 1)]
+    st[4, 0] = 0
+    st[5, 0] = walked
+
+
+@njit(cache=True, inline="always")
+def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, oracle, clock, st,
+          cells, n, ok_hist, fail_hist, guide, guide_end):
+    """Walk the quadtree of the grid cell on the stack ``st``, depth first.
+
+    Appends its OK cells (x0, x1, y0, y1, depth, clock at the verdict) to
+    ``cells`` from column ``n``; counts OK and failed cells by depth; marks
+    the pixels it needs, counting them on ``clock``. Returns ``(n, clock,
+    open cells, sides)``: bit 0, 1, 2, 3 of ``sides`` set when a pixel may
+    have been marked on the grid cell's top, bottom, left, right side (by
+    a cell on that side).
+
+    A walk again (the root pushed as ``walked``, ``oracle`` only) follows the
+    OK cells of the last walk, ``cells[:, guide:guide_end]`` in its order: a
+    cell the last walk visited and failed fails again (more traced pixels
+    never pass a cell; its cut points are traced), so only the last walk's OK
+    cells and what lies below those that fail now are judged.
+    """
+    left, right, upper, lower = st[0, 0], st[1, 0], st[2, 0], st[3, 0]
+    opened = 0
+    sides = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        x0 = st[0, top]
+        x1 = st[1, top]
+        y0 = st[2, top]
+        y1 = st[3, top]
+        d = st[4, top]
+        if x1 - x0 <= 1 and y1 - y0 <= 1:
+            continue
+        if st[5, top]:                   # visited by the last walk
+            if (guide < guide_end and cells[0, guide] == x0 and cells[1, guide] == x1
+                    and cells[2, guide] == y0 and cells[3, guide] == y1
+                    and cells[4, guide] == d):
+                guide += 1               # OK then: judged again below
+            else:                        # failed then: fails again
+                fail_hist[d] += 1
+                top = _push_children(st, top, x0, x1, y0, y1, d, 1)
+                continue
+        if not oracle and not (known[y0, x0] and known[y0, x1] and known[y1, x0]
+                               and known[y1, x1]):
+            opened += 1
+            continue
+        verdict, new = _cell_verdict(c, ids, mask, eps, contrast, linear, probe, recheck, traced,
+                                     known, oracle, x0, x1, y0, y1, d)
+        clock += new
+        if new:                          # the probe: on a side only where the cell is thin
+            px = (x0 + x1) // 2 if x1 - x0 > 1 else x0
+            py = (y0 + y1) // 2 if y1 - y0 > 1 else y0
+            sides |= _sides_of(px, px, py, py, left, right, upper, lower)
+        if verdict < 0:
+            opened += 1
+            continue
+        if verdict:
+            ok_hist[d] += 1
+            cells[0, n] = x0
+            cells[1, n] = x1
+            cells[2, n] = y0
+            cells[3, n] = y1
+            cells[4, n] = d
+            cells[5, n] = clock
+            n += 1
+            continue
+        fail_hist[d] += 1
+        new, ready = _need_split(traced, known, oracle, x0, x1, y0, y1)
+        clock += new
+        if new:                          # the cut points lie on the cell's edges
+            sides |= _sides_of(x0, x1, y0, y1, left, right, upper, lower)
+        if not ready:
+            opened += 1
+            continue
+        top = _push_children(st, top, x0, x1, y0, y1, d, 0)
+    return n, clock, opened, sides
+
+
+@njit(cache=True, inline="always")
+def _sides_of(x0, x1, y0, y1, left, right, upper, lower):
+    """Bits of the sides (top, bottom, left, right) of a grid cell that the area
+    ``x0..x1, y0..y1`` touches."""
+    return ((1 if y0 == upper else 0) | (2 if y1 == lower else 0) | (4 if x0 == left else 0)
+            | (8 if x1 == right else 0))
+
+
 @njit(cache=True)
 def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, recheck, gx, gy,
                    dirty, traced, cells, ok_hist, fail_hist):
@@ -163,74 +316,185 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
     closed area agrees with its fill. In/out: ``traced`` (the grid must be
     marked). ``dirty`` (grid rows, grid columns) says which grid cells the
     pass walks (a grid cell none of whose pixels was traced since its last
-    walk would mark nothing new). Outputs: ``cells`` (5, capacity) x0, x1,
-    y0, y1, depth of the OK cells of the walked grid cells; their OK and
-    failed cells by depth. Returns ``(OK cells, pixels
-    newly marked, open cells)``.
+    walk would mark nothing new). Outputs: ``cells`` (6, capacity) x0, x1,
+    y0, y1, depth of the OK cells of the walked grid cells (row 5 is scratch);
+    their OK and failed cells by depth. Returns ``(OK cells, pixels newly
+    marked, open cells)``.
     """
-    nyr = max(gy.size - 1, 1)
-    nxr = max(gx.size - 1, 1)
-    st = np.zeros((5, 4 * 64 + 8), dtype=np.int64)
+    st = np.zeros((6, _STACK), dtype=np.int64)
     n = 0
     fresh = 0
     opened = 0
-    for j in range(nyr):
-        for i in range(nxr):
+    for j in range(max(gy.size - 1, 1)):
+        for i in range(max(gx.size - 1, 1)):
             if not dirty[j, i]:
                 continue
-            st[0, 0] = gx[i]
-            st[1, 0] = gx[min(i + 1, gx.size - 1)]
-            st[2, 0] = gy[j]
-            st[3, 0] = gy[min(j + 1, gy.size - 1)]
-            st[4, 0] = 0
-            top = 1
-            while top > 0:
-                top -= 1
-                x0 = st[0, top]
-                x1 = st[1, top]
-                y0 = st[2, top]
-                y1 = st[3, top]
-                d = st[4, top]
-                xcut = x1 - x0 > 1
-                ycut = y1 - y0 > 1
-                if not xcut and not ycut:
-                    continue
-                if not oracle and not (known[y0, x0] and known[y0, x1] and known[y1, x0]
-                                       and known[y1, x1]):
-                    opened += 1
-                    continue
-                xm = (x0 + x1) // 2
-                ym = (y0 + y1) // 2
-                verdict, new = _cell_verdict(c, ids, mask, eps, contrast, linear, probe, recheck,
-                                             traced, known, oracle, x0, x1, y0, y1, d)
-                fresh += new
-                if verdict < 0:
-                    opened += 1
-                    continue
-                if verdict:
-                    ok_hist[d] += 1
-                    cells[0, n] = x0
-                    cells[1, n] = x1
-                    cells[2, n] = y0
-                    cells[3, n] = y1
-                    cells[4, n] = d
-                    n += 1
-                    continue
-                fail_hist[d] += 1
-                new, ready = _need_split(traced, known, oracle, x0, x1, y0, y1)
-                fresh += new
-                if not ready:
-                    opened += 1
-                    continue
-                for b in range(2 if ycut else 1):
-                    for a in range(2 if xcut else 1):
-                        st[0, top] = x0 if a == 0 else xm
-                        st[1, top] = (xm if xcut else x1) if a == 0 else x1
-                        st[2, top] = y0 if b == 0 else ym
-                        st[3, top] = (ym if ycut else y1) if b == 0 else y1
-                        st[4, top] = d + 1
-                        top += 1
+            _push_root(st, gx, gy, i, j, 0)
+            n, fresh, op, _ = _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced,
+                                    known, oracle, fresh, st, cells, n, ok_hist, fail_hist, 0, 0)
+            opened += op
     return n, fresh, opened
+
+
+@njit(cache=True)
+def _compact(pool, first, count, room):
+    """A pool holding only each grid cell's live range of OK cells, with ``room`` free columns."""
+    live = 0
+    for g in range(count.size):
+        live += count[g]
+    out = np.empty((pool.shape[0], 2 * (live + room)), dtype=np.int64)
+    n = 0
+    for g in range(count.size):
+        out[:, n:n + count[g]] = pool[:, first[g]:first[g] + count[g]]
+        first[g] = n
+        n += count[g]
+    return out, n
+
+
+@njit(cache=True, inline="always")
+def _enqueue(queue, queued, head, waiting, g):
+    """Put grid cell ``g`` (not queued) at the back of the ring ``queue``; the new length."""
+    queued[g] = True
+    queue[(head + waiting) % queue.size] = g
+    return waiting + 1
+
+
+@njit(cache=True, inline="always")
+def _bounds(gx, gy, i, j):
+    """The closed area ``x_lo, x_hi, y_lo, y_hi`` of grid cell ``(i, j)``."""
+    return gx[i], gx[min(i + 1, gx.size - 1)], gy[j], gy[min(j + 1, gy.size - 1)]
+
+
+@njit(cache=True)
+def _fails_on_side(c, ids, mask, eps, linear, traced, pool, first, count, side, line):
+    """One of a grid cell's OK cells ``first .. first + count - 1`` with an edge on ``line``
+    (its bottom, top, right or left one for ``side`` 0, 1, 2, 3) no longer agrees with
+    every traced pixel of its edges."""
+    row = 3 if side == 0 else 2 if side == 1 else 1 if side == 2 else 0
+    for e in range(first, first + count):
+        if pool[row, e] == line and not _edges_agree(c, ids, mask, eps, linear, pool[0, e],
+                                                     pool[1, e], pool[2, e], pool[3, e],
+                                                     traced, traced, True):
+            return True
+    return False
+
+
+@njit(cache=True)
+def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, gy, traced,
+                       levels):
+    """``refine2d`` with ``probe`` and ``recheck`` to its fixpoint, every colour known in advance.
+
+    The same definition as repeating :func:`checked2d_pass` (with ``oracle``)
+    until a pass marks nothing new, computed with a queue of grid cells
+    instead of passes. Every grid cell is walked once; it is walked again
+    only when an OK cell of its last walk no longer agrees with the traced
+    pixels of its edges (more traced pixels only fail more cells, and an OK
+    cell's verdict reads only its corners, its probe and the traced pixels of
+    its edges, so otherwise a walk would repeat the last one exactly). That
+    is checked, after a walk that marked pixels, on its own OK cells judged
+    before the last mark, and on the neighbours' OK cells on each side of the
+    grid cell that a marking cell touches. When the queue is empty, each grid cell's last
+    walk is what a last full pass would give, so its OK cells (in the walk's
+    order, grid cells in raster order) are the result; the failed cells are
+    counted by replaying the walks along them. Without ``recheck`` no
+    verdict reads marks, so each grid cell is walked once.
+
+    In/out: ``traced`` (H, W), the grid marked. Returns ``(cells, ok_hist,
+    fail_hist)``: the OK cells (5, n) x0, x1, y0, y1, depth, by depth (in
+    the order above within one), and the OK and failed cells by depth
+    (``levels + 1`` entries).
+    """
+    nyr = max(gy.size - 1, 1)
+    nxr = max(gx.size - 1, 1)
+    ncell = nyr * nxr
+    st = np.zeros((6, _STACK), dtype=np.int64)
+    walked = np.zeros(ncell, dtype=np.bool_)
+    most = 1                               # OK cells one walk can give: a full quadtree
+    for _ in range(levels + 1):
+        most = 4 * most + 1
+    pool = np.empty((6, 2 * (ncell + most)), dtype=np.int64)
+    pn = 0
+    first = np.zeros(ncell, dtype=np.int64)
+    count = np.zeros(ncell, dtype=np.int64)
+    queue = np.arange(ncell + 1, dtype=np.int64)   # a ring of the grid cells to walk
+    queued = np.ones(ncell, dtype=np.bool_)
+    head = 0
+    waiting = ncell
+    scratch = np.zeros(levels + 1, dtype=np.int64)
+    while waiting:
+        g = queue[head]
+        head = head + 1 if head < ncell else 0
+        waiting -= 1
+        queued[g] = False
+        if pn + most > pool.shape[1]:
+            pool, pn = _compact(pool, first, count, most)
+        j = g // nxr
+        i = g - j * nxr
+        _push_root(st, gx, gy, i, j, walked[g])
+        last = first[g]
+        first[g] = pn
+        pn, clock, _, sides = _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced,
+                                    traced, True, 0, st, pool, pn, scratch, scratch, last,
+                                    last + count[g])
+        walked[g] = True
+        count[g] = pn - first[g]
+        if not recheck or clock == 0:
+            continue
+        for e in range(first[g], pn):    # its own OK cells judged before its last mark
+            if pool[5, e] < clock and not _edges_agree(c, ids, mask, eps, linear, pool[0, e],
+                                                       pool[1, e], pool[2, e], pool[3, e],
+                                                       traced, traced, True):
+                waiting = _enqueue(queue, queued, head, waiting, g)
+                break
+        x_lo, x_hi, y_lo, y_hi = _bounds(gx, gy, i, j)
+        for side in range(4):            # the neighbour across each side that got a mark
+            if not sides & (1 << side):
+                continue
+            if side < 2:
+                jj = j - 1 if side == 0 else j + 1
+                h = -1 if jj < 0 or jj >= nyr else g + (jj - j) * nxr
+                line = y_lo if side == 0 else y_hi
+            else:
+                ii = i - 1 if side == 2 else i + 1
+                h = -1 if ii < 0 or ii >= nxr else g + ii - i
+                line = x_lo if side == 2 else x_hi
+            if h >= 0 and not queued[h] and _fails_on_side(c, ids, mask, eps, linear, traced,
+                                                           pool, first[h], count[h], side, line):
+                waiting = _enqueue(queue, queued, head, waiting, h)
+    ok_hist = np.zeros(levels + 1, dtype=np.int64)
+    fail_hist = np.zeros(levels + 1, dtype=np.int64)
+    for g in range(ncell):                # each walk replayed
+        j = g // nxr
+        _push_root(st, gx, gy, g - j * nxr, j, 0)
+        e = first[g]
+        end = e + count[g]
+        top = 1
+        while top > 0:
+            top -= 1
+            x0 = st[0, top]
+            x1 = st[1, top]
+            y0 = st[2, top]
+            y1 = st[3, top]
+            d = st[4, top]
+            if x1 - x0 <= 1 and y1 - y0 <= 1:
+                continue
+            if (e < end and pool[0, e] == x0 and pool[1, e] == x1 and pool[2, e] == y0
+                    and pool[3, e] == y1 and pool[4, e] == d):
+                ok_hist[d] += 1
+                e += 1
+                continue
+            fail_hist[d] += 1
+            top = _push_children(st, top, x0, x1, y0, y1, d, 0)
+    at = np.zeros(levels + 2, dtype=np.int64)   # the cells by depth, each depth in that order
+    for d in range(levels + 1):
+        at[d + 1] = at[d] + ok_hist[d]
+    cells = np.empty((5, at[levels + 1]), dtype=np.int64)
+    for g in range(ncell):
+        for e in range(first[g], first[g] + count[g]):
+            d = pool[4, e]
+            cells[:, at[d]] = pool[:5, e]
+            at[d] += 1
+    return cells, ok_hist, fail_hist
 
 
 @njit(cache=True)
@@ -239,15 +503,50 @@ def fill_cells(c, x0, x1, y0, y1, linear, out):
 
     Cells are written in the order given (deeper cells after shallower ones,
     so the deepest OK cell's fill is what remains, ``docs/METHODS.md``
-    section 2); ``c`` (H, W) holds the traced colours.
+    section 2); ``c`` (H, W) holds the traced colours. The values are those
+    of :func:`_fill_value` at every pixel (tested), computed a run of pixels
+    at a time: an edge by the 1D fill of its end pixels, each inner row by
+    blend of ``A = a (ny - j) + c j`` and ``B = b (ny - j) + d j`` over
+    ``nx`` divided by ``nx ny`` (the bilinear fill's sum regrouped), the
+    average fill a constant per run.
     """
     for k in range(x0.size):
         a0, a1, b0, b1 = x0[k], x1[k], y0[k], y1[k]
-        for y in range(b0, b1 + 1):
-            for x in range(a0, a1 + 1):
-                if (x == a0 or x == a1) and (y == b0 or y == b1):
-                    continue
-                v = np.int64(0)
-                for sh in (16, 8, 0):
-                    v |= _fill_value(c, linear, a0, a1, b0, b1, x, y, sh) << sh
-                out[y, x] = v
+        nx = a1 - a0
+        ny = b1 - b0
+        tl = np.int64(c[b0, a0])
+        tr = np.int64(c[b0, a1])
+        bl = np.int64(c[b1, a0])
+        br = np.int64(c[b1, a1])
+        pa = (tl >> 16) & 255, (tl >> 8) & 255, tl & 255
+        pb = (tr >> 16) & 255, (tr >> 8) & 255, tr & 255
+        pc = (bl >> 16) & 255, (bl >> 8) & 255, bl & 255
+        pd = (br >> 16) & 255, (br >> 8) & 255, br & 255
+        if nx > 1:                        # the top and bottom edges
+            fill_run(out, b0, a0 + 1, 0, 1, nx - 1, pa[0], pa[1], pa[2], pb[0], pb[1], pb[2],
+                      nx, 1, nx, linear)
+            if ny > 0:
+                fill_run(out, b1, a0 + 1, 0, 1, nx - 1, pc[0], pc[1], pc[2], pd[0], pd[1],
+                          pd[2], nx, 1, nx, linear)
+        if ny > 1:                        # the left and right edges
+            fill_run(out, b0 + 1, a0, 1, 0, ny - 1, pa[0], pa[1], pa[2], pc[0], pc[1], pc[2],
+                      ny, 1, ny, linear)
+            if nx > 0:
+                fill_run(out, b0 + 1, a1, 1, 0, ny - 1, pb[0], pb[1], pb[2], pd[0], pd[1],
+                          pd[2], ny, 1, ny, linear)
+        if nx < 2 or ny < 2:
+            continue
+        if not linear:                    # the inside: the floor of the mean of the corners
+            v = np.int64(0)
+            for m in range(3):
+                v = (v << 8) | ((pa[m] + pb[m] + pc[m] + pd[m]) >> 2)
+            for y in range(b0 + 1, b1):
+                for x in range(a0 + 1, a1):
+                    out[y, x] = v
+            continue
+        for j in range(1, ny):           # the inside: bilinear, a row at a time
+            u = ny - j
+            fill_run(out, b0 + j, a0 + 1, 0, 1, nx - 1,
+                      pa[0] * u + pc[0] * j, pa[1] * u + pc[1] * j, pa[2] * u + pc[2] * j,
+                      pb[0] * u + pd[0] * j, pb[1] * u + pd[1] * j, pb[2] * u + pd[2] * j,
+                      nx, 1, nx * ny, True)

@@ -47,13 +47,9 @@ def run_coherent(trace: Trace, params: Params) -> Result:
     W, H, s, eps = params.width, params.height, params.step, params.eps
     state = TraceState(trace, W, H, params.id_bits, params.test)
     if state.oracle is not None:
-        from .oracle_runs import oracle_coherent
+        from .oracle_runs import oracle_refine_result
 
-        ok_off, ok_x0, ok_x1, ok_hist, fail_hist = oracle_coherent(state, params)
-        return assemble_result(
-            params, state, ok_off, ok_x0, ok_x1, ok_segments=sum(ok_hist),
-            failed_tests=sum(fail_hist), depth_histogram=ok_hist, failed_depth_histogram=fail_hist,
-        )
+        return oracle_refine_result(state, params)
     run = SegmentRun(depth_levels(s))
     inherited = np.zeros(0, dtype=np.int64)
     grids = {}

@@ -18,6 +18,8 @@ from numba import njit
 
 from contract.limits import CONTRAST_FLOOR, CONTRAST_SCALE, CONTRAST_WEIGHTS
 
+from .fill_kernels import fill_run
+
 __all__ = ["walk_rows_kernel", "coherent_kernel"]
 
 CONTRAST_W = CONTRAST_WEIGHTS  # R, G, B (a global tuple: a compile-time constant to numba)
@@ -98,13 +100,16 @@ def walk_rows_kernel(c, ids, mask, eps, steps, variable, p_hi, p_lo, s_min, s_ma
 
 
 @njit(cache=True)
-def coherent_kernel(c, ids, mask, eps, s, stagger, traced, seg_x0, seg_x1, seg_n,
+def coherent_kernel(c, ids, mask, eps, s, stagger, coherence, traced, out, linear,
                     ok_hist, fail_hist, contrast):
     """``refine`` with coherence across rows (``docs/METHODS.md`` section 3).
 
-    ``contrast``: the contrast test (section 5) in place of the paper's.
-    Outputs: ``traced`` (H, W) bool; per row the OK segments ``seg_x0``,
-    ``seg_x1`` (H, W), ``seg_n`` of them; OK and failed tests by depth.
+    ``coherence`` false: the rows are independent, the paper's ``refine``
+    (with ``stagger``, section 3's grid). ``contrast``: the contrast test
+    (section 5) in place of the paper's. Outputs: ``traced`` (H, W) bool;
+    ``out`` (H, W) gets the fill (CONTRACT section 3, ``linear`` or
+    average) of the interior of every OK segment; OK and failed tests by
+    depth.
     """
     H, W = c.shape
     last = W - 1
@@ -118,7 +123,7 @@ def coherent_kernel(c, ids, mask, eps, s, stagger, traced, seg_x0, seg_x1, seg_n
         o = ((s // 2 + 1) * y) % s if stagger else 0
         np_ = 0
         for x in range(W):
-            on = x == 0 or x == last or inherit[x]
+            on = x == 0 or x == last or (coherence and inherit[x])
             if not on:
                 if o == 0:
                     on = x % s == 0
@@ -129,7 +134,6 @@ def coherent_kernel(c, ids, mask, eps, s, stagger, traced, seg_x0, seg_x1, seg_n
                 np_ += 1
                 traced[y, x] = True
             nxt[x] = False
-        n = 0
         for k in range(np_ - 1):
             top = 0
             stack0[0] = pos[k]
@@ -145,9 +149,11 @@ def coherent_kernel(c, ids, mask, eps, s, stagger, traced, seg_x0, seg_x1, seg_n
                     continue
                 if _test(c, ids, mask, y, a, b, eps, contrast):
                     ok_hist[d] += 1
-                    seg_x0[y, n] = a
-                    seg_x1[y, n] = b
-                    n += 1
+                    p = np.int64(c[y, a])
+                    q = np.int64(c[y, b])
+                    fill_run(out, y, a + 1, 0, 1, b - a - 1, (p >> 16) & 255, (p >> 8) & 255,
+                             p & 255, (q >> 16) & 255, (q >> 8) & 255, q & 255, b - a, 1, b - a,
+                             linear)
                     continue
                 fail_hist[d] += 1
                 nxt[a] = True
@@ -161,7 +167,6 @@ def coherent_kernel(c, ids, mask, eps, s, stagger, traced, seg_x0, seg_x1, seg_n
                 stack1[top + 1] = m
                 stackd[top + 1] = d + 1
                 top += 2
-        seg_n[y] = n
         for x in range(W):
             inherit[x] = nxt[x]
 

@@ -158,6 +158,13 @@ def run_refine(trace: Trace, params: Params) -> Result:
     rows one after another, is :func:`golden.coherent.run_coherent`, which
     :func:`golden.run` chooses for it).
 
+    From a :class:`~golden.trace_source.FrameSource`, ``refine`` with an option
+    beyond the paper (``id_bits``, ``stagger``, the contrast test) runs the
+    compiled row walk :func:`golden.oracle_runs.oracle_coherent` (coherence
+    off; the same ray set, frame and accounting, tested); the paper's own
+    ``refine`` keeps this level walk, the plain definition the benchmark
+    measures every mode against.
+
     Parameters
     ----------
     trace : Trace
@@ -172,6 +179,10 @@ def run_refine(trace: Trace, params: Params) -> Result:
     """
     W, H, s, eps = params.width, params.height, params.step, params.eps
     state = TraceState(trace, W, H, params.id_bits, params.test)
+    if state.oracle is not None and (params.id_bits or params.stagger or params.test != "abs"):
+        from .oracle_runs import oracle_refine_result
+
+        return oracle_refine_result(state, params)   # compiled; the paper's refine stays here
     if params.stagger:
         grids = [row_grid(W, s, y, 1) for y in range(H)]
         sizes = np.array([g.size for g in grids], dtype=np.int64)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .assemble import assemble_result
+from .assemble import UNWRITTEN, assemble_result
 from .check_kernels import fill_cells
 from .contrast import contrast_ok_bytes
 from .params import Params
@@ -153,7 +153,7 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
         walk = _levels_numpy
     ok_cells, ok_hist, fail_hist = walk(state, params, levels)
     state.flush()
-    frame = np.zeros((H, W), dtype=np.uint32)
+    frame = np.full((H, W), UNWRITTEN, dtype=np.uint32)
     x0, x1, y0, y1 = (np.concatenate([c[k] for c in ok_cells] or [np.zeros(0, np.int64)])
                       for k in range(4))         # by depth: deeper cells overwrite shallower ones
     fill_cells(state.colours.reshape(H, W), x0, x1, y0, y1, params.fill == "linear", frame)

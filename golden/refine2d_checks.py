@@ -15,23 +15,28 @@
 The run is the least fixpoint of the definition: passes over the grid cells
 (:func:`golden.check_kernels.checked2d_pass`) repeat until one traces nothing
 new (after the first, a pass walks only the grid cells holding a pixel traced
-since, and a last full pass that traces nothing collects the OK cells); the traced set only grows, and a cell that fails stays failed, so the
-result does not depend on the order the cells are visited in. From a
-:class:`~golden.trace_source.FrameSource` the passes read the frame directly
-and the source is asked for the ray set once; from any other callback every
-pass asks for the pixels it found missing in one call.
+since, and a last full pass that traces nothing collects the OK cells); the
+traced set only grows, and a cell that fails stays failed, so the result does
+not depend on the order the cells are visited in. From any trace callback but
+a frame source every pass asks for the pixels it found missing in one call
+(:func:`checked_cells_by_passes`). From a
+:class:`~golden.trace_source.FrameSource` the walks read the frame directly,
+the same fixpoint is reached with a queue of grid cells
+(:func:`golden.check_kernels.checked2d_fixpoint`: each walked once, and again
+only when a pixel marked since changes one of its OK cells' verdicts) and the
+source is asked for the ray set once.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .check_kernels import checked2d_pass
+from .check_kernels import checked2d_fixpoint, checked2d_pass
 from .params import Params
-from .refine import depth_levels, grid_positions
+from .refine import grid_positions
 from .trace_state import TraceState
 
-__all__ = ["checked_cells"]
+__all__ = ["checked_cells", "checked_cells_by_passes"]
 
 
 def _cells_holding(xs, ys, gx, gy, shape) -> np.ndarray:
@@ -47,12 +52,11 @@ def _cells_holding(xs, ys, gx, gy, shape) -> np.ndarray:
     return out
 
 
-def checked_cells(state: TraceState, params: Params, levels: int):
-    """OK cells per depth and the OK / failed histograms of the checked ``refine2d``."""
+def _frame_arrays(state: TraceState, params: Params):
+    """Colours and ID words (H, W) the walks read, the grid and the traced mask (grid marked)."""
     W, H = params.width, params.height
     gx, gy = grid_positions(W, params.step), grid_positions(H, params.cell_height)
-    oracle = state.oracle is not None
-    if oracle:
+    if state.oracle is not None:
         colours = state.oracle_colours().reshape(H, W)
         ids = state.oracle_ids()
     else:
@@ -62,7 +66,46 @@ def checked_cells(state: TraceState, params: Params, levels: int):
     ids = np.zeros((1, 1), dtype=np.uint16) if ids is None else ids.reshape(H, W)
     traced = np.zeros((H, W), dtype=np.bool_)
     traced[np.ix_(gy, gx)] = True
-    cells = np.empty((5, W * H + 8), dtype=np.int64)
+    return colours, ids, gx, gy, traced
+
+
+def _by_depth(cells, ok_hist, fail_hist, levels, ordered=False):
+    """OK cells per depth (deeper after shallower, each depth in walk order; ``ordered``:
+    ``cells`` are so already), histograms."""
+    if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - cells are at most s long
+        raise RuntimeError(f"internal error: a cell was tested at depth {levels}")
+    if not ordered:
+        cells = cells[:, np.argsort(cells[4], kind="stable")]
+    cuts = np.searchsorted(cells[4], np.arange(levels + 1))
+    ok_cells = [tuple(cells[k, cuts[d]:cuts[d + 1]] for k in range(4)) for d in range(levels)]
+    return ok_cells, ok_hist[:levels].tolist(), fail_hist[:levels].tolist()
+
+
+def checked_cells(state: TraceState, params: Params, levels: int):
+    """OK cells per depth and the OK / failed histograms of the checked ``refine2d``.
+
+    From a :class:`~golden.trace_source.FrameSource` the fixpoint is
+    :func:`golden.check_kernels.checked2d_fixpoint` (a queue of grid cells);
+    otherwise :func:`checked_cells_by_passes`. Both give the same result (tested).
+    """
+    if state.oracle is None:
+        return checked_cells_by_passes(state, params, levels)
+    colours, ids, gx, gy, traced = _frame_arrays(state, params)
+    cells, ok_hist, fail_hist = checked2d_fixpoint(
+        colours, ids, np.int64(state.id_mask), np.int64(params.eps), params.test == "contrast",
+        params.fill == "linear", np.int64(params.probe), bool(params.recheck), gx, gy, traced,
+        np.int64(levels))
+    state.request_mask(traced)
+    return _by_depth(cells, ok_hist, fail_hist, levels, ordered=True)
+
+
+def checked_cells_by_passes(state: TraceState, params: Params, levels: int):
+    """:func:`checked_cells` by passes over the grid cells (module docstring): the on-demand
+    path, and from a frame source the reference of the fixpoint's queue."""
+    W, H = params.width, params.height
+    oracle = state.oracle is not None
+    colours, ids, gx, gy, traced = _frame_arrays(state, params)
+    cells = np.empty((6, W * H + 8), dtype=np.int64)
     shape = (max(gy.size - 1, 1), max(gx.size - 1, 1))
     dirty = np.ones(shape, dtype=np.bool_)
     while True:
@@ -84,12 +127,6 @@ def checked_cells(state: TraceState, params: Params, levels: int):
             dirty = _cells_holding(new % W, new // W, gx, gy, shape)
         else:                              # none new: the last, full pass; many: walk them all
             dirty = np.ones_like(dirty)
-    if ok_hist[levels] or fail_hist[levels]:  # pragma: no cover - cells are at most s long
-        raise RuntimeError(f"internal error: a cell was tested at depth {levels}")
     if oracle:
-        state.request_flat(np.flatnonzero(traced))
-    cells = cells[:, :n]
-    cells = cells[:, np.argsort(cells[4], kind="stable")]
-    cuts = np.searchsorted(cells[4], np.arange(levels + 1))
-    ok_cells = [tuple(cells[k, cuts[d]:cuts[d + 1]] for k in range(4)) for d in range(levels)]
-    return ok_cells, ok_hist[:levels].tolist(), fail_hist[:levels].tolist()
+        state.request_mask(traced)
+    return _by_depth(cells[:5, :n], ok_hist, fail_hist, levels)

@@ -137,6 +137,26 @@ class TraceState:
             self.colours[flat] = call_trace(self.trace, xs, ys)
         self.traced[flat] = True
 
+    def request_mask(self, mask: np.ndarray) -> None:
+        """:meth:`request` of every pixel of ``mask`` (H, W) bool, none traced yet.
+
+        The walks compiled over a frame known in advance (:attr:`oracle`) end
+        with their ray set as a mask: then, while nothing is traced yet, the
+        ray cache is filled from the frame with whole-frame copies (the same
+        cache and deferred call to the source as :meth:`request`).
+        """
+        flat_mask = np.asarray(mask, dtype=bool).ravel()
+        if self.oracle is None or self._pending or self.traced.any():
+            self.request_flat(np.flatnonzero(flat_mask))
+            return
+        np.copyto(self.colours, self.oracle.flat_colours, where=flat_mask)
+        if self.id_bits:
+            np.copyto(self.ids, self.oracle.flat_ids, where=flat_mask)
+        self.traced[:] = flat_mask
+        flat = np.flatnonzero(flat_mask)
+        if flat.size:
+            self._pending.append(flat)
+
     def request_flat(self, flat: np.ndarray) -> None:
         """:meth:`request` of distinct flat indices."""
         flat = np.asarray(flat, dtype=np.int64)
