@@ -27,7 +27,6 @@ from .kernels import _cell_ok
 __all__ = ["checked2d_pass", "checked2d_fixpoint", "fill_cells"]
 
 #: Room of a walk's stack: a cell's children replace it, so at most 3 more per depth (<= 6).
-#: Rows: x0, x1, y0, y1, depth, visited by the grid cell's last walk (1) or not (0).
 _STACK = 4 * 64 + 8
 
 
@@ -188,9 +187,8 @@ def _need_split(traced, known, oracle, x0, x1, y0, y1):
 
 
 @njit(cache=True, inline="always")
-def _push_children(st, top, x0, x1, y0, y1, d, walked):
-    """Push the two or four children of a failed cell on the walk's stack (``walked``: the
-    last walk visited them); the new top."""
+def _push_children(st, top, x0, x1, y0, y1, d):
+    """Push the two or four children of a failed cell on the walk's stack; the new top."""
     xcut = x1 - x0 > 1
     ycut = y1 - y0 > 1
     xm = (x0 + x1) // 2
@@ -202,27 +200,25 @@ def _push_children(st, top, x0, x1, y0, y1, d, walked):
             st[2, top] = y0 if b == 0 else ym
             st[3, top] = (ym if ycut else y1) if b == 0 else y1
             st[4, top] = d + 1
-            st[5, top] = walked
             top += 1
     return top
 
 
 @njit(cache=True, inline="always")
-def _push_root(st, gx, gy, i, j, walked):
-    """Put grid cell ``(i, j)`` (column, row) alone on the walk's stack (``walked``: walked
-    before)."""
+def _push_root(st, gx, gy, i, j):
+    """Put grid cell ``(i, j)`` (column, row) alone on the walk's stack."""
     st[0, 0] = gx[i]
     st[1, 0] = gx[min(i + 1, gx.size - 1)]
     st[2, 0] = gy[j]
     st[3, 0] = gy[min(j + 1, gy.size - 1)]
     st[4, 0] = 0
-    st[5, 0] = walked
 
 
 @njit(cache=True, inline="always")
 def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, oracle, clock, st,
-          cells, n, ok_hist, fail_hist, guide, guide_end):
-    """Walk the quadtree of the grid cell on the stack ``st``, depth first.
+          top, left, right, upper, lower, cells, n, ok_hist, fail_hist):
+    """Walk the cells on the stack ``st`` (``top`` of them: a grid cell, or the children of
+    a cell of the grid cell ``left..right, upper..lower``) and below them, depth first.
 
     Appends its OK cells (x0, x1, y0, y1, depth, clock at the verdict) to
     ``cells`` from column ``n``; counts OK and failed cells by depth; marks
@@ -230,17 +226,9 @@ def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, or
     open cells, sides)``: bit 0, 1, 2, 3 of ``sides`` set when a pixel may
     have been marked on the grid cell's top, bottom, left, right side (by
     a cell on that side).
-
-    A walk again (the root pushed as ``walked``, ``oracle`` only) follows the
-    OK cells of the last walk, ``cells[:, guide:guide_end]`` in its order: a
-    cell the last walk visited and failed fails again (more traced pixels
-    never pass a cell; its cut points are traced), so only the last walk's OK
-    cells and what lies below those that fail now are judged.
     """
-    left, right, upper, lower = st[0, 0], st[1, 0], st[2, 0], st[3, 0]
     opened = 0
     sides = 0
-    top = 1
     while top > 0:
         top -= 1
         x0 = st[0, top]
@@ -250,15 +238,6 @@ def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, or
         d = st[4, top]
         if x1 - x0 <= 1 and y1 - y0 <= 1:
             continue
-        if st[5, top]:                   # visited by the last walk
-            if (guide < guide_end and cells[0, guide] == x0 and cells[1, guide] == x1
-                    and cells[2, guide] == y0 and cells[3, guide] == y1
-                    and cells[4, guide] == d):
-                guide += 1               # OK then: judged again below
-            else:                        # failed then: fails again
-                fail_hist[d] += 1
-                top = _push_children(st, top, x0, x1, y0, y1, d, 1)
-                continue
         if not oracle and not (known[y0, x0] and known[y0, x1] and known[y1, x0]
                                and known[y1, x1]):
             opened += 1
@@ -291,7 +270,7 @@ def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, or
         if not ready:
             opened += 1
             continue
-        top = _push_children(st, top, x0, x1, y0, y1, d, 0)
+        top = _push_children(st, top, x0, x1, y0, y1, d)
     return n, clock, opened, sides
 
 
@@ -301,6 +280,12 @@ def _sides_of(x0, x1, y0, y1, left, right, upper, lower):
     ``x0..x1, y0..y1`` touches."""
     return ((1 if y0 == upper else 0) | (2 if y1 == lower else 0) | (4 if x0 == left else 0)
             | (8 if x1 == right else 0))
+
+
+@njit(cache=True, inline="always")
+def _bounds(gx, gy, i, j):
+    """The closed area ``x_lo, x_hi, y_lo, y_hi`` of grid cell ``(i, j)``."""
+    return gx[i], gx[min(i + 1, gx.size - 1)], gy[j], gy[min(j + 1, gy.size - 1)]
 
 
 @njit(cache=True)
@@ -321,7 +306,7 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
     their OK and failed cells by depth. Returns ``(OK cells, pixels newly
     marked, open cells)``.
     """
-    st = np.zeros((6, _STACK), dtype=np.int64)
+    st = np.zeros((5, _STACK), dtype=np.int64)
     n = 0
     fresh = 0
     opened = 0
@@ -329,11 +314,57 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
         for i in range(max(gx.size - 1, 1)):
             if not dirty[j, i]:
                 continue
-            _push_root(st, gx, gy, i, j, 0)
+            _push_root(st, gx, gy, i, j)
+            x_lo, x_hi, y_lo, y_hi = _bounds(gx, gy, i, j)
             n, fresh, op, _ = _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced,
-                                    known, oracle, fresh, st, cells, n, ok_hist, fail_hist, 0, 0)
+                                    known, oracle, fresh, st, 1, x_lo, x_hi, y_lo, y_hi, cells, n,
+                                    ok_hist, fail_hist)
             opened += op
     return n, fresh, opened
+
+
+@njit(cache=True)
+def _walk_again(c, ids, mask, eps, contrast, linear, probe, traced, st, cells, old, old_end, n,
+                clock, before, dirty, left, right, upper, lower, scratch):
+    """Walk a grid cell again (``recheck``, every colour known) from its last walk's OK cells
+    ``cells[:, old:old_end]``: the walk's cells that failed fail again (more traced pixels
+    never pass a cell; their cut points are traced), and an OK cell's corners and probe
+    pass again, so only its edges are judged again, and only where they can hold a pixel
+    marked since its verdict: OK cells judged before the clock ``before`` (a later mark of
+    the grid cell's own walk), and those on a side of the grid cell in the bits ``dirty``
+    (a neighbour's marks; ``before = 0``: the walk's clock starts again, so the cells not
+    judged again count as judged before all of its marks). The OK cells that still pass
+    are copied, each that fails now is replaced by the walk of its children, in place:
+    the walk's order is kept. Appends from column ``n``; returns ``(n, clock, sides)``
+    (:func:`_walk`)."""
+    sides = 0
+    for e in range(old, old_end):
+        x0 = cells[0, e]
+        x1 = cells[1, e]
+        y0 = cells[2, e]
+        y1 = cells[3, e]
+        d = cells[4, e]
+        judged = cells[5, e]
+        if judged >= before and not _sides_of(x0, x1, y0, y1, left, right, upper, lower) & dirty:
+            cells[:, n] = cells[:, e]    # not judged again: as judged then (this walk's
+            cells[5, n] = judged if before else 0    # clock), or before all of this walk
+            n += 1
+            continue
+        if _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced, traced, True):
+            cells[:, n] = cells[:, e]
+            cells[5, n] = clock          # still agrees now
+            n += 1
+            continue
+        new, _ = _need_split(traced, traced, True, x0, x1, y0, y1)
+        clock += new
+        if new:
+            sides |= _sides_of(x0, x1, y0, y1, left, right, upper, lower)
+        top = _push_children(st, 0, x0, x1, y0, y1, d)
+        n, clock, _, more = _walk(c, ids, mask, eps, contrast, linear, probe, True, traced, traced,
+                                  True, clock, st, top, left, right, upper, lower, cells, n,
+                                  scratch, scratch)
+        sides |= more
+    return n, clock, sides
 
 
 @njit(cache=True)
@@ -357,12 +388,6 @@ def _enqueue(queue, queued, head, waiting, g):
     queued[g] = True
     queue[(head + waiting) % queue.size] = g
     return waiting + 1
-
-
-@njit(cache=True, inline="always")
-def _bounds(gx, gy, i, j):
-    """The closed area ``x_lo, x_hi, y_lo, y_hi`` of grid cell ``(i, j)``."""
-    return gx[i], gx[min(i + 1, gx.size - 1)], gy[j], gy[min(j + 1, gy.size - 1)]
 
 
 @njit(cache=True)
@@ -407,7 +432,7 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
     nyr = max(gy.size - 1, 1)
     nxr = max(gx.size - 1, 1)
     ncell = nyr * nxr
-    st = np.zeros((6, _STACK), dtype=np.int64)
+    st = np.zeros((5, _STACK), dtype=np.int64)
     walked = np.zeros(ncell, dtype=np.bool_)
     most = 1                               # OK cells one walk can give: a full quadtree
     for _ in range(levels + 1):
@@ -420,33 +445,54 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
     queued = np.ones(ncell, dtype=np.bool_)
     head = 0
     waiting = ncell
+    dirty = np.zeros(ncell, dtype=np.int64)      # sides a neighbour marked since the last walk
     scratch = np.zeros(levels + 1, dtype=np.int64)
     while waiting:
         g = queue[head]
         head = head + 1 if head < ncell else 0
         waiting -= 1
         queued[g] = False
-        if pn + most > pool.shape[1]:
-            pool, pn = _compact(pool, first, count, most)
         j = g // nxr
         i = g - j * nxr
-        _push_root(st, gx, gy, i, j, walked[g])
-        last = first[g]
-        first[g] = pn
-        pn, clock, _, sides = _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced,
-                                    traced, True, 0, st, pool, pn, scratch, scratch, last,
-                                    last + count[g])
-        walked[g] = True
-        count[g] = pn - first[g]
+        x_lo, x_hi, y_lo, y_hi = _bounds(gx, gy, i, j)
+        clock = 0
+        sides = 0
+        again = walked[g]
+        before = 0
+        marked = dirty[g]
+        dirty[g] = 0
+        while True:                      # its walk, then again while its own marks fail cells
+            if pn + count[g] + most > pool.shape[1]:
+                pool, pn = _compact(pool, first, count, count[g] + most)
+            start = pn
+            if again:
+                pn, clock, more = _walk_again(c, ids, mask, eps, contrast, linear, probe, traced,
+                                              st, pool, first[g], first[g] + count[g], pn,
+                                              clock, before, marked, x_lo, x_hi, y_lo, y_hi,
+                                              scratch)
+                marked = 0
+            else:
+                _push_root(st, gx, gy, i, j)
+                pn, clock, _, more = _walk(c, ids, mask, eps, contrast, linear, probe, recheck,
+                                           traced, traced, True, clock, st, 1, x_lo, x_hi, y_lo,
+                                           y_hi, pool, pn, scratch, scratch)
+                walked[g] = True
+            first[g] = start
+            count[g] = pn - start
+            sides |= more
+            again = False
+            if recheck:
+                for e in range(start, pn):   # an OK cell judged before a later mark fails now?
+                    if pool[5, e] < clock and not _edges_agree(
+                            c, ids, mask, eps, linear, pool[0, e], pool[1, e], pool[2, e],
+                            pool[3, e], traced, traced, True):
+                        again = True
+                        before = clock
+                        break
+            if not again:
+                break
         if not recheck or clock == 0:
             continue
-        for e in range(first[g], pn):    # its own OK cells judged before its last mark
-            if pool[5, e] < clock and not _edges_agree(c, ids, mask, eps, linear, pool[0, e],
-                                                       pool[1, e], pool[2, e], pool[3, e],
-                                                       traced, traced, True):
-                waiting = _enqueue(queue, queued, head, waiting, g)
-                break
-        x_lo, x_hi, y_lo, y_hi = _bounds(gx, gy, i, j)
         for side in range(4):            # the neighbour across each side that got a mark
             if not sides & (1 << side):
                 continue
@@ -458,14 +504,20 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
                 ii = i - 1 if side == 2 else i + 1
                 h = -1 if ii < 0 or ii >= nxr else g + ii - i
                 line = x_lo if side == 2 else x_hi
-            if h >= 0 and not queued[h] and _fails_on_side(c, ids, mask, eps, linear, traced,
-                                                           pool, first[h], count[h], side, line):
+            if h < 0 or not walked[h]:    # not walked yet: its first walk sees every mark
+                continue
+            facing = 1 << (side ^ 1)        # top <-> bottom, left <-> right
+            if queued[h]:
+                dirty[h] |= facing
+            elif _fails_on_side(c, ids, mask, eps, linear, traced, pool, first[h], count[h],
+                                side, line):
+                dirty[h] |= facing
                 waiting = _enqueue(queue, queued, head, waiting, h)
     ok_hist = np.zeros(levels + 1, dtype=np.int64)
     fail_hist = np.zeros(levels + 1, dtype=np.int64)
     for g in range(ncell):                # each walk replayed
         j = g // nxr
-        _push_root(st, gx, gy, g - j * nxr, j, 0)
+        _push_root(st, gx, gy, g - j * nxr, j)
         e = first[g]
         end = e + count[g]
         top = 1
@@ -484,7 +536,7 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
                 e += 1
                 continue
             fail_hist[d] += 1
-            top = _push_children(st, top, x0, x1, y0, y1, d, 0)
+            top = _push_children(st, top, x0, x1, y0, y1, d)
     at = np.zeros(levels + 2, dtype=np.int64)   # the cells by depth, each depth in that order
     for d in range(levels + 1):
         at[d + 1] = at[d] + ok_hist[d]
