@@ -214,9 +214,45 @@ def _push_root(st, gx, gy, i, j):
     st[4, 0] = 0
 
 
+@njit(cache=True)
+def _mark_log(levels):
+    """An empty log of the cells that mark pixels in one grid cell's walks (each cell
+    of its quadtree at most once: a cell that fails stays failed): column 0 row 0 the
+    count, then per cell x0, x1, y0, y1 and the clock after its marks."""
+    most = 1
+    for _ in range(levels + 1):
+        most = 4 * most + 1
+    return np.zeros((5, most + 1), dtype=np.int64)
+
+
+@njit(cache=True, inline="always")
+def _log_marks(log, x0, x1, y0, y1, clock):
+    """Log that the cell ``x0..x1, y0..y1`` marked pixels (in its closed area), the clock
+    ``clock`` after them."""
+    k = log[0, 0] + 1
+    log[0, k] = x0
+    log[1, k] = x1
+    log[2, k] = y0
+    log[3, k] = y1
+    log[4, k] = clock
+    log[0, 0] = k
+
+
+@njit(cache=True, inline="always")
+def _marked_near(log, since, x0, x1, y0, y1):
+    """A cell logged after the clock ``since`` (so marking after it) touches the closed area
+    ``x0..x1, y0..y1``: only then can a pixel of its edges have been marked since."""
+    for k in range(log[0, 0], 0, -1):
+        if log[4, k] <= since:
+            return False
+        if log[0, k] <= x1 and x0 <= log[1, k] and log[2, k] <= y1 and y0 <= log[3, k]:
+            return True
+    return False
+
+
 @njit(cache=True, inline="always")
 def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, oracle, clock, st,
-          top, left, right, upper, lower, cells, n, ok_hist, fail_hist):
+          top, left, right, upper, lower, cells, n, ok_hist, fail_hist, log):
     """Walk the cells on the stack ``st`` (``top`` of them: a grid cell, or the children of
     a cell of the grid cell ``left..right, upper..lower``) and below them, depth first.
 
@@ -225,7 +261,7 @@ def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, or
     the pixels it needs, counting them on ``clock``. Returns ``(n, clock,
     open cells, sides)``: bit 0, 1, 2, 3 of ``sides`` set when a pixel may
     have been marked on the grid cell's top, bottom, left, right side (by
-    a cell on that side).
+    a cell on that side). Each cell that marks is logged (:func:`_log_marks`).
     """
     opened = 0
     sides = 0
@@ -249,6 +285,7 @@ def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, or
             px = (x0 + x1) // 2 if x1 - x0 > 1 else x0
             py = (y0 + y1) // 2 if y1 - y0 > 1 else y0
             sides |= _sides_of(px, px, py, py, left, right, upper, lower)
+            _log_marks(log, x0, x1, y0, y1, clock)
         if verdict < 0:
             opened += 1
             continue
@@ -267,6 +304,7 @@ def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, or
         clock += new
         if new:                          # the cut points lie on the cell's edges
             sides |= _sides_of(x0, x1, y0, y1, left, right, upper, lower)
+            _log_marks(log, x0, x1, y0, y1, clock)
         if not ready:
             opened += 1
             continue
@@ -307,6 +345,7 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
     marked, open cells)``.
     """
     st = np.zeros((5, _STACK), dtype=np.int64)
+    log = _mark_log(ok_hist.size - 1)
     n = 0
     fresh = 0
     opened = 0
@@ -316,16 +355,17 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
                 continue
             _push_root(st, gx, gy, i, j)
             x_lo, x_hi, y_lo, y_hi = _bounds(gx, gy, i, j)
+            log[0, 0] = 0
             n, fresh, op, _ = _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced,
                                     known, oracle, fresh, st, 1, x_lo, x_hi, y_lo, y_hi, cells, n,
-                                    ok_hist, fail_hist)
+                                    ok_hist, fail_hist, log)
             opened += op
     return n, fresh, opened
 
 
 @njit(cache=True)
 def _walk_again(c, ids, mask, eps, contrast, linear, probe, traced, st, cells, old, old_end, n,
-                clock, before, dirty, left, right, upper, lower, scratch):
+                clock, before, dirty, left, right, upper, lower, scratch, log):
     """Walk a grid cell again (``recheck``, every colour known) from its last walk's OK cells
     ``cells[:, old:old_end]``: the walk's cells that failed fail again (more traced pixels
     never pass a cell; their cut points are traced), and an OK cell's corners and probe
@@ -359,10 +399,11 @@ def _walk_again(c, ids, mask, eps, contrast, linear, probe, traced, st, cells, o
         clock += new
         if new:
             sides |= _sides_of(x0, x1, y0, y1, left, right, upper, lower)
+            _log_marks(log, x0, x1, y0, y1, clock)
         top = _push_children(st, 0, x0, x1, y0, y1, d)
         n, clock, _, more = _walk(c, ids, mask, eps, contrast, linear, probe, True, traced, traced,
                                   True, clock, st, top, left, right, upper, lower, cells, n,
-                                  scratch, scratch)
+                                  scratch, scratch, log)
         sides |= more
     return n, clock, sides
 
@@ -446,6 +487,7 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
     head = 0
     waiting = ncell
     dirty = np.zeros(ncell, dtype=np.int64)      # sides a neighbour marked since the last walk
+    log = _mark_log(levels)
     scratch = np.zeros(levels + 1, dtype=np.int64)
     while waiting:
         g = queue[head]
@@ -458,6 +500,7 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
         clock = 0
         sides = 0
         again = walked[g]
+        log[0, 0] = 0
         before = 0
         marked = dirty[g]
         dirty[g] = 0
@@ -469,13 +512,13 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
                 pn, clock, more = _walk_again(c, ids, mask, eps, contrast, linear, probe, traced,
                                               st, pool, first[g], first[g] + count[g], pn,
                                               clock, before, marked, x_lo, x_hi, y_lo, y_hi,
-                                              scratch)
+                                              scratch, log)
                 marked = 0
             else:
                 _push_root(st, gx, gy, i, j)
                 pn, clock, _, more = _walk(c, ids, mask, eps, contrast, linear, probe, recheck,
                                            traced, traced, True, clock, st, 1, x_lo, x_hi, y_lo,
-                                           y_hi, pool, pn, scratch, scratch)
+                                           y_hi, pool, pn, scratch, scratch, log)
                 walked[g] = True
             first[g] = start
             count[g] = pn - start
@@ -483,9 +526,10 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
             again = False
             if recheck:
                 for e in range(start, pn):   # an OK cell judged before a later mark fails now?
-                    if pool[5, e] < clock and not _edges_agree(
-                            c, ids, mask, eps, linear, pool[0, e], pool[1, e], pool[2, e],
-                            pool[3, e], traced, traced, True):
+                    if pool[5, e] < clock and _marked_near(
+                            log, pool[5, e], pool[0, e], pool[1, e], pool[2, e], pool[3, e]
+                    ) and not _edges_agree(c, ids, mask, eps, linear, pool[0, e], pool[1, e],
+                                           pool[2, e], pool[3, e], traced, traced, True):
                         again = True
                         before = clock
                         break
