@@ -14,6 +14,10 @@ known in advance), traced at all. A cell that needs a pixel not available yet
 (a corner, its probe, a cut point it must test its children on) is left
 *open*: the pass marks the missing pixels and goes no deeper there, the
 caller traces them and runs the next pass.
+
+The kernels are compiled with numba's ``error_model="numpy"`` (no check for a
+division by zero, which none of them can make: every divisor is a cell's side or
+area, at least 1), which makes them about a tenth faster.
 """
 
 from __future__ import annotations
@@ -30,12 +34,12 @@ __all__ = ["checked2d_pass", "checked2d_fixpoint", "fill_cells"]
 _STACK = 4 * 64 + 8
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _chan(c, y, x, sh):
     return (np.int64(c[y, x]) >> sh) & 255
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _fill_1d(p, q, n, i, linear):
     """CONTRACT section 3's fill of one channel at offset ``i`` of ``n`` (``n <= 64``; the
     division by :func:`golden.fill_kernels.reciprocal`)."""
@@ -44,7 +48,7 @@ def _fill_1d(p, q, n, i, linear):
     return (p + q) >> 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _fill_value(c, linear, x0, x1, y0, y1, x, y, sh):
     """The ``refine2d`` fill of channel ``sh`` of cell ``(x0..x1, y0..y1)`` at ``(x, y)``."""
     nx = x1 - x0
@@ -67,7 +71,7 @@ def _fill_value(c, linear, x0, x1, y0, y1, x, y, sh):
     return (a + b + cc + d) >> 2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y):
     """Traced pixel ``(x, y)`` is within ``eps`` of the cell's fill in every channel, same ID bits."""
     if mask != 0 and ((np.int64(ids[y, x]) ^ np.int64(ids[y0, x0])) & mask) != 0:
@@ -80,7 +84,7 @@ def _agrees(c, ids, mask, eps, linear, x0, x1, y0, y1, x, y):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _edge_agrees(c, ids, mask, eps, linear, traced, known, oracle, xa, ya, dx, dy, n, id0):
     """Every available traced pixel strictly between the end pixels ``(xa, ya)`` and ``(xa + n
     dx, ya + n dy)`` of a cell's edge agrees with the edge's fill (:func:`_agrees`: the 1D
@@ -109,7 +113,7 @@ def _edge_agrees(c, ids, mask, eps, linear, traced, known, oracle, xa, ya, dx, d
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced, known, oracle):
     """Every available traced pixel on the cell's four edges (corners aside) agrees with it
     (:func:`_agrees`)."""
@@ -125,7 +129,7 @@ def _edges_agree(c, ids, mask, eps, linear, x0, x1, y0, y1, traced, known, oracl
                              id0))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _need(traced, known, oracle, y, x):
     """Mark ``(x, y)`` traced; return (newly marked, available to read in this pass)."""
     new = not traced[y, x]
@@ -136,7 +140,7 @@ def _need(traced, known, oracle, y, x):
     return new, known[y, x]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _cell_verdict(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, oracle,
                   x0, x1, y0, y1, d):
     """The verdict on a cell whose corners are available: its corner test, then (at a depth
@@ -159,7 +163,7 @@ def _cell_verdict(c, ids, mask, eps, contrast, linear, probe, recheck, traced, k
     return (1 if good else 0), fresh
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _need_split(traced, known, oracle, x0, x1, y0, y1):
     """Marks the pixels the children of a failed cell need: the midpoints of the edges
     it splits and its centre. Returns ``(newly marked, all of them available)``."""
@@ -186,7 +190,7 @@ def _need_split(traced, known, oracle, x0, x1, y0, y1):
     return fresh, ready
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _push_children(st, top, x0, x1, y0, y1, d):
     """Push the two or four children of a failed cell on the walk's stack; the new top."""
     xcut = x1 - x0 > 1
@@ -204,7 +208,7 @@ def _push_children(st, top, x0, x1, y0, y1, d):
     return top
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _push_root(st, gx, gy, i, j):
     """Put grid cell ``(i, j)`` (column, row) alone on the walk's stack."""
     st[0, 0] = gx[i]
@@ -214,7 +218,7 @@ def _push_root(st, gx, gy, i, j):
     st[4, 0] = 0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mark_log(levels):
     """An empty log of the cells that mark pixels in one grid cell's walks (each cell
     of its quadtree at most once: a cell that fails stays failed): column 0 row 0 the
@@ -225,7 +229,7 @@ def _mark_log(levels):
     return np.zeros((5, most + 1), dtype=np.int64)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _log_marks(log, x0, x1, y0, y1, clock):
     """Log that the cell ``x0..x1, y0..y1`` marked pixels (in its closed area), the clock
     ``clock`` after them."""
@@ -238,7 +242,7 @@ def _log_marks(log, x0, x1, y0, y1, clock):
     log[0, 0] = k
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _marked_near(log, since, x0, x1, y0, y1):
     """A cell logged after the clock ``since`` (so marking after it) touches the closed area
     ``x0..x1, y0..y1``: only then can a pixel of its edges have been marked since."""
@@ -250,7 +254,7 @@ def _marked_near(log, since, x0, x1, y0, y1):
     return False
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, oracle, clock, st,
           top, left, right, upper, lower, cells, n, ok_hist, fail_hist, log):
     """Walk the cells on the stack ``st`` (``top`` of them: a grid cell, or the children of
@@ -312,7 +316,7 @@ def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, or
     return n, clock, opened, sides
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _sides_of(x0, x1, y0, y1, left, right, upper, lower):
     """Bits of the sides (top, bottom, left, right) of a grid cell that the area
     ``x0..x1, y0..y1`` touches."""
@@ -320,13 +324,13 @@ def _sides_of(x0, x1, y0, y1, left, right, upper, lower):
             | (8 if x1 == right else 0))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _bounds(gx, gy, i, j):
     """The closed area ``x_lo, x_hi, y_lo, y_hi`` of grid cell ``(i, j)``."""
     return gx[i], gx[min(i + 1, gx.size - 1)], gy[j], gy[min(j + 1, gy.size - 1)]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, recheck, gx, gy,
                    dirty, traced, cells, ok_hist, fail_hist):
     """One pass of ``refine2d`` with ``probe`` and ``recheck`` (``docs/METHODS.md`` section 6).
@@ -363,7 +367,7 @@ def checked2d_pass(c, known, oracle, ids, mask, eps, contrast, linear, probe, re
     return n, fresh, opened
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _walk_again(c, ids, mask, eps, contrast, linear, probe, traced, st, cells, old, old_end, n,
                 clock, before, dirty, left, right, upper, lower, scratch, log):
     """Walk a grid cell again (``recheck``, every colour known) from its last walk's OK cells
@@ -408,7 +412,7 @@ def _walk_again(c, ids, mask, eps, contrast, linear, probe, traced, st, cells, o
     return n, clock, sides
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _compact(pool, first, count, room):
     """A pool holding only each grid cell's live range of OK cells, with ``room`` free columns."""
     live = 0
@@ -423,7 +427,7 @@ def _compact(pool, first, count, room):
     return out, n
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _enqueue(queue, queued, head, waiting, g):
     """Put grid cell ``g`` (not queued) at the back of the ring ``queue``; the new length."""
     queued[g] = True
@@ -431,7 +435,7 @@ def _enqueue(queue, queued, head, waiting, g):
     return waiting + 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fails_on_side(c, ids, mask, eps, linear, traced, pool, first, count, side, line):
     """One of a grid cell's OK cells ``first .. first + count - 1`` with an edge on ``line``
     (its bottom, top, right or left one for ``side`` 0, 1, 2, 3) no longer agrees with
@@ -445,7 +449,7 @@ def _fails_on_side(c, ids, mask, eps, linear, traced, pool, first, count, side, 
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, gy, traced,
                        levels):
     """``refine2d`` with ``probe`` and ``recheck`` to its fixpoint, every colour known in advance.
@@ -593,7 +597,7 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
     return cells, ok_hist, fail_hist
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fill_cells(c, x0, x1, y0, y1, linear, out):
     """Write the ``refine2d`` fill of cells into ``out`` (H, W), every pixel but the corners.
 
