@@ -209,6 +209,13 @@ def _push_children(st, top, x0, x1, y0, y1, d):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _pop(st, top):
+    """Take the top cell off the walk's stack: ``(top, x0, x1, y0, y1, depth)``."""
+    top -= 1
+    return top, st[0, top], st[1, top], st[2, top], st[3, top], st[4, top]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _push_root(st, gx, gy, i, j):
     """Put grid cell ``(i, j)`` (column, row) alone on the walk's stack."""
     st[0, 0] = gx[i]
@@ -270,12 +277,7 @@ def _walk(c, ids, mask, eps, contrast, linear, probe, recheck, traced, known, or
     opened = 0
     sides = 0
     while top > 0:
-        top -= 1
-        x0 = st[0, top]
-        x1 = st[1, top]
-        y0 = st[2, top]
-        y1 = st[3, top]
-        d = st[4, top]
+        top, x0, x1, y0, y1, d = _pop(st, top)
         if x1 - x0 <= 1 and y1 - y0 <= 1:
             continue
         if not oracle and not (known[y0, x0] and known[y0, x1] and known[y1, x0]
@@ -570,12 +572,7 @@ def checked2d_fixpoint(c, ids, mask, eps, contrast, linear, probe, recheck, gx, 
         end = e + count[g]
         top = 1
         while top > 0:
-            top -= 1
-            x0 = st[0, top]
-            x1 = st[1, top]
-            y0 = st[2, top]
-            y1 = st[3, top]
-            d = st[4, top]
+            top, x0, x1, y0, y1, d = _pop(st, top)
             if x1 - x0 <= 1 and y1 - y0 <= 1:
                 continue
             if (e < end and pool[0, e] == x0 and pool[1, e] == x1 and pool[2, e] == y0
