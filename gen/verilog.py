@@ -30,7 +30,8 @@ import sys
 
 from gen.unit_options import STEP_Y_HELP as _STEP_Y_HELP, add_unit_options
 
-__all__ = ["generate", "port_list", "lint_waivers", "normalise_rtlil", "main", "TOP_NAME"]
+__all__ = ["generate", "port_list", "lint_waivers", "normalise_rtlil", "mark_collision_free",
+           "main", "TOP_NAME"]
 
 #: Module name of the emitted top level.
 TOP_NAME = "interp_unit"
@@ -131,6 +132,36 @@ def normalise_rtlil(text):
     return "\n".join(out)
 
 
+def mark_collision_free(rtlil_text, verilog_text):
+    """Put ``(* no_rw_check *)`` on the Verilog memories that carry it in the RTLIL.
+
+    ``write_verilog -noattr`` drops every attribute; this one is kept because it is part of
+    the design, not a hint: a memory the unit marks so
+    (:data:`hdl.block_queue.BLOCK_RAM_NO_RW_CHECK`)
+    is never read at the address written in the same cycle, so a synthesis tool need not
+    build logic for that case (Yosys otherwise emulates it around a block RAM whose two
+    ports do not define it). Memories without it are untouched, so a unit with none (the
+    default configuration) keeps its bytes.
+    """
+    names = []
+    marked = False           # the attributes read so far (they precede their object) have it
+    for line in rtlil_text.split("\n"):
+        words = line.split()
+        if words[:1] == ["attribute"]:
+            marked = marked or words[1] == "\\no_rw_check"
+            continue
+        if marked and words[:1] == ["memory"]:
+            names.append(words[-1])
+        marked = False
+    for name in names:
+        ident = re.escape(name[1:] if name.startswith("\\") else name)
+        pattern = re.compile(r"^(\s*)(reg (?:\[\d+:\d+\] )?\\?" + ident + r"\s+\[)", re.M)
+        verilog_text, n = pattern.subn(r"\1(* no_rw_check *) \2", verilog_text)
+        if n != 1:
+            raise RuntimeError(f"memory {name} marked no_rw_check: found {n} declarations")
+    return verilog_text
+
+
 def _params(params):
     from hdl.params import UnitParams
     if isinstance(params, UnitParams):
@@ -212,6 +243,7 @@ def generate(params):
         f"read_rtlil <<rtlil\n{il}\nrtlil",
         "write_verilog -norename -noattr",
     ]), ignore_warnings=True)
+    text = mark_collision_free(il, text)
     ports = port_list(text)
     info = {
         **p.derived(),

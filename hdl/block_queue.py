@@ -2,8 +2,9 @@
 
 :class:`BlockQueue` keeps its payloads in a memory read synchronously (so synthesis
 maps it to block RAM; the memory is also marked ``ram_style = "block"`` for flows that
-keep attributes) and presents the oldest one in the
-read port's output register: ``r.payload`` is a register, and ``r.valid`` too. A
+keep attributes, and ``no_rw_check``: :data:`BLOCK_RAM_NO_RW_CHECK`, as it is never read at
+the address written in the same cycle) and presents the oldest one in the read port's
+output register: ``r.payload`` is a register, and ``r.valid`` too. A
 payload written into an empty queue reaches the output two cycles later (one more
 than :class:`~hdl.stream_queue.StreamQueue`, whose LUT-RAM is read asynchronously);
 after that one payload leaves per clock. It holds ``depth + 1`` payloads (``depth``
@@ -15,7 +16,15 @@ from amaranth import Module, Shape, Signal, Mux
 from amaranth.lib import wiring, memory, stream
 from amaranth.lib.wiring import In, Out
 
-__all__ = ["BlockQueue"]
+__all__ = ["BlockQueue", "BLOCK_RAM_NO_RW_CHECK"]
+
+#: Attributes of a block-RAM memory whose word read in the cycle of a write to the same
+#: address is never used (never read so, or the read's value replaced by the design's own
+#: forwarding): ``no_rw_check`` tells synthesis that what such a read returns does not
+#: matter, so no collision logic is built around the block RAM (Yosys otherwise delays the
+#: write a cycle and forwards it to the read, a compare and a multiplexer on the read's
+#: output; ``gen.verilog`` keeps this one attribute in the Verilog it writes).
+BLOCK_RAM_NO_RW_CHECK = {"ram_style": "block", "no_rw_check": 1}
 
 
 class BlockQueue(wiring.Component):
@@ -49,8 +58,10 @@ class BlockQueue(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         D = self.depth
+        # a read and a write in one cycle are at different addresses: the read needs a
+        # payload in the memory and the write room, so 0 < stored < D and consume != produce
         m.submodules.storage = storage = memory.Memory(
-            shape=Shape.cast(self.shape).width, depth=D, init=[], attrs={"ram_style": "block"})
+            shape=Shape.cast(self.shape).width, depth=D, init=[], attrs=BLOCK_RAM_NO_RW_CHECK)
         w_port = storage.write_port()
         r_port = storage.read_port(domain="sync")
         produce, consume = Signal(range(D)), Signal(range(D))

@@ -25,7 +25,8 @@ memory) are block RAM read synchronously: the need queue's and the free list's h
 are their memory's output registers (a number freed into an empty list is handed out
 from the next cycle, which the reservation argument relies on); the return queue's
 head is read out of its memory into the output register, its number addresses the
-payload memory, and the payload, registered by that memory one cycle later, is offered
+payload memory (written a cycle after the segment pipeline's write, from registers), and
+the payload, registered by that memory one cycle later, is offered
 on ``fetch`` with the number and the centre colour copied beside it (a pipeline stage
 that holds while ``fetch`` is refused).
 """
@@ -34,7 +35,7 @@ from amaranth import Module, Signal, Mux
 from amaranth.lib import wiring, memory, stream
 from amaranth.lib.wiring import In, Out
 
-from .block_queue import BlockQueue
+from .block_queue import BlockQueue, BLOCK_RAM_NO_RW_CHECK
 from .need_free_queues import NeedFreeQueues
 from .payloads import (entry_id_bits, entry_layout, entry_write_layout, need_layout,
                        centre_layout, returned_entry_layout, stored_entry_layout)
@@ -126,18 +127,29 @@ class EntryStore(wiring.Component):
         need and return queues."""
         p = self.p
         P, nw = p.pending, p.nw
+        # no word it reads in the cycle of a write to the same address is used: the write
+        # is made a cycle late (below), and an entry's word is fetched only after its
+        # centre ray has been requested and returned, many cycles after its write (a read
+        # while the return queue's head is not valid is at a stale number, and dropped)
         m.submodules.pay = pay = memory.Memory(shape=stored_entry_layout(p), depth=P, init=[],
-                                               attrs={"ram_style": "block"})
+                                               attrs=BLOCK_RAM_NO_RW_CHECK)
         pay_w = pay.write_port()
         pay_r = pay.read_port(domain="sync")
         m.submodules.queues = queues = NeedFreeQueues(p, P)
         m.submodules.ret_q = ret_q = BlockQueue(centre_layout(p), P)
         wr, e = self.write.payload, self.write.payload.entry
         need_q = queues.need_w
+        # the payload write registered: its address (the free list's head, a block-RAM
+        # output, through the segment pipeline's choice of number) and its data reach the
+        # memory a cycle later, off the cycle that chose them
+        w_id, w_entry, w_en = Signal(entry_id_bits(p)), Signal(stored_entry_layout(p)), Signal()
+        m.d.sync += [
+            w_id.eq(wr.id), w_en.eq(self.write.valid),
+            w_entry.y.eq(e.y), w_entry.x0.eq(e.x0), w_entry.n.eq(e.x1[:nw] - e.x0[:nw]),
+            w_entry.a.eq(e.a), w_entry.b.eq(e.b),
+        ]
         m.d.comb += [
-            pay_w.addr.eq(wr.id), pay_w.en.eq(self.write.valid),
-            pay_w.data.y.eq(e.y), pay_w.data.x0.eq(e.x0), pay_w.data.n.eq(e.x1[:nw] - e.x0[:nw]),
-            pay_w.data.a.eq(e.a), pay_w.data.b.eq(e.b),
+            pay_w.addr.eq(w_id), pay_w.en.eq(w_en), pay_w.data.eq(w_entry),
             need_q.payload.id.eq(wr.id), need_q.payload.y.eq(e.y),
             need_q.payload.m.eq(e.m), need_q.valid.eq(self.write.valid),
         ]

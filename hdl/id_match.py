@@ -7,12 +7,13 @@ of :class:`~hdl.tag_match.TagMatch`'s ``P`` tag registers and comparators, its
 ``P``-input OR and encoder, this keeps
 
 - the centre tag ``(slot, m)`` of every entry in one block RAM of ``P`` words (written
-  the cycle after the ray is loaded, read synchronously, and transparently, at the
-  arriving return's ID, ``arrive``, so the word is in the memory's output register when
-  the return is on stage A), compared
-  with the return's own ``{y, x}`` by *one* comparator: an ID that is in flight but came
-  back with another pixel's coordinates (a late duplicate of an entry's earlier centre
-  ray, after the entry was reused, or a tracer fault) is not taken;
+  the cycle after the ray is loaded, read synchronously at the arriving return's ID,
+  ``arrive``, so the word is in the memory's output register when the return is on
+  stage A; a word written in the cycle of that read is forwarded from registers),
+  compared with the return's own ``{y, x}`` by *one* comparator (and one for the
+  forwarded word): an ID that is in flight but came back with another pixel's
+  coordinates (a late duplicate of an entry's earlier centre ray, after the entry was
+  reused, or a tracer fault) is not taken;
 - the ``wait`` bit of every entry as a pair that needs no clearing: ``set`` in the tag's
   word, written ``~clear[id]`` when the ray is loaded, and ``clear``, a 1-bit LUT-RAM
   written ``set[id]`` by the return taken; entry ``id`` waits iff ``set[id] != clear[id]``.
@@ -33,10 +34,11 @@ flight, one returned twice, or the grid ID on a pixel that is not a requested
 grid pixel.
 """
 
-from amaranth import Module, Signal, Cat
+from amaranth import Module, Signal, Cat, Mux
 from amaranth.lib import memory, data
 from amaranth.lib.wiring import In
 
+from .block_queue import BLOCK_RAM_NO_RW_CHECK
 from .params import slot_of
 from .payloads import entry_id_bits
 from .tag_match import TagMatch, centre_requests, match_signature
@@ -78,11 +80,12 @@ class IdMatch(TagMatch):
         # by entry number: the centre tag {slot, m} and the set half of the wait pair
         tag_layout = data.StructLayout({"m": p.xw, "slot": sw, "set": 1})
         m.submodules.tags = tags = memory.Memory(shape=tag_layout, depth=P, init=[],
-                                                 attrs={"ram_style": "block"})
+                                                 attrs=BLOCK_RAM_NO_RW_CHECK)
         tag_w = tags.write_port()
-        # at the arriving ID: on stage A; transparent, as the tag is written a cycle after
-        # the request (a return in the cycle of its ray's transfer reads it then)
-        tag_r = tags.read_port(domain="sync", transparent_for=(tag_w,))
+        # at the arriving ID: on stage A. The tag is written a cycle after the request, so
+        # a return in the cycle of its ray's transfer reads it in the cycle of its write:
+        # that word is forwarded (below), the memory's read then is not used
+        tag_r = tags.read_port(domain="sync")
         m.submodules.clears = clears = memory.Memory(shape=1, depth=P, init=[])
         clear_w = clears.write_port()
         clear_r = clears.read_port(domain="comb")       # at stage A's ID
@@ -102,22 +105,31 @@ class IdMatch(TagMatch):
         # after the request at the earliest)
         with m.If(req_write & (req_id == requested)):
             m.d.sync += requested.eq(requested + 1)
+        # the tag written as the arriving ID reads it, kept for stage A (forwarded there);
+        # compared apart from the memory's word and chosen after both compares, so that
+        # no multiplexer stands between the block RAM's output and its compare
+        fwd, fwd_m, fwd_slot, fwd_set = Signal(), Signal(p.xw), Signal(sw), Signal()
+        m.d.sync += [fwd.eq(req_write & (self.arrive[:iw] == req_id)), fwd_m.eq(req_m),
+                     fwd_slot.eq(req_slot), fwd_set.eq(~clear_rn.data)]
         # stage A: the arriving return's entry waits (an ID >= P is never below requested)
         # with its tag
         tag = tag_r.data
-        pre_waits = (tag.set != clear_r.data) & (pre.tid < requested)
-        pre_same = Cat(tag.m, tag.slot) == Cat(pre.x, slot_of(pre.y, sw))
+        here = Cat(pre.x, slot_of(pre.y, sw))
+        pre_set = Mux(fwd, fwd_set, tag.set)
+        pre_waits = (pre_set != clear_r.data) & (pre.tid < requested)
+        pre_same = Mux(fwd, Cat(fwd_m, fwd_slot) == here, Cat(tag.m, tag.slot) == here)
         in_window = (pre.y >= self.y_drain) & (pre.y < self.y_drain + p.rows)
         hit = self.ret.ready
         # a duplicate right behind: the same ID as the return taken this cycle (its wait
         # pair is made equal at this edge, after pre_waits was read)
         dup = (pre.tid == ret.tid) & hit
-        # two registers, so the wait test and the tag compare do not share a cycle's
-        # logic with the window's carry compares and the duplicate term
-        entry_ok, win_ok, r_set = Signal(), Signal(), Signal()
-        m.d.sync += [entry_ok.eq(pre_waits & pre_same), win_ok.eq(in_window & ~dup),
-                     r_set.eq(tag.set)]
-        m.d.comb += hit.eq(self.ret.valid & entry_ok & win_ok)
+        # three registers, so that the wait test, the tag compare (both behind the tag
+        # memory's output) and the window's carry compares with the duplicate term do not
+        # share a cycle's logic (the hit is one LUT4 of the four)
+        waits_ok, same_ok, win_ok, r_set = Signal(), Signal(), Signal(), Signal()
+        m.d.sync += [waits_ok.eq(pre_waits), same_ok.eq(pre_same), win_ok.eq(in_window & ~dup),
+                     r_set.eq(pre_set)]
+        m.d.comb += hit.eq(self.ret.valid & waits_ok & same_ok & win_ok)
         c = self.centre.payload
         m.d.sync += [self.centre.valid.eq(hit), c.id.eq(ret.tid[:iw]), c.cm.eq(ret.data)]
         m.d.comb += [clear_w.addr.eq(ret.tid[:iw]), clear_w.data.eq(r_set), clear_w.en.eq(hit)]

@@ -187,7 +187,8 @@ class ReturnRouter(wiring.Component):
         return gmap
 
     def _bitmap(self, m, stalled_next, req_cnt_next, rslot):
-        """Returned-grid bitmap; returns ``requested`` of stage B (a register).
+        """Returned-grid bitmap; returns ``requested`` of stage B (a register; with
+        :attr:`~hdl.params.UnitParams.block_ram_entries` the AND of two).
 
         ``requested``: stage B is a valid return, already issued, not yet returned
         (whether it is a grid pixel at all is ANDed by the caller). Read on stage A
@@ -259,12 +260,17 @@ class ReturnRouter(wiring.Component):
                                               iss_issue, rtn_w)
         # stage B's grid return this cycle writes the same address: forwarded
         fwd = grid_ret & (pre.x == ret.x) & (a_slot == rslot)
+        m.d.sync += [r_last.eq(a_last), r_iss.eq(a_iss)]
+        if p.block_ram_entries:
+            # two registers: the bitmap pair, behind the block RAMs' outputs, apart from the
+            # stall, issue and forwarding compares (the caller's AND takes one more input)
+            not_returned, issued = Signal(), Signal()
+            m.d.sync += [not_returned.eq(a_iss != a_rtn),
+                         issued.eq(self._a_valid_next(stalled_next) & req_cnt_next & ~fwd)]
+            return not_returned & issued
         requested = Signal()
-        m.d.sync += [
-            r_last.eq(a_last), r_iss.eq(a_iss),
-            requested.eq(self._a_valid_next(stalled_next) & req_cnt_next
-                         & ~fwd & (a_iss != a_rtn)),
-        ]
+        m.d.sync += requested.eq(self._a_valid_next(stalled_next) & req_cnt_next
+                                 & ~fwd & (a_iss != a_rtn))
         return requested
 
     def _first_column(self, m, a_iss, a_rtn, a_slot, i_slot, rslot, r_iss, iss_issue, rtn_w):

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from gen.verilog import generate, port_list, lint_waivers
+from gen.verilog import generate, port_list, lint_waivers, mark_collision_free
 from hdl.params import UnitParams
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -250,3 +250,21 @@ def test_ecp5_flow_takes_id_bits():
     config = _config(build_parser().parse_args(["--id-bits", "11"]))
     assert config["id_bits"] == 11 and "id_bits=11" in _config_line(config)
     assert "id_bits" not in _config(build_parser().parse_args([]))
+
+
+def test_no_rw_check_kept_on_the_memories_marked_in_the_rtlil():
+    """``write_verilog -noattr`` drops attributes; ``mark_collision_free`` puts back
+    ``no_rw_check`` on the declaration of each memory the RTLIL marks (escaped name or
+    not), no other, and refuses a marked memory it cannot find."""
+    rtlil = "\n".join([
+        '  attribute \\hdlname "a b"', "  attribute \\no_rw_check 1",
+        '  attribute \\ram_style "block"', "  memory width 8 size 16 \\a.b",
+        '  attribute \\ram_style "block"', "  memory width 8 size 16 \\c.d",
+        "  attribute \\no_rw_check 1", "  memory width 1 size 4 \\plain"])
+    verilog = "\n".join(["  reg [7:0] \\a.b  [15:0];", "  reg [7:0] \\c.d  [15:0];",
+                          "  reg plain [3:0];", "  reg [7:0] \\a.b.x ;"])
+    assert mark_collision_free(rtlil, verilog).split("\n") == [
+        "  (* no_rw_check *) reg [7:0] \\a.b  [15:0];", "  reg [7:0] \\c.d  [15:0];",
+        "  (* no_rw_check *) reg plain [3:0];", "  reg [7:0] \\a.b.x ;"]
+    with pytest.raises(RuntimeError, match="c.d marked no_rw_check: found 0"):
+        mark_collision_free(rtlil.replace("ram_style", "no_rw_check"), verilog.replace("c.d", "e"))

@@ -7,6 +7,7 @@ of the ID path; with it, it has the two ID ports and no associative tag match.
 """
 
 import json
+import re
 
 import pytest
 
@@ -22,7 +23,9 @@ SETTING = ["--width", "40", "--height", "6", "--step", "5", "--eps", "8", "--fil
 def test_verilog_without_the_option_has_no_trace_of_the_id_path(tmp_path):
     """--tid-bits 3: the ports m_ray_tid (out) and s_pix_tid (in), 3 bits, every other port
     as without it, the entries' tag registers gone; at 0 (default) the Verilog names no
-    ``tid`` and keeps the tag match, and is the text of a unit built without the keyword."""
+    ``tid`` and keeps the tag match, and is the text of a unit built without the keyword.
+    Only with it do memories carry ``no_rw_check``: the payloads, the return queue and the
+    centre tags."""
     a, b = tmp_path / "a.v", tmp_path / "b.v"
     assert _cli(*SETTING, "-o", str(a)).returncode == 0
     r = _cli(*SETTING, "--tid-bits", "3", "-o", str(b))
@@ -33,6 +36,10 @@ def test_verilog_without_the_option_has_no_trace_of_the_id_path(tmp_path):
     assert pa == pb
     assert "tid" not in ta.lower()
     assert "tag_x" in ta and "tag_x" not in tb          # no per-entry tag registers
+    # the block RAMs whose collisions are excluded (or forwarded) say so, only with the option
+    assert "no_rw_check" not in ta
+    assert sorted(re.findall(r"^\s*\(\* no_rw_check \*\) reg \S+ \\(\S+)", tb, re.M)) == [
+        "pe.match.tags", "pe.store.pay", "pe.store.ret_q.storage"]
     info = json.loads((tmp_path / "b.json").read_text())
     assert info["params"]["tid_bits"] == 3 and (info["tid_width"], info["grid_tid"]) == (3, 7)
     plain = json.loads((tmp_path / "a.json").read_text())
