@@ -10,10 +10,9 @@ of :class:`~hdl.tag_match.TagMatch`'s ``P`` tag registers and comparators, its
   the cycle after the ray is loaded, read synchronously at the arriving return's ID,
   ``arrive``, so the word is in the memory's output register when the return is on
   stage A; a word written in the cycle of that read is forwarded from registers),
-  compared with the return's own ``{y, x}`` by *one* comparator (and one for the
-  forwarded word): an ID that is in flight but came back with another pixel's
-  coordinates (a late duplicate of an entry's earlier centre ray, after the entry was
-  reused, or a tracer fault) is not taken;
+  compared with the return's own ``{y, x}`` by *one* comparator: an ID that is in flight
+  but came back with another pixel's coordinates (a late duplicate of an entry's earlier
+  centre ray, after the entry was reused, or a tracer fault) is not taken;
 - the ``wait`` bit of every entry as a pair that needs no clearing: ``set`` in the tag's
   word, written ``~clear[id]`` when the ray is loaded, and ``clear``, a 1-bit LUT-RAM
   written ``set[id]`` by the return taken; entry ``id`` waits iff ``set[id] != clear[id]``.
@@ -25,8 +24,10 @@ of :class:`~hdl.tag_match.TagMatch`'s ``P`` tag registers and comparators, its
 A return is taken (``ret.ready``) when its ID is below ``P``, that entry waits,
 the stored tag equals the return's and its ``y`` lies in the rows in flight: the
 same conditions as the tag match's, at the same pipeline times. The lookup is
-made on the return as it arrived (``pre``) and registered; a duplicate right
-behind the first return (same ID, whose wait bit the first one clears in the
+made on the return as it arrived (``pre``): the wait test is registered, and the tag
+word too, compared on stage B (``ret``, the same return a cycle later), so the tag
+memory's output goes to registers through little logic; a duplicate
+right behind the first return (same ID, whose wait bit the first one clears in the
 cycle in between) is caught by one registered "same ID as the return taken in the
 cycle before". A return not taken goes on to the return router's grid check and
 otherwise is an error (counted, dropped): an ID never handed out, one not in
@@ -105,32 +106,33 @@ class IdMatch(TagMatch):
         # after the request at the earliest)
         with m.If(req_write & (req_id == requested)):
             m.d.sync += requested.eq(requested + 1)
-        # the tag written as the arriving ID reads it, kept for stage A (forwarded there);
-        # compared apart from the memory's word and chosen after both compares, so that
-        # no multiplexer stands between the block RAM's output and its compare
-        fwd, fwd_m, fwd_slot, fwd_set = Signal(), Signal(p.xw), Signal(sw), Signal()
-        m.d.sync += [fwd.eq(req_write & (self.arrive[:iw] == req_id)), fwd_m.eq(req_m),
-                     fwd_slot.eq(req_slot), fwd_set.eq(~clear_rn.data)]
-        # stage A: the arriving return's entry waits (an ID >= P is never below requested)
-        # with its tag
-        tag = tag_r.data
-        here = Cat(pre.x, slot_of(pre.y, sw))
-        pre_set = Mux(fwd, fwd_set, tag.set)
-        pre_waits = (pre_set != clear_r.data) & (pre.tid < requested)
-        pre_same = Mux(fwd, Cat(fwd_m, fwd_slot) == here, Cat(tag.m, tag.slot) == here)
+        # the tag written as the arriving ID reads it, kept for stage A (forwarded there)
+        fwd, fwd_tag = Signal(), Signal(tag_layout)
+        m.d.sync += [fwd.eq(req_write & (self.arrive[:iw] == req_id)), fwd_tag.m.eq(req_m),
+                     fwd_tag.slot.eq(req_slot), fwd_tag.set.eq(~clear_rn.data)]
+        # stage A: the wait test (an ID >= P is never below requested) registered, with the
+        # tag word as read and the forwarded word's compare; the stored tag is compared on
+        # stage B with the return's own coordinates there, so the block RAM's output (a
+        # late clock-to-out) reaches registers through two LUT4 at most (the wait test) and
+        # its compare starts from registers
+        pre_set = Mux(fwd, fwd_tag.set, tag_r.data.set)
         in_window = (pre.y >= self.y_drain) & (pre.y < self.y_drain + p.rows)
         hit = self.ret.ready
         # a duplicate right behind: the same ID as the return taken this cycle (its wait
-        # pair is made equal at this edge, after pre_waits was read)
+        # pair is made equal at this edge, after the wait test read it)
         dup = (pre.tid == ret.tid) & hit
-        # three registers, so that the wait test, the tag compare (both behind the tag
-        # memory's output) and the window's carry compares with the duplicate term do not
-        # share a cycle's logic (the hit is one LUT4 of the four)
-        waits_ok, same_ok, win_ok, r_set = Signal(), Signal(), Signal(), Signal()
-        m.d.sync += [waits_ok.eq(pre_waits), same_ok.eq(pre_same), win_ok.eq(in_window & ~dup),
-                     r_set.eq(pre_set)]
-        m.d.comb += hit.eq(self.ret.valid & waits_ok & same_ok & win_ok)
+        r_tag, r_fwd, r_fwd_same = Signal(tag_layout), Signal(), Signal()
+        waits_ok, win_ok, r_set = Signal(), Signal(), Signal()
+        m.d.sync += [
+            r_tag.eq(tag_r.data), r_fwd.eq(fwd),
+            r_fwd_same.eq(Cat(fwd_tag.m, fwd_tag.slot) == Cat(pre.x, slot_of(pre.y, sw))),
+            waits_ok.eq((pre_set != clear_r.data) & (pre.tid < requested)),
+            win_ok.eq(in_window & ~dup), r_set.eq(pre_set),
+        ]
+        same = Mux(r_fwd, r_fwd_same, Cat(r_tag.m, r_tag.slot) == Cat(ret.x, slot_of(ret.y, sw)))
+        m.d.comb += hit.eq(self.ret.valid & waits_ok & same & win_ok)
         c = self.centre.payload
         m.d.sync += [self.centre.valid.eq(hit), c.id.eq(ret.tid[:iw]), c.cm.eq(ret.data)]
-        m.d.comb += [clear_w.addr.eq(ret.tid[:iw]), clear_w.data.eq(r_set), clear_w.en.eq(hit)]
+        m.d.comb += [clear_w.addr.eq(ret.tid[:iw]), clear_w.data.eq(r_set),
+                     clear_w.en.eq(hit)]
         return m
