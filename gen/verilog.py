@@ -19,7 +19,9 @@ hardware does not build is refused with a message naming what it builds), which
 writes ``build/interp_unit.v``, ``build/interp_unit.json`` (the parameters,
 every derived width and the port list) and ``build/interp_unit.vlt`` (the
 Verilator waivers for Amaranth's unread internal nets). The same arguments give the same
-bytes (source locations are not emitted). Bad parameters exit with status 2
+bytes (source locations are not emitted). The Verilog has no attributes but one:
+``(* no_rw_check *)`` on the block RAMs the unit marks as never using a word read in the
+cycle of a write to its address (:func:`mark_collision_free`; only with ``--tid-bits``). Bad parameters exit with status 2
 and a message naming the parameter and its allowed range.
 """
 
