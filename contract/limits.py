@@ -8,6 +8,7 @@ and the limits of their parameters (``step_y``, ``id_bits``, ``coherence``,
 __all__ = ["MAX_SIDE", "MAX_STEP", "MAX_EPS", "EPS_BITS", "FILLS", "MODES", "PAPER_MODES",
            "HW_MODES", "HW_OPTIONS", "ENCODINGS", "MAX_BASE", "MAX_STEP_Y", "MAX_BAND_BITS",
            "MAX_ID_BITS", "ID_WORD_BITS", "MAX_TID_BITS", "COHERENCE_MODES", "CHECK_MODES",
+           "EDGE_MODES",
            "MAX_PROBE", "TESTS", "CONTRAST_MODES", "CONTRAST_WEIGHTS", "CONTRAST_SCALE",
            "CONTRAST_FLOOR"]
 
@@ -47,6 +48,8 @@ ID_WORD_BITS: int = 16
 #: Modes that take the checks of what the grid skipped, ``probe`` and ``recheck``
 #: (``docs/METHODS.md`` section 6).
 CHECK_MODES: tuple[str, ...] = ("refine2d",)
+#: Modes that take the edge cells, ``edges`` (``docs/METHODS.md`` section 7).
+EDGE_MODES: tuple[str, ...] = ("refine2d",)
 #: Largest ``probe``: the depths whose OK cells are probed (a cell of ``s <= 64`` has at most 6).
 MAX_PROBE: int = 6
 #: Largest ``id_bits`` (the low bits of the ID word that the geometry-aware test compares).

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from contract.limits import (CHECK_MODES, COHERENCE_MODES, CONTRAST_MODES, FILLS, MAX_EPS, MAX_ID_BITS,
+from contract.limits import (CHECK_MODES, COHERENCE_MODES, CONTRAST_MODES, EDGE_MODES, FILLS,
+                             MAX_EPS, MAX_ID_BITS,
                              MAX_PROBE,
                              MAX_SIDE, MAX_STEP, MAX_STEP_Y, MODES, TESTS)
 from contract.validate import check_choice, check_fraction, check_int
@@ -21,7 +22,8 @@ __all__ = ["Params", "FILLS", "MODES", "MAX_SIDE", "MAX_STEP", "MAX_EPS", "MAX_S
 
 
 #: Fields of the methods beyond the paper (left out of :meth:`Params.as_dict` at their defaults).
-_BEYOND_PAPER = ("step_y", "id_bits", "coherence", "stagger", "test", "probe", "recheck")
+_BEYOND_PAPER = ("step_y", "id_bits", "coherence", "stagger", "test", "probe", "recheck",
+                 "edges")
 
 
 @dataclass(frozen=True)
@@ -76,6 +78,14 @@ class Params:
         channel differs by less than ``eps``; ``'contrast'`` Mitchell's
         (1987) contrast test with thresholds scaled by ``eps``
         (``docs/METHODS.md`` section 5), modes ``refine`` and ``refine2d``.
+    probe, recheck : int
+        ``refine2d`` only: the checks of what the grid skipped
+        (``docs/METHODS.md`` section 6); ``probe`` ``0..6``, ``recheck`` ``0..1``.
+    edges : int
+        ``refine2d`` only: ``1`` makes a failed cell whose corners lie on two
+        sides of one straight edge an edge cell, traced along the edge and
+        filled on either side of it (``docs/METHODS.md`` section 7); with the
+        paper's test and without ``id_bits``, ``probe`` or ``recheck``.
 
     Raises
     ------
@@ -105,6 +115,7 @@ class Params:
     test: str = "abs"
     probe: int = 0
     recheck: int = 0
+    edges: int = 0
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -144,7 +155,8 @@ class Params:
             put(self, "step_y", check_int("step_y", self.step_y, 1, MAX_STEP_Y))
         put(self, "id_bits", check_int("id_bits", self.id_bits, 0, MAX_ID_BITS))
         for name, top, modes in (("coherence", 1, COHERENCE_MODES), ("stagger", 1, COHERENCE_MODES),
-                                 ("probe", MAX_PROBE, CHECK_MODES), ("recheck", 1, CHECK_MODES)):
+                                 ("probe", MAX_PROBE, CHECK_MODES), ("recheck", 1, CHECK_MODES),
+                                 ("edges", 1, EDGE_MODES)):
             value = check_int(name, getattr(self, name), 0, top)
             if value and self.mode not in modes:
                 allowed = ", ".join(repr(m) for m in modes)
@@ -159,6 +171,12 @@ class Params:
         if self.test != "abs" and (self.probe or self.recheck):
             raise ValueError(f"probe and recheck take the paper's test only, got test={self.test!r} "
                              f"with probe={self.probe}, recheck={self.recheck}")
+        others = {"test": self.test != "abs", "id_bits": self.id_bits, "probe": self.probe,
+                  "recheck": self.recheck}
+        clash = [k for k, on in others.items() if on]
+        if self.edges and clash:
+            raise ValueError(f"edges=1 takes the paper's test without id_bits, probe or recheck, "
+                             f"got " + ", ".join(f"{k}={getattr(self, k)!r}" for k in clash))
 
     @property
     def pixels(self) -> int:
@@ -175,7 +193,7 @@ class Params:
         """Whether the run is exactly one of the paper's (no option beyond it given)."""
         return (self.mode != "refine2d" and self.id_bits == 0 and self.coherence == 0
                 and self.stagger == 0 and self.test == "abs" and not self.probe
-                and not self.recheck)
+                and not self.recheck and not self.edges)
 
     def as_dict(self) -> dict:
         """Return the parameters as a JSON-able ``dict``.

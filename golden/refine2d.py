@@ -27,6 +27,7 @@ import numpy as np
 from .assemble import assemble_result
 from .check_kernels import fill_cells
 from .contrast import contrast_ok_bytes
+from .edge_cells import edge_cells
 from .params import Params
 from .refine import depth_levels, grid_positions
 from .result import Result
@@ -99,8 +100,12 @@ def _children(x0, x1, y0, y1):
             np.concatenate(new_x), np.concatenate(new_y))
 
 
-def _levels_numpy(state: TraceState, params: Params, levels: int):
-    """The level-by-level walk (any trace callback): OK cells per depth, histograms."""
+def _levels_numpy(state: TraceState, params: Params, levels: int, edge_fills=None):
+    """The level-by-level walk (any trace callback): OK cells per depth, histograms.
+
+    With ``edges``, the fill of the edge cells of each depth is appended to
+    ``edge_fills`` (one ``(index, values)`` per depth, :func:`golden.edge_cells.edge_cells`).
+    """
     W, H, eps = params.width, params.height, params.eps
     gx, gy = grid_positions(W, params.step), grid_positions(H, params.cell_height)
     state.request(np.repeat(gy, gx.size), np.tile(gx, gy.size))
@@ -116,9 +121,14 @@ def _levels_numpy(state: TraceState, params: Params, levels: int):
         if not x0.size:
             break
         good = _test_cells(state, x0, x1, y0, y1, eps)
+        ok_cells.append((x0[good], x1[good], y0[good], y1[good]))
+        if params.edges:                 # section 7: a failed cell across one edge is OK
+            bad = np.flatnonzero(~good)
+            is_edge, index, values = edge_cells(state, eps, x0[bad], x1[bad], y0[bad], y1[bad])
+            good[bad[is_edge]] = True
+            edge_fills.append((index, values))
         ok_hist[depth] = int(np.count_nonzero(good))
         fail_hist[depth] = int(good.size - ok_hist[depth])
-        ok_cells.append((x0[good], x1[good], y0[good], y1[good]))
         bad = ~good
         (x0, x1, y0, y1), nx, ny = _children(x0[bad], x1[bad], y0[bad], y1[bad])
         mark = np.zeros(W * H, dtype=bool)
@@ -151,12 +161,22 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
         from .refine2d_checks import checked_cells as walk
     else:
         walk = _levels_numpy
-    ok_cells, ok_hist, fail_hist = walk(state, params, levels)
+    edge_fills = []
+    if params.edges:
+        ok_cells, ok_hist, fail_hist = _levels_numpy(state, params, levels, edge_fills)
+    else:
+        ok_cells, ok_hist, fail_hist = walk(state, params, levels)
     state.flush()
     frame = np.zeros((H, W), dtype=np.uint32)
-    x0, x1, y0, y1 = (np.concatenate([c[k] for c in ok_cells] or [np.zeros(0, np.int64)])
-                      for k in range(4))         # by depth: deeper cells overwrite shallower ones
-    fill_cells(state.colours.reshape(H, W), x0, x1, y0, y1, params.fill == "linear", frame)
+    if edge_fills:                     # depth by depth: the plain cells, then the edge cells
+        for (x0, x1, y0, y1), (index, values) in zip(ok_cells, edge_fills):
+            fill_cells(state.colours.reshape(H, W), x0, x1, y0, y1, params.fill == "linear",
+                       frame)
+            frame.ravel()[index] = values
+    else:
+        x0, x1, y0, y1 = (np.concatenate([c[k] for c in ok_cells] or [np.zeros(0, np.int64)])
+                          for k in range(4))     # by depth: deeper cells overwrite shallower ones
+        fill_cells(state.colours.reshape(H, W), x0, x1, y0, y1, params.fill == "linear", frame)
     frame = frame.ravel()
     return assemble_result(
         params, state, None, None, None,

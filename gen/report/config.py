@@ -9,7 +9,7 @@ __all__ = ["CSV_COLUMNS", "ReportConfig"]
 #: Columns of ``points.csv``, in order.
 CSV_COLUMNS = (
     "key", "scene", "method", "variant", "fill", "step", "eps", "step_y", "coherence",
-    "stagger", "id_bits", "test", "probe", "recheck", "width", "height", "rays",
+    "stagger", "id_bits", "test", "probe", "recheck", "edges", "width", "height", "rays",
     "ray_fraction",
     "ok_segments", "failed_tests", "trace_calls", "off_grid_rays", "psnr_db", "ssim", "flip_mean",
     "max_channel_error", "mean_abs_error", "share_over_1pct", "share_over_25pct",

@@ -98,6 +98,8 @@ REGISTRY: tuple[ReportMethod, ...] = (
     ReportMethod("refine2d", (("step_y", 16), ("probe", 1), ("recheck", 1)), WIDE_STEPS),
     ReportMethod("refine2d", (("step_y", 16), ("probe", 1), ("recheck", 1), ("id_bits", 11)),
                  WIDE_STEPS),
+    # edge cells: traced along a straight edge, filled on either side (docs/METHODS.md)
+    ReportMethod("refine2d", (("edges", 1),), WIDE_STEPS[2:] + (24, 32)),
 )
 
 #: The baselines (no option; ``naive`` has no tolerance, ``fig1_literal`` the fixed walk's).

@@ -42,7 +42,7 @@ DEFAULT_FILLS: tuple[str, ...] = FILLS
 #: Options a SweepPoint has a field for; any other option goes in its ``extra``.
 _NAMED = POINT_OPTIONS
 _SHORT = {"step_y": "sy", "coherence": "coh", "stagger": "stag", "id_bits": "ids", "test": "",
-          "probe": "probe", "recheck": "rchk"}
+          "probe": "probe", "recheck": "rchk", "edges": "edge"}
 #: How a non-default ``test`` is named in a variant (``refine+ctr``).
 _TEST_SHORT = {"contrast": "ctr"}
 
@@ -145,7 +145,7 @@ class SweepPoint:
             if k == "test":
                 parts.append(_TEST_SHORT[v])
                 continue
-            parts.append(_SHORT.get(k, k) + ("" if k in ("coherence", "stagger", "recheck") else str(v)))
+            parts.append(_SHORT.get(k, k) + ("" if k in ("coherence", "stagger", "recheck", "edges") else str(v)))
         return "+".join(parts)
 
     @property

@@ -189,6 +189,20 @@ def grid_cells(gx, gy, W, H):
             for c, e in (zip(gx, gx[1:]) if W > 1 else [(0, 0)])]
 
 
+def fail_and_cut(px, acc, x0, x1, y0, y1, d):
+    """Section 2 on a failed cell at depth ``d``: count it, trace its cut points, and
+    return its children (two or four) as ``(x0, x1, y0, y1)``."""
+    acc["failed"] += 1
+    acc["fd"][d] = acc["fd"].get(d, 0) + 1
+    xs = [(x0, (x0 + x1) // 2), ((x0 + x1) // 2, x1)] if x1 - x0 > 1 else [(x0, x1)]
+    ys = [(y0, (y0 + y1) // 2), ((y0 + y1) // 2, y1)] if y1 - y0 > 1 else [(y0, y1)]
+    for a, b in ys:
+        for c, e in xs:
+            for q in ((c, a), (e, a), (c, b), (e, b)):
+                px.trace(*q)
+    return [(c, e, a, b) for a, b in ys for c, e in xs]
+
+
 def ref_2d(frame, ids, p):
     px, gx, gy, W, H = traced_grid(frame, ids, p)
     best = {}
@@ -214,17 +228,8 @@ def ref_2d(frame, ids, p):
                     if (x, y) not in best or best[(x, y)][0] < d:
                         best[(x, y)] = (d, v)
             return
-        acc["failed"] += 1
-        acc["fd"][d] = acc["fd"].get(d, 0) + 1
-        xs = [(x0, (x0 + x1) // 2), ((x0 + x1) // 2, x1)] if x1 - x0 > 1 else [(x0, x1)]
-        ys = [(y0, (y0 + y1) // 2), ((y0 + y1) // 2, y1)] if y1 - y0 > 1 else [(y0, y1)]
-        for a, b in ys:
-            for c, e in xs:
-                for q in ((c, a), (e, a), (c, b), (e, b)):
-                    px.trace(*q)
-        for a, b in ys:
-            for c, e in xs:
-                process(c, e, a, b, d + 1)
+        for child in fail_and_cut(px, acc, x0, x1, y0, y1, d):
+            process(*child, d + 1)
 
     for c, e, a, b in grid_cells(gx, gy, W, H):
         process(c, e, a, b, 0)
