@@ -31,6 +31,8 @@ METHODS: dict[str, list[dict]] = {
                          for s, sy in _CELLS],
     "refine2d+probe+recheck": [{"mode": "refine2d", "step": s, "step_y": sy, "probe": 1,
                                 "recheck": 1} for s, sy in _CELLS],
+    "refine2d+edges": [{"mode": "refine2d", "step": s, "step_y": sy, "edges": 1}
+                       for s, sy in _CELLS],
 }
 
 
@@ -106,7 +108,7 @@ def _main(argv) -> int:
             return "never"
         rays, opts, eps = found
         keys = ", ".join(f"{k}={v}" for k, v in opts.items()
-                         if k not in ("mode", "recheck", "probe"))
+                         if k not in ("mode", "recheck", "probe", "edges"))
         return f"{100 * rays:.2f}% ({keys}, eps={eps})"
 
     for scene in args.scenes:
