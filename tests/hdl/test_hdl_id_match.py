@@ -6,6 +6,7 @@ from amaranth import Module, Signal, ResetInserter
 from conftest import run_sim
 from hdl.id_match import IdMatch
 from hdl.params import UnitParams
+from match_bench import offer_return
 
 
 def _bench_parts(dut, hits):
@@ -21,16 +22,8 @@ def _bench_parts(dut, hits):
         (``ret``), a cycle apart as the router gives them; returns whether it was taken."""
         ctx.set(dut.arrive, tid)
         await ctx.tick()
-        ctx.set(dut.pre, {"y": y, "x": x, "tid": tid})
-        await ctx.tick()
-        ctx.set(dut.ret.valid, 1)
-        ctx.set(dut.ret.payload, {"y": y, "x": x, "data": data, "tid": tid})
-        taken = ctx.get(dut.ret.ready)
-        await ctx.tick()
-        ctx.set(dut.ret.valid, 0)
-        if ctx.get(dut.centre.valid):
-            hits.append((ctx.get(dut.centre.payload.id), ctx.get(dut.centre.payload.cm)))
-        return taken
+        return await offer_return(ctx, dut, hits, {"y": y, "x": x, "tid": tid},
+                                  {"y": y, "x": x, "data": data, "tid": tid})
 
     return request, offer
 

@@ -3,6 +3,7 @@
 from conftest import run_sim
 from hdl.params import UnitParams
 from hdl.tag_match import TagMatch
+from match_bench import offer_return
 
 
 def test_requests_waiting_tags_hits_and_duplicates():
@@ -12,16 +13,7 @@ def test_requests_waiting_tags_hits_and_duplicates():
 
     async def offer(ctx, y, x, data):
         """pre in one cycle, ret in the next; returns whether it was taken."""
-        ctx.set(dut.pre, {"y": y, "x": x})
-        await ctx.tick()
-        ctx.set(dut.ret.valid, 1)
-        ctx.set(dut.ret.payload, {"y": y, "x": x, "data": data})
-        taken = ctx.get(dut.ret.ready)
-        await ctx.tick()
-        ctx.set(dut.ret.valid, 0)
-        if ctx.get(dut.centre.valid):
-            hits.append((ctx.get(dut.centre.payload.id), ctx.get(dut.centre.payload.cm)))
-        return taken
+        return await offer_return(ctx, dut, hits, {"y": y, "x": x}, {"y": y, "x": x, "data": data})
 
     async def bench(ctx):
         ctx.set(dut.y_drain, 1)
