@@ -232,6 +232,11 @@ def edge_cells(state: TraceState, eps: int, x0, x1, y0, y1):
                       (2 * cx1 - px) * nx + (2 * cy1 - py) * ny,
                       (2 * cx0 - px) * nx + (2 * cy1 - py) * ny])
     ok &= (nn > 0) & (np.sign(d_tl) * np.sign(d_c1) < 0)        # the classes on either side
+    live = np.flatnonzero(ok)      # only these trace their bands and may be edge cells
+    cand, ok = cand[live], ok[live]
+    cx0, cx1, cy0, cy1, px, py = cx0[live], cx1[live], cy0[live], cy1[live], px[live], py[live]
+    c_rgb, c_cls, nx, ny = c_rgb[live], c_cls[live], nx[live], ny[live]
+    nn, d_tl = nn[live], d_tl[live]
     cell, x, y = _cell_pixels(cx0, cx1, cy0, cy1)
     d = (2 * x - px[cell]) * nx[cell] + (2 * y - py[cell]) * ny[cell]
     band = 4 * d * d < 9 * nn[cell]                               # within 3/4 pixel
