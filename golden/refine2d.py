@@ -27,7 +27,7 @@ import numpy as np
 from .assemble import UNWRITTEN, assemble_result
 from .check_kernels import fill_cells
 from .contrast import contrast_ok_bytes
-from .edge_cells import edge_cells
+from .edge_cells import EDGE_MIN_SIDE, edge_cells
 from .params import Params
 from .refine import depth_levels, grid_positions
 from .result import Result
@@ -103,8 +103,8 @@ def _children(x0, x1, y0, y1):
 def _levels_numpy(state: TraceState, params: Params, levels: int, edge_fills=None):
     """The level-by-level walk (any trace callback): OK cells per depth, histograms.
 
-    With ``edges``, the fill of the edge cells of each depth is appended to
-    ``edge_fills`` (one ``(index, values)`` per depth, :func:`golden.edge_cells.edge_cells`).
+    With ``edge_fills`` (a list; ``edges``), the fill of the edge cells of each depth is
+    appended to it (one ``(index, values)`` per depth, :func:`golden.edge_cells.edge_cells`).
     """
     W, H, eps = params.width, params.height, params.eps
     gx, gy = grid_positions(W, params.step), grid_positions(H, params.cell_height)
@@ -122,7 +122,7 @@ def _levels_numpy(state: TraceState, params: Params, levels: int, edge_fills=Non
             break
         good = _test_cells(state, x0, x1, y0, y1, eps)
         ok_cells.append((x0[good], x1[good], y0[good], y1[good]))
-        if params.edges:                 # section 7: a failed cell across one edge is OK
+        if edge_fills is not None:       # section 7: a failed cell across one edge is OK
             bad = np.flatnonzero(~good)
             is_edge, index, values = edge_cells(state, eps, x0[bad], x1[bad], y0[bad], y1[bad])
             good[bad[is_edge]] = True
@@ -144,9 +144,12 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
     """Run the 2D adaptive step on a whole frame.
 
     From a :class:`~golden.trace_source.FrameSource` the walk is the compiled
-    :func:`golden.check_kernels.checked2d_pass`; otherwise the level-by-level
+    :func:`golden.check_kernels.checked2d_fixpoint`; otherwise the level-by-level
     numpy walk (one trace call per depth). Both give the same ray set, OK
-    cells and accounting (tested).
+    cells and accounting (tested). With ``edges`` the walk is the level walk
+    with the edge rule (:func:`golden.edge_cells.edge_cells`), unless no cell
+    can be an edge cell (``eps = 0``, or a grid cell side below
+    ``EDGE_MIN_SIDE``): then it is the plain walk, the same run.
 
     Returns
     -------
@@ -162,7 +165,7 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
     else:
         walk = _levels_numpy
     edge_fills = []
-    if params.edges:
+    if params.edges and params.eps > 0 and min(params.step, params.cell_height) >= EDGE_MIN_SIDE:
         ok_cells, ok_hist, fail_hist = _levels_numpy(state, params, levels, edge_fills)
     else:
         ok_cells, ok_hist, fail_hist = walk(state, params, levels)

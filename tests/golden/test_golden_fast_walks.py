@@ -163,3 +163,31 @@ def test_compiled_row_walk_equals_the_level_walk(name, frame, ids, options, step
     assert np.array_equal(whole.frame, plain.frame)
     assert np.array_equal(whole.traced, plain.traced)
     assert whole.accounting == plain.accounting
+
+
+@pytest.mark.parametrize("name, frame, ids", frames(), ids=lambda v: v if isinstance(v, str) else "")
+@pytest.mark.parametrize("sx, sy, eps", [(8, 8, 0), (3, 16, 8), (16, 2, 64), (1, 1, 8)])
+def test_edges_where_no_cell_can_be_an_edge_cell_is_plain_refine2d(name, frame, ids, sx, sy, eps):
+    """With eps = 0 or a grid cell side below 4 the edge rule never applies, so ``edges = 1``
+    runs the plain (compiled) walk: the level walk with the rule tried at every depth must
+    give the same OK cells, histograms and rays, and no edge cell."""
+    from golden.refine2d import _levels_numpy
+
+    H, W = frame.shape
+    p = Params(W, H, sx, eps, "linear", "refine2d", step_y=sy, edges=1)
+    levels = max(depth_levels(p.step), depth_levels(p.cell_height))
+    got = []
+    for edge_fills in ([], None):
+        state = TraceState(FrameSource(frame, ids), W, H, p.id_bits, p.test)
+        if edge_fills is None:
+            ok_cells, ok_hist, fail_hist = checked_cells(state, p, levels)
+        else:
+            ok_cells, ok_hist, fail_hist = _levels_numpy(state, p, levels, edge_fills)
+            assert all(index.size == 0 for index, _ in edge_fills)
+        got.append((ok_cells, list(ok_hist), list(fail_hist), state.traced.copy()))
+    (a_cells, *a), (b_cells, *b) = got
+    assert a[0] == b[0] and a[1] == b[1] and np.array_equal(a[2], b[2])
+    for u, v in zip(a_cells, b_cells):               # the same cells, in another order
+        assert sorted(zip(*(w.tolist() for w in u))) == sorted(zip(*(w.tolist() for w in v)))
+    whole, plain = interpolate(frame, p, ids=ids), run(Plain(frame, ids), p)
+    assert np.array_equal(whole.frame, plain.frame) and whole.accounting == plain.accounting
