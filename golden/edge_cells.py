@@ -39,8 +39,10 @@ def _channels(colours: np.ndarray) -> np.ndarray:
 
 
 def _agree(a: np.ndarray, b: np.ndarray, eps: int) -> np.ndarray:
-    """The paper's pair test on channel arrays: every channel differs by less than ``eps``."""
-    return (np.abs(a - b) < eps).all(axis=-1)
+    """The paper's pair test on channel arrays: every channel differs by less than ``eps``
+    (the three channels compared one by one: faster than a reduction over the last axis)."""
+    d = np.abs(a - b) < eps
+    return d[..., 0] & d[..., 1] & d[..., 2]
 
 
 def _corner_classes(corner_rgb: np.ndarray, eps: int):
@@ -66,8 +68,12 @@ def _class_of(rgb: np.ndarray, corner_rgb: np.ndarray, cls: np.ndarray, eps: int
     """Class of each colour: 0 or 1 when it passes the pair test with a corner of that
     class and with none of the other, else -1. Shapes ``(m, 3)``, ``(m, 4, 3)``, ``(m, 4)``."""
     hit = _agree(rgb[:, None, :], corner_rgb, eps)
-    in0 = (hit & (cls == 0)).any(axis=1)
-    in1 = (hit & (cls == 1)).any(axis=1)
+    one = cls == 1
+    in0 = np.zeros(hit.shape[0], dtype=bool)
+    in1 = np.zeros(hit.shape[0], dtype=bool)
+    for k in range(_RING):                # the four corners one by one (not a reduction)
+        in0 |= hit[:, k] & ~one[:, k]
+        in1 |= hit[:, k] & one[:, k]
     return np.where(in0 & ~in1, 0, np.where(in1 & ~in0, 1, -1))
 
 
