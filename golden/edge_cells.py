@@ -259,9 +259,12 @@ def edge_cells(state: TraceState, eps: int, x0, x1, y0, y1):
     corner = ((x == cx0[cell]) | (x == cx1[cell])) & ((y == cy0[cell]) | (y == cy1[cell]))
     sample = (band | corner) & (cls_px >= 0)
     fill_cls = np.where(band | corner, np.maximum(cls_px, 0), pred)
-    values = _plane_fill(cell, fill_cls, sample & (cls_px == fill_cls), x - cx0[cell],
-                         y - cy0[cell], rgb, cand.size)
     keep = ok[cell]
+    kept = np.flatnonzero(keep)          # the planes of the edge cells only (each its own)
+    values = np.zeros(flat.size, dtype=np.int64)
+    values[kept] = _plane_fill(cell[kept], fill_cls[kept], (sample & (cls_px == fill_cls))[kept],
+                               (x - cx0[cell])[kept], (y - cy0[cell])[kept], rgb[kept],
+                               cand.size)
     order = np.lexsort((cx0, cy0))                                 # raster order of the cells
     rank = np.empty(cand.size, dtype=np.int64)
     rank[order] = np.arange(cand.size)
