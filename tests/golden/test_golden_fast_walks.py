@@ -39,7 +39,9 @@ def ref_cell_fill(c, x0, x1, y0, y1, fill):
                        ((y0, x0), (y0, x1), (y1, x0), (y1, x1)))
 
         def one(p, q, n, i):
-            return (p + q) >> 1 if fill == "average" else (p * (n - i) + q * i + n // 2) // max(n, 1)
+            if fill == "average":
+                return (p + q) >> 1
+            return (p * (n - i) + q * i + n // 2) // max(n, 1)
 
         if fill == "average":
             inside = np.full_like(ii, (a + b + cc + d) >> 2)
@@ -104,6 +106,11 @@ def thin_lines(W, H, seed):
     return frame, ids
 
 
+def _name(value):
+    """The test id of a frame: its name (the arrays get none)."""
+    return value if isinstance(value, str) else ""
+
+
 def frames():
     """(name, frame, ids) of a few structured and random frames, 150 x 113."""
     W, H = 150, 113
@@ -124,7 +131,7 @@ CASES = [(16, 8, 8, 1, 1, 11), (8, 8, 8, 0, 1, 0), (12, 5, 3, 2, 1, 11), (4, 4, 
          (9, 16, 256, 1, 1, 11), (8, 8, 8, 3, 0, 11), (5, 3, 1, 0, 1, 0)]
 
 
-@pytest.mark.parametrize("name, frame, ids", frames(), ids=lambda v: v if isinstance(v, str) else "")
+@pytest.mark.parametrize("name, frame, ids", frames(), ids=_name)
 @pytest.mark.parametrize("sx, sy, eps, probe, recheck, id_bits", CASES)
 def test_queue_to_the_fixpoint_equals_full_passes(name, frame, ids, sx, sy, eps, probe, recheck,
                                                   id_bits):
@@ -148,7 +155,7 @@ def test_queue_to_the_fixpoint_equals_full_passes(name, frame, ids, sx, sy, eps,
     assert whole.accounting == plain.accounting
 
 
-@pytest.mark.parametrize("name, frame, ids", frames(), ids=lambda v: v if isinstance(v, str) else "")
+@pytest.mark.parametrize("name, frame, ids", frames(), ids=_name)
 @pytest.mark.parametrize("options", [dict(id_bits=8), dict(id_bits=11, stagger=1),
                                      dict(test="contrast"), dict(coherence=1, stagger=1),
                                      dict(coherence=1, id_bits=2, test="contrast")])
@@ -165,7 +172,7 @@ def test_compiled_row_walk_equals_the_level_walk(name, frame, ids, options, step
     assert whole.accounting == plain.accounting
 
 
-@pytest.mark.parametrize("name, frame, ids", frames(), ids=lambda v: v if isinstance(v, str) else "")
+@pytest.mark.parametrize("name, frame, ids", frames(), ids=_name)
 @pytest.mark.parametrize("sx, sy, eps", [(8, 8, 0), (3, 16, 8), (16, 2, 64), (1, 1, 8)])
 def test_edges_where_no_cell_can_be_an_edge_cell_is_plain_refine2d(name, frame, ids, sx, sy, eps):
     """With eps = 0 or a grid cell side below 4 the edge rule never applies, so ``edges = 1``
