@@ -20,7 +20,8 @@ from contract import FILLS
 
 from . import Params, interpolate
 
-__all__ = ["synthetic_frame", "measure", "main", "METHODS", "CASES", "MIN_RATIO", "slowest_ratios"]
+__all__ = ["synthetic_frame", "measure", "measure_together", "main", "METHODS", "CASES",
+           "MIN_RATIO", "slowest_ratios"]
 
 #: Benchmarked methods: name -> Params options (``docs/METHODS.md`` for those beyond the paper).
 METHODS: dict[str, dict] = {
@@ -85,13 +86,27 @@ def measure(frame: np.ndarray, params: Params, repeat: int, ids: np.ndarray | No
     -------
     mpix_per_s, ray_fraction : float
     """
-    best = float("inf")
-    result = interpolate(frame, params, ids=ids)  # warm-up (compiled walks load their cache)
+    return measure_together(frame, [params], repeat, ids)[0]
+
+
+def measure_together(frame: np.ndarray, params: list[Params], repeat: int,
+                     ids: np.ndarray | None = None) -> list[tuple[float, float]]:
+    """:func:`measure` of several runs of one frame, their repeats taken in turns.
+
+    Each round times every run once, so a burst of load on the shared machine
+    slows one round of all of them rather than every repeat of one: the
+    ratios of their best times are steadier than from one run after another.
+    """
+    best = [float("inf")] * len(params)
+    results = [interpolate(frame, p, ids=ids if p.id_bits else None)  # warm-up (compiled
+               for p in params]                                     # walks load their cache)
     for _ in range(repeat):
-        t0 = time.process_time()
-        result = interpolate(frame, params, ids=ids)
-        best = min(best, time.process_time() - t0)
-    return params.pixels / best / 1e6, result.accounting.ray_fraction
+        for k, p in enumerate(params):
+            t0 = time.process_time()
+            results[k] = interpolate(frame, p, ids=ids if p.id_bits else None)
+            best[k] = min(best[k], time.process_time() - t0)
+    return [(p.pixels / t / 1e6, r.accounting.ray_fraction)
+            for p, t, r in zip(params, best, results)]
 
 
 #: Benchmark cases: name -> (frame kind, step, eps); each runs with both fills.
@@ -161,12 +176,13 @@ def _main(argv):
     ids = {k: (f >> 20).astype(np.uint16) for k, f in frames.items()}  # 16 colour classes
     speeds: dict[tuple[str, str, str], float] = {}
     width = max(len(m) for m in modes)
-    for case in args.cases:               # case by case: a ratio's two figures measured close
+    for case in args.cases:               # case by case, the modes in turns (measure_together)
         kind, step, eps = CASES[case]
         for fill in FILLS:
-            for mode in modes:
-                p = Params(width=n, height=n, step=step, eps=eps, fill=fill, **METHODS[mode])
-                mpix, frac = measure(frames[kind], p, args.repeat, ids[kind] if p.id_bits else None)
+            runs = [Params(width=n, height=n, step=step, eps=eps, fill=fill, **METHODS[mode])
+                    for mode in modes]
+            for mode, (mpix, frac) in zip(modes, measure_together(frames[kind], runs,
+                                                                  args.repeat, ids[kind])):
                 speeds[(mode, case, fill)] = mpix
                 ratio = mpix / speeds[("refine", case, fill)]
                 print(f"{mode:{width}s} {kind:6s} {n}x{n} s={step:2d} eps={eps:3d} {fill:7s}: "
