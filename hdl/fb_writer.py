@@ -83,7 +83,6 @@ class FrameBufferWriter(wiring.Component):
         dslot = Signal(p.sw)
         m.d.comb += dslot.eq(slot_of(yd, p.sw))
         rx = Signal(p.xw)
-        reading = Signal()
         # with block-RAM entries (tid_bits) the output queue is LUT-RAM, not flip-flops
         m.submodules.ob = ob = StreamQueue(24, self._out_depth, distributed=p.block_ram_entries)
         pend = Signal()
