@@ -48,8 +48,9 @@ def assemble_result(
         Mode-specific accounting.
     filled : numpy.ndarray of uint32, optional
         Flat fill of every pixel not traced, made by the caller (``refine2d``,
-        the compiled row walks; :data:`UNWRITTEN` where it wrote nothing); then
-        the ``ok_*`` segments are not used (pass ``None``).
+        the compiled row walks; :data:`UNWRITTEN` where it wrote nothing), an
+        array of the caller's that becomes the result's frame (the traced colours
+        are written into it); then the ``ok_*`` segments are not used (pass ``None``).
 
     Returns
     -------
@@ -63,7 +64,7 @@ def assemble_result(
     W, H = params.width, params.height
     state.flush()
     if filled is not None:
-        frame = filled.copy()
+        frame = filled                 # the caller's own array: finished in place
     else:
         frame = np.full(W * H, UNWRITTEN, dtype=np.uint32)
         index, values = segment_interiors(state.colours, ok_row_offset, ok_x0, ok_x1, params.fill)
