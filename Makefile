@@ -46,6 +46,7 @@ demo: $(STAMP)
 # Throughput figures (printed, never asserted). Pinned to one core.
 bench: $(STAMP)
 	taskset -c 0 $(PY) -m tracer bench
+	$(PY) -m golden.benchmark --repeat 2
 	$(PY) -m tb.bench --out $(OUT)/bench
 	$(MAKE) bench-frame
 
