@@ -70,6 +70,8 @@ def guarded(main):
             if before_int is not signal.SIG_IGN:       # a background job keeps Ctrl-C ignored
                 signal.signal(signal.SIGINT, functools.partial(_interrupt, interrupted))
         previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
+        before_hook = sys.unraisablehook
+        sys.unraisablehook = functools.partial(_unraisable, before_hook)
         try:
             if os.environ.get(READY_ENV) and not _announced:
                 _announced.append(True)
@@ -93,6 +95,7 @@ def guarded(main):
             where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
             print(f"error: {_one_line(exc.strerror or exc)}{where}", file=sys.stderr)
         finally:
+            sys.unraisablehook = before_hook
             if main_thread and previous is not None:
                 signal.signal(signal.SIGTERM, previous)
             # back to the caller's handler (a test that calls main), unless a real Ctrl-C came:
@@ -117,6 +120,15 @@ def _interrupt(interrupted: list, signum, frame):
     interrupted.append(repeat)
     repeat.start()
     raise KeyboardInterrupt
+
+
+def _unraisable(before, unraisable):
+    """A Ctrl-C that landed where Python cannot raise it (a weakref callback in the import
+    machinery, a ``__del__``) is dropped without its traceback: :func:`_interrupt` sends it
+    again until it ends the command. Anything else goes to the hook from before."""
+    if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
+        return
+    before(unraisable)
 
 
 def _terminate(signum, frame):

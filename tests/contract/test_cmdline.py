@@ -2,6 +2,7 @@
 
 import argparse
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -241,6 +242,35 @@ def test_guarded_turns_ctrl_c_into_one_line_exit_130(tmp_path, capsys):
     assert command(None) == EXIT_INTERRUPTED == 130
     assert capsys.readouterr().err == "interrupted\n"
     assert not any(tmp_path.iterdir())
+
+
+def test_a_ctrl_c_python_cannot_raise_leaves_no_traceback(monkeypatch):
+    """A Ctrl-C that lands in a finaliser (as in the import machinery's weakref callback,
+    seen in CI) is dropped silently, for the interrupt's repeat to end the command; any other
+    exception there is still reported."""
+    class Interrupted:
+        def __del__(self):
+            raise KeyboardInterrupt
+
+    class Broken:
+        def __del__(self):
+            raise ValueError("a real fault in a finaliser")
+
+    @guarded
+    def command(argv):
+        Interrupted()
+        Broken()
+        return 0
+
+    reported = []
+
+    def hook(unraisable):
+        reported.append(unraisable.exc_type)
+
+    monkeypatch.setattr(sys, "unraisablehook", hook)
+    assert command(None) == 0
+    assert reported == [ValueError]
+    assert sys.unraisablehook is hook           # given back when the command ends
 
 
 @pytest.mark.parametrize("declare, needle", [
