@@ -164,7 +164,8 @@ COMMANDS: tuple[Command, ...] = (
     Command("golden.benchmark", "golden.benchmark:main", ["--size", "4", "--repeat", "1"],
             bad=[(["--size", "0"], "1..8192"), (["--size", "-5"], "1..8192"),
                  (["--modes", "nope"], "refine")],
-            long=["--size", "2048", "--modes", "refine"]),   # no numba compile (not interruptible)
+            long=["--size", "2048", "--modes", "refine"],    # no numba compile (not interruptible)
+            make=("bench",)),
     Command("golden.compare_methods", "golden.compare_methods:main", ["--size", "16"],
             (Output("--cache", "folder"),),
             bad=[(["--size", "8"], "16..2048"), (["--scenes", "nope"], "cornell")],
