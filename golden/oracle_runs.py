@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from .assemble import UNWRITTEN, assemble_result
+from .grid import depth_levels
 from .kernels import coherent_kernel, walk_rows_kernel
 from .params import Params
-from .refine import depth_levels
 from .result import Result
 from .row_walk import RowWalk
 from .trace_state import TraceState
