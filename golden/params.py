@@ -171,12 +171,11 @@ class Params:
         if self.test != "abs" and (self.probe or self.recheck):
             raise ValueError(f"probe and recheck take the paper's test only, got test={self.test!r} "
                              f"with probe={self.probe}, recheck={self.recheck}")
-        others = {"test": self.test != "abs", "id_bits": self.id_bits, "probe": self.probe,
-                  "recheck": self.recheck}
-        clash = [k for k, on in others.items() if on]
+        clash = [k for k, on in (("test", self.test != "abs"), ("id_bits", self.id_bits),
+                                 ("probe", self.probe), ("recheck", self.recheck)) if on]
         if self.edges and clash:
-            raise ValueError(f"edges=1 takes the paper's test without id_bits, probe or recheck, "
-                             f"got " + ", ".join(f"{k}={getattr(self, k)!r}" for k in clash))
+            raise ValueError("edges=1 takes the paper's test without id_bits, probe or recheck, "
+                             "got " + ", ".join(f"{k}={getattr(self, k)!r}" for k in clash))
 
     @property
     def pixels(self) -> int:

@@ -144,7 +144,7 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
     """Run the 2D adaptive step on a whole frame.
 
     From a :class:`~golden.trace_source.FrameSource` the walk is the compiled
-    :func:`golden.check_kernels.checked2d_fixpoint`; otherwise the level-by-level
+    :func:`golden.check_fixpoint.checked2d_fixpoint`; otherwise the level-by-level
     numpy walk (one trace call per depth). Both give the same ray set, OK
     cells and accounting (tested). With ``edges`` the walk is the level walk
     with the edge rule (:func:`golden.edge_cells.edge_cells`), unless no cell

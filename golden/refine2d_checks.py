@@ -22,7 +22,7 @@ a frame source every pass asks for the pixels it found missing in one call
 (:func:`checked_cells_by_passes`). From a
 :class:`~golden.trace_source.FrameSource` the walks read the frame directly,
 the same fixpoint is reached with a queue of grid cells
-(:func:`golden.check_kernels.checked2d_fixpoint`: each walked once, and again
+(:func:`golden.check_fixpoint.checked2d_fixpoint`: each walked once, and again
 only when a pixel marked since changes one of its OK cells' verdicts) and the
 source is asked for the ray set once.
 """
@@ -31,7 +31,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .check_kernels import checked2d_fixpoint, checked2d_pass
+from .check_fixpoint import checked2d_fixpoint
+from .check_kernels import checked2d_pass
 from .params import Params
 from .refine import grid_positions
 from .trace_state import TraceState
@@ -85,7 +86,7 @@ def checked_cells(state: TraceState, params: Params, levels: int):
     """OK cells per depth and the OK / failed histograms of the checked ``refine2d``.
 
     From a :class:`~golden.trace_source.FrameSource` the fixpoint is
-    :func:`golden.check_kernels.checked2d_fixpoint` (a queue of grid cells);
+    :func:`golden.check_fixpoint.checked2d_fixpoint` (a queue of grid cells);
     otherwise :func:`checked_cells_by_passes`. Both give the same result (tested).
     """
     if state.oracle is None:

@@ -6,7 +6,7 @@
   model makes (and larger ones, which divide).
 * From a frame known in advance, ``probe`` / ``recheck`` run to their
   fixpoint with a queue of grid cells
-  (:func:`golden.check_kernels.checked2d_fixpoint`); repeating full passes
+  (:func:`golden.check_fixpoint.checked2d_fixpoint`); repeating full passes
   until one marks nothing new (:func:`golden.refine2d_checks.checked_cells_by_passes`,
   also the on-demand path) is the slow reference. On frames larger than the
   hypothesis tests draw (thin lines, ID bands, discs, noise), both must give
