@@ -73,8 +73,9 @@ def add_unit_options(parser, *, frame_size=True, eps=True, defaults=None):
                              "--tid-bits T min(160, 2**T-1), Little's law for latency 256)")
     parser.add_argument("--lanes", type=int_in(1, 2, "--lanes"), default=2,
                         help="segments compared in parallel, 1..2 (default 2)")
-    parser.add_argument("--fill-fifo", type=int, default=4,
-                        help="fill-job queue depth, 2..64 (default 4)")
+    parser.add_argument("--fill-fifo", type=int, default=None,
+                        help="fill-job queue depth, 2..64 (default 4; with --tid-bits 16, half "
+                             "of it kept for the fill jobs of returned entries)")
     parser.add_argument("--stagger", type=int, choices=(0, 1), default=0,
                         help="staggered grid (docs/CONTRACT.md, Generation options): 1 shifts "
                              "row y's grid by ((s//2+1)*y) mod s; 0 (default) is the paper's grid")

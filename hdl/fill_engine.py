@@ -36,6 +36,9 @@ class FillEngine(wiring.Component):
         Line-buffer write requests out (registered).
     idle : out
         No job queued or in progress.
+    job_level : out
+        With ``tid_bits``: jobs in the queue (a register), for the segment pipeline's
+        admission of grid segments (:attr:`~hdl.params.UnitParams.grid_job_limit`).
     """
 
     def __init__(self, params):
@@ -45,6 +48,7 @@ class FillEngine(wiring.Component):
             "job": In(stream.Signature(fill_job_layout(p))),
             "fill": Out(stream.Signature(lb_write_layout(p))),
             "idle": Out(1),
+            **({"job_level": Out(range(p.fill_fifo + 1))} if p.grid_job_limit else {}),
         })
 
     def elaborate(self, platform):
@@ -54,6 +58,8 @@ class FillEngine(wiring.Component):
         m.submodules.q = q = StreamQueue(fill_job_layout(p), p.fill_fifo,
                                          distributed=p.block_ram_entries)
         wiring.connect(m, wiring.flipped(self.job), q.w)
+        if p.grid_job_limit:
+            m.d.comb += self.job_level.eq(q.level)
         rj = q.r.payload
         wr = self.fill.payload
 

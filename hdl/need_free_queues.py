@@ -10,7 +10,12 @@ ports of one block RAM:
 - port A writes the word pushed (a need word, or a free number in the need word's ``id``
   bits), and in the cycles without a write reads the need queue: its output register is
   the need queue's head (a head taken in a cycle with a write is replaced a cycle later;
-  one write port, as two would make synthesis split the memory over two block RAMs);
+  one write port, as two would make synthesis split the memory over two block RAMs).
+  The read is write-first (transparent for port A's write, the block RAM's own mode): a
+  need word written while the need queue's memory is empty and its head free (or taken
+  in that cycle) is read in its write cycle and is the head in the next one, so a burst
+  of entry writes, one per clock, does not starve the centre-ray requests (``hdl/
+  ARCHITECTURE.md``, "One pixel per clock with request IDs");
 - port B reads the free list: its output register is the free list's head, except for a
   number pushed into an empty free list, which becomes the head at once from a register
   beside it (so a number freed is handed out again from the next cycle, as from a
@@ -68,7 +73,9 @@ class NeedFreeQueues(wiring.Component):
         m.submodules.storage = storage = memory.Memory(shape=layout, depth=2 << pw, init=[],
                                                        attrs={"ram_style": "block"})
         a_write = storage.write_port()
-        a_read = storage.read_port(domain="sync")
+        # write-first on port A: a need word written into an empty need queue whose head is
+        # free (or taken this cycle) is read in its own write cycle, straight into the head
+        a_read = storage.read_port(domain="sync", transparent_for=(a_write,))
         b_read = storage.read_port(domain="sync")
         need_in, free_in = self.need_w.payload, self.free_w.payload
         need_wptr, need_rptr = self._counters(m, "need", pw)
@@ -81,7 +88,7 @@ class NeedFreeQueues(wiring.Component):
 
         # port A: the write, else the need queue's read, at one address
         need_push = self.need_w.valid
-        need_load = self._head(m, "need", self.need, need_push, idle=~writing)
+        need_load = self._head(m, "need", self.need, need_push, idle=~writing, through=need_push)
         a_addr = Signal(pw + 1)
         m.d.comb += [
             a_addr.eq(Mux(free_push_mem, Cat(free_wptr, 1),
@@ -119,20 +126,26 @@ class NeedFreeQueues(wiring.Component):
         with m.If(load):
             m.d.sync += rptr.eq(step(rptr))
 
-    def _head(self, m, name, out, push, *, idle, valid=None, nonempty=None):
+    def _head(self, m, name, out, push, *, idle, valid=None, nonempty=None, through=None):
         """A head register fed by a memory read (``load``, returned) in a cycle its port
-        does not write (``idle``): ``valid`` set by a load, cleared when taken;
-        ``nonempty``: words in the memory (a register)."""
+        does not write (``idle``), or (``through``: a write-first port) in the cycle of a
+        write into an empty memory, which the head then takes at once: ``valid`` set by a
+        load, cleared when taken; ``nonempty``: words in the memory (a register)."""
         D = self.depth
         stored = Signal(range(D + 1), name=f"{name}_stored")
         nonempty = Signal(name=f"{name}_nonempty") if nonempty is None else nonempty
         valid = out.valid if valid is None else valid
         load = Signal(name=f"{name}_load")
-        m.d.comb += load.eq(nonempty & (~valid | out.ready) & idle)
+        source = nonempty & idle if through is None else (nonempty & idle) | (through & ~nonempty)
+        m.d.comb += load.eq(source & (~valid | out.ready))
         with m.If(load):
             m.d.sync += valid.eq(1)
         with m.Elif(out.ready):
             m.d.sync += valid.eq(0)
+        if through is None:
+            more = push
+        else:       # a word written and read in the same cycle never stays in the memory
+            more = push & (nonempty | ~load)
         m.d.sync += [stored.eq(stored + push - load),
-                     nonempty.eq(push | (nonempty & ~(load & (stored == 1))))]
+                     nonempty.eq(more | (nonempty & ~(load & (stored == 1))))]
         return load

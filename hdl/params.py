@@ -44,6 +44,19 @@ TID_DESIGN_LATENCY = 256
 TID_LOOP_CYCLES = 12
 TID_ENTRIES_PER_PIXEL = 0.6
 
+#: Fill-job queue depth without and with request IDs. With IDs the queue is LUT-RAM of 16
+#: words anyway (``StreamQueue(distributed=True)`` pads it to one ``RAM16X1D``), so all 16
+#: are used, and half of them are kept for the fill jobs of returned entries
+#: (:attr:`UnitParams.grid_job_limit`): a grid segment's fill waits, a refinement's does
+#: not (``hdl/ARCHITECTURE.md``, "One pixel per clock with request IDs").
+FILL_FIFO = 4
+TID_FILL_FIFO = 16
+
+
+def default_fill_fifo(tid_bits=0):
+    """Default fill-job queue depth: :data:`FILL_FIFO`, with ``tid_bits`` :data:`TID_FILL_FIFO`."""
+    return TID_FILL_FIFO if tid_bits else FILL_FIFO
+
 
 def default_pending(step, tid_bits=0):
     """Default PE-array entries (see :class:`UnitParams`).
@@ -90,8 +103,9 @@ class UnitParams:
         latency 256, ``min(160, 2**tid_bits - 1)``.
     lanes : int
         Segments compared in parallel (comparators), 1 or 2.
-    fill_fifo : int
-        Depth of the fill-job queue, 2..64.
+    fill_fifo : int or None
+        Depth of the fill-job queue, 2..64. Default :func:`default_fill_fifo`: 4, with
+        ``tid_bits`` 16 (of which :attr:`grid_job_limit` for grid segments' jobs).
     stagger : int
         0 (default) or 1: the staggered grid of ``docs/METHODS.md`` section 3, row ``y``'s
         grid shifted by ``o_y = ((s // 2 + 1) * y) mod s`` (:mod:`hdl.stagger`). A
@@ -127,7 +141,7 @@ class UnitParams:
     rows: object = None
     pending: object = None
     lanes: int = 2
-    fill_fifo: int = 4
+    fill_fifo: object = None
     stagger: int = 0
     id_bits: int = 0
     step_y: int = 0
@@ -153,12 +167,9 @@ class UnitParams:
                              f"got {self.rows}")
         lo_p = max(1, self.step // 2)
         if self.pending is None:
-            # the IDs' default only for a valid tid_bits of the row unit (the checks below
-            # name a bad one)
-            tid = self.tid_bits if isinstance(self.tid_bits, int) and not isinstance(
-                self.tid_bits, bool) and 0 < self.tid_bits <= MAX_TID_BITS \
-                and self.step_y == 0 else 0
-            object.__setattr__(self, "pending", default_pending(self.step, tid))
+            object.__setattr__(self, "pending", default_pending(self.step, self._valid_tid_bits))
+        if self.fill_fifo is None:
+            object.__setattr__(self, "fill_fifo", default_fill_fifo(self._valid_tid_bits))
         check_int("pending", self.pending, lo_p, 256)
         check_int("lanes", self.lanes, 1, 2)
         check_int("fill_fifo", self.fill_fifo, 2, 64)
@@ -171,6 +182,14 @@ class UnitParams:
         object.__setattr__(self, "xw", column_bits(self.width))
         object.__setattr__(self, "yw", max(1, (self.height - 1).bit_length()))
 
+    @property
+    def _valid_tid_bits(self):
+        """``tid_bits`` when it is valid for the row unit, else 0: the IDs' defaults only for
+        a valid ``tid_bits`` (the checks name a bad one)."""
+        t = self.tid_bits
+        ok = isinstance(t, int) and not isinstance(t, bool) and 0 < t <= MAX_TID_BITS
+        return t if ok and self.step_y == 0 else 0
+
     def _check_step_y(self):
         check_int("step_y", self.step_y, 0, MAX_STEP_Y)
         if not self.step_y:
@@ -179,7 +198,7 @@ class UnitParams:
             raise ValueError(f"stagger applies to the row unit only (step_y = 0), got stagger="
                              f"{self.stagger} with step_y={self.step_y}")
         for name, default in (("pending", default_pending(self.step)), ("lanes", 2),
-                              ("fill_fifo", 4),
+                              ("fill_fifo", default_fill_fifo()),
                               ("rows", _default_rows(self.width, self.height))):
             if getattr(self, name) != default:
                 raise ValueError(f"{name} belongs to the row unit (step_y = 0) and must stay at "
@@ -221,6 +240,14 @@ class UnitParams:
                              f"the IDs 0..pending-1 of the PE entries and the grid rays' ID "
                              f"2**tid_bits-1 need 2**tid_bits > pending, i.e. tid_bits >= {need} "
                              f"(allowed {need}..{MAX_TID_BITS})")
+
+    @property
+    def grid_job_limit(self):
+        """With ``tid_bits``: the most fill jobs of grid segments the fill-job queue and the
+        segment pipeline may hold, ``fill_fifo - fill_fifo // 2`` (8 of 16); the rest of the
+        queue is for the jobs of returned entries, so a refinement is never held behind a
+        full queue of grid fills. 0 (no limit) without ``tid_bits``."""
+        return self.fill_fifo - self.fill_fifo // 2 if self.tid_bits else 0
 
     @property
     def grid_tid(self):

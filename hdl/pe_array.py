@@ -97,6 +97,9 @@ class PEArray(wiring.Component):
     arrive : in
         With ``tid_bits``: the ID of the return arriving now, one cycle before ``pre``
         (the ID match's tag memory is read at it).
+    job_level : in
+        With ``tid_bits``: the fill engine's queued jobs (the segment pipeline admits a grid
+        segment only below :attr:`~hdl.params.UnitParams.grid_job_limit`).
     idle : out
         No entry is live and the processor is empty.
     """
@@ -116,6 +119,7 @@ class PEArray(wiring.Component):
             sig["eps"] = In(9)
         if p.tid_bits:
             sig["arrive"] = In(p.tid_bits)
+            sig["job_level"] = In(range(p.fill_fifo + 1))
         super().__init__(sig)
 
     def elaborate(self, platform):
@@ -128,7 +132,7 @@ class PEArray(wiring.Component):
         if p.eps is None:
             m.d.comb += pipe.eps.eq(self.eps)
         if p.tid_bits:
-            m.d.comb += match.arrive.eq(self.arrive)
+            m.d.comb += [match.arrive.eq(self.arrive), pipe.job_level.eq(self.job_level)]
         m.d.comb += [
             match.y_drain.eq(self.y_drain), match.pre.eq(self.pre),
             store.alloc.eq(pipe.alloc), pipe.alloc_id.eq(store.alloc_id),

@@ -17,6 +17,13 @@ colours ``(c0, c1, c2)``; segment 1 only for returned entries with ``lanes = 2``
 Both stage registers are ``data.Struct``\\ s (:func:`item_layout`,
 :func:`tested_layout`).
 
+With request IDs (``tid_bits``: :attr:`~hdl.params.UnitParams.grid_job_limit`) a grid
+segment is fetched only while the fill engine's queued jobs (``job_level``) are below
+``grid_job_limit`` (a register, a cycle behind): about half
+of the fill-job queue is thereby kept for the jobs of returned entries, whose failing
+children are the latency-critical work, so they are not held behind a queue full of grid
+fills. It only delays a grid segment, never drops or reorders one.
+
 Deadlock freedom: ``reserved`` = sum over live entries of ``n_e >> 1`` plus
 ``s >> 1`` for every grid segment in the pipeline. A failing segment of length
 ``n`` has at most ``n >> 1`` simultaneously failing descendants, so splitting an
@@ -97,6 +104,8 @@ class SegmentPipeline(wiring.Component):
         An item is in the pipeline.
     eps : in
         Tolerance (only with an eps port).
+    job_level : in
+        With ``tid_bits``: fill jobs queued in the fill engine.
     """
 
     def __init__(self, params):
@@ -113,6 +122,8 @@ class SegmentPipeline(wiring.Component):
         }
         if p.eps is None:
             sig["eps"] = In(9)
+        if p.grid_job_limit:
+            sig["job_level"] = In(range(p.fill_fifo + 1))
         super().__init__(sig)
 
     def elaborate(self, platform):
@@ -134,7 +145,8 @@ class SegmentPipeline(wiring.Component):
                      a_take.eq(~A.valid | b_take)]
         self._test(m, A, B, b_take, cmps)
         admit = Signal(init=1)
-        take_grid = self._fetch(m, A, a_take, admit)
+        room = self._grid_room(m)     # None without tid_bits: the logic as before them
+        take_grid = self._fetch(m, A, a_take, admit if room is None else admit & room)
         self._reserve(m, reserved, admit, take_grid, first_fire, r_delta)
         m.d.comb += self.busy.eq(A.valid | B.item.valid)
         return m
@@ -159,6 +171,19 @@ class SegmentPipeline(wiring.Component):
         m.d.sync += admit.eq(Mux(take_grid,
                                  Mux(first_fire, r_delta <= lim - half_s - rs, rs <= lim - half_s),
                                  Mux(first_fire, r_delta <= lim - rs, rs <= lim)))
+
+    def _grid_room(self, m):
+        """Room in the fill-job queue for a grid segment's job (``None``: always, without
+        ``tid_bits``); with them a register, ``job_level`` below
+        :attr:`~hdl.params.UnitParams.grid_job_limit` (a cycle behind, and the two grid
+        segments ``A`` and ``B`` may hold are not counted: a bound kept within three jobs of
+        the limit, not a condition of correctness)."""
+        p = self.p
+        if not p.grid_job_limit:
+            return None
+        room = Signal(init=1)
+        m.d.sync += room.eq(self.job_level < p.grid_job_limit)
+        return room
 
     def _act(self, m, B):
         """Act stage on ``B``; returns (``ph``, ``first_fire``, reservation change at it)."""

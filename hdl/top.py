@@ -64,7 +64,7 @@ class InterpUnit(wiring.Component):
     """
 
     def __init__(self, width=None, height=None, step=None, eps=None, fill="average", *,
-                 base=0, rows=None, pending=None, lanes=2, fill_fifo=4, stagger=0, id_bits=0,
+                 base=0, rows=None, pending=None, lanes=2, fill_fifo=None, stagger=0, id_bits=0,
                  step_y=0, tid_bits=0,
                  params=None):
         if params is None:
@@ -116,7 +116,7 @@ class InterpUnit(wiring.Component):
         ]
         if p.tid_bits:      # the request ID out with the ray, echoed back with the return
             m.d.comb += [self.m_ray_tid.eq(ray.tid), pix.tid.eq(self.s_pix_tid),
-                         pe.arrive.eq(self.s_pix_tid)]
+                         pe.arrive.eq(self.s_pix_tid), pe.job_level.eq(fe.job_level)]
         m.d.comb += [rc.run.eq(self.busy), rc.y_drain.eq(fb.y_drain), pe.y_drain.eq(fb.y_drain),
                      pe.pre.eq(rc.pre)]
         wiring.connect(m, pe.ref, rc.ref)             # centre-ray requests

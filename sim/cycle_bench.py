@@ -24,6 +24,12 @@ squares) on ``s_pix_tuser``; the frame is checked against
 is checked against golden at the unit's parameters (``UnitParams.golden_kwargs``), so a
 ``step_y`` unit against ``refine2d``.
 
+``--spread J`` draws each return's latency from ``L-J .. L+J`` (at least 0) and returns a
+random one of the due returns each cycle (``simulate_frame(reorder=True)``): returns in random
+order within the window of rays in flight. ``--fb-rate R`` holds ``m_fb_tready`` high with
+probability ``R`` per clock (frame-buffer back-pressure; default 1, none); the cycles per
+pixel are then at least ``1/R``. Both draw from ``--seed``.
+
 ``--tid-bits T`` builds the unit with request IDs (``m_ray_tid`` echoed on ``s_pix_tid``,
 no associative tag match); the tracer model echoes each request's ID and checks them
 (grid rays the grid ID, centre rays a free entry number).
@@ -34,7 +40,7 @@ import time
 
 import numpy as np
 
-from cmdline import ArgumentParser, guarded, int_list, size_list
+from cmdline import ArgumentParser, guarded, int_in, int_list, real_in, size_list
 
 __all__ = ["SYNTHETIC", "scene_names", "scene_frame", "scene_frame_ids", "measure", "main"]
 
@@ -77,7 +83,8 @@ def scene_frame_ids(scene, width, height):
 
 
 def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="linear",
-            frame=None, ids=None, rate="1", seed=0, eps_port=False, **unit_kw):
+            frame=None, ids=None, rate="1", seed=0, eps_port=False, spread=0, fb_rate=1.0,
+            **unit_kw):
     """Simulate one frame; returns a dict of the measurement.
 
     With ``id_bits`` in ``unit_kw`` the ID words ``ids`` (traced with the frame
@@ -85,7 +92,9 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
     the unit's algorithm (``UnitParams.golden_kwargs``: ``refine2d`` with ``step_y``).
     ``rate`` is the tracer's rate: ``"1"`` or ``"1/N"`` (ready one cycle in N), or a
     probability per clock (a float; ``seed`` draws those cycles). With ``eps_port`` the unit
-    has an ``eps`` port, driven with ``eps``.
+    has an ``eps`` port, driven with ``eps``. ``spread > 0``: latencies uniform in
+    ``max(0, latency - spread) .. latency + spread`` and returns in random order (a random due
+    one each cycle); ``fb_rate``: the probability of ``m_fb_tready`` per clock.
     """
     import golden
     from hdl.top import InterpUnit
@@ -97,8 +106,10 @@ def measure(width, height, latency, *, scene="cornell", step=5, eps=8, fill="lin
     elif m and ids is None:
         raise ValueError("id_bits needs the frame's ids (measure(..., ids=...))")
     unit = InterpUnit(width, height, step, None if eps_port else eps, fill, **unit_kw)
-    run = simulate_frame(unit, frame, latency=latency, reorder=False, ids=ids if m else None,
-                         ray_rate=rate, seed=seed, eps=eps if eps_port else None)
+    lat = (max(0, latency - spread), latency + spread) if spread else latency
+    run = simulate_frame(unit, frame, latency=lat, reorder=bool(spread), ids=ids if m else None,
+                         ray_rate=rate, seed=seed, eps=eps if eps_port else None,
+                         fb_rate=fb_rate)
     ref = golden.interpolate(frame, golden.Params(**unit.params.golden_kwargs(eps)),
                              ids=ids if m else None)
     return {
@@ -128,6 +139,15 @@ def main(argv=None):
     ap.add_argument("--rate", type=rate_arg, default="1",
                     help="rays the tracer takes per clock: 1 (default) or 1/N, N in 2..1024 "
                          "(ready one cycle in N), as 1/N or its decimal")
+    ap.add_argument("--spread", type=int_in(0, 256, "--spread"), default=0,
+                    help="latency spread J, 0..256: each return's latency uniform in L-J..L+J "
+                         "(at least 0) and returns in random order (default 0: fixed latency, "
+                         "in order)")
+    ap.add_argument("--fb-rate", type=real_in(0.01, 1, "--fb-rate"), default=1.0,
+                    help="probability of m_fb_tready per clock, 0.01..1 (default 1: no "
+                         "frame-buffer back-pressure)")
+    ap.add_argument("--seed", type=int_in(0, 2**31 - 1, "--seed"), default=0,
+                    help="seed of the random latencies, order and back-pressure (default 0)")
     add_unit_options(ap, frame_size=False, defaults={"step": 5, "eps": 8, "fill": "linear"})
     ap.add_argument("--fit", action="store_true",
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
@@ -142,10 +162,14 @@ def main(argv=None):
         except (ValueError, TypeError) as e:
             ap.error(str(e))
     rate = float(rate_of(a.rate))
+    spread, seed = a.spread, a.seed
+    timing = (f"latency L-{spread}..L+{spread}, random order" if spread
+              else "fixed latency, in order")
+    fb = f"m_fb_tready {a.fb_rate:g} per clock" if a.fb_rate < 1 else "no FB back-pressure"
     print(f"scene={a.scene} s={step} eps={'port (8)' if eps is None else eps} fill={fill} "
           f"stagger={a.stagger} id_bits={a.id_bits} step_y={a.step_y} tid_bits={a.tid_bits}, "
           f"tracer rate {a.rate} "
-          f"ray/clock, no FB back-pressure; model: sim.frame_time")
+          f"ray/clock, {timing}, {fb}, seed {seed}; model: sim.frame_time")
     print(f"{'W':>5} {'H':>4} {'lat':>4} {'cycles':>8} {'/(W*H)':>7} {'rays':>6} {'R':>3} {'P':>4} "
           f"{'model':>8} {'err':>6} exact")
     ok = True
@@ -163,8 +187,8 @@ def main(argv=None):
         for lat in lats:
             t = time.time()
             r = measure(w, h, lat, scene=a.scene, step=step, eps=8 if eps is None else eps,
-                        fill=fill, frame=frame, ids=ids, rate=a.rate,
-                        **{**kw, "eps_port": eps is None})
+                        fill=fill, frame=frame, ids=ids, rate=a.rate, spread=spread,
+                        fb_rate=a.fb_rate, seed=seed, **{**kw, "eps_port": eps is None})
             ok &= r["exact"]
             line(r, f"({time.time() - t:.0f} s)")
             if a.fit:
@@ -172,6 +196,7 @@ def main(argv=None):
                              eps=8 if eps is None else eps, fill=fill,
                              frame=np.vstack([frame, frame]),
                              ids=None if ids is None else np.vstack([ids, ids]), rate=a.rate,
+                             spread=spread, fb_rate=a.fb_rate, seed=seed,
                              **{**kw, "eps_port": eps is None})
                 ok &= r2["exact"]
                 slope = (r2["cycles"] - r["cycles"]) / (w * h)

@@ -96,3 +96,30 @@ def test_a_need_head_taken_in_a_write_cycle_is_replaced_a_cycle_later():
             assert ctx.get(dut.need.valid) and ctx.get(dut.need.payload.id) == k
 
     run_sim(dut, bench)
+
+
+def test_need_words_written_into_an_empty_queue_come_out_the_next_cycle():
+    """Port A reads write-first: a need word written while the need queue's memory is empty
+    and its head is free or taken is the head in the next cycle, so a burst of need writes
+    at one per clock, each head taken at once, goes out at one per clock (the head is never
+    starved by the writes). Interleaved frees do not hold it up either."""
+    p = UnitParams(64, 8, 8, 8, pending=8, tid_bits=4)
+    dut = NeedFreeQueues(p, 8)
+    heads = []
+
+    async def bench(ctx):
+        ctx.set(dut.need.ready, 1)
+        ctx.set(dut.free.ready, 0)
+        for cyc in range(12):
+            if ctx.get(dut.need.valid):
+                heads.append((cyc, ctx.get(dut.need.payload.id)))
+            free = cyc % 4 == 3                     # a freed number instead, now and then
+            ctx.set(dut.free_w.valid, free)
+            ctx.set(dut.free_w.payload, cyc % 8)
+            ctx.set(dut.need_w.valid, not free)
+            ctx.set(dut.need_w.payload, {"id": cyc % 8, "y": 1, "m": cyc})
+            await ctx.tick()
+
+    run_sim(dut, bench)
+    written = [c for c in range(11) if c % 4 != 3]
+    assert heads == [(c + 1, c % 8) for c in written]

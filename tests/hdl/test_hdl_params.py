@@ -38,3 +38,16 @@ def test_default_pending_is_littles_law_with_request_ids(tid_bits, pending):
     little = TID_ENTRIES_PER_PIXEL * (TID_DESIGN_LATENCY + TID_LOOP_CYCLES)
     assert default_pending(5, 8) <= little < default_pending(5, 8) + 32
     assert default_pending(64, 16) == 160 and default_pending(64, 5) == 32   # never below s // 2
+
+
+@pytest.mark.parametrize("tid_bits, fill_fifo, limit", [(0, 4, 0), (8, 16, 8)])
+def test_default_fill_fifo_and_grid_job_limit(tid_bits, fill_fifo, limit):
+    """The fill-job queue is 4 deep without IDs and 16 with them (one RAM16X1D either way),
+    half of it for grid segments' jobs; a depth given is kept, and step_y refuses another."""
+    p = UnitParams(1024, 768, 5, None, "linear", tid_bits=tid_bits)
+    assert (p.fill_fifo, p.grid_job_limit) == (fill_fifo, limit)
+    q = UnitParams(1024, 768, 5, None, "linear", tid_bits=tid_bits, fill_fifo=5)
+    assert (q.fill_fifo, q.grid_job_limit) == (5, 3 if tid_bits else 0)
+    assert UnitParams(64, 8, 5, 8, step_y=4).fill_fifo == 4
+    with pytest.raises(ValueError, match="fill_fifo .*default 4"):
+        UnitParams(64, 8, 5, 8, step_y=4, fill_fifo=16)

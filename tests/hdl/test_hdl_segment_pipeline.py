@@ -75,3 +75,42 @@ def test_jobs_writes_and_frees(lanes):
     assert log["alloc"] == 1
     assert log["free"] == [3]
     assert (log["ok"], log["fail"]) == (4, 2)
+
+
+def test_grid_segments_wait_for_fill_job_room_with_ids():
+    """With tid_bits a grid segment is fetched only while the fill engine's queued jobs are
+    below grid_job_limit (half the queue); a returned entry is fetched whatever the level."""
+    p = UnitParams(64, 8, 8, 10, "linear", pending=8, rows=4, tid_bits=4)
+    assert (p.fill_fifo, p.grid_job_limit) == (16, 8)
+    dut = SegmentPipeline(p)
+    seen = {}
+
+    async def bench(ctx):
+        ctx.set(dut.alloc_id, 6)
+        ctx.set(dut.job.ready, 1)
+        ctx.set(dut.job_level, p.grid_job_limit)        # the grid jobs' half is full
+        ctx.set(dut.seg.payload, {"y": 1, "x0": 0, "x1": 8, "a": GREY, "b": GREY})
+        ctx.set(dut.seg.valid, 1)
+        await ctx.tick().repeat(3)
+        taken = 0
+        for _ in range(20):
+            taken += ctx.get(dut.seg.ready)
+            await ctx.tick()
+        seen["at_limit"] = taken
+        # a returned entry goes in while the grid segment waits
+        ctx.set(dut.fetch.payload, _entry(3, GREY, 5, 20, 26, GREY, GREY))
+        ctx.set(dut.fetch.valid, 1)
+        seen["entry_ready"] = ctx.get(dut.fetch.ready)
+        await ctx.tick()
+        ctx.set(dut.fetch.valid, 0)
+        ctx.set(dut.job_level, p.grid_job_limit - 1)    # room for one more grid job
+        for cycle in range(4):
+            await ctx.tick()
+            if ctx.get(dut.seg.ready):
+                seen["taken_after"] = cycle + 1
+                break
+
+    run_sim(dut, bench)
+    assert seen["at_limit"] == 0
+    assert seen["entry_ready"] == 1
+    assert seen.get("taken_after") in (1, 2)     # the room register is a cycle behind
