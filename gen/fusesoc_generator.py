@@ -20,7 +20,7 @@ base        frame-buffer base address (default 0)
 rows        rows in flight, a power of two 2..64 (default from W, H)
 pending     PE-array entries (default max(64, s // 2); with tid_bits min(160, 2**T - 1))
 lanes       segments compared in parallel, 1..2 (default 2)
-fill_fifo   fill-job queue depth, 2..64 (default 4; with tid_bits 16)
+fill_fifo   fill-job queue depth, 2..64 (default 4; with tid_bits 8)
 stagger     staggered grid, 0 or 1 (default 0: the paper's grid)
 id_bits     geometry-aware test: ID bits on ``s_pix_tuser``, 0..16 (default 0: none)
 step_y      2D adaptive step refine2d: cells of step x step_y pixels, 0..16 (default 0:

@@ -74,7 +74,7 @@ def add_unit_options(parser, *, frame_size=True, eps=True, defaults=None):
     parser.add_argument("--lanes", type=int_in(1, 2, "--lanes"), default=2,
                         help="segments compared in parallel, 1..2 (default 2)")
     parser.add_argument("--fill-fifo", type=int, default=None,
-                        help="fill-job queue depth, 2..64 (default 4; with --tid-bits 16, half "
+                        help="fill-job queue depth, 2..64 (default 4; with --tid-bits 8, half "
                              "of it kept for the fill jobs of returned entries)")
     parser.add_argument("--stagger", type=int, choices=(0, 1), default=0,
                         help="staggered grid (docs/CONTRACT.md, Generation options): 1 shifts "

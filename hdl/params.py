@@ -45,12 +45,13 @@ TID_LOOP_CYCLES = 12
 TID_ENTRIES_PER_PIXEL = 0.6
 
 #: Fill-job queue depth without and with request IDs. With IDs the queue is LUT-RAM of 16
-#: words anyway (``StreamQueue(distributed=True)`` pads it to one ``RAM16X1D``), so all 16
-#: are used, and half of them are kept for the fill jobs of returned entries
+#: words anyway (``StreamQueue(distributed=True)`` pads it to one ``RAM16X1D``); 8 of them
+#: are used, half kept for the fill jobs of returned entries
 #: (:attr:`UnitParams.grid_job_limit`): a grid segment's fill waits, a refinement's does
-#: not (``hdl/ARCHITECTURE.md``, "One pixel per clock with request IDs").
+#: not (``hdl/ARCHITECTURE.md``, "One pixel per clock with request IDs": 16 gave slightly
+#: fewer cycles but 2,131 LUT4 on the XC2V6000, 8 gives 2,011, 4 gives 2,009 and more cycles).
 FILL_FIFO = 4
-TID_FILL_FIFO = 16
+TID_FILL_FIFO = 8
 
 
 def default_fill_fifo(tid_bits=0):
@@ -105,7 +106,7 @@ class UnitParams:
         Segments compared in parallel (comparators), 1 or 2.
     fill_fifo : int or None
         Depth of the fill-job queue, 2..64. Default :func:`default_fill_fifo`: 4, with
-        ``tid_bits`` 16 (of which :attr:`grid_job_limit` for grid segments' jobs).
+        ``tid_bits`` 8 (of which :attr:`grid_job_limit` for grid segments' jobs).
     stagger : int
         0 (default) or 1: the staggered grid of ``docs/METHODS.md`` section 3, row ``y``'s
         grid shifted by ``o_y = ((s // 2 + 1) * y) mod s`` (:mod:`hdl.stagger`). A
@@ -244,7 +245,7 @@ class UnitParams:
     @property
     def grid_job_limit(self):
         """With ``tid_bits``: the most fill jobs of grid segments the fill-job queue and the
-        segment pipeline may hold, ``fill_fifo - fill_fifo // 2`` (8 of 16); the rest of the
+        segment pipeline may hold, ``fill_fifo - fill_fifo // 2`` (4 of 8); the rest of the
         queue is for the jobs of returned entries, so a refinement is never held behind a
         full queue of grid fills. 0 (no limit) without ``tid_bits``."""
         return self.fill_fifo - self.fill_fifo // 2 if self.tid_bits else 0

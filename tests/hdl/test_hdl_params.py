@@ -40,9 +40,9 @@ def test_default_pending_is_littles_law_with_request_ids(tid_bits, pending):
     assert default_pending(64, 16) == 160 and default_pending(64, 5) == 32   # never below s // 2
 
 
-@pytest.mark.parametrize("tid_bits, fill_fifo, limit", [(0, 4, 0), (8, 16, 8)])
+@pytest.mark.parametrize("tid_bits, fill_fifo, limit", [(0, 4, 0), (8, 8, 4)])
 def test_default_fill_fifo_and_grid_job_limit(tid_bits, fill_fifo, limit):
-    """The fill-job queue is 4 deep without IDs and 16 with them (one RAM16X1D either way),
+    """The fill-job queue is 4 deep without IDs and 8 with them (one RAM16X1D either way),
     half of it for grid segments' jobs; a depth given is kept, and step_y refuses another."""
     p = UnitParams(1024, 768, 5, None, "linear", tid_bits=tid_bits)
     assert (p.fill_fifo, p.grid_job_limit) == (fill_fifo, limit)

@@ -81,7 +81,7 @@ def test_grid_segments_wait_for_fill_job_room_with_ids():
     """With tid_bits a grid segment is fetched only while the fill engine's queued jobs are
     below grid_job_limit (half the queue); a returned entry is fetched whatever the level."""
     p = UnitParams(64, 8, 8, 10, "linear", pending=8, rows=4, tid_bits=4)
-    assert (p.fill_fifo, p.grid_job_limit) == (16, 8)
+    assert (p.fill_fifo, p.grid_job_limit) == (8, 4)
     dut = SegmentPipeline(p)
     seen = {}
 
