@@ -25,7 +25,7 @@ import numpy as np
 from sim.frame_time import frame_cycles
 
 __all__ = ["CLOCK_HZ", "DEFAULT_TRACER_RATE", "DEFAULT_TRACER_LATENCY", "CycleModel",
-           "unit_of_row", "simulate_cycles"]
+           "unit_of_row", "CHECKED_UNITS", "unit_flags", "simulate_cycles"]
 
 #: SaarCOR's clock (the paper): 90 MHz.
 CLOCK_HZ: float = 90e6
@@ -92,8 +92,24 @@ class CycleModel:
         return self.cycles(width, height, row["rays"], rate, **unit_of_row(row))
 
 
+#: The unit builds whose frame-time model the report checks against fresh simulation: the
+#: paper's row unit, the lean row unit (``--tid-bits``: returns name their entry, the same
+#: frames and cycles) and the 2D unit (``--step-y``), each with the step the report's
+#: hardware entries use most (``name``, ``step``, generation options).
+CHECKED_UNITS: tuple = (
+    ("row unit", 5, {}),
+    ("lean row unit", 5, {"tid_bits": 8}),
+    ("2D unit", 8, {"step_y": 8}),
+)
+
+
+def unit_flags(options: dict) -> str:
+    """The ``gen.verilog`` flags of generation options (``--tid-bits 8``), or ``-``."""
+    return " ".join(f"--{k.replace('_', '-')} {v}" for k, v in sorted(options.items())) or "-"
+
+
 def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: float,
-                    latency: int = 16) -> dict:
+                    latency: int = 16, *, step_y: int = 0, tid_bits: int = 0) -> dict:
     """Simulate one frame of the unit (Amaranth) and return its cycle count.
 
     Parameters
@@ -106,15 +122,19 @@ def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: flo
         Probability per clock that the tracer accepts a ray, ``(0, 1]``.
     latency : int
         Tracer latency in cycles.
+    step_y, tid_bits : int
+        Generation options: the 2D unit's cell height (0: the row unit), the ray IDs' width
+        (the lean row unit; 0: none).
 
     Returns
     -------
     dict
-        ``width``, ``height``, ``rays``, ``rate``, ``latency``, ``cycles``
-        (the unit's ``stat_cycles``), ``exact`` (frame and ray set equal
-        the golden model's) and ``seconds`` (wall time of the simulation).
-        A rate ``1/N`` is played as a tracer ready one cycle in ``N``, any other as a
-        probability per clock.
+        ``width``, ``height``, ``rays``, ``rate``, ``latency``, ``step``, ``step_y``,
+        ``tid_bits``, ``cycles`` (the unit's ``stat_cycles``), ``model_cycles``
+        (:func:`sim.frame_time.frame_cycles` of the same frame), ``exact`` (frame and ray set
+        equal the golden model's: ``refine``, or ``refine2d`` with ``step_y``) and
+        ``seconds`` (wall time of the simulation). A rate ``1/N`` is played as a tracer
+        ready one cycle in ``N``, any other as a probability per clock.
     """
     import golden
     from sim.amaranth_frame import simulate_frame
@@ -123,13 +143,18 @@ def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: flo
     r = _check_rate(rate)
     h, w = frame.shape
     t0 = time.perf_counter()
-    unit = InterpUnit(w, h, step, eps, fill)
+    unit = InterpUnit(w, h, step, eps, fill, step_y=step_y, tid_bits=tid_bits)
     divisor = round(1 / r)
     fixed = math.isclose(r * divisor, 1.0) and divisor <= 1024
     run = simulate_frame(unit, frame, latency=latency, reorder=False,
                          ray_rate=("1" if divisor == 1 else f"1/{divisor}") if fixed else r)
-    ref = golden.interpolate(frame, golden.Params(width=w, height=h, step=step, eps=eps, fill=fill))
-    return {"width": w, "height": h, "rays": int(run.stats["stat_rays"]), "rate": r,
-            "latency": latency, "cycles": int(run.stats["stat_cycles"]),
+    mode = {"mode": "refine2d", "step_y": step_y} if step_y else {}
+    ref = golden.interpolate(frame, golden.Params(width=w, height=h, step=step, eps=eps,
+                                                  fill=fill, **mode))
+    rays = int(run.stats["stat_rays"])
+    return {"width": w, "height": h, "rays": rays, "rate": r, "latency": latency,
+            "step": step, "step_y": step_y, "tid_bits": tid_bits,
+            "cycles": int(run.stats["stat_cycles"]),
+            "model_cycles": frame_cycles(w, h, rays, r, latency, step=step, step_y=step_y),
             "exact": bool(np.array_equal(run.frame, ref.frame) and np.array_equal(run.traced, ref.traced)),
             "seconds": time.perf_counter() - t0}

@@ -297,10 +297,18 @@ def _hardware(cfg, hw) -> list:
     L: list = []
     L += ["", "## Hardware cycle model", ""]
     if hw["simulations"]:
-        L += ["Amaranth simulation of `hdl.top.InterpUnit` (64x16 crop of the first scene, s = 5, "
-              "eps = 8, linear, tracer latency 16) against the model:", ""]
-        L += _table(["r (rays/clock)", "rays", "simulated cycles", "model cycles", "model error", "exact"],
-                    [[f"{s['rate']:g}", s["rays"], s["cycles"], s["model_cycles"],
+        L += ["Amaranth simulation of each unit build, `hdl.top.InterpUnit` with the "
+              "`gen.verilog` options given (64x16 crop of the first scene, eps = 8, linear, "
+              "tracer latency 16, in-order returns, first frame after reset), against the "
+              "frame-time model `sim.frame_time.frame_cycles`. The lean row unit "
+              "(`--tid-bits`: every ray carries its entry's ID, which the tracer echoes) builds "
+              "any setting the row unit builds, with the same frame, rays and model; "
+              "`gen.verilog --from-report FILE --scene NAME/hardware --tid-bits 8` builds a "
+              "row-unit entry that way. `exact`: frame and ray set equal the golden model's.", ""]
+        L += _table(["unit", "options", "s", "r (rays/clock)", "rays", "simulated cycles",
+                     "model cycles", "model error", "exact"],
+                    [[s.get("unit", "row unit"), f"`{s.get('flags', '-')}`", s.get("step", 5),
+                      f"{s['rate']:g}", s["rays"], s["cycles"], s["model_cycles"],
                       pct((s["model_cycles"] - s["cycles"]) / s["cycles"], 1), s["exact"]]
                      for s in hw["simulations"]])
     else:

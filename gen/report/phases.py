@@ -199,9 +199,10 @@ def add_hw_times(rows: list, width: int, height: int, rate: float, model=None) -
 
 
 def run_hardware(cfg: ReportConfig, refs: dict, log) -> dict:
-    """The cycle model, checked against Amaranth simulations of a crop of the first scene."""
-    from sim.frame_time import CELLS_UNIT, ROW_UNIT, frame_cycles
-    from .hw_cycles import CycleModel, simulate_cycles
+    """The cycle model, checked against Amaranth simulations of a crop of the first scene, for
+    each unit build of :data:`gen.report.hw_cycles.CHECKED_UNITS`."""
+    from sim.frame_time import CELLS_UNIT, ROW_UNIT
+    from .hw_cycles import CHECKED_UNITS, CycleModel, simulate_cycles, unit_flags
 
     model = CycleModel()
     sims = []
@@ -211,13 +212,15 @@ def run_hardware(cfg: ReportConfig, refs: dict, log) -> dict:
         h0 = max(0, frame.shape[0] // 2 - 8)
         crop = np.ascontiguousarray(frame[h0:h0 + 16, :64]) if frame.shape[1] >= 64 else None
         if crop is not None and crop.shape == (16, 64):
-            for rate in (1.0, cfg.tracer_rate):
-                sim = simulate_cycles(crop, 5, 8, "linear", rate)
-                sim["model_cycles"] = frame_cycles(64, 16, sim["rays"], rate, sim["latency"],
-                                                   step=5)
-                sims.append(sim)
-                log(f"hardware check 64x16 r={rate:g}: simulated {sim['cycles']} cycles, "
-                    f"model {sim['model_cycles']}, exact={sim['exact']} ({sim['seconds']:.0f} s)")
+            for name, step, options in CHECKED_UNITS:
+                for rate in (1.0, cfg.tracer_rate):
+                    sim = simulate_cycles(crop, step, 8, "linear", rate, **options)
+                    sim["unit"] = name
+                    sim["flags"] = unit_flags(options)
+                    sims.append(sim)
+                    log(f"hardware check 64x16 {name} r={rate:g}: simulated {sim['cycles']} "
+                        f"cycles, model {sim['model_cycles']}, exact={sim['exact']} "
+                        f"({sim['seconds']:.0f} s)")
     return {"model": {"latency": model.latency, "clock_hz": model.clock_hz,
                       "row_unit": dataclasses.asdict(ROW_UNIT),
                       "cells_unit": dataclasses.asdict(CELLS_UNIT)},

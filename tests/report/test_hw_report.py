@@ -383,3 +383,41 @@ def test_from_report_step_y_flag_overrides_the_file(capsys):
     assert verilog._report_options(a, {"step": 4, "step_y": 2, "id_bits": 8}) == {
         "step_y": 2, "id_bits": 8}
     assert "overrides" not in capsys.readouterr().err
+
+
+# ------------------------------------------------------------ the unit builds, simulated
+def test_the_report_checks_every_unit_build_against_fresh_simulation():
+    """``run_hardware`` simulates the row unit, the lean row unit (``--tid-bits``) and the 2D
+    unit (``--step-y``) on a crop of the first scene, each bit-exact against golden and near
+    the frame-time model; REPORT.md's table names each build with its flags."""
+    from types import SimpleNamespace
+
+    from gen.report.hw_cycles import CHECKED_UNITS
+    from gen.report.markdown import _hardware
+    from gen.report.phases import run_hardware
+
+    yy, xx = np.mgrid[0:48, 0:80]
+    # A gradient with a bright disc and a thin dark line: both units refine, both pass.
+    red = xx + yy
+    red = np.where((yy - 24) ** 2 + (xx - 30) ** 2 < 90, 250, red)
+    red = np.where(xx == 55, 0, red)
+    frame = golden.colour.pack(np.stack([red, (yy * 5) % 256, np.full_like(red, 40)], -1))
+    cfg = SimpleNamespace(hw_sim=True, scenes=[SimpleNamespace(name="s")], tracer_rate=0.05,
+                          argv=["--size", "80x48"])
+    logged = []
+    hw = run_hardware(cfg, {"s": frame}, logged.append)
+    sims = hw["simulations"]
+    assert [(s["unit"], s["rate"]) for s in sims] == \
+        [(name, r) for name, _, _ in CHECKED_UNITS for r in (1.0, 0.05)]
+    assert all(s["exact"] for s in sims), [(s["unit"], s["rate"]) for s in sims if not s["exact"]]
+    assert len(logged) == len(sims)
+    by_unit = {(s["unit"], s["rate"]): s for s in sims}
+    # The IDs change no ray: the lean row unit traces what the row unit traces.
+    assert by_unit[("lean row unit", 1.0)]["rays"] == by_unit[("row unit", 1.0)]["rays"]
+    assert by_unit[("2D unit", 1.0)]["step_y"] == 8
+    for s in sims:
+        assert s["rays"] > 64 * 16 // 64, s                   # refinement happened
+        assert abs(s["model_cycles"] - s["cycles"]) <= 0.1 * s["cycles"], s
+    text = "\n".join(_hardware(cfg, hw))
+    assert "| lean row unit | `--tid-bits 8` | 5 | 1 |" in text
+    assert "| 2D unit | `--step-y 8` | 8 | 0.05 |" in text
