@@ -266,7 +266,7 @@ def generate(params):
 #: Parameters ``--from-report`` takes from the recommendation file.
 REPORT_PARAMS = ("width", "height", "step", "eps", "fill")
 #: Hardware options ``--from-report`` takes from the file when the recommendation has them
-#: (``contract.HW_OPTIONS``; ``gen.report.hw_builds.unit_kwargs``): ``step_y`` is the cell
+#: (``contract.HW_OPTIONS``; ``gen.hw_builds.unit_kwargs``): ``step_y`` is the cell
 #: height of a ``refine2d`` entry (0 or absent: the row unit).
 REPORT_OPTIONS = ("stagger", "id_bits", "step_y")
 
@@ -313,7 +313,7 @@ def _settings(ap, a):
     if (a.from_report is None) != (a.scene is None):
         ap.error("--from-report FILE and --scene NAME go together")
     if a.from_report is not None:
-        from gen.report.recommend import load_recommendation
+        from gen.recommendation_file import load_recommendation
         try:
             rec = load_recommendation(a.from_report, a.scene)
         except ValueError as e:

@@ -17,12 +17,12 @@ from contract.limits import (CHECK_MODES, COHERENCE_MODES, CONTRAST_MODES, EDGE_
                              MAX_SIDE, MAX_STEP, MAX_STEP_Y, MODES, TESTS)
 from contract.validate import check_choice, check_fraction, check_int
 
-__all__ = ["Params", "FILLS", "MODES", "MAX_SIDE", "MAX_STEP", "MAX_EPS", "MAX_STEP_Y",
+__all__ = ["Params", "OPTION_DEFAULTS", "FILLS", "MODES", "MAX_SIDE", "MAX_STEP", "MAX_EPS", "MAX_STEP_Y",
            "MAX_ID_BITS", "TESTS"]
 
 
 #: Fields of the methods beyond the paper (left out of :meth:`Params.as_dict` at their defaults).
-_BEYOND_PAPER = ("step_y", "id_bits", "coherence", "stagger", "test", "probe", "recheck",
+_BEYOND_PAPER = ("step_y", "coherence", "stagger", "id_bits", "test", "probe", "recheck",
                  "edges")
 
 
@@ -208,3 +208,8 @@ class Params:
                 continue
             out[name] = value
         return out
+
+
+#: The options beyond the paper (``docs/METHODS.md``) and their defaults, the paper's: what
+#: a setting that does not give an option runs with.
+OPTION_DEFAULTS: dict = {name: Params.__dataclass_fields__[name].default for name in _BEYOND_PAPER}

@@ -95,7 +95,7 @@ def build_parser() -> ArgumentParser:
 
 def _entries(ap, a) -> tuple[dict, dict, dict]:
     """The paper and hardware entries of the scene, their generator settings, and the file's doc."""
-    from gen.report.recommend import RecommendationError, load_entry, load_recommendation
+    from gen.recommendation_file import RecommendationError, load_entry, load_recommendation
 
     entries, settings, doc, failed = {}, {}, {}, {}
     for kind in KINDS:
@@ -182,7 +182,7 @@ def _print_cosim(kind, setting, kwargs, res, size_) -> None:
 
 def _cosim_all(a, entries, settings, outputs, out) -> dict:
     """Co-simulate the paper's and the hardware setting (the latter when UnitParams takes it)."""
-    from gen.report.hw_builds import unit_kwargs
+    from gen.hw_builds import unit_kwargs
 
     done = {}
     first = entries.get(KINDS[0], {}).get("key")

@@ -36,7 +36,7 @@ and lines), :mod:`~gen.report.eps_search`, :mod:`~gen.report.line_tasks` and
 :mod:`~gen.report.task_pool` (the work and where it runs), :mod:`~gen.report.point_eval`
 and :mod:`~gen.report.baselines` (frames of each point), :mod:`~gen.report.metrics` and
 :mod:`~gen.report.misses` (image errors), :mod:`~gen.report.trace_timing`,
-:mod:`~gen.report.hw_cycles`, :mod:`~gen.report.pareto`, :mod:`~gen.report.hw_builds`,
+:mod:`~gen.report.hw_cycles`, :mod:`~gen.report.pareto`, :mod:`~gen.hw_builds` (outside the package: the generator reads it),
 :mod:`~gen.report.recommend`, :mod:`~gen.report.side_by_side` (for ``make demo``),
 :mod:`~gen.report.reference_cache`, :mod:`~gen.report.phases`, :mod:`~gen.report.run`,
 :mod:`~gen.report.markdown`, :mod:`~gen.report.goal_tables`, :mod:`~gen.report.hw_tables`,

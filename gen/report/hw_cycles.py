@@ -41,8 +41,8 @@ DEFAULT_TRACER_LATENCY: int = 128
 
 def unit_of_row(row: dict) -> dict:
     """``step`` and ``step_y`` of the unit that runs a report row (``step_y = 0``: the row
-    unit; a ``refine2d`` row: its cell height, :func:`gen.report.hw_builds.cell_height`)."""
-    from .hw_builds import cell_height
+    unit; a ``refine2d`` row: its cell height, :func:`gen.hw_builds.cell_height`)."""
+    from gen.hw_builds import cell_height
     step_y = cell_height(row) if row.get("method") == "refine2d" else 0
     return {"step": int(row["step"]), "step_y": int(step_y)}
 

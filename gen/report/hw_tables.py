@@ -1,7 +1,7 @@
 """REPORT.md parts of issue 14: which methods the hardware has, and the hardware goal.
 
 :func:`in_hardware` is the marker of a setting or a method variant in the report's
-tables (``yes`` when the generated unit builds it: :func:`gen.report.hw_builds.hardware_builds`),
+tables (``yes`` when the generated unit builds it: :func:`gen.hw_builds.hardware_builds`),
 :data:`LEGEND` says what it means. :func:`hardware_goal_section` compares, per scene,
 the ``hardware`` recommendation (the best setting the hardware builds under the
 target, :func:`gen.report.recommend.recommend`) with the paper's refine with the
@@ -10,7 +10,7 @@ fewest rays (the issue's goal: at most half its rays on every scene).
 
 from __future__ import annotations
 
-from .hw_builds import describe_hardware, hardware_builds
+from gen.hw_builds import describe_hardware, hardware_builds
 
 __all__ = ["in_hardware", "LEGEND", "HALF", "hardware_goal", "hardware_goal_section",
            "entry_setting"]

@@ -11,35 +11,25 @@ none (every mode of :data:`contract.MODES` without an entry is studied at
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 from contract import MODES
 from contract.limits import PAPER_MODES
+from golden.params import OPTION_DEFAULTS as _OPTION_DEFAULTS
 
 __all__ = ["ReportMethod", "REGISTRY", "BASELINES", "ROW_STEPS", "WIDE_STEPS", "report_methods",
            "OPTION_DEFAULTS", "POINT_OPTIONS"]
 
-#: Fields of golden.Params that every run has (not options beyond the paper).
-_BASE_FIELDS = ("width", "height", "step", "eps", "fill", "mode", "p_hi", "p_lo", "s_min", "s_max")
 #: Options a point of the study has a named field (and a CSV column) for, in that order;
 #: the others ride in its ``extra``.
 POINT_OPTIONS = ("step_y", "coherence", "stagger", "id_bits", "test")
 
 
-def _option_defaults() -> dict:
-    """The options of golden.Params with their defaults: those of :data:`POINT_OPTIONS` first."""
-    import golden
-
-    fields = [f for f in dataclasses.fields(golden.Params) if f.name not in _BASE_FIELDS]
-    fields.sort(key=lambda f: (POINT_OPTIONS.index(f.name) if f.name in POINT_OPTIONS
-                               else len(POINT_OPTIONS)))
-    return {f.name: f.default for f in fields}
-
-
-#: Options of a model point beyond the paper (every other field of golden.Params), and
-#: their defaults (the paper's).
-OPTION_DEFAULTS: dict = _option_defaults()
+#: Options of a model point beyond the paper and their defaults (the paper's): golden's
+#: :data:`golden.params.OPTION_DEFAULTS`, whose order starts with :data:`POINT_OPTIONS`.
+OPTION_DEFAULTS: dict = _OPTION_DEFAULTS
+if tuple(OPTION_DEFAULTS)[:len(POINT_OPTIONS)] != POINT_OPTIONS:  # pragma: no cover
+    raise RuntimeError("golden.params.OPTION_DEFAULTS must start with POINT_OPTIONS")
 
 #: Steps of the paper's row methods (the paper's own range, and two wider ones).
 ROW_STEPS: tuple[int, ...] = (2, 3, 4, 5, 6, 8, 12, 16)

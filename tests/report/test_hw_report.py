@@ -9,11 +9,10 @@ import pytest
 import contract
 import golden
 from gen import verilog
-from gen.report.hw_builds import (HardwareOptionError, describe_hardware, hardware_builds,
-                                  unit_kwargs)
+from gen.hw_builds import HardwareOptionError, describe_hardware, hardware_builds, unit_kwargs
+from gen.recommendation_file import FORMAT, RecommendationError, load_entry, load_recommendation
 from gen.report.hw_tables import LEGEND, hardware_goal, hardware_goal_section, in_hardware
-from gen.report.recommend import (FORMAT, QualityTarget, RecommendationError, load_entry,
-                                  load_recommendation, recommend, write_recommendation)
+from gen.report.recommend import QualityTarget, recommend, write_recommendation
 from gen.report.study_points import SweepPoint
 
 _SHORT = {"coherence": "coh", "stagger": "stag", "step_y": "sy", "id_bits": "ids", "test": ""}
@@ -258,17 +257,18 @@ def test_an_entry_with_options_the_hardware_lacks_is_refused_even_as_hardware(tm
         load_recommendation(path, "win/hardware")
 
 
-def test_an_older_file_gives_its_hardware_entry_as_the_paper_one(tmp_path):
+@pytest.mark.parametrize("older", ["interpix-recommendation/1", "interpix-recommendation/2"])
+def test_an_older_file_is_refused_naming_its_format(tmp_path, older):
+    """One format is read: an older file gets one line naming its format and the fix."""
     target = QualityTarget()
     path = write_recommendation(tmp_path / "rec.json", recommend(_rows(), target), target, (64, 32))
     doc = json.loads(path.read_text())
-    doc["format"] = "interpix-recommendation/2"
-    for s in doc["scenes"].values():        # /2 hardware entries were the paper's unit
-        s["hardware"] = s.pop("paper")
+    doc["format"] = older
     path.write_text(json.dumps(doc))
-    assert load_recommendation(path, "lose/hardware")["step"] == 8
-    assert load_entry(path, "win/paper")[0]["method"] == "refine"
-    assert load_recommendation(path, "win/paper") == load_recommendation(path, "win/hardware")
+    for scene in ("win", "win/hardware", "win/paper"):
+        with pytest.raises(RecommendationError, match=f"older recommendation file .*{older}.*"
+                                                      f"python -m gen.report"):
+            load_recommendation(path, scene)
 
 
 # ------------------------------------------------------------ the marking in REPORT.md

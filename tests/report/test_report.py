@@ -11,7 +11,9 @@ from gen import report
 from gen.report import cli as report_cli
 from gen.report.hw_cycles import CycleModel
 from gen.report.metrics import image_errors
-from gen.report.recommend import QualityTarget, hardware_builds, load_recommendation
+from gen.hw_builds import hardware_builds
+from gen.recommendation_file import load_recommendation
+from gen.report.recommend import QualityTarget
 from gen.report.reference_cache import ReferenceCache, SceneSpec
 from gen.report.study_points import SweepGrid, point_of_row
 

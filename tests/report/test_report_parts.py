@@ -13,8 +13,8 @@ from gen.report.baselines import fig1_literal_frame, naive_params
 from gen.report.hw_cycles import CycleModel
 from gen.report.pareto import pareto_mask
 from gen.report.point_eval import SceneEvaluator
-from gen.report.recommend import (QualityTarget, RecommendationError, load_recommendation, recommend,
-                           write_recommendation)
+from gen.recommendation_file import RecommendationError, load_recommendation
+from gen.report.recommend import QualityTarget, recommend, write_recommendation
 from gen.report.study_points import SweepGrid, SweepPoint, point_of_row
 from gen.report.trace_timing import Measurement, TraceTimeModel, off_grid_rays
 from golden.colour import pack, unpack

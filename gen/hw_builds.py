@@ -20,7 +20,7 @@ import numbers
 
 from contract import HW_MODES, HW_OPTIONS
 
-from .study_points import OPTION_DEFAULTS
+from golden.params import OPTION_DEFAULTS
 
 __all__ = ["hardware_builds", "hardware_options", "unit_kwargs", "describe_hardware",
            "cell_height", "HardwareOptionError"]
@@ -123,7 +123,7 @@ def hardware_builds(setting: dict) -> bool:
     ----------
     setting : dict
         A report row (``method`` and the options of
-        :data:`gen.report.study_points.OPTION_DEFAULTS`) or the ``params`` of a
+        :data:`golden.params.OPTION_DEFAULTS`) or the ``params`` of a
         recommendation entry (``mode`` and the options); a missing option is at
         its default.
 
