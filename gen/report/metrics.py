@@ -260,20 +260,27 @@ def image_errors(reference: object, image: object, *, perceptual: bool = True,
     return {k: out[k] for k in ERROR_KEYS}
 
 
+#: The error maps' colour ramp: (level, (R, G, B)) points, linear between them; black is
+#: exact, then purple, red, orange and pale yellow at :data:`ERROR_FULL_SCALE` levels off.
+#: Our own table, so the tracer's ``error.png`` needs no plotting package.
+ERROR_RAMP = ((0.0, (0, 0, 0)), (0.25, (90, 20, 120)), (0.5, (210, 40, 80)),
+              (0.75, (250, 140, 40)), (1.0, (255, 250, 190)))
+
+
 def error_map_rgb(reference: object, image: object) -> np.ndarray:
     """Per-pixel largest channel error as an RGB image.
 
-    ``magma`` colour map: black = exact, full brightness =
+    The :data:`ERROR_RAMP` colours: black = exact, full brightness =
     :data:`ERROR_FULL_SCALE` or more levels off.
 
     Returns
     -------
     numpy.ndarray of uint8, shape (H, W, 3)
     """
-    from matplotlib import colormaps
-
     a, b = _pair(reference, image)
     worst = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=-1)
     level = np.clip(worst / ERROR_FULL_SCALE, 0.0, 1.0)
-    rgb = colormaps["magma"](level)[..., :3]
-    return (rgb * 255.0 + 0.5).astype(np.uint8)
+    stops = np.array([t for t, _ in ERROR_RAMP])
+    colours = np.array([c for _, c in ERROR_RAMP], dtype=np.float64)
+    rgb = np.stack([np.interp(level, stops, colours[:, k]) for k in range(3)], axis=-1)
+    return (rgb + 0.5).astype(np.uint8)

@@ -1,6 +1,6 @@
 """Real meshes we did not make: the textured models shipped in ``pybullet_data``.
 
-``pybullet`` (a dependency, pinned in ``pyproject.toml``) installs the folder
+``pybullet`` (in the extra ``report`` of ``pyproject.toml``) installs the folder
 ``pybullet_data`` with its example models; nothing is downloaded at run time.
 Each is loaded with :func:`~tracer.scenes.mesh_file.load_mesh_scene` (its own
 MTL colours and UV texture, default camera and light). Sources and licences
@@ -32,8 +32,9 @@ def mesh_scene_path(name):
     """
     try:
         import pybullet_data
-    except ImportError as exc:  # pragma: no cover - a dependency of the project
-        raise SceneError(f"scene {name!r} needs the package pybullet (pybullet_data): {exc}") from exc
+    except ImportError as exc:
+        raise SceneError(f"scene {name!r} needs the package pybullet (pybullet_data), part of the "
+                         f"extra 'report': pip install 'interpix[report]' ({exc})") from exc
     path = os.path.join(pybullet_data.getDataPath(), MESH_SCENES[name])
     if not os.path.isfile(path):
         raise SceneError(f"scene {name!r}: {path} is not in the installed pybullet_data")
