@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .edge_kernels import band_pixels, fill_edge_cells
 from .trace_state import TraceState
 
 __all__ = ["EDGE_MIN_SIDE", "edge_cells"]
@@ -134,62 +135,6 @@ def _crossings(state, eps, x0, x1, y0, y1, corner_rgb, cls, side_ok):
     return ok, cx2[:, 0], cy2[:, 0], cx2[:, 1], cy2[:, 1]
 
 
-def _cell_pixels(x0, x1, y0, y1):
-    """Every pixel of each closed cell: ``(cell, x, y)`` flattened over the cells."""
-    w, h = x1 - x0 + 1, y1 - y0 + 1
-    area = w * h
-    cell = np.repeat(np.arange(x0.size), area)
-    off = np.arange(cell.size) - np.repeat(np.cumsum(area) - area, area)
-    return cell, x0[cell] + off % w[cell], y0[cell] + off // w[cell]
-
-
-def _plane_fill(cell, cls_px, sample, u, v, rgb, n_cells):
-    """Least-squares plane per (cell, class) through the samples, at every pixel.
-
-    Exact integer arithmetic: the normal equations of the plane ``a + b u + e v`` are
-    solved by Cramer's rule, and a pixel's value is ``floor(p / det + 1/2)`` of the
-    plane's numerator ``p`` (int64 holds every term for cells of up to 65 x 17 pixels).
-    A class whose samples do not fix a plane (``det = 0``: fewer than three, or all on
-    one line) takes their mean, rounded the same way. Values are clamped to the range of
-    the class's samples, channel by channel.
-    """
-    group = cell * 2 + cls_px
-    ng = n_cells * 2
-    gs = group[sample]
-    us, vs = u[sample], v[sample]
-
-    def total(weights):
-        return np.bincount(gs, weights=weights, minlength=ng).astype(np.int64)
-
-    # bincount sums in float64; every sum here is an integer below 2**53, so exact
-    n = np.bincount(gs, minlength=ng).astype(np.int64)
-    su, sv = total(us), total(vs)
-    suu, suv, svv = total(us * us), total(us * vs), total(vs * vs)
-    m_uu = suu * svv - suv * suv
-    m_u = su * svv - suv * sv
-    m_v = su * suv - suu * sv
-    det = n * m_uu - su * m_u + sv * m_v
-    plane = det > 0
-    den = np.where(plane, det, np.maximum(n, 1))
-    big = np.iinfo(np.int64).max
-    out = np.zeros(u.shape + (3,), dtype=np.int64)
-    for ch in range(3):
-        c = rgb[sample, ch]
-        sc, scu, scv = total(c), total(c * us), total(c * vs)
-        a = sc * m_uu - su * (scu * svv - suv * scv) + sv * (scu * suv - suu * scv)
-        b = n * (scu * svv - suv * scv) - sc * m_u + sv * (su * scv - scu * sv)
-        e = n * (suu * scv - scu * suv) - su * (su * scv - scu * sv) + sc * m_v
-        a, b, e = np.where(plane, a, sc), np.where(plane, b, 0), np.where(plane, e, 0)
-        lo = np.full(ng, big, dtype=np.int64)
-        hi = np.full(ng, -1, dtype=np.int64)
-        np.minimum.at(lo, gs, c)
-        np.maximum.at(hi, gs, c)
-        num = a[group] + b[group] * u + e[group] * v
-        value = (2 * num + den[group]) // (2 * den[group])
-        out[:, ch] = np.clip(value, lo[group], hi[group])
-    return (out[:, 0] << 16) | (out[:, 1] << 8) | out[:, 2]
-
-
 def edge_cells(state: TraceState, eps: int, x0, x1, y0, y1):
     """Try the edge rule on failed cells of one depth.
 
@@ -239,38 +184,17 @@ def edge_cells(state: TraceState, eps: int, x0, x1, y0, y1):
                       (2 * cx0 - px) * nx + (2 * cy1 - py) * ny])
     ok &= (nn > 0) & (np.sign(d_tl) * np.sign(d_c1) < 0)        # the classes on either side
     live = np.flatnonzero(ok)      # only these trace their bands and may be edge cells
-    cand, ok = cand[live], ok[live]
+    cand = cand[live]
     cx0, cx1, cy0, cy1, px, py = cx0[live], cx1[live], cy0[live], cy1[live], px[live], py[live]
-    c_rgb, c_cls, nx, ny = c_rgb[live], c_cls[live], nx[live], ny[live]
-    nn, d_tl = nn[live], d_tl[live]
-    cell, x, y = _cell_pixels(cx0, cx1, cy0, cy1)
-    d = (2 * x - px[cell]) * nx[cell] + (2 * y - py[cell]) * ny[cell]
-    band = 4 * d * d < 9 * nn[cell]                               # within 3/4 pixel
-    outer = d * d >= nn[cell]                                     # more than 1/2 pixel off
-    pred = np.where(np.sign(d) == np.sign(d_tl[cell]), 0, 1)
-    flat = y * W + x
-    _trace(state, flat[band & ok[cell]])
-    rgb = _channels(state.colours[flat])
-    traced = state.traced[flat]
-    cls_px = np.full(flat.size, -1, dtype=np.int64)
-    cls_px[traced] = _class_of(rgb[traced], c_rgb[cell[traced]], c_cls[cell[traced]], eps)
-    wrong = band & ((cls_px < 0) | (outer & (cls_px != pred)))
-    ok &= np.bincount(cell, weights=wrong, minlength=cand.size) == 0
-    corner = ((x == cx0[cell]) | (x == cx1[cell])) & ((y == cy0[cell]) | (y == cy1[cell]))
-    sample = (band | corner) & (cls_px >= 0)
-    fill_cls = np.where(band | corner, np.maximum(cls_px, 0), pred)
-    keep = ok[cell]
-    kept = np.flatnonzero(keep)          # the planes of the edge cells only (each its own)
-    values = np.zeros(flat.size, dtype=np.int64)
-    values[kept] = _plane_fill(cell[kept], fill_cls[kept], (sample & (cls_px == fill_cls))[kept],
-                               (x - cx0[cell])[kept], (y - cy0[cell])[kept], rgb[kept],
-                               cand.size)
-    order = np.lexsort((cx0, cy0))                                 # raster order of the cells
-    rank = np.empty(cand.size, dtype=np.int64)
-    rank[order] = np.arange(cand.size)
-    sel = np.flatnonzero(keep)
-    sel = sel[np.argsort(rank[cell[sel]], kind="stable")]
-    _, last = np.unique(flat[sel][::-1], return_index=True)     # the later cell's pixel
-    sel = sel[sel.size - 1 - last]
-    is_edge[cand[ok]] = True
+    c_cls, nx, ny, nn, d_tl = c_cls[live], nx[live], ny[live], nn[live], d_tl[live]
+    _trace(state, band_pixels(cx0, cx1, cy0, cy1, px, py, nx, ny, nn, W))
+    order = np.lexsort((cx0, cy0))          # raster order of the cells: a later one wins
+    c_packed = state.colours[corners[cand][order]].astype(np.int64)
+    edge, flat, values = fill_edge_cells(
+        state.colours, state.traced, *(v[order] for v in (cx0, cx1, cy0, cy1, px, py, nx, ny,
+                                                          nn, d_tl)),
+        c_packed, c_cls[order], np.int64(eps), np.int64(W))
+    is_edge[cand[order[edge]]] = True
+    _, last = np.unique(flat[::-1], return_index=True)         # the later cell's pixel
+    sel = flat.size - 1 - last
     return is_edge, flat[sel], values[sel].astype(np.uint32)
