@@ -38,11 +38,10 @@ from __future__ import annotations
 
 import json
 import math
-import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
-from contract import HW_MODES, HW_OPTIONS, MODES
+from contract import HW_MODES, HW_OPTIONS, MODES, check_fraction
 
 from gen.hw_builds import describe_hardware, hardware_builds, hardware_options, unit_kwargs
 from gen.recommendation_file import FORMAT
@@ -57,13 +56,8 @@ DEFAULT_SHARE_OVER_25PCT = 0.0001
 
 
 def _opt_real(name: str, value: object, lo: float, hi: float) -> float | None:
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isnan(float(value)):
-        raise TypeError(f"{name} must be a real number in [{lo}, {hi}] or None, got {value!r}")
-    if not lo <= float(value) <= hi:
-        raise ValueError(f"{name} must be in [{lo}, {hi}], got {value!r}")
-    return float(value)
+    """A bound that may be left out: None, or :func:`contract.check_fraction`'s value."""
+    return None if value is None else check_fraction(name, value, lo, hi)
 
 
 @dataclass(frozen=True)

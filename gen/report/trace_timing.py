@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from contract import check_int
+
 __all__ = ["TimedTrace", "Measurement", "TraceTimeModel", "measure_point", "measure_full",
            "default_timing_points", "off_grid_rays"]
 
@@ -107,12 +109,6 @@ class Measurement:
                 "repeats": self.repeats, "runs": list(self.runs)}
 
 
-def _check_repeats(repeats: int) -> int:
-    if isinstance(repeats, bool) or not isinstance(repeats, int) or not 1 <= repeats <= 50:
-        raise ValueError(f"repeats must be an integer in 1..50, got {repeats!r}")
-    return repeats
-
-
 def measure_full(tracer, key: str, repeats: int = 3) -> Measurement:
     """Median wall time of ``tracer.render()`` (the full reference).
 
@@ -124,7 +120,7 @@ def measure_full(tracer, key: str, repeats: int = 3) -> Measurement:
     repeats : int
         Runs, 1..50.
     """
-    repeats = _check_repeats(repeats)
+    repeats = check_int("repeats", repeats, 1, 50)
     runs = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -149,7 +145,7 @@ def measure_point(tracer, key: str, params, repeats: int = 3) -> Measurement:
     """
     import golden
 
-    repeats = _check_repeats(repeats)
+    repeats = check_int("repeats", repeats, 1, 50)
     traces, models = [], []
     rays = calls = off = 0
     for _ in range(repeats):
