@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from contract import FILLS
 from golden import Params, interpolate
-from test_golden_methods import (cell_value, chans, check, grid, grid_cells, scenes,
+from method_references import (cell_value, chans, check, grid, grid_cells, scenes,
                                  traced_grid)
 
 

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from contract import FILLS
 from golden import Params, interpolate
-from test_golden_methods import (cell_value, chans, check, fail_and_cut, grid_cells, scenes,
+from method_references import (cell_value, chans, check, fail_and_cut, grid_cells, scenes,
                                  traced_grid)
 
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -26,7 +26,7 @@ from golden.fill_kernels import MAX_DIV, reciprocal
 from golden.refine import depth_levels
 from golden.refine2d_checks import checked_cells, checked_cells_by_passes
 from golden.trace_state import TraceState
-from test_golden_methods import Plain
+from method_references import Plain
 
 
 def ref_cell_fill(c, x0, x1, y0, y1, fill):
