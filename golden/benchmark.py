@@ -38,6 +38,7 @@ METHODS: dict[str, dict] = {
     "checked2d": {"mode": "refine2d", "probe": 1, "recheck": 1},
     "checked2d+ids": {"mode": "refine2d", "probe": 1, "recheck": 1, "id_bits": 11},
     "edges2d": {"mode": "refine2d", "edges": 1},
+    "edges+recheck2d": {"mode": "refine2d", "edges": 1, "recheck": 1},
 }
 
 

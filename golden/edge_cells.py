@@ -23,7 +23,7 @@ import numpy as np
 from .edge_kernels import band_pixels, fill_edge_cells
 from .trace_state import TraceState
 
-__all__ = ["EDGE_MIN_SIDE", "edge_cells"]
+__all__ = ["EDGE_MIN_SIDE", "edge_cells", "latest_fill"]
 
 #: Cells with both sides ``x1 - x0``, ``y1 - y0`` at least this long try the edge rule.
 EDGE_MIN_SIDE = 4
@@ -151,14 +151,15 @@ def edge_cells(state: TraceState, eps: int, x0, x1, y0, y1):
     -------
     is_edge : numpy.ndarray of bool
         Which cells are edge cells (OK at this depth; the others are cut as usual).
-    index, values : numpy.ndarray
-        Flat pixel indices and packed fill colours of every pixel of the edge cells, in
-        raster order of their top-left corners, a later cell's value winning on a side
-        two of them share.
+    flat, values, key : numpy.ndarray
+        Every pixel of every edge cell: its flat index, packed fill colour and the cell's
+        key ``y0 * W + x0``; a pixel on a side two edge cells share comes twice, and the
+        later cell in raster order (the larger key) wins (:func:`latest_fill`).
     """
     n = x0.size
     is_edge = np.zeros(n, dtype=bool)
-    empty = (is_edge, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.uint32))
+    empty = (is_edge, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.uint32),
+             np.zeros(0, dtype=np.int64))
     big = (x1 - x0 >= EDGE_MIN_SIDE) & (y1 - y0 >= EDGE_MIN_SIDE)
     if eps <= 0 or not big.any():
         return empty
@@ -190,11 +191,20 @@ def edge_cells(state: TraceState, eps: int, x0, x1, y0, y1):
     _trace(state, band_pixels(cx0, cx1, cy0, cy1, px, py, nx, ny, nn, W))
     order = np.lexsort((cx0, cy0))          # raster order of the cells: a later one wins
     c_packed = state.colours[corners[cand][order]].astype(np.int64)
-    edge, flat, values = fill_edge_cells(
+    edge, flat, values, cell = fill_edge_cells(
         state.colours, state.traced, *(v[order] for v in (cx0, cx1, cy0, cy1, px, py, nx, ny,
                                                           nn, d_tl)),
         c_packed, c_cls[order], np.int64(eps), np.int64(W))
     is_edge[cand[order[edge]]] = True
-    _, last = np.unique(flat[::-1], return_index=True)         # the later cell's pixel
-    sel = flat.size - 1 - last
-    return is_edge, flat[sel], values[sel].astype(np.uint32)
+    key = (cy0[order] * W + cx0[order])[cell]
+    return is_edge, flat, values.astype(np.uint32), key
+
+
+def latest_fill(flat, values, key):
+    """Each pixel once, with the value of the edge cell with the largest ``key`` (the last in
+    raster order of their top-left corners) among those that fill it; sorted by pixel."""
+    if not flat.size:
+        return flat, values
+    order = np.lexsort((key, flat))
+    last = np.flatnonzero(np.append(flat[order][1:] != flat[order][:-1], True))
+    return flat[order][last], values[order][last]

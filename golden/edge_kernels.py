@@ -19,7 +19,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["band_pixels", "fill_edge_cells"]
+from .check_kernels import _agrees as _agrees_with_fill
+
+__all__ = ["band_pixels", "fill_edge_cells", "cells_agree"]
 
 
 @njit(cache=True, inline="always")
@@ -186,14 +188,15 @@ def fill_edge_cells(colours, traced, x0, x1, y0, y1, px, py, nx, ny, nn, d_tl, c
     Returns
     -------
     is_edge : bool array (n)
-    flat, values : int64 arrays
-        Every pixel of every edge cell and its packed fill, cell after cell.
+    flat, values, cell : int64 arrays
+        Every pixel of every edge cell, its packed fill and its cell, cell after cell.
     """
     total = 0
     for c in range(x0.size):
         total += (x1[c] - x0[c] + 1) * (y1[c] - y0[c] + 1)
     out_flat = np.empty(total, dtype=np.int64)
     out_value = np.empty(total, dtype=np.int64)
+    out_cell = np.empty(total, dtype=np.int64)
     is_edge = np.zeros(x0.size, dtype=np.bool_)
     n_out = 0
     for c in range(x0.size):
@@ -201,5 +204,26 @@ def fill_edge_cells(colours, traced, x0, x1, y0, y1, px, py, nx, ny, nn, d_tl, c
                            corners, classes, eps, width, out_flat, out_value, n_out)
         if n_new >= 0:
             is_edge[c] = True
+            out_cell[n_out:n_new] = c
             n_out = n_new
-    return is_edge, out_flat[:n_out], out_value[:n_out]
+    return is_edge, out_flat[:n_out], out_value[:n_out], out_cell[:n_out]
+
+
+@njit(cache=True, error_model="numpy")
+def cells_agree(colours, traced_at, walk, x0, x1, y0, y1, eps, linear):
+    """``recheck`` of plain cells (``docs/METHODS.md`` section 6): whether every pixel of each
+    closed cell traced before the walk ``walk`` (``traced_at`` (H, W): the walk that traced
+    each pixel) is within ``eps`` of the cell's fill in every channel
+    (``golden.check_kernels._agrees``, without IDs)."""
+    out = np.ones(x0.size, dtype=np.bool_)
+    no_ids = np.zeros((1, 1), dtype=np.uint16)
+    for k in range(x0.size):
+        for y in range(y0[k], y1[k] + 1):
+            for x in range(x0[k], x1[k] + 1):
+                if traced_at[y, x] < walk and not _agrees_with_fill(
+                        colours, no_ids, 0, eps, linear, x0[k], x1[k], y0[k], y1[k], x, y):
+                    out[k] = False
+                    break
+            if not out[k]:
+                break
+    return out

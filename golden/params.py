@@ -172,10 +172,11 @@ class Params:
             raise ValueError(f"probe and recheck take the paper's test only, got test={self.test!r} "
                              f"with probe={self.probe}, recheck={self.recheck}")
         clash = [k for k, on in (("test", self.test != "abs"), ("id_bits", self.id_bits),
-                                 ("probe", self.probe), ("recheck", self.recheck)) if on]
+                                 ("probe", self.probe)) if on]
         if self.edges and clash:
-            raise ValueError("edges=1 takes the paper's test without id_bits, probe or recheck, "
-                             "got " + ", ".join(f"{k}={getattr(self, k)!r}" for k in clash))
+            raise ValueError("edges=1 takes the paper's test without id_bits or probe (recheck "
+                             "may go with it), got "
+                             + ", ".join(f"{k}={getattr(self, k)!r}" for k in clash))
 
     @property
     def pixels(self) -> int:

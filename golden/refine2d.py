@@ -27,14 +27,15 @@ import numpy as np
 from .assemble import UNWRITTEN, assemble_result
 from .check_kernels import fill_cells
 from .contrast import contrast_ok_bytes
-from .edge_cells import EDGE_MIN_SIDE, edge_cells
+from .edge_cells import EDGE_MIN_SIDE, edge_cells, latest_fill
+from .edge_recheck import edge_recheck_cells
 from .params import Params
 from .refine import depth_levels, grid_positions
 from .result import Result
 from .trace_source import Trace
 from .trace_state import TraceState
 
-__all__ = ["run_refine2d", "cell_fill"]
+__all__ = ["run_refine2d", "cell_fill", "grid_cells"]
 
 
 def _pairs(grid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -100,19 +101,33 @@ def _children(x0, x1, y0, y1):
             np.concatenate(new_x), np.concatenate(new_y))
 
 
-def _levels_numpy(state: TraceState, params: Params, levels: int, edge_fills=None):
-    """The level-by-level walk (any trace callback): OK cells per depth, histograms.
-
-    With ``edge_fills`` (a list; ``edges``), the fill of the edge cells of each depth is
-    appended to it (one ``(index, values)`` per depth, :func:`golden.edge_cells.edge_cells`).
-    """
-    W, H, eps = params.width, params.height, params.eps
-    gx, gy = grid_positions(W, params.step), grid_positions(H, params.cell_height)
-    state.request(np.repeat(gy, gx.size), np.tile(gx, gy.size))
+def grid_cells(params: Params):
+    """The cells of depth 0: the grid's, row after row (``x0, x1, y0, y1``)."""
+    gx, gy = grid_positions(params.width, params.step), grid_positions(params.height,
+                                                                        params.cell_height)
     ax0, ax1 = _pairs(gx)
     ay0, ay1 = _pairs(gy)
-    x0, x1 = np.tile(ax0, ay0.size), np.tile(ax1, ay0.size)
-    y0, y1 = np.repeat(ay0, ax0.size), np.repeat(ay1, ax0.size)
+    return (np.tile(ax0, ay0.size), np.tile(ax1, ay0.size),
+            np.repeat(ay0, ax0.size), np.repeat(ay1, ax0.size))
+
+
+def _levels_numpy(state: TraceState, params: Params, levels: int, edge_fills=None, cells=None,
+                  agree=None, failed=None):
+    """The level-by-level walk (any trace callback): OK cells per depth, histograms.
+
+    With ``edge_fills`` (a list; ``edges``), the fills of the edge cells of each depth are
+    appended to it (one ``(flat, values, key)`` per depth, :func:`golden.edge_cells.edge_cells`).
+    ``cells``: walk these grid cells (``x0, x1, y0, y1``; their corners traced) instead of
+    tracing the grid and walking all of it. ``agree(x0, x1, y0, y1)``: a further condition
+    on the cells that pass the corner test (``recheck``, :mod:`golden.edge_recheck`).
+    ``failed`` (a list): the top-left corners ``(x0, y0)`` of each depth's failed cells.
+    """
+    W, H, eps = params.width, params.height, params.eps
+    if cells is None:
+        gx, gy = grid_positions(W, params.step), grid_positions(H, params.cell_height)
+        state.request(np.repeat(gy, gx.size), np.tile(gx, gy.size))
+        cells = grid_cells(params)
+    x0, x1, y0, y1 = cells
     ok_hist, fail_hist, ok_cells = [0] * levels, [0] * levels, []
     depth = 0
     while True:
@@ -121,15 +136,20 @@ def _levels_numpy(state: TraceState, params: Params, levels: int, edge_fills=Non
         if not x0.size:
             break
         good = _test_cells(state, x0, x1, y0, y1, eps)
+        if agree is not None:
+            passed = np.flatnonzero(good)
+            good[passed] = agree(x0[passed], x1[passed], y0[passed], y1[passed])
         ok_cells.append((x0[good], x1[good], y0[good], y1[good]))
         if edge_fills is not None:       # section 7: a failed cell across one edge is OK
             bad = np.flatnonzero(~good)
-            is_edge, index, values = edge_cells(state, eps, x0[bad], x1[bad], y0[bad], y1[bad])
+            is_edge, *fills = edge_cells(state, eps, x0[bad], x1[bad], y0[bad], y1[bad])
             good[bad[is_edge]] = True
-            edge_fills.append((index, values))
+            edge_fills.append(tuple(fills))
         ok_hist[depth] = int(np.count_nonzero(good))
         fail_hist[depth] = int(good.size - ok_hist[depth])
         bad = ~good
+        if failed is not None:
+            failed.append((x0[bad], y0[bad]))
         (x0, x1, y0, y1), nx, ny = _children(x0[bad], x1[bad], y0[bad], y1[bad])
         mark = np.zeros(W * H, dtype=bool)
         mark[ny * W + nx] = True
@@ -147,9 +167,10 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
     :func:`golden.check_fixpoint.checked2d_fixpoint`; otherwise the level-by-level
     numpy walk (one trace call per depth). Both give the same ray set, OK
     cells and accounting (tested). With ``edges`` the walk is the level walk
-    with the edge rule (:func:`golden.edge_cells.edge_cells`), unless no cell
+    with the edge rule (:func:`golden.edge_cells.edge_cells`), and with ``recheck``
+    too its fixpoint (:func:`golden.edge_recheck.edge_recheck_cells`), unless no cell
     can be an edge cell (``eps = 0``, or a grid cell side below
-    ``EDGE_MIN_SIDE``): then it is the plain walk, the same run.
+    ``EDGE_MIN_SIDE``): then it is the walk without edges, the same run.
 
     Returns
     -------
@@ -165,16 +186,21 @@ def run_refine2d(trace: Trace, params: Params) -> Result:
     else:
         walk = _levels_numpy
     edge_fills = []
-    if params.edges and params.eps > 0 and min(params.step, params.cell_height) >= EDGE_MIN_SIDE:
+    can_edge = params.eps > 0 and min(params.step, params.cell_height) >= EDGE_MIN_SIDE
+    if params.edges and can_edge and params.recheck:
+        ok_cells, ok_hist, fail_hist, edge_fills = edge_recheck_cells(
+            state, params, levels, _levels_numpy, grid_cells)
+    elif params.edges and can_edge:
         ok_cells, ok_hist, fail_hist = _levels_numpy(state, params, levels, edge_fills)
     else:
         ok_cells, ok_hist, fail_hist = walk(state, params, levels)
     state.flush()
     frame = np.full((H, W), UNWRITTEN, dtype=np.uint32)
     if edge_fills:                     # depth by depth: the plain cells, then the edge cells
-        for (x0, x1, y0, y1), (index, values) in zip(ok_cells, edge_fills):
+        for (x0, x1, y0, y1), fills in zip(ok_cells, edge_fills):
             fill_cells(state.colours.reshape(H, W), x0, x1, y0, y1, params.fill == "linear",
                        frame)
+            index, values = latest_fill(*fills)
             frame.ravel()[index] = values
     else:
         x0, x1, y0, y1 = (np.concatenate([c[k] for c in ok_cells] or [np.zeros(0, np.int64)])

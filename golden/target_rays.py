@@ -13,7 +13,6 @@ paper's refine never meets the target). The full study is ``gen.report``'s.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 from . import Params, interpolate
 from .compare_methods import error_shares, render
@@ -33,6 +32,8 @@ METHODS: dict[str, list[dict]] = {
                                 "recheck": 1} for s, sy in _CELLS],
     "refine2d+edges": [{"mode": "refine2d", "step": s, "step_y": sy, "edges": 1}
                        for s, sy in _CELLS],
+    "refine2d+edges+recheck": [{"mode": "refine2d", "step": s, "step_y": sy, "edges": 1,
+                                "recheck": 1} for s, sy in _CELLS],
 }
 
 

@@ -57,6 +57,8 @@ class TraceState:
             raise TypeError("id_bits > 0 needs a FrameSource made with ids "
                             "(golden.interpolate(frame, params, ids=...))")
         self._pending: list[np.ndarray] = []
+        #: When a list, :meth:`request` appends the flat indices of every batch it traces.
+        self.log: list[np.ndarray] | None = None
 
     def flush(self) -> None:
         """Ask the :attr:`oracle` for every pixel read from it since the last flush, in one call.
@@ -136,6 +138,8 @@ class TraceState:
         else:
             self.colours[flat] = call_trace(self.trace, xs, ys)
         self.traced[flat] = True
+        if self.log is not None:
+            self.log.append(flat)
 
     def request_mask(self, mask: np.ndarray) -> None:
         """:meth:`request` of every pixel of ``mask`` (H, W) bool, none traced yet.

@@ -90,6 +90,9 @@ REGISTRY: tuple[ReportMethod, ...] = (
                  WIDE_STEPS),
     # edge cells: traced along a straight edge, filled on either side (docs/METHODS.md)
     ReportMethod("refine2d", (("edges", 1),), WIDE_STEPS[2:] + (24, 32)),
+    ReportMethod("refine2d", (("recheck", 1), ("edges", 1)), WIDE_STEPS[2:] + (24, 32)),
+    ReportMethod("refine2d", (("step_y", 8), ("recheck", 1), ("edges", 1)),
+                 WIDE_STEPS[2:] + (24, 32)),
 )
 
 #: The baselines (no option; ``naive`` has no tolerance, ``fig1_literal`` the fixed walk's).

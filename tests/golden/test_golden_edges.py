@@ -131,22 +131,31 @@ def edge_rule(px, x0, x1, y0, y1):
     return fill
 
 
-def ref_edges(frame, ids, p):
-    """docs/METHODS.md sections 2 and 7: the walk, then the fill by (depth, kind, raster)."""
-    px, gx, gy, W, H = traced_grid(frame, ids, p)
+def _edge_walk(px, p, gx, gy, W, H, known):
+    """One walk of sections 2 and 7 over every grid cell; with ``known`` (a set of pixels),
+    a plain cell also needs every pixel of ``known`` in its closed area to agree with its
+    fill (``recheck``, section 6). Returns the fills ``(key, {pixel: value})`` and counts."""
     acc = {"ok": 0, "failed": 0, "okd": {}, "fd": {}}
-    fills = []                            # (key, {pixel: value})
+    fills = []
 
     def ok_at(d):
         acc["ok"] += 1
         acc["okd"][d] = acc["okd"].get(d, 0) + 1
 
+    def agrees(x0, x1, y0, y1, x, y):
+        want = cell_value(px.c, p.fill, x0, x1, y0, y1, x, y)
+        return all(abs(u - v) < p.eps for u, v in zip(chans(px.c(x, y)), chans(want)))
+
     def process(x0, x1, y0, y1, d):
         if x1 - x0 <= 1 and y1 - y0 <= 1:
             return
         corners = [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
-        if p.eps > 0 and all(px.ok(corners[a], corners[b])
-                             for a in range(4) for b in range(a + 1, 4)):
+        good = p.eps > 0 and all(px.ok(corners[a], corners[b])
+                                 for a in range(4) for b in range(a + 1, 4))
+        if good and known is not None:
+            good = all(agrees(x0, x1, y0, y1, x, y) for (x, y) in known
+                       if x0 <= x <= x1 and y0 <= y <= y1 and (x, y) not in corners)
+        if good:
             ok_at(d)
             fills.append(((d, 0, 0, 0), {(x, y): cell_value(px.c, p.fill, x0, x1, y0, y1, x, y)
                                          for y in range(y0, y1 + 1) for x in range(x0, x1 + 1)
@@ -162,6 +171,19 @@ def ref_edges(frame, ids, p):
 
     for c, e, a, b in grid_cells(gx, gy, W, H):
         process(c, e, a, b, 0)
+    return fills, acc
+
+
+def ref_edges(frame, ids, p):
+    """docs/METHODS.md sections 2 and 7 (and 6 with ``recheck``: walks, each judging against
+    the pixels traced before it, until one traces nothing), then the fill by (depth, kind,
+    raster)."""
+    px, gx, gy, W, H = traced_grid(frame, ids, p)
+    while True:
+        known = set(px.cache) if p.recheck else None
+        fills, acc = _edge_walk(px, p, gx, gy, W, H, known)
+        if known is None or set(px.cache) == known:
+            break
     out = {}
     for _, values in sorted(fills, key=lambda f: f[0]):
         out.update(values)
@@ -198,13 +220,16 @@ def check_edges(frame, ids, p):
     check(frame, ids, p, reference=ref_edges)
 
 
+@pytest.mark.parametrize("recheck", [0, 1])
 @SETTINGS
 @given(edge_scenes(), st.integers(4, 16), st.integers(4, 16),
        st.sampled_from([1, 2, 3, 8, 32, 64]), st.sampled_from(FILLS))
-def test_edges_match_reference_on_straight_edges(scene, sx, sy, eps, fill):
+def test_edges_match_reference_on_straight_edges(recheck, scene, sx, sy, eps, fill):
+    """Edge cells, alone and with ``recheck`` (the fixpoint of walks), as the reference."""
     frame, ids = scene
     H, W = frame.shape
-    check_edges(frame, ids, Params(W, H, sx, eps, fill, "refine2d", step_y=sy, edges=1))
+    check_edges(frame, ids, Params(W, H, sx, eps, fill, "refine2d", step_y=sy, edges=1,
+                                   recheck=recheck))
 
 
 @st.composite
@@ -298,7 +323,6 @@ def test_a_ramp_makes_no_edge_cell():
 @pytest.mark.parametrize("kwargs, text", [
     (dict(mode="refine", edges=1), "edges applies to mode 'refine2d' only"),
     (dict(mode="refine2d", edges=2), "edges"),
-    (dict(mode="refine2d", edges=1, recheck=1), "recheck=1"),
     (dict(mode="refine2d", edges=1, probe=2), "probe=2"),
     (dict(mode="refine2d", edges=1, id_bits=8), "id_bits=8"),
     (dict(mode="refine2d", edges=1, test="contrast"), "test='contrast'"),
@@ -312,3 +336,30 @@ def test_edges_is_beyond_the_paper():
     p = Params(32, 32, 8, 8, mode="refine2d", edges=1)
     assert p.as_dict()["edges"] == 1 and not p.is_paper
     assert "edges" not in Params(32, 32, 8, 8, mode="refine2d").as_dict()
+
+
+@SETTINGS
+@given(scenes(max_w=40, max_h=24), st.integers(4, 12), st.integers(4, 12),
+       st.sampled_from([1, 2, 8, 64, 256]), st.sampled_from(FILLS))
+def test_edges_with_recheck_match_reference_on_any_frame(scene, sx, sy, eps, fill):
+    frame, ids = scene
+    H, W = frame.shape
+    check_edges(frame, ids, Params(W, H, sx, eps, fill, "refine2d", step_y=sy, edges=1,
+                                   recheck=1))
+
+
+def test_recheck_makes_edge_cells_follow_what_a_neighbour_found():
+    """On the Cornell box (256x192, s = 16, eps 6) recheck refines the plain cells whose
+    traced pixels disagree with their fill: it only adds rays, keeps every traced colour,
+    and leaves fewer pixels off by more than 1% and 25%."""
+    from golden.compare_methods import error_shares
+    from tracer import Tracer, scenes as tracer_scenes
+
+    W, H = 256, 192
+    frame = Tracer(tracer_scenes.build("cornell"), W, H).render()
+    plain = interpolate(frame, Params(W, H, 16, 6, "linear", "refine2d", edges=1))
+    both = interpolate(frame, Params(W, H, 16, 6, "linear", "refine2d", edges=1, recheck=1))
+    assert (both.traced | ~plain.traced).all() and both.accounting.rays > plain.accounting.rays
+    assert (both.frame.reshape(H, W)[both.traced.reshape(H, W)] == frame[both.traced.reshape(H, W)]).all()
+    before, after = (error_shares(frame, r.frame.reshape(H, W)) for r in (plain, both))
+    assert after[0] < before[0] and after[1] < before[1], (before, after)

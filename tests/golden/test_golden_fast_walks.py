@@ -190,7 +190,7 @@ def test_edges_where_no_cell_can_be_an_edge_cell_is_plain_refine2d(name, frame, 
             ok_cells, ok_hist, fail_hist = checked_cells(state, p, levels)
         else:
             ok_cells, ok_hist, fail_hist = _levels_numpy(state, p, levels, edge_fills)
-            assert all(index.size == 0 for index, _ in edge_fills)
+            assert all(flat.size == 0 for flat, _, _ in edge_fills)
         got.append((ok_cells, list(ok_hist), list(fail_hist), state.traced.copy()))
     (a_cells, *a), (b_cells, *b) = got
     assert a[0] == b[0] and a[1] == b[1] and np.array_equal(a[2], b[2])
