@@ -39,22 +39,18 @@ def test_directory_is_not_a_file(tmp_path):
         load_mesh_scene(tmp_path)
 
 
-def test_file_that_does_not_parse(tmp_path):
-    path = _write(tmp_path, "broken.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nbroken\n")
-    with pytest.raises(SceneError, match="broken.ply does not parse"):
-        load_mesh_scene(path)
-
-
-def test_face_index_out_of_range_does_not_parse(tmp_path):
-    path = _write(tmp_path, "oor.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n")
-    with pytest.raises(SceneError, match="oor.obj"):
-        load_mesh_scene(path)
-
-
-def test_unknown_format(tmp_path):
-    path = _write(tmp_path, "mesh.nosuchformat", "v 0 0 0\n")
-    with pytest.raises(SceneError, match="does not parse"):
-        load_mesh_scene(path)
+@pytest.mark.parametrize("name, text, match", [
+    ("broken.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nbroken\n",
+     "broken.ply does not parse"),
+    ("oor.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n", "oor.obj"),          # face index out of range
+    ("mesh.nosuchformat", "v 0 0 0\n", "does not parse"),
+    ("line.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 2 3 4\n",
+     "line.obj.*degenerate"),
+    ("point.obj", "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n", "point.obj.*degenerate"),
+])
+def test_a_bad_mesh_file_names_itself_and_the_problem(tmp_path, name, text, match):
+    with pytest.raises(SceneError, match=match):
+        load_mesh_scene(_write(tmp_path, name, text))
 
 
 @pytest.mark.parametrize("name, text", [
@@ -87,18 +83,6 @@ def test_nan_vertex_in_binary_stl(tmp_path):
     data[84 + 12: 84 + 16] = np.array([np.nan], dtype="<f4").tobytes()
     path.write_bytes(bytes(data))
     with pytest.raises(SceneError, match="NaN or infinite"):
-        load_mesh_scene(path)
-
-
-def test_degenerate_only_mesh(tmp_path):
-    path = _write(tmp_path, "line.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 2 3 4\n")
-    with pytest.raises(SceneError, match="line.obj.*degenerate"):
-        load_mesh_scene(path)
-
-
-def test_single_point_mesh(tmp_path):
-    path = _write(tmp_path, "point.obj", "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n")
-    with pytest.raises(SceneError, match="point.obj.*degenerate"):
         load_mesh_scene(path)
 
 
