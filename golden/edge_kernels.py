@@ -80,51 +80,30 @@ def _class_of(colour, corners, classes, eps):
     return -1
 
 
+@njit(cache=True, inline="always")
+def _add_sample(geo, col, lo, hi, k, u, v, packed):
+    """Add a sample of class ``k`` at ``(u, v)``: count, u, v, uu, uv, vv, and per channel
+    its sum, its sums times u and v, and its range."""
+    geo[k, 0] += 1
+    geo[k, 1] += u
+    geo[k, 2] += v
+    geo[k, 3] += u * u
+    geo[k, 4] += u * v
+    geo[k, 5] += v * v
+    for ch in range(3):
+        value = (packed >> (16 - 8 * ch)) & 255
+        col[k, ch, 0] += value
+        col[k, ch, 1] += value * u
+        col[k, ch, 2] += value * v
+        lo[k, ch] = min(lo[k, ch], value)
+        hi[k, ch] = max(hi[k, ch], value)
+
+
 @njit(cache=True)
-def _edge_cell(c, colours, traced, x0, x1, y0, y1, px, py, nx, ny, nn, d_tl, corners,
-               classes, eps, width, out_flat, out_value, n_out):
-    """One cell: check its traced pixels against its line; if they confirm it, append its
-    pixels' fills to ``out_flat`` / ``out_value`` from ``n_out``. Returns the new count, or
-    -1 when the cell is not an edge cell."""
-    # sums per class k of the samples: count, u, v, uu, uv, vv; and per channel c, cu, cv
-    geo = np.zeros((2, 6), dtype=np.int64)
-    col = np.zeros((2, 3, 3), dtype=np.int64)
-    lo = np.full((2, 3), np.iinfo(np.int64).max, dtype=np.int64)
-    hi = np.full((2, 3), -1, dtype=np.int64)
-    side_tl = np.sign(d_tl[c])
-    for y in range(y0[c], y1[c] + 1):
-        for x in range(x0[c], x1[c] + 1):
-            d = _distance(x, y, px[c], py[c], nx[c], ny[c])
-            band = _in_band(d, nn[c])
-            corner = (x == x0[c] or x == x1[c]) and (y == y0[c] or y == y1[c])
-            if not (band or corner):
-                continue
-            flat = y * width + x
-            k = -1
-            if traced[flat]:
-                k = _class_of(colours[flat], corners[c], classes[c], eps)
-            if band:
-                pred = 0 if np.sign(d) == side_tl else 1
-                if k < 0 or (d * d >= nn[c] and k != pred):
-                    return -1                     # unclassed, or off the line on the wrong side
-            if k < 0:
-                continue
-            u, v = x - x0[c], y - y0[c]
-            geo[k, 0] += 1
-            geo[k, 1] += u
-            geo[k, 2] += v
-            geo[k, 3] += u * u
-            geo[k, 4] += u * v
-            geo[k, 5] += v * v
-            packed = np.int64(colours[flat])
-            for ch in range(3):
-                value = (packed >> (16 - 8 * ch)) & 255
-                col[k, ch, 0] += value
-                col[k, ch, 1] += value * u
-                col[k, ch, 2] += value * v
-                lo[k, ch] = min(lo[k, ch], value)
-                hi[k, ch] = max(hi[k, ch], value)
-    # the plane a + b u + e v of each class by Cramer's rule (section 7), per channel
+def _planes(geo, col):
+    """The plane ``a + b u + e v`` of each class by Cramer's rule (section 7), per channel:
+    the numerators ``coef[k, ch] = (a', b', e')`` and the denominator ``den[k]`` (``det``,
+    or the sample count when ``det = 0``: then the mean)."""
     coef = np.zeros((2, 3, 3), dtype=np.int64)
     den = np.zeros(2, dtype=np.int64)
     for k in range(2):
@@ -144,7 +123,35 @@ def _edge_cell(c, colours, traced, x0, x1, y0, y1, px, py, nx, ny, nn, d_tl, cor
                 coef[k, ch, 2] = n * (suu * scv - scu * suv) - su * (su * scv - scu * sv) + sc * m_v
             else:
                 coef[k, ch, 0] = sc
-    for y in range(y0[c], y1[c] + 1):
+    return coef, den
+
+
+@njit(cache=True)
+def _edge_cell(c, colours, traced, x0, x1, y0, y1, px, py, nx, ny, nn, d_tl, corners,
+               classes, eps, width, out_flat, out_value, n_out):
+    """One cell: check its traced pixels against its line; if they confirm it, append its
+    pixels' fills to ``out_flat`` / ``out_value`` from ``n_out``. Returns the new count, or
+    -1 when the cell is not an edge cell."""
+    geo = np.zeros((2, 6), dtype=np.int64)
+    col = np.zeros((2, 3, 3), dtype=np.int64)
+    lo = np.full((2, 3), np.iinfo(np.int64).max, dtype=np.int64)
+    hi = np.full((2, 3), -1, dtype=np.int64)
+    side_tl = np.sign(d_tl[c])
+    for y in range(y0[c], y1[c] + 1):                 # the check, and the samples
+        for x in range(x0[c], x1[c] + 1):
+            d = _distance(x, y, px[c], py[c], nx[c], ny[c])
+            band = _in_band(d, nn[c])
+            corner = (x == x0[c] or x == x1[c]) and (y == y0[c] or y == y1[c])
+            if not (band or corner):
+                continue
+            flat = y * width + x
+            k = _class_of(colours[flat], corners[c], classes[c], eps) if traced[flat] else -1
+            if band and (k < 0 or (d * d >= nn[c] and k != (0 if np.sign(d) == side_tl else 1))):
+                return -1                             # unclassed, or off the line on the wrong side
+            if k >= 0:
+                _add_sample(geo, col, lo, hi, k, x - x0[c], y - y0[c], np.int64(colours[flat]))
+    coef, den = _planes(geo, col)
+    for y in range(y0[c], y1[c] + 1):                 # the fill
         for x in range(x0[c], x1[c] + 1):
             d = _distance(x, y, px[c], py[c], nx[c], ny[c])
             flat = y * width + x
@@ -160,8 +167,7 @@ def _edge_cell(c, colours, traced, x0, x1, y0, y1, px, py, nx, ny, nn, d_tl, cor
             for ch in range(3):
                 num = coef[k, ch, 0] + coef[k, ch, 1] * u + coef[k, ch, 2] * v
                 value = (2 * num + den[k]) // (2 * den[k])
-                value = min(max(value, lo[k, ch]), hi[k, ch])
-                packed = (packed << 8) | value
+                packed = (packed << 8) | min(max(value, lo[k, ch]), hi[k, ch])
             out_flat[n_out] = flat
             out_value[n_out] = packed
             n_out += 1
