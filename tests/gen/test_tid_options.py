@@ -103,6 +103,28 @@ def test_cycle_bench_runs_a_tid_unit_bit_exact(capsys):
     assert "tid_bits=7" in out and out.count(" True ") == 2
 
 
+@pytest.mark.parametrize("flags,words", [
+    (["--spread", "257"], "--spread must be in 0..256"),
+    (["--fb-rate", "0"], "--fb-rate must be in [0.01, 1]"),
+])
+def test_cycle_bench_spread_and_fb_rate_flags(flags, words, capsys):
+    from sim.cycle_bench import main
+    err = _exit_message(main, ["--sizes", "24x6", "--latencies", "0", *flags], capsys)
+    assert words in err
+
+
+def test_cycle_bench_random_order_and_back_pressure_bit_exact(capsys):
+    """--spread draws the latencies and returns in random order, --fb-rate holds m_fb_tready
+    low: the frame stays bit-exact and the back-pressure costs at least its share of cycles."""
+    from sim.cycle_bench import main
+    assert main(["--sizes", "40x3", "--latencies", "16", "--tid-bits", "7", "--spread", "16",
+                 "--fb-rate", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert "L-16..L+16, random order" in out and "m_fb_tready 0.5 per clock" in out
+    row = next(line.split() for line in out.splitlines() if line.split()[:1] == ["40"])
+    assert row[10] == "True" and float(row[4]) >= 1.9     # cycles / (W*H) >= 1 / 0.5 - 5%
+
+
 def test_bench_frame_tid_bits_flag(tmp_path, capsys):
     from tb.bench_frame import main
     err = _exit_message(main, ["--size", "24x6", "--tid-bits", "17", "--out", str(tmp_path)],
