@@ -120,8 +120,7 @@ class BandControl(wiring.Component):
         m.d.comb += s.ret.run.eq(self.run & s.taking)
         s.top, s.bot = Signal(p.yw), Signal(p.yw)
         s.ptop, s.pbot = Signal(geo.prw), Signal(geo.prw)
-        s.dbot = Signal(geo.dyw)
-        m.d.comb += s.dbot.eq(s.bot - s.top)
+        s.dbot = Signal(geo.dyw)     # bot - top, a register loaded with them (a band switch)
         if p.eps is None:
             m.d.comb += s.t.eps.eq(self.eps)
         r = s.ret
@@ -213,6 +212,7 @@ class BandControl(wiring.Component):
         with m.If(phase == Phase.START):
             with m.If(self.run):
                 m.d.sync += [s.top.eq(0), s.bot.eq(min(p.step_y, p.height - 1)),
+                             s.dbot.eq(min(p.step_y, p.height - 1)),
                              s.ptop.eq(0), s.pbot.eq(min(p.step_y, p.height - 1)),
                              first.eq(1), s.clear_addr.eq(0), gx.eq(0), kstep.eq(0)]
                 m.d.sync += self.phase.eq(Phase.CLEAR)
@@ -257,7 +257,8 @@ class BandControl(wiring.Component):
                     m.d.sync += self.phase.eq(Phase.END)
                 with m.Else():
                     m.d.sync += [s.top.eq(s.bot), s.ptop.eq(s.pbot), s.bot.eq(nb_r),
-                                 s.pbot.eq(pbn_r), first.eq(0), gx.eq(0), kstep.eq(0)]
+                                 s.dbot.eq(d_r), s.pbot.eq(pbn_r), first.eq(0), gx.eq(0),
+                                 kstep.eq(0)]
                     m.d.sync += self.phase.eq(Phase.INIT)
         with m.Else():
             pass

@@ -9,10 +9,12 @@ pixels and the pixel at ``(i, j)`` from its corner ``A``:
   :meth:`hdl.cells.geometry.CellGeometry.area_reciprocals`);
 - ``average``: ``(a + b + c + d) >> 2``.
 
-With ``latency=2`` (``linear``) the sums ``num`` are registered, then their products with
-the reciprocal; the registers advance while ``en`` is high, so ``out`` belongs to the
-inputs presented two enabled cycles before (as :class:`hdl.interp_datapath.InterpDatapath`).
-``average`` registers its result twice in the same way. ``latency=0``: combinational.
+With ``latency=3`` (``linear``) the products are summed in pairs, ``a*wa + b*wb`` and
+``c*wc + d*wd``, into registers (a multiplier and one adder: on the ECP5 a MULT18X18D's
+3.9 ns and a carry chain), then ``num`` (the pairs and ``half``) is registered, then its
+product with the reciprocal; the registers advance while ``en`` is high, so ``out``
+belongs to the inputs presented three enabled cycles before. ``average`` registers its
+result three times in the same way. ``latency=0``: combinational.
 """
 
 from amaranth import Module, Signal, Cat
@@ -35,7 +37,7 @@ class Bilinear(wiring.Component):
         Bits of a weight (holds ``nx * ny``) and of the reciprocal, and its shift
         (``linear`` only).
     latency : int
-        0 or 2 (see the module docstring).
+        0 or 3 (see the module docstring).
 
     Attributes
     ----------
@@ -44,15 +46,15 @@ class Bilinear(wiring.Component):
     wa, wb, wc, wd, half, recip : in
         ``linear`` only: the weights, ``nx*ny // 2`` and the reciprocal of ``nx*ny``.
     en : Signal(1), in
-        Advance the pipeline (``latency=2`` only).
+        Advance the pipeline (``latency=3`` only).
     out : Signal(24), out
     """
 
     def __init__(self, fill, weight_width=1, recip_width=1, shift=0, latency=0):
         if fill not in FILLS:
             raise ValueError(f"fill = {fill!r} is not allowed; allowed: {', '.join(FILLS)}")
-        if latency not in (0, 2):
-            raise ValueError(f"latency = {latency!r} is not allowed; allowed 0 or 2")
+        if latency not in (0, 3):
+            raise ValueError(f"latency = {latency!r} is not allowed; allowed 0 or 3")
         self._fill, self._shift, self.latency = fill, shift, latency
         sig = {"a": In(24), "b": In(24), "c": In(24), "d": In(24), "out": Out(24)}
         if latency:
@@ -74,17 +76,23 @@ class Bilinear(wiring.Component):
     def elaborate(self, platform):
         m = Module()
         chans = []
-        recip = self._stage(m, self.recip, "recip_r") if self._fill == "linear" else None
+        if self._fill == "linear":
+            half = self._stage(m, self.half, "half_r")
+            recip = self._stage(m, self._stage(m, self.recip, "recip_r1"), "recip_r2")
         for k in range(3):
             a, b, c, d = (v[8 * k:8 * k + 8] for v in (self.a, self.b, self.c, self.d))
             q = Signal(8, name=f"q{k}")
             if self._fill == "average":
                 m.d.comb += q.eq((a + b + c + d) >> 2)
-                q = self._stage(m, q, f"q{k}_r1")
+                q = self._stage(m, self._stage(m, q, f"q{k}_r1"), f"q{k}_r2")
             else:
+                pw = 8 + len(self.wa) + 1
+                top, bottom = Signal(pw, name=f"top{k}"), Signal(pw, name=f"bottom{k}")
+                m.d.comb += [top.eq(a * self.wa + b * self.wb),
+                             bottom.eq(c * self.wc + d * self.wd)]
+                top, bottom = self._stage(m, top, f"top{k}_r"), self._stage(m, bottom, f"bottom{k}_r")
                 num = Signal(8 + len(self.wa) + 2, name=f"num{k}")
-                m.d.comb += num.eq(a * self.wa + b * self.wb + c * self.wc + d * self.wd
-                                   + self.half)
+                m.d.comb += num.eq(top + bottom + half)
                 num = self._stage(m, num, f"num{k}_r")
                 m.d.comb += q.eq((num * recip) >> self._shift)
             chans.append(self._stage(m, q, f"q{k}_r"))

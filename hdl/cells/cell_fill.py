@@ -13,8 +13,8 @@ the row pass's):
 - inside: :class:`~hdl.cells.bilinear.Bilinear`.
 
 Jobs are taken in order, so a deeper cell's writes come after a shallower one's
-and win on the edges they share, as in ``golden.refine2d``. A position takes four
-stages (the walk's register, the operands, the two datapath registers) to its write.
+and win on the edges they share, as in ``golden.refine2d``. A position takes five
+stages (the walk's register, the operands, the datapaths' three registers) to its write.
 While ``stall`` is high (a return writes the band buffer) nothing advances. The
 request flag of a write is read two cycles before it (one cycle to the block RAM's
 output, one to a register after it): the address read is that of the position that
@@ -24,7 +24,7 @@ until then (its return is written at least three cycles after its request) is ne
 overwritten by a fill.
 """
 
-from amaranth import Module, Signal, Mux
+from amaranth import Array, C, Module, Signal, Mux
 from amaranth.lib import wiring, data, stream
 from amaranth.lib.wiring import In, Out
 
@@ -89,29 +89,42 @@ class CellFill(wiring.Component):
         busy = Signal()
         x, dy = Signal(geo.xw), Signal(geo.dyw)
         yend = Signal(geo.dyw)
+        # the walk's position within its cell, counted beside it so that no operand of
+        # the datapaths waits on a subtraction: ``i = x - x0``, ``jj = dy - dy0`` and
+        # their complements ``ri = x1 - x``, ``rj = dy1 - dy``; the cell's sides ``nx``,
+        # ``ny`` (each up to ``max_n``)
+        nw = bits_for(self.cells.max_n)
+        walk = {n: Signal(nw, name=f"walk_{n}") for n in ("i", "jj", "ri", "rj", "nx", "ny")}
         # stage 1: a position of the walk and its job
         v1, x1_, dy1_ = Signal(), Signal(geo.xw), Signal(geo.dyw)
+        pos1 = {n: Signal(nw, name=f"{n}1") for n in walk}
         go = ~self.stall
-        at_end = busy & (x == j.x1) & (dy == yend)
+        row_end = walk["ri"] == 0                   # x == x1
+        at_end = busy & row_end & (dy == yend)
         with m.If(go):
             m.d.sync += [v1.eq(busy), x1_.eq(x), dy1_.eq(dy), j1.eq(j)]
+            m.d.sync += [pos1[n].eq(walk[n]) for n in walk]
             with m.If(busy):
-                with m.If(x == j.x1):
-                    m.d.sync += [x.eq(j.x0), dy.eq(dy + 1)]
+                with m.If(row_end):
+                    m.d.sync += [x.eq(j.x0), dy.eq(dy + 1), walk["i"].eq(0),
+                                 walk["ri"].eq(walk["nx"]), walk["jj"].eq(walk["jj"] + 1),
+                                 walk["rj"].eq(walk["rj"] - 1)]
                     with m.If(dy == yend):
                         m.d.sync += busy.eq(0)
                 with m.Else():
-                    m.d.sync += x.eq(x + 1)
+                    m.d.sync += [x.eq(x + 1), walk["i"].eq(walk["i"] + 1),
+                                 walk["ri"].eq(walk["ri"] - 1)]
         # the next job is taken in the cycle the walk's last position goes to stage 1
         m.d.comb += self.job.ready.eq(go & (~busy | at_end))
-        self._load(m, j, busy, x, dy, yend)
+        self._load(m, j, busy, x, dy, yend, walk)
         p1 = geo.prow(m, self.ptop, dy1_, "p1")
-        on_h = (dy1_ == j1.dy0) | (dy1_ == j1.dy1)
-        on_v = (x1_ == j1.x0) | (x1_ == j1.x1)
-        # stages 2..4: the two datapaths' registers, and the position moving along
-        line, inside = self._datapaths(m, j, j1, x1_, dy1_, go)
+        on_h = (pos1["jj"] == 0) | (pos1["rj"] == 0)
+        on_v = (pos1["i"] == 0) | (pos1["ri"] == 0)
+        # stages 2..5: the operands, the datapaths' three registers, and the position
+        # moving along
+        line, inside = self._datapaths(m, walk, j1, pos1, go)
         stages = []
-        for n in (2, 3, 4):
+        for n in (2, 3, 4, 5):
             st = {"v": Signal(name=f"v{n}"), "addr": Signal.like(self.w_addr, name=f"addr{n}"),
                   "corner": Signal(name=f"corner{n}"), "edge": Signal(name=f"edge{n}")}
             stages.append(st)
@@ -120,46 +133,51 @@ class CellFill(wiring.Component):
             for st in stages:
                 m.d.sync += [st[k].eq(src[k]) for k in st]
                 src = st
-        s2, s3, s4 = stages
+        s2, s3, s4, s5 = stages
         # the flag of the position in the write stage two cycles from now: the one in
-        # stage 2, 3 or 4 now, as this cycle and the next move or stall
+        # stage 3, 4 or 5 now, as this cycle and the next move or stall
         go_next = ~self.stall_next
         req = Signal()
         m.d.sync += req.eq(self.f_req)
         m.d.comb += [
-            self.f_addr.eq(Mux(go & go_next, s2["addr"],
-                               Mux(go | go_next, s3["addr"], s4["addr"]))),
-            self.w_en.eq(s4["v"] & go & ~s4["corner"] & ~req),
-            self.w_addr.eq(s4["addr"]), self.w_data.eq(Mux(s4["edge"], line.c, inside.out)),
-            self.idle.eq(~busy & ~v1 & ~s2["v"] & ~s3["v"] & ~s4["v"]),
+            self.f_addr.eq(Mux(go & go_next, s3["addr"],
+                               Mux(go | go_next, s4["addr"], s5["addr"]))),
+            self.w_en.eq(s5["v"] & go & ~s5["corner"] & ~req),
+            self.w_addr.eq(s5["addr"]), self.w_data.eq(Mux(s5["edge"], line, inside.out)),
+            self.idle.eq(~busy & ~v1 & ~s2["v"] & ~s3["v"] & ~s4["v"] & ~s5["v"]),
         ]
         return m
 
-    def _load(self, m, j, busy, x, dy, yend):
-        """Take a job: the rows to walk (a cell's band-boundary rows left out)."""
+    def _load(self, m, j, busy, x, dy, yend, walk):
+        """Take a job: the rows to walk (a cell's band-boundary rows left out), the walk's
+        position in the cell and the cell's sides."""
         job = self.job.payload
         skip_top = ~job.row & (job.dy0 == 0)
         skip_bot = ~job.row & (job.dy1 == self.dbot)
         ys = Signal(self.geo.dyw + 1)
         ye = Signal(self.geo.dyw + 1)
-        m.d.comb += [ys.eq(job.dy0 + skip_top), ye.eq(job.dy1 - skip_bot)]
+        nx, ny = Signal.like(walk["nx"]), Signal.like(walk["ny"])
+        m.d.comb += [ys.eq(job.dy0 + skip_top), ye.eq(job.dy1 - skip_bot),
+                     nx.eq(job.x1 - job.x0), ny.eq(job.dy1 - job.dy0)]
         with m.If(self.job.valid & self.job.ready):
             m.d.sync += [j.eq(job), x.eq(job.x0), dy.eq(ys), yend.eq(ye)]
+            m.d.sync += [walk["nx"].eq(nx), walk["ny"].eq(ny), walk["i"].eq(0),
+                         walk["ri"].eq(nx), walk["jj"].eq(skip_top),
+                         walk["rj"].eq(ny - skip_top)]
             # nothing to walk when both rows are boundaries and no row lies between
             m.d.sync += busy.eq(~((skip_top | skip_bot) & (job.dy1 < ys + skip_bot)))
 
-    def _datapaths(self, m, walk_job, j, px, pdy, go):
+    def _datapaths(self, m, walk, j, pos, go):
         """The 1D fill of an edge pixel and the 2D fill of an inside pixel at stage 1's
-        position (job ``j``), their operands registered into stage 2; their results are
-        stage 4's. The cell's area halved and its reciprocal, which depend on the job
-        only, are looked up from the walk's job (``walk_job``, by the cell's sides: no
-        multiply before the table) into registers that move to stage 1 with it."""
+        position (job ``j``, the position in the cell ``pos``), their operands registered
+        into stage 2; their results are stage 5's (the 1D fill's, stage 4's combinational
+        output, in a register). The cell's area halved and its reciprocal, which depend
+        on the job only, are looked up by the cell's sides from the walk's (``walk``)
+        into registers that move to stage 1 with it."""
         cells, fill = self.cells, self.fill
-        nw = bits_for(cells.max_n)
-        nx, ny, i, jj = (Signal(nw, name=n) for n in ("nx", "ny", "i", "jj"))
-        m.d.comb += [nx.eq(j.x1 - j.x0), ny.eq(j.dy1 - j.dy0), i.eq(px - j.x0), jj.eq(pdy - j.dy0)]
-        top, left = pdy == j.dy0, px == j.x0
-        on_h = top | (pdy == j.dy1)
+        nx, ny, i, jj, ri, rj = (pos[n] for n in ("nx", "ny", "i", "jj", "ri", "rj"))
+        top, left = jj == 0, i == 0
+        on_h = top | (rj == 0)
 
         def reg(value, name):
             r = Signal(len(value), name=name)
@@ -179,24 +197,24 @@ class CellFill(wiring.Component):
         table, shift = cells.area_reciprocals() if fill == "linear" else ({}, 0)
         ww = bits_for(cells.max_n ** 2)
         rw = max([r.bit_length() for r in table.values()] or [1])
-        m.submodules.inside = ins = Bilinear(fill, ww, rw, shift, latency=2)
+        m.submodules.inside = ins = Bilinear(fill, ww, rw, shift, latency=3)
         m.d.comb += [ins.en.eq(go)]
         m.d.comb += [port.eq(reg(v, f"in_{n}")) for port, v, n in
                      ((ins.a, j.a, "a"), (ins.b, j.b, "b"), (ins.c, j.c, "c"), (ins.d, j.d, "d"))]
         if fill == "linear":
-            nw = len(nx)
-            walk_nx, walk_ny = Signal(nw, name="walk_nx"), Signal(nw, name="walk_ny")
-            m.d.comb += [walk_nx.eq(walk_job.x1 - walk_job.x0),
-                         walk_ny.eq(walk_job.dy1 - walk_job.dy0)]
-            recip, half = Signal(rw, name="recip1"), Signal(ww, name="half1")
-            sides = [(a, b) for a in cells.sizes_x for b in cells.sizes_y if a > 1 and b > 1]
-            # an If chain (not a Switch: every code covered for Verilator's CASEINCOMPLETE)
-            for n, (a, b) in enumerate(sides):
-                with (m.If if n == 0 else m.Elif)((walk_nx == a) & (walk_ny == b)):
-                    with m.If(go):
-                        m.d.sync += [recip.eq(table[a * b]), half.eq((a * b) >> 1)]
+            # tables indexed by both sides, every code of them covered (a cell with no
+            # inside, or a side that does not occur, reads 0): a flat lookup of the
+            # walk's registers, no priority chain over the sizes
+            codes = range(1 << len(walk["nx"]))
+            sides = {(a, b) for a in cells.sizes_x for b in cells.sizes_y if a > 1 and b > 1}
+
+            def lookup(value, width):
+                return Array(Array(C(value(a * b) if (a, b) in sides else 0, width)
+                                   for b in codes) for a in codes)[walk["nx"]][walk["ny"]]
+            recip = reg(lookup(lambda area: table[area], rw), "recip1")
+            half = reg(lookup(lambda area: area >> 1, ww), "half1")
             for port, v, n in ((ins.half, half, "half"), (ins.recip, recip, "recip"),
-                               (ins.wa, (nx - i) * (ny - jj), "wa"), (ins.wb, i * (ny - jj), "wb"),
-                               (ins.wc, (nx - i) * jj, "wc"), (ins.wd, i * jj, "wd")):
+                               (ins.wa, ri * rj, "wa"), (ins.wb, i * rj, "wb"),
+                               (ins.wc, ri * jj, "wc"), (ins.wd, i * jj, "wd")):
                 m.d.comb += port.eq(reg(v[:len(port)], f"in_{n}"))
-        return line, ins
+        return reg(line.c, "line_c"), ins
