@@ -173,13 +173,14 @@ COLUMN_FRAME = (0x10F000, 0x000000, 0x1FEF0A)
 COLUMN_AVERAGE = dict(COLUMN, fill="average")
 
 #: The first step the cover task of ``cells_output`` searches (and the mutant test's BMC
-#: checks). COLUMN_AVERAGE writes first at step 45 at the earliest, last at 47, is done at
-#: 49 (5 steps later than before the 2D unit's block-RAM reads were registered: a
-#: return's flags and a candidate's flag registered, a corner tested a cycle later, the
-#: row pass's decision a cycle later); stalls on ``m_fb`` delay the writes to any later
-#: step, so at step 49 every cover is reached (at 44, before the registered reads: 47 s
-#: of CPU; searched from step 38, with every earlier step proven unreachable, 146 s).
-CELLS_OUTPUT_SKIP = 49
+#: checks). COLUMN_AVERAGE writes first at step 50 at the earliest, last at 52, is done at
+#: 54 (5 steps later than before the 90 MHz pipeline of the 2D unit: the fill engine a
+#: stage longer, the band buffer's read two stages deep, so a corner is tested a cycle
+#: later, each row pass's decision a cycle later and the output two cycles later; 45, 47
+#: and 49 before, 5 steps later again than before the 2D unit's block-RAM reads were
+#: registered); stalls on ``m_fb`` delay the writes to any later step, so at step 54
+#: every cover is reached (searched from step 49: 50, 52, 52, 54, 54, 54).
+CELLS_OUTPUT_SKIP = 54
 
 
 def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, cover_skip=0,
@@ -202,7 +203,7 @@ def _pair(name, unit, groups, depth, *, mode="bmc", engine=BMC, strays=False, co
 #: never traces and outside the frame) to depth 24, past its flag clear and its first
 #: requests (a stray counted while a ray is outstanding at step 20); the output of the
 #: ``refine2d`` unit (:data:`COLUMN_AVERAGE`: frame-buffer order, golden colours and ray
-#: set, idle) to depth 50, its ``done`` at step 49, in the environment of one frame (no
+#: set, idle) to depth 55, its ``done`` at step 54, in the environment of one frame (no
 #: reset after cycle 0, ``start`` at step 1, a tracer that takes each ray at once and
 #: returns it in the next cycle; ``m_fb_tready`` free): 62 s of CPU; the stray count of the
 #: request-ID unit (:data:`TINY_TIDS`: strays also a requested pixel with another ID, in
@@ -216,7 +217,7 @@ CHECKS = (
     _pair("tiny_ids", TINY_IDS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 26),
     _pair("cells_stray_errors", CELLS_COLOUR, ("errors",), 24, strays=True,
           exclude_known_defects=True, colours=CELLS_FRAME),
-    _pair("cells_output", COLUMN_AVERAGE, ("fb_order", "colour", "idle"), 50,
+    _pair("cells_output", COLUMN_AVERAGE, ("fb_order", "colour", "idle"), 55,
           colours=COLUMN_FRAME,
           resets=False, start_at_once=True, ray_ready=True, prompt_returns=True,
           flatten=True, cover_skip=CELLS_OUTPUT_SKIP),
@@ -230,8 +231,9 @@ CHECKS = (
 #: the ID-decided colours of :data:`COLOUR_IDS` (its ``ids`` mutant runs in the unit tests);
 #: the ``refine2d`` unit: every group with the colours of :data:`COLUMN` past its ``done``,
 #: and the 3x3 cell (:data:`CELLS` with every non-stray group, :data:`CELLS_COLOUR` with
-#: the bilinear colours) to depth 70, past ``done`` (cycle 68 after ``start`` in
-#: simulation).
+#: the bilinear colours) to depth 86, past ``done`` (cycle 85 after ``start`` with the
+#: ideal tracer of ``tests/formal/test_refine2d_stray_defects.py``; 79 before the 90 MHz
+#: pipeline, 68 when the depth 70 was chosen; not rerun at 86).
 LONG_CHECKS = (
     _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
@@ -241,8 +243,8 @@ LONG_CHECKS = (
           colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS),
     _pair("column", COLUMN, ("colour", "reset", "stable", "idle", "fb_order", "done", "rays"),
           43, colours=COLUMN_FRAME),
-    _pair("cells", CELLS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 70),
-    _pair("cells_colour", CELLS_COLOUR, ("colour", "fb_order", "done"), 70, colours=CELLS_FRAME),
+    _pair("cells", CELLS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 86),
+    _pair("cells_colour", CELLS_COLOUR, ("colour", "fb_order", "done"), 86, colours=CELLS_FRAME),
 )
 
 

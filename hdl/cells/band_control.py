@@ -15,8 +15,9 @@ the row grid ``grid_points(H, s_y)``):
    (:class:`~hdl.cells.band_output.BandOutput`), and the next band starts on the row
    kept.
 
-Memories: the band buffer (pixels, one write and one read port) and the flags
-(requested, returned; one write and three read ports), both ``R x 2**XW`` words.
+Memories: the band buffer (pixels, one write and one read port, the read two cycles
+deep: :class:`~hdl.cells.band_buffer.BandBuffer`) and the flags (requested, returned;
+one write and three read ports), both ``R x 2**XW`` words.
 """
 
 from enum import IntEnum
@@ -28,6 +29,7 @@ from amaranth.lib.memory import Memory
 from amaranth.lib.wiring import In, Out
 
 from ..stream_queue import StreamQueue
+from .band_buffer import BandBuffer
 from .band_geometry import BandGeometry
 from .band_output import BandOutput, fb_beat_layout
 from .cell_fill import CellFill, fill_job_layout
@@ -146,21 +148,20 @@ class BandControl(wiring.Component):
     def _memories(self, m, s):
         """Band buffer and flags, and who drives their ports."""
         p, geo = self.p, self.geo
-        m.submodules.pixels = pix = Memory(shape=unsigned(p.pixel_width), depth=geo.depth, init=[])
+        m.submodules.pixels = s.buf = BandBuffer(geo)
         m.submodules.flags = flg = Memory(shape=unsigned(2), depth=geo.depth, init=[])
-        s.pw, s.pr = pix.write_port(), pix.read_port()
         s.fw = flg.write_port()
         s.fr_ret, s.fr_a, s.fr_fill = flg.read_port(), flg.read_port(), flg.read_port()
         r = s.ret
         # the write ports' users are chosen by registers: a return writes only while
         # ``busy``, when every other writer yields; the others by phase
         m.d.comb += [
-            s.pw.en.eq(r.w_en | s.f.w_en), s.pw.addr.eq(Mux(r.busy, r.w_addr, s.f.w_addr)),
-            s.pw.data.eq(Mux(r.busy, r.w_data, s.f.w_data)),
+            s.buf.w_en.eq(r.w_en | s.f.w_en), s.buf.w_addr.eq(Mux(r.busy, r.w_addr, s.f.w_addr)),
+            s.buf.w_data.eq(Mux(r.busy, r.w_data, s.f.w_data)),
             s.fr_ret.addr.eq(r.f_addr), r.f_req.eq(s.fr_ret.data[0]), r.f_ret.eq(s.fr_ret.data[1]),
             s.fr_fill.addr.eq(s.f.f_addr), s.f.f_req.eq(s.fr_fill.data[0]),
             s.rq.f_req.eq(s.fr_a.data[0]), s.rp.req.eq(s.fr_a.data[0]),
-            s.t.c_data.eq(s.pr.data), s.rp.pix.eq(s.pr.data), s.o.pix.eq(s.pr.data),
+            s.t.c_data.eq(s.buf.r_data), s.rp.pix.eq(s.buf.r_data), s.o.pix.eq(s.buf.r_data),
         ]
         s.clear = Signal()                       # the frame's flag clear
         s.clear_addr = Signal.like(s.fw.addr)
@@ -195,7 +196,7 @@ class BandControl(wiring.Component):
             m.d.sync += lvl_next.eq(lvl_next + 1)
         # default readers: the dedupe reads the flags, the tester the pixels
         m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.fr_a.en.eq(s.rq.f_en),
-                     s.pr.addr.eq(s.t.c_addr)]
+                     s.buf.r_addr.eq(s.t.c_addr)]
         # the next band's last row and its physical row, computed over three registered
         # steps from bot and pbot (they stay put for far longer: a band takes more than
         # three cycles), so that the band switch is a plain load
@@ -250,7 +251,7 @@ class BandControl(wiring.Component):
                 m.d.comb += [s.o.go.eq(1), s.o.last.eq(s.dbot)]
                 m.d.sync += self.phase.eq(Phase.OUT)
         with m.Elif(phase == Phase.OUT):
-            m.d.comb += [s.pr.addr.eq(s.o.addr), s.pr.en.eq(s.o.en)]
+            m.d.comb += [s.buf.r_addr.eq(s.o.addr), s.buf.r_en.eq(s.o.en)]
             with m.If(s.o.idle):
                 with m.If(last_band):
                     m.d.comb += self.frame_done.eq(1)
@@ -265,8 +266,8 @@ class BandControl(wiring.Component):
 
     def _wire_pass(self, m, s):
         wiring.connect(m, s.rp.job, s.jq.w)
-        m.d.comb += [s.pr.addr.eq(s.rp.addr), s.fr_a.addr.eq(s.rp.addr),
-                     s.pr.en.eq(s.rp.en), s.fr_a.en.eq(s.rp.en)]
+        m.d.comb += [s.buf.r_addr.eq(s.rp.addr), s.fr_a.addr.eq(s.rp.addr),
+                     s.buf.r_en.eq(s.rp.en), s.fr_a.en.eq(s.rp.en)]
 
     def _pass(self, m, s, last_band):
         """Row pass on the first row; then on the last (last band), else the output."""

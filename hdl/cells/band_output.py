@@ -35,8 +35,8 @@ class BandOutput(wiring.Component):
     last, ptop : in
     stall : in
     addr, en : out; pix : in
-        Band-buffer read (address and enable now, pixel the next cycle; held while the
-        enable is low).
+        Band-buffer read (address and enable now, pixel two enabled cycles later; held
+        while the enable is low).
     fw_en, fw_addr : out
         Flag clear.
     fb : Out(stream.Signature(fb_beat_layout))
@@ -59,29 +59,31 @@ class BandOutput(wiring.Component):
         w = p.width
         run = Signal()
         x, dy, last = Signal(geo.xw), Signal(geo.dyw), Signal(geo.dyw)
-        # data stage: a pixel read (its value on ``pix`` from the cycle after its read)
-        dv, d_last = Signal(), Signal()
+        # a pipeline that advances while the output register is free or moves out: the
+        # read (its pixel in the band buffer's first stage), the buffer's registers, the
+        # output register (the pixel on ``pix`` two enabled cycles after its read)
+        v1, last1, addr1 = Signal(), Signal(), Signal(p.addr_width)
+        v2, last2, addr2 = Signal(), Signal(), Signal(p.addr_width)
         fa = Signal(p.addr_width, init=p.base)       # address of the next pixel read
-        d_addr = Signal(p.addr_width)
-        take = ~self.fb.valid | self.fb.ready        # the output register is free now
-        # a new read while the data stage is free or moves out; never while a return
-        # writes the flags (the clear would collide). The read port keeps the data
-        # stage's pixel while no new read is made (its enable is the read).
-        rd = run & ~self.stall & (~dv | take)
+        adv = ~self.fb.valid | self.fb.ready
+        # a read as the pipeline advances; never while a return writes the flags (the
+        # clear would collide): a bubble instead. The read port's enable is ``adv``.
+        rd = run & ~self.stall & adv
         pr = geo.prow(m, self.ptop, dy, "out_prow")
         here = geo.addr(x, pr)
-        m.d.comb += [self.addr.eq(here), self.en.eq(rd), self.fw_en.eq(rd),
-                     self.fw_addr.eq(here), self.idle.eq(~run & ~dv & ~self.fb.valid)]
+        m.d.comb += [self.addr.eq(here), self.en.eq(adv), self.fw_en.eq(rd),
+                     self.fw_addr.eq(here),
+                     self.idle.eq(~run & ~v1 & ~v2 & ~self.fb.valid)]
         with m.If(self.go & ~run):
             m.d.sync += [run.eq(1), x.eq(0), dy.eq(0), last.eq(self.last)]
-        with m.If(take):
-            m.d.sync += [self.fb.valid.eq(dv), self.fb.payload.data.eq(self.pix[:24]),
-                         self.fb.payload.last.eq(d_last), self.fb.payload.addr.eq(d_addr),
-                         self.fb.payload.first.eq(d_addr == p.base)]
-        m.d.sync += dv.eq(rd | (dv & ~take))
+        with m.If(adv):
+            m.d.sync += [self.fb.valid.eq(v2), self.fb.payload.data.eq(self.pix[:24]),
+                         self.fb.payload.last.eq(last2), self.fb.payload.addr.eq(addr2),
+                         self.fb.payload.first.eq(addr2 == p.base),
+                         v2.eq(v1), last2.eq(last1), addr2.eq(addr1),
+                         v1.eq(rd), last1.eq(x == w - 1), addr1.eq(fa)]
         with m.If(rd):
-            m.d.sync += [d_last.eq(x == w - 1), d_addr.eq(fa),
-                         fa.eq(fa + 1), x.eq(x + 1)]
+            m.d.sync += [fa.eq(fa + 1), x.eq(x + 1)]
             with m.If(x == w - 1):
                 m.d.sync += [x.eq(0), dy.eq(dy + 1)]
                 with m.If(dy == last):

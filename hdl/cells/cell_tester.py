@@ -2,7 +2,7 @@
 
 Two stages. The read stage takes a cell (``x0, x1`` and band rows ``dy0, dy1``) from
 the queue and reads its four corners from the band buffer (one per cycle; each
-registered after the block RAM's output) into a
+registered after the buffer's two stages, so tested three cycles after its address) into a
 :class:`~hdl.cells.corner_test.CornerTest`; the emit stage meanwhile finishes the cell
 before: an OK cell becomes a fill job with its corners' colours; a failed cell is cut through its centre (only along a side longer
 than 1, as ``golden.refine2d``): its new pixels (the centre and the edge midpoints,
@@ -45,7 +45,7 @@ class CellTester(wiring.Component):
     cell : In(stream.Signature(cell_layout))
     ptop : in
     c_addr : out; c_data : in
-        Band-buffer read port (address now, pixel the next cycle).
+        Band-buffer read port (address now, pixel two cycles later).
     eps : in (only with an ``eps`` port)
     cand : Out(stream.Signature(candidate_layout))
     child : Out(stream.Signature(cell_layout))
@@ -79,8 +79,8 @@ class CellTester(wiring.Component):
         # read stage: the cell whose corners are read
         rc = Signal(cell_layout(geo))
         cols = [Signal(24, name=f"corner{k}") for k in range(4)]
-        k = Signal(range(6))
-        c_reg = Signal.like(self.c_data)             # the pixel read the cycle before last
+        k = Signal(range(7))
+        c_reg = Signal.like(self.c_data)   # the pixel addressed three cycles before
         m.d.sync += c_reg.eq(self.c_data)
         # emit stage: a tested cell, its corners' colours and its result
         e_full, e_ok, ek = Signal(), Signal(), Signal(range(5))
@@ -109,15 +109,15 @@ class CellTester(wiring.Component):
                 m.d.sync += [rc.eq(self.cell.payload), k.eq(0)]
                 m.d.sync += state.eq(1)
         with m.Elif(state == 1):
-            # address of corner k this cycle, its pixel in c_reg two cycles later;
-            # k = 5: the last pixel
+            # address of corner k this cycle, its pixel in c_reg three cycles later (the
+            # band buffer's two stages and c_reg); k = 6: the last pixel
             m.d.sync += k.eq(k + 1)
-            with m.If(k >= 2):
-                m.d.comb += [t.en.eq(1), t.first.eq(k == 2), t.pix.eq(c_reg)]
+            with m.If(k >= 3):
+                m.d.comb += [t.en.eq(1), t.first.eq(k == 3), t.pix.eq(c_reg)]
                 for n, col in enumerate(cols):
-                    with m.If(k == n + 2):
+                    with m.If(k == n + 3):
                         m.d.sync += col.eq(c_reg[:24])
-            with m.If(k == 5):
+            with m.If(k == 6):
                 m.d.sync += state.eq(2)
         with m.Else():
             with m.If(~e_full | e_done):

@@ -186,7 +186,7 @@ def _refine2d_fb_addr_plus_one(monkeypatch):
 def test_the_refine2d_output_check_fails_on_a_unit_writing_address_plus_one(tmp_path, monkeypatch):
     """The ``make formal`` check of the ``refine2d`` unit's output (``cells_output``) on a
     unit whose ``m_fb_addr`` is one too high: its BMC fails on ``fb_order`` at the first
-    write (step 45). The BMC is the check's own (configuration, groups, depth) but checks
+    write (step 50 at the earliest). The BMC is the check's own (configuration, groups, depth) but checks
     nothing before step ``CELLS_OUTPUT_SKIP`` (``skip``: a failure needs no proof of the
     steps before it)."""
     check = next(c for c in CHECKS if c.name == "cells_output")

@@ -4,7 +4,8 @@
 memories (``amaranth.lib.memory.Memory`` read ports without transparency): the data
 of the address presented in a cycle is visible in the next cycle (and stays while the
 read enable is low), and a write lands at the clock edge (a read of the address written
-in the same cycle sees the old word).
+in the same cycle sees the old word). With ``stages=2`` it models the band buffer
+(:class:`hdl.cells.band_buffer.BandBuffer`): the data two enabled cycles later.
 """
 
 from amaranth.sim import Simulator
@@ -26,11 +27,18 @@ class SyncMemory:
     junk : int or None
         What a read of an address past the end returns (the contents of a block RAM
         there are undefined); ``None``: such a read fails the test.
+    stages : int
+        Enabled cycles from an address to its data (1: a block RAM).
     """
 
-    def __init__(self, words, junk=None):
+    def __init__(self, words, junk=None, stages=1):
         self.words, self.junk = list(words), junk
-        self.out = 0                   # read data visible in this cycle
+        self._pipe = [0] * stages       # the read data of each stage, the last visible
+
+    @property
+    def out(self):
+        """The read data visible in this cycle."""
+        return self._pipe[-1]
 
     def edge(self, addr, writes=(), en=True):
         """Clock edge: latch the word at ``addr`` (before the writes) when ``en`` (the
@@ -42,9 +50,9 @@ class SyncMemory:
             pass
         elif addr >= len(self.words):
             assert self.junk is not None, f"read of address {addr} past the end"
-            self.out = self.junk
+            self._pipe = [self.junk] + self._pipe[:-1]
         else:
-            self.out = self.words[addr]
+            self._pipe = [self.words[addr]] + self._pipe[:-1]
         for a, d in writes:
             self.words[a] = d
 

@@ -1,5 +1,6 @@
 """BandOutput (:mod:`hdl.cells.band_output`) on its own, in the Amaranth simulator,
-with the band buffer and the flags modelled in the testbench (synchronous read;
+with the band buffer and the flags modelled in the testbench (synchronous read, the band
+buffer two stages deep;
 a flag clear lands at the clock edge).
 
 The bands of a frame are written out one ``go`` after another, as the band control
@@ -45,7 +46,7 @@ def _run(w, h, sy, base, seed, ready_p=0.6, stall_p=0.3, stall_on_transfer=True)
     beats, clears = [], []
 
     async def bench(ctx):
-        mp = SyncMemory([rng.randrange(1 << 26) for _ in range(geo.depth)])
+        mp = SyncMemory([rng.randrange(1 << 26) for _ in range(geo.depth)], stages=2)
         mf = SyncMemory([rng.randrange(1, 4) for _ in range(geo.depth)])
         axi, n = StableCheck("fb"), 0
         assert ctx.get(dut.idle)

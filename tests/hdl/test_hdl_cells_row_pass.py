@@ -1,6 +1,6 @@
 """RowPass (:mod:`hdl.cells.row_pass`) on its own, in the Amaranth simulator, with the
 band buffer and the request flags modelled in the testbench (synchronous read, both
-at the address the pass presents).
+at the address the pass presents; the band buffer two stages deep).
 
 On a row with random traced pixels (``x = 0`` and ``W - 1`` always traced) the jobs
 must be exactly the spans between consecutive traced pixels with a pixel inside, in
@@ -41,7 +41,7 @@ def _run(w, sy, passes, seed, ready_p=0.6):
         wants.append(_want([pix[a] for a in addr], traced, dy))
 
     async def bench(ctx):
-        mp, mf = SyncMemory(pix), SyncMemory(req)
+        mp, mf = SyncMemory(pix, stages=2), SyncMemory(req)   # the band buffer: two stages
         axi, n = StableCheck("job"), 0
         for (dy, ptop, _), row in zip(passes, rows):
             got = []
