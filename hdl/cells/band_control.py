@@ -186,8 +186,10 @@ class BandControl(wiring.Component):
         m.d.comb += s.q_data.eq(s.q.r_data)
         last_band = s.bot == p.height - 1
         xn = Signal(p.xw)
+        # the next grid x, a register (gx holds from INIT's step 0 to 2: xn is read at
+        # steps 1 and 2 only)
         if p.width > 1:           # (W = 1: the one grid pixel; no compare with 0 for Verilator)
-            m.d.comb += xn.eq(Mux(gx + p.step >= p.width - 1, p.width - 1, gx + p.step))
+            m.d.sync += xn.eq(Mux(gx + p.step >= p.width - 1, p.width - 1, gx + p.step))
         is_last_x = gx == p.width - 1
         # children and INIT's cells go to the queue; each counts for the next level
         push_cell = Signal()

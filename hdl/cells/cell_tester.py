@@ -51,7 +51,8 @@ class CellTester(wiring.Component):
     child : Out(stream.Signature(cell_layout))
     job : Out(stream.Signature(fill_job_layout))
     ok_inc, fail_inc : out
-        A cell was found OK / failed this cycle.
+        A cell was found OK / failed the cycle before (registers: the statistics'
+        counters do not wait on the corner test's compares).
     idle : out
     """
 
@@ -103,6 +104,7 @@ class CellTester(wiring.Component):
         # read stage: 0 idle, 1 reading, 2 tested (an If chain: every code of the
         # state register covered)
         state = Signal(2)
+        m.d.sync += [self.ok_inc.eq(0), self.fail_inc.eq(0)]
         with m.If(state == 0):
             m.d.comb += [self.cell.ready.eq(1), r_idle.eq(1)]
             with m.If(self.cell.valid):
@@ -123,7 +125,7 @@ class CellTester(wiring.Component):
             with m.If(~e_full | e_done):
                 m.d.sync += [e_full.eq(1), e_ok.eq(t.ok), ek.eq(0), c.eq(rc)] + cut_loads
                 m.d.sync += [ec.eq(col) for ec, col in zip(ecols, cols)]
-                m.d.comb += [self.ok_inc.eq(t.ok), self.fail_inc.eq(~t.ok)]
+                m.d.sync += [self.ok_inc.eq(t.ok), self.fail_inc.eq(~t.ok)]
                 m.d.sync += state.eq(0)
         m.d.comb += self.idle.eq(r_idle & ~self.cell.valid & ~e_full)
         return m
