@@ -9,11 +9,10 @@ import pytest
 import contract
 import golden
 from gen import verilog
-from gen.report.hw_builds import (HardwareOptionError, describe_hardware, hardware_builds,
-                                  unit_kwargs)
+from gen.hw_builds import HardwareOptionError, describe_hardware, hardware_builds, unit_kwargs
+from gen.recommendation_file import FORMAT, RecommendationError, load_entry, load_recommendation
 from gen.report.hw_tables import LEGEND, hardware_goal, hardware_goal_section, in_hardware
-from gen.report.recommend import (FORMAT, QualityTarget, RecommendationError, load_entry,
-                                  load_recommendation, recommend, write_recommendation)
+from gen.report.recommend import QualityTarget, recommend, write_recommendation
 from gen.report.study_points import SweepPoint
 
 _SHORT = {"coherence": "coh", "stagger": "stag", "step_y": "sy", "id_bits": "ids", "test": ""}
@@ -258,17 +257,18 @@ def test_an_entry_with_options_the_hardware_lacks_is_refused_even_as_hardware(tm
         load_recommendation(path, "win/hardware")
 
 
-def test_an_older_file_gives_its_hardware_entry_as_the_paper_one(tmp_path):
+@pytest.mark.parametrize("older", ["interpix-recommendation/1", "interpix-recommendation/2"])
+def test_an_older_file_is_refused_naming_its_format(tmp_path, older):
+    """One format is read: an older file gets one line naming its format and the fix."""
     target = QualityTarget()
     path = write_recommendation(tmp_path / "rec.json", recommend(_rows(), target), target, (64, 32))
     doc = json.loads(path.read_text())
-    doc["format"] = "interpix-recommendation/2"
-    for s in doc["scenes"].values():        # /2 hardware entries were the paper's unit
-        s["hardware"] = s.pop("paper")
+    doc["format"] = older
     path.write_text(json.dumps(doc))
-    assert load_recommendation(path, "lose/hardware")["step"] == 8
-    assert load_entry(path, "win/paper")[0]["method"] == "refine"
-    assert load_recommendation(path, "win/paper") == load_recommendation(path, "win/hardware")
+    for scene in ("win", "win/hardware", "win/paper"):
+        with pytest.raises(RecommendationError, match=f"older recommendation file .*{older}.*"
+                                                      f"python -m gen.report"):
+            load_recommendation(path, scene)
 
 
 # ------------------------------------------------------------ the marking in REPORT.md
@@ -383,3 +383,41 @@ def test_from_report_step_y_flag_overrides_the_file(capsys):
     assert verilog._report_options(a, {"step": 4, "step_y": 2, "id_bits": 8}) == {
         "step_y": 2, "id_bits": 8}
     assert "overrides" not in capsys.readouterr().err
+
+
+# ------------------------------------------------------------ the unit builds, simulated
+def test_the_report_checks_every_unit_build_against_fresh_simulation():
+    """``run_hardware`` simulates the row unit, the lean row unit (``--tid-bits``) and the 2D
+    unit (``--step-y``) on a crop of the first scene, each bit-exact against golden and near
+    the frame-time model; REPORT.md's table names each build with its flags."""
+    from types import SimpleNamespace
+
+    from gen.report.hw_cycles import CHECKED_UNITS
+    from gen.report.markdown import _hardware
+    from gen.report.phases import run_hardware
+
+    yy, xx = np.mgrid[0:48, 0:80]
+    # A gradient with a bright disc and a thin dark line: both units refine, both pass.
+    red = xx + yy
+    red = np.where((yy - 24) ** 2 + (xx - 30) ** 2 < 90, 250, red)
+    red = np.where(xx == 55, 0, red)
+    frame = golden.colour.pack(np.stack([red, (yy * 5) % 256, np.full_like(red, 40)], -1))
+    cfg = SimpleNamespace(hw_sim=True, scenes=[SimpleNamespace(name="s")], tracer_rate=0.05,
+                          argv=["--size", "80x48"])
+    logged = []
+    hw = run_hardware(cfg, {"s": frame}, logged.append)
+    sims = hw["simulations"]
+    assert [(s["unit"], s["rate"]) for s in sims] == \
+        [(name, r) for name, _, _ in CHECKED_UNITS for r in (1.0, 0.05)]
+    assert all(s["exact"] for s in sims), [(s["unit"], s["rate"]) for s in sims if not s["exact"]]
+    assert len(logged) == len(sims)
+    by_unit = {(s["unit"], s["rate"]): s for s in sims}
+    # The IDs change no ray: the lean row unit traces what the row unit traces.
+    assert by_unit[("lean row unit", 1.0)]["rays"] == by_unit[("row unit", 1.0)]["rays"]
+    assert by_unit[("2D unit", 1.0)]["step_y"] == 8
+    for s in sims:
+        assert s["rays"] > 64 * 16 // 64, s                   # refinement happened
+        assert abs(s["model_cycles"] - s["cycles"]) <= 0.1 * s["cycles"], s
+    text = "\n".join(_hardware(cfg, hw))
+    assert "| lean row unit | `--tid-bits 8` | 5 | 1 |" in text
+    assert "| 2D unit | `--step-y 8` | 8 | 0.05 |" in text
