@@ -231,9 +231,13 @@ CHECKS = (
 #: the ID-decided colours of :data:`COLOUR_IDS` (its ``ids`` mutant runs in the unit tests);
 #: the ``refine2d`` unit: every group with the colours of :data:`COLUMN` past its ``done``,
 #: and the 3x3 cell (:data:`CELLS` with every non-stray group, :data:`CELLS_COLOUR` with
-#: the bilinear colours) to depth 86, past ``done`` (cycle 85 after ``start`` with the
-#: ideal tracer of ``tests/formal/test_refine2d_stray_defects.py``; 79 before the 90 MHz
-#: pipeline, 68 when the depth 70 was chosen; not rerun at 86).
+#: the bilinear colours) to depth 88, past ``done`` and the next ``start`` (``done`` at
+#: cycle 85 after ``start`` with the ideal tracer of
+#: ``tests/formal/test_refine2d_stray_defects.py``, so at step 86 at the earliest; 79
+#: before the 90 MHz pipeline, 68 when the depth 70 was chosen; not rerun at 88);
+#: :data:`COLUMN` to depth 56 (``done`` at step 54 at the earliest, as
+#: :data:`COLUMN_AVERAGE`'s; 49 before the 90 MHz pipeline, 41 when the depth 43 was
+#: chosen; not rerun at 56).
 LONG_CHECKS = (
     _pair("tiny_strays", TINY, ("fb_order", "done"), 28, strays=True),
     _pair("small", SMALL, ("reset", "stable", "idle", "fb_order", "done", "rays"), 44),
@@ -242,9 +246,9 @@ LONG_CHECKS = (
     _pair("colour_ids", COLOUR_IDS, ("colour", "fb_order", "done"), 28,
           colours=COLOUR_IDS_FRAME, ids=COLOUR_IDS_WORDS),
     _pair("column", COLUMN, ("colour", "reset", "stable", "idle", "fb_order", "done", "rays"),
-          43, colours=COLUMN_FRAME),
-    _pair("cells", CELLS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 86),
-    _pair("cells_colour", CELLS_COLOUR, ("colour", "fb_order", "done"), 86, colours=CELLS_FRAME),
+          56, colours=COLUMN_FRAME),
+    _pair("cells", CELLS, ("reset", "stable", "idle", "fb_order", "done", "rays"), 88),
+    _pair("cells_colour", CELLS_COLOUR, ("colour", "fb_order", "done"), 88, colours=CELLS_FRAME),
 )
 
 
