@@ -116,6 +116,9 @@ class BandControl(wiring.Component):
         m.submodules.cands = s.cq = StreamQueue(candidate_layout(geo), 4)
         m.submodules.cellq = s.q = fifo.SyncFIFOBuffered(
             width=cell_layout(geo).size, depth=self.cells.queue_depth)
+        # the tester's children reach the cell queue through a short queue whose ready is
+        # a register (the tester's emit does not wait on the cell queue's level compare)
+        m.submodules.childq = s.kq = StreamQueue(cell_layout(geo), 2)
         # returns are taken from the first band on: before (START, the flag clear) every
         # return is an error, as the flags may still hold an abandoned frame's requests
         s.taking = Signal()
@@ -199,6 +202,10 @@ class BandControl(wiring.Component):
         # default readers: the dedupe reads the flags, the tester the pixels
         m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.fr_a.en.eq(s.rq.f_en),
                      s.buf.r_addr.eq(s.t.c_addr)]
+        # the children's queue drains into the cell queue (INIT writes it instead, when
+        # the children's queue is empty: WAIT waits for that)
+        m.d.comb += [s.q.w_en.eq(s.kq.r.valid), s.q.w_data.eq(s.kq.r.payload),
+                     s.kq.r.ready.eq(s.q.w_rdy)]
         # the next band's last row and its physical row, computed over three registered
         # steps from bot and pbot (they stay put for far longer: a band takes more than
         # three cycles), so that the band switch is a plain load
@@ -233,7 +240,7 @@ class BandControl(wiring.Component):
         with m.Elif(phase == Phase.INIT):
             self._init(m, s, first, gx, kstep, xn, is_last_x)
         with m.Elif(phase == Phase.WAIT):
-            with m.If(~s.cq.r.valid & s.rq.idle & (s.rq.outstanding == 0)):
+            with m.If(~s.cq.r.valid & ~s.kq.r.valid & s.rq.idle & (s.rq.outstanding == 0)):
                 m.d.sync += [lvl_left.eq(lvl_next), lvl_next.eq(0)]
                 with m.If(lvl_next == 0):
                     m.d.sync += self.phase.eq(Phase.DRAIN)
@@ -296,6 +303,7 @@ class BandControl(wiring.Component):
         # so the cell queue's write and level do not wait on the grid adder and compares
         cell_r, has_r, last_r = Signal.like(cell), Signal(), Signal()
         m.d.sync += [cell_r.eq(cell), has_r.eq(has_cell), last_r.eq(is_last_x)]
+        m.d.comb += s.kq.r.ready.eq(0)
         with m.If(kstep == 2):
             m.d.comb += [s.q.w_en.eq(has_r), s.q.w_data.eq(cell_r)]
         with m.If((kstep != 2) & (~want | s.cq.w.ready) | (kstep == 2) & (~has_r | s.q.w_rdy)):
@@ -309,10 +317,9 @@ class BandControl(wiring.Component):
         """The level's cells through the tester; their children and candidates queued."""
         wiring.connect(m, s.t.cand, s.cq.w)
         wiring.connect(m, s.t.job, s.jq.w)
+        wiring.connect(m, s.t.child, s.kq.w)
         m.d.comb += [s.t.cell.valid.eq(s.q.r_rdy & (lvl_left != 0)),
-                     s.t.cell.payload.eq(s.q_data), s.q.r_en.eq(s.t.cell.ready & (lvl_left != 0)),
-                     s.q.w_en.eq(s.t.child.valid), s.q.w_data.eq(s.t.child.payload),
-                     s.t.child.ready.eq(s.q.w_rdy)]
+                     s.t.cell.payload.eq(s.q_data), s.q.r_en.eq(s.t.cell.ready & (lvl_left != 0))]
         with m.If(s.t.cell.valid & s.t.cell.ready):
             m.d.sync += lvl_left.eq(lvl_left - 1)
         with m.If((lvl_left == 0) & s.t.idle):
