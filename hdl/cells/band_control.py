@@ -150,7 +150,7 @@ class BandControl(wiring.Component):
 
     def _memories(self, m, s):
         """Band buffer and flags, and who drives their ports."""
-        p, geo = self.p, self.geo
+        geo = self.geo
         m.submodules.pixels = s.buf = BandBuffer(geo)
         m.submodules.flags = flg = Memory(shape=unsigned(2), depth=geo.depth, init=[])
         s.fw = flg.write_port()

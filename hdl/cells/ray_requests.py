@@ -16,7 +16,7 @@ compared by address (forgotten once both stages are empty, when every write is
 visible). ``outstanding`` counts rays queued and not yet returned.
 """
 
-from amaranth import Module, Signal, Mux
+from amaranth import Module, Signal
 from amaranth.lib import wiring, data, stream
 from amaranth.lib.wiring import In, Out
 

@@ -13,7 +13,7 @@ and colour registered, where the span it ends is decided; while the fill-job que
 refuses a span, every stage holds (the read ports' enable).
 """
 
-from amaranth import Module, Signal, Mux
+from amaranth import Module, Signal
 from amaranth.lib import wiring, stream
 from amaranth.lib.wiring import In, Out
 
