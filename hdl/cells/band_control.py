@@ -15,8 +15,9 @@ the row grid ``grid_points(H, s_y)``):
    (:class:`~hdl.cells.band_output.BandOutput`), and the next band starts on the row
    kept.
 
-Memories: the band buffer (pixels, one write and one read port) and the flags
-(requested, returned; one write and three read ports), both ``R x 2**XW`` words.
+Memories: the band buffer (pixels, one write and one read port, the read two cycles
+deep: :class:`~hdl.cells.band_buffer.BandBuffer`) and the flags (requested, returned;
+one write and three read ports), both ``R x 2**XW`` words.
 """
 
 from enum import IntEnum
@@ -28,6 +29,7 @@ from amaranth.lib.memory import Memory
 from amaranth.lib.wiring import In, Out
 
 from ..stream_queue import StreamQueue
+from .band_buffer import BandBuffer
 from .band_geometry import BandGeometry
 from .band_output import BandOutput, fb_beat_layout
 from .cell_fill import CellFill, fill_job_layout
@@ -114,14 +116,16 @@ class BandControl(wiring.Component):
         m.submodules.cands = s.cq = StreamQueue(candidate_layout(geo), 4)
         m.submodules.cellq = s.q = fifo.SyncFIFOBuffered(
             width=cell_layout(geo).size, depth=self.cells.queue_depth)
+        # the tester's children reach the cell queue through a short queue whose ready is
+        # a register (the tester's emit does not wait on the cell queue's level compare)
+        m.submodules.childq = s.kq = StreamQueue(cell_layout(geo), 2)
         # returns are taken from the first band on: before (START, the flag clear) every
         # return is an error, as the flags may still hold an abandoned frame's requests
         s.taking = Signal()
         m.d.comb += s.ret.run.eq(self.run & s.taking)
         s.top, s.bot = Signal(p.yw), Signal(p.yw)
         s.ptop, s.pbot = Signal(geo.prw), Signal(geo.prw)
-        s.dbot = Signal(geo.dyw)
-        m.d.comb += s.dbot.eq(s.bot - s.top)
+        s.dbot = Signal(geo.dyw)     # bot - top, a register loaded with them (a band switch)
         if p.eps is None:
             m.d.comb += s.t.eps.eq(self.eps)
         r = s.ret
@@ -146,22 +150,21 @@ class BandControl(wiring.Component):
 
     def _memories(self, m, s):
         """Band buffer and flags, and who drives their ports."""
-        p, geo = self.p, self.geo
-        m.submodules.pixels = pix = Memory(shape=unsigned(p.pixel_width), depth=geo.depth, init=[])
+        geo = self.geo
+        m.submodules.pixels = s.buf = BandBuffer(geo)
         m.submodules.flags = flg = Memory(shape=unsigned(2), depth=geo.depth, init=[])
-        s.pw, s.pr = pix.write_port(), pix.read_port()
         s.fw = flg.write_port()
         s.fr_ret, s.fr_a, s.fr_fill = flg.read_port(), flg.read_port(), flg.read_port()
         r = s.ret
         # the write ports' users are chosen by registers: a return writes only while
         # ``busy``, when every other writer yields; the others by phase
         m.d.comb += [
-            s.pw.en.eq(r.w_en | s.f.w_en), s.pw.addr.eq(Mux(r.busy, r.w_addr, s.f.w_addr)),
-            s.pw.data.eq(Mux(r.busy, r.w_data, s.f.w_data)),
+            s.buf.w_en.eq(r.w_en | s.f.w_en), s.buf.w_addr.eq(Mux(r.busy, r.w_addr, s.f.w_addr)),
+            s.buf.w_data.eq(Mux(r.busy, r.w_data, s.f.w_data)),
             s.fr_ret.addr.eq(r.f_addr), r.f_req.eq(s.fr_ret.data[0]), r.f_ret.eq(s.fr_ret.data[1]),
             s.fr_fill.addr.eq(s.f.f_addr), s.f.f_req.eq(s.fr_fill.data[0]),
             s.rq.f_req.eq(s.fr_a.data[0]), s.rp.req.eq(s.fr_a.data[0]),
-            s.t.c_data.eq(s.pr.data), s.rp.pix.eq(s.pr.data), s.o.pix.eq(s.pr.data),
+            s.t.c_data.eq(s.buf.r_data), s.rp.pix.eq(s.buf.r_data), s.o.pix.eq(s.buf.r_data),
         ]
         s.clear = Signal()                       # the frame's flag clear
         s.clear_addr = Signal.like(s.fw.addr)
@@ -186,8 +189,10 @@ class BandControl(wiring.Component):
         m.d.comb += s.q_data.eq(s.q.r_data)
         last_band = s.bot == p.height - 1
         xn = Signal(p.xw)
+        # the next grid x, a register (gx holds from INIT's step 0 to 2: xn is read at
+        # steps 1 and 2 only)
         if p.width > 1:           # (W = 1: the one grid pixel; no compare with 0 for Verilator)
-            m.d.comb += xn.eq(Mux(gx + p.step >= p.width - 1, p.width - 1, gx + p.step))
+            m.d.sync += xn.eq(Mux(gx + p.step >= p.width - 1, p.width - 1, gx + p.step))
         is_last_x = gx == p.width - 1
         # children and INIT's cells go to the queue; each counts for the next level
         push_cell = Signal()
@@ -196,7 +201,11 @@ class BandControl(wiring.Component):
             m.d.sync += lvl_next.eq(lvl_next + 1)
         # default readers: the dedupe reads the flags, the tester the pixels
         m.d.comb += [s.fr_a.addr.eq(s.rq.f_addr), s.fr_a.en.eq(s.rq.f_en),
-                     s.pr.addr.eq(s.t.c_addr)]
+                     s.buf.r_addr.eq(s.t.c_addr)]
+        # the children's queue drains into the cell queue (INIT writes it instead, when
+        # the children's queue is empty: WAIT waits for that)
+        m.d.comb += [s.q.w_en.eq(s.kq.r.valid), s.q.w_data.eq(s.kq.r.payload),
+                     s.kq.r.ready.eq(s.q.w_rdy)]
         # the next band's last row and its physical row, computed over three registered
         # steps from bot and pbot (they stay put for far longer: a band takes more than
         # three cycles), so that the band switch is a plain load
@@ -213,6 +222,7 @@ class BandControl(wiring.Component):
         with m.If(phase == Phase.START):
             with m.If(self.run):
                 m.d.sync += [s.top.eq(0), s.bot.eq(min(p.step_y, p.height - 1)),
+                             s.dbot.eq(min(p.step_y, p.height - 1)),
                              s.ptop.eq(0), s.pbot.eq(min(p.step_y, p.height - 1)),
                              first.eq(1), s.clear_addr.eq(0), gx.eq(0), kstep.eq(0)]
                 m.d.sync += self.phase.eq(Phase.CLEAR)
@@ -230,7 +240,7 @@ class BandControl(wiring.Component):
         with m.Elif(phase == Phase.INIT):
             self._init(m, s, first, gx, kstep, xn, is_last_x)
         with m.Elif(phase == Phase.WAIT):
-            with m.If(~s.cq.r.valid & s.rq.idle & (s.rq.outstanding == 0)):
+            with m.If(~s.cq.r.valid & ~s.kq.r.valid & s.rq.idle & (s.rq.outstanding == 0)):
                 m.d.sync += [lvl_left.eq(lvl_next), lvl_next.eq(0)]
                 with m.If(lvl_next == 0):
                     m.d.sync += self.phase.eq(Phase.DRAIN)
@@ -250,22 +260,23 @@ class BandControl(wiring.Component):
                 m.d.comb += [s.o.go.eq(1), s.o.last.eq(s.dbot)]
                 m.d.sync += self.phase.eq(Phase.OUT)
         with m.Elif(phase == Phase.OUT):
-            m.d.comb += [s.pr.addr.eq(s.o.addr), s.pr.en.eq(s.o.en)]
+            m.d.comb += [s.buf.r_addr.eq(s.o.addr), s.buf.r_en.eq(s.o.en)]
             with m.If(s.o.idle):
                 with m.If(last_band):
                     m.d.comb += self.frame_done.eq(1)
                     m.d.sync += self.phase.eq(Phase.END)
                 with m.Else():
                     m.d.sync += [s.top.eq(s.bot), s.ptop.eq(s.pbot), s.bot.eq(nb_r),
-                                 s.pbot.eq(pbn_r), first.eq(0), gx.eq(0), kstep.eq(0)]
+                                 s.dbot.eq(d_r), s.pbot.eq(pbn_r), first.eq(0), gx.eq(0),
+                                 kstep.eq(0)]
                     m.d.sync += self.phase.eq(Phase.INIT)
         with m.Else():
             pass
 
     def _wire_pass(self, m, s):
         wiring.connect(m, s.rp.job, s.jq.w)
-        m.d.comb += [s.pr.addr.eq(s.rp.addr), s.fr_a.addr.eq(s.rp.addr),
-                     s.pr.en.eq(s.rp.en), s.fr_a.en.eq(s.rp.en)]
+        m.d.comb += [s.buf.r_addr.eq(s.rp.addr), s.fr_a.addr.eq(s.rp.addr),
+                     s.buf.r_en.eq(s.rp.en), s.fr_a.en.eq(s.rp.en)]
 
     def _pass(self, m, s, last_band):
         """Row pass on the first row; then on the last (last band), else the output."""
@@ -292,6 +303,7 @@ class BandControl(wiring.Component):
         # so the cell queue's write and level do not wait on the grid adder and compares
         cell_r, has_r, last_r = Signal.like(cell), Signal(), Signal()
         m.d.sync += [cell_r.eq(cell), has_r.eq(has_cell), last_r.eq(is_last_x)]
+        m.d.comb += s.kq.r.ready.eq(0)
         with m.If(kstep == 2):
             m.d.comb += [s.q.w_en.eq(has_r), s.q.w_data.eq(cell_r)]
         with m.If((kstep != 2) & (~want | s.cq.w.ready) | (kstep == 2) & (~has_r | s.q.w_rdy)):
@@ -305,10 +317,9 @@ class BandControl(wiring.Component):
         """The level's cells through the tester; their children and candidates queued."""
         wiring.connect(m, s.t.cand, s.cq.w)
         wiring.connect(m, s.t.job, s.jq.w)
+        wiring.connect(m, s.t.child, s.kq.w)
         m.d.comb += [s.t.cell.valid.eq(s.q.r_rdy & (lvl_left != 0)),
-                     s.t.cell.payload.eq(s.q_data), s.q.r_en.eq(s.t.cell.ready & (lvl_left != 0)),
-                     s.q.w_en.eq(s.t.child.valid), s.q.w_data.eq(s.t.child.payload),
-                     s.t.child.ready.eq(s.q.w_rdy)]
+                     s.t.cell.payload.eq(s.q_data), s.q.r_en.eq(s.t.cell.ready & (lvl_left != 0))]
         with m.If(s.t.cell.valid & s.t.cell.ready):
             m.d.sync += lvl_left.eq(lvl_left - 1)
         with m.If((lvl_left == 0) & s.t.idle):
