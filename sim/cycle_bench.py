@@ -147,7 +147,8 @@ def main(argv=None):
                     help="probability of m_fb_tready per clock, 0.01..1 (default 1: no "
                          "frame-buffer back-pressure)")
     ap.add_argument("--seed", type=int_in(0, 2**31 - 1, "--seed"), default=0,
-                    help="seed of the random latencies, order and back-pressure (default 0)")
+                    help="seed of the random latencies, order and back-pressure, "
+                         "0..2147483647 (default 0)")
     add_unit_options(ap, frame_size=False, defaults={"step": 5, "eps": 8, "fill": "linear"})
     ap.add_argument("--fit", action="store_true",
                     help="also run each frame stacked twice and print cycles = a*W*H + c")
