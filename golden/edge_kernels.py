@@ -218,14 +218,16 @@ def fill_edge_cells(colours, traced, x0, x1, y0, y1, px, py, nx, ny, nn, d_tl, c
 @njit(cache=True, error_model="numpy")
 def cells_agree(colours, traced_at, walk, x0, x1, y0, y1, eps, linear):
     """``recheck`` of plain cells (``docs/METHODS.md`` section 6): whether every pixel of each
-    closed cell traced before the walk ``walk`` (``traced_at`` (H, W): the walk that traced
-    each pixel) is within ``eps`` of the cell's fill in every channel
+    closed cell but its corners traced before the walk ``walk`` (``traced_at`` (H, W): the
+    walk that traced each pixel) is within ``eps`` of the cell's fill in every channel
     (``golden.check_kernels._agrees``, without IDs)."""
     out = np.ones(x0.size, dtype=np.bool_)
     no_ids = np.zeros((1, 1), dtype=np.uint16)
     for k in range(x0.size):
         for y in range(y0[k], y1[k] + 1):
             for x in range(x0[k], x1[k] + 1):
+                if (x == x0[k] or x == x1[k]) and (y == y0[k] or y == y1[k]):
+                    continue                        # a corner: the fill's own end
                 if traced_at[y, x] < walk and not _agrees_with_fill(
                         colours, no_ids, 0, eps, linear, x0[k], x1[k], y0[k], y1[k], x, y):
                     out[k] = False
