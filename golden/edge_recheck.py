@@ -78,14 +78,10 @@ class _GridCellResults:
     def plain_cells_of(self, grid_cells):
         """Owner, ``x0, x1, y0, y1`` of the plain OK cells (every depth) of each grid cell in
         the mask ``grid_cells``, from its last walk."""
-        out = []
-        for d in range(self.levels):
-            for walk, owner, x0, x1, y0, y1 in self.plain[d]:
-                keep = (self.last_walk[owner] == walk) & grid_cells[owner]
-                out.append((owner[keep], x0[keep], x1[keep], y0[keep], y1[keep]))
-        if not out:
-            return [np.zeros(0, np.int64)] * 5
-        return [np.concatenate([part[k] for part in out]) for k in range(5)]
+        parts = [(w, o, o, *cell) for d in range(self.levels) for w, o, *cell in self.plain[d]]
+        owner, *cell = self._current(parts, 5, [np.int64] * 5)
+        keep = grid_cells[owner]
+        return [owner[keep]] + [c[keep] for c in cell]
 
     def collect(self):
         """OK cells per depth, OK / failed histograms, edge fills per depth."""

@@ -132,7 +132,7 @@ def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: flo
         ``width``, ``height``, ``rays``, ``rate``, ``latency``, ``step``, ``step_y``,
         ``tid_bits``, ``cycles`` (the unit's ``stat_cycles``), ``model_cycles``
         (:func:`sim.frame_time.frame_cycles` of the same frame), ``exact`` (frame and ray set
-        equal the golden model's: ``refine``, or ``refine2d`` with ``step_y``) and
+        equal the golden model's at the unit's parameters, ``UnitParams.golden_kwargs``) and
         ``seconds`` (wall time of the simulation). A rate ``1/N`` is played as a tracer
         ready one cycle in ``N``, any other as a probability per clock.
     """
@@ -148,9 +148,7 @@ def simulate_cycles(frame: np.ndarray, step: int, eps: int, fill: str, rate: flo
     fixed = math.isclose(r * divisor, 1.0) and divisor <= 1024
     run = simulate_frame(unit, frame, latency=latency, reorder=False,
                          ray_rate=("1" if divisor == 1 else f"1/{divisor}") if fixed else r)
-    mode = {"mode": "refine2d", "step_y": step_y} if step_y else {}
-    ref = golden.interpolate(frame, golden.Params(width=w, height=h, step=step, eps=eps,
-                                                  fill=fill, **mode))
+    ref = golden.interpolate(frame, golden.Params(**unit.params.golden_kwargs()))
     rays = int(run.stats["stat_rays"])
     return {"width": w, "height": h, "rays": rays, "rate": r, "latency": latency,
             "step": step, "step_y": step_y, "tid_bits": tid_bits,
